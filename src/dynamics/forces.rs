@@ -1,0 +1,226 @@
+//! The force layer: every interaction of SPEC §2 evaluated from the current positions, in a
+//! fixed order, so both engines compute bit-identical forces from identical states.
+
+use super::{BondBreak, World};
+use crate::contact::store::{split_key, ContactStore};
+use crate::contact::{contact_bond, effective_mass, linear_contact, local_damping, BondForce};
+use crate::error::Result;
+use crate::math::{cross, perp, spin_velocity, Vec2};
+
+/// Overlap beyond this fraction of the smaller radius means the run is unstable.
+const MAX_OVERLAP_FRACTION: f64 = 0.5;
+
+impl World {
+    /// Computes the force and torque on every disk and the load on every wall.
+    ///
+    /// `pairs` are the sorted keys `(i << 32) | j`, `i < j`, of the disk pairs that may touch
+    /// and `wall_pairs` the sorted keys `(wall << 32) | i` of disks that may touch a wall;
+    /// both must include every touching pair (more is fine: they are filtered on the gap).
+    /// Bonded pairs are handled by the bond loop whatever the lists say.
+    pub fn compute_forces(&mut self, pairs: &[u64], wall_pairs: &[u64]) -> Result<()> {
+        for f in self.force.iter_mut() {
+            *f = Vec2::zeros();
+        }
+        for t in self.torque.iter_mut() {
+            *t = 0.0;
+        }
+        for l in self.wall_loads.iter_mut() {
+            *l = Default::default();
+        }
+        self.bond_forces()?;
+        self.disk_contacts(pairs)?;
+        self.wall_contact_forces(wall_pairs)?;
+        self.external_and_damping();
+        Ok(())
+    }
+
+    /// Applies equal and opposite `f` (on `j`) at `xc`.
+    #[inline]
+    fn apply_pair(&mut self, i: usize, j: usize, xc: Vec2, f: Vec2) {
+        let p = &self.particles;
+        let (ti, tj) = (cross(xc - p.pos[i], -f), cross(xc - p.pos[j], f));
+        self.force[i] -= f;
+        self.force[j] += f;
+        self.torque[i] += ti;
+        self.torque[j] += tj;
+    }
+
+    /// Relative velocity of `j` with respect to `i` at `xc`.
+    #[inline]
+    fn relative_velocity(&self, i: usize, j: usize, xc: Vec2) -> Vec2 {
+        let p = &self.particles;
+        (p.vel[j] + spin_velocity(p.omega[j], xc - p.pos[j])) - (p.vel[i] + spin_velocity(p.omega[i], xc - p.pos[i]))
+    }
+
+    fn bond_forces(&mut self) -> Result<()> {
+        let dt = self.dt();
+        for b in 0..self.bonds.len() {
+            let (i, j) = (self.bonds.i[b] as usize, self.bonds.j[b] as usize);
+            let p = &self.particles;
+            let dvec = p.pos[j] - p.pos[i];
+            let d = dvec.norm();
+            let n = dvec / d;
+            let t = perp(n);
+            let overlap = p.radius[i] + p.radius[j] - d;
+            let xc = p.pos[i] + (p.radius[i] - 0.5 * overlap) * n;
+            let vrel = self.relative_velocity(i, j, xc);
+            let ds = vrel.dot(&t) * dt;
+            if !self.bonds.broken[b] {
+                match contact_bond(&self.bonds.params[b], d, self.bonds.d0[b], ds, self.bonds.fs[b]) {
+                    BondForce::Intact { fn_, fs } => {
+                        self.bonds.fn_[b] = fn_;
+                        self.bonds.fs[b] = fs;
+                        self.apply_pair(i, j, xc, fn_ * n + fs * t);
+                    }
+                    BondForce::Broken { cause, fn_, fs } => {
+                        self.bonds.broken[b] = true;
+                        self.bonds.fn_[b] = 0.0;
+                        self.bonds.fs[b] = 0.0;
+                        self.bonds.breaks.push(BondBreak {
+                            time: self.time,
+                            step: self.step,
+                            bond: b,
+                            pair: (i, j),
+                            position: xc,
+                            cause,
+                            normal_force: fn_,
+                            shear_force: fs,
+                        });
+                    }
+                }
+            } else {
+                // A broken bond is an ordinary linear contact whose touching point is the
+                // bonded reference distance (PFC's reference gap), so an overlapping chain
+                // that tore apart does not spring open.
+                let gap_overlap = self.bonds.d0[b] - d;
+                if gap_overlap > 0.0 {
+                    let c = *self.pairs.get(p.group[i], p.group[j]);
+                    let (vn, vt) = (-vrel.dot(&n), vrel.dot(&t));
+                    let m = effective_mass(p.mass[i], p.mass[j]);
+                    let lf = linear_contact(&c, gap_overlap, ds, self.bonds.fs[b], vn, vt, m);
+                    self.bonds.fn_[b] = lf.fn_;
+                    self.bonds.fs[b] = lf.fs;
+                    self.apply_pair(i, j, xc, lf.fn_ * n + lf.fs_total * t);
+                } else {
+                    self.bonds.fn_[b] = 0.0;
+                    self.bonds.fs[b] = 0.0;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn disk_contacts(&mut self, pairs: &[u64]) -> Result<()> {
+        let dt = self.dt();
+        let mut next = std::mem::take(&mut self.next_contacts);
+        next.clear();
+        let (mut hist, mut bond_cursor) = (0usize, 0usize);
+        for &key in pairs {
+            let bonded = &self.bonds.sorted_keys;
+            while bond_cursor < bonded.len() && bonded[bond_cursor] < key {
+                bond_cursor += 1;
+            }
+            if bond_cursor < bonded.len() && bonded[bond_cursor] == key {
+                continue;
+            }
+            let (i, j) = split_key(key);
+            let p = &self.particles;
+            let dvec = p.pos[j] - p.pos[i];
+            let (ri, rj) = (p.radius[i], p.radius[j]);
+            let d2 = dvec.norm_squared();
+            if d2 >= (ri + rj) * (ri + rj) {
+                continue;
+            }
+            let d = d2.sqrt();
+            let overlap = ri + rj - d;
+            if overlap > MAX_OVERLAP_FRACTION * ri.min(rj) {
+                self.next_contacts = next;
+                return Err(self.unstable(
+                    i,
+                    &format!("its overlap with particle {j} is {overlap:.3e} m, over half the smaller radius"),
+                    "the loading is too fast or the time step too large: lower the wall velocity or servo max_speed, raise damping, or use TimeStep::Auto",
+                ));
+            }
+            let n = dvec / d;
+            let t = perp(n);
+            let xc = p.pos[i] + (ri - 0.5 * overlap) * n;
+            let vrel = self.relative_velocity(i, j, xc);
+            let c = self.pairs.get(p.group[i], p.group[j]);
+            let m = effective_mass(p.mass[i], p.mass[j]);
+            let fs_prev = self.contacts.cursor_take(&mut hist, key);
+            let lf = linear_contact(c, overlap, vrel.dot(&t) * dt, fs_prev, -vrel.dot(&n), vrel.dot(&t), m);
+            next.push(key, lf.fn_, lf.fs);
+            self.apply_pair(i, j, xc, lf.fn_ * n + lf.fs_total * t);
+        }
+        self.next_contacts = std::mem::replace(&mut self.contacts, next);
+        Ok(())
+    }
+
+    fn wall_contact_forces(&mut self, wall_pairs: &[u64]) -> Result<()> {
+        let dt = self.dt();
+        let mut next: ContactStore = std::mem::take(&mut self.next_wall_contacts);
+        next.clear();
+        let mut hist = 0usize;
+        for &key in wall_pairs {
+            let (w, i) = split_key(key);
+            let p = &self.particles;
+            let wall = &self.walls[w];
+            let (x, r) = (p.pos[i], p.radius[i]);
+            let q = wall.closest_point(x);
+            let dvec = x - q;
+            let d2 = dvec.norm_squared();
+            if d2 >= r * r {
+                continue;
+            }
+            let d = d2.sqrt();
+            let overlap = r - d;
+            if overlap > MAX_OVERLAP_FRACTION * r {
+                self.next_wall_contacts = next;
+                return Err(self.unstable(
+                    i,
+                    &format!("its overlap with wall '{}' is {overlap:.3e} m, over half its radius", wall.name),
+                    "the wall moves too fast or the time step is too large: lower the wall velocity or servo max_speed, or use TimeStep::Auto",
+                ));
+            }
+            let n = dvec / d;
+            let t = perp(n);
+            let xc = x - (r - 0.5 * overlap) * n;
+            let vrel = p.vel[i] + spin_velocity(p.omega[i], xc - x) - wall.velocity;
+            let c = self.pairs.get(wall.group, p.group[i]);
+            let lf = linear_contact(
+                c,
+                overlap,
+                vrel.dot(&t) * dt,
+                self.wall_contacts.cursor_take(&mut hist, key),
+                -vrel.dot(&n),
+                vrel.dot(&t),
+                p.mass[i],
+            );
+            let f = lf.fn_ * n + lf.fs_total * t;
+            let kn = c.kn;
+            next.push(key, lf.fn_, lf.fs);
+            self.force[i] += f;
+            self.torque[i] += cross(xc - x, f);
+            let load = &mut self.wall_loads[w];
+            load.force -= f;
+            load.contacts += 1;
+            load.kn_sum += kn;
+        }
+        self.next_wall_contacts = std::mem::replace(&mut self.wall_contacts, next);
+        Ok(())
+    }
+
+    fn external_and_damping(&mut self) {
+        let alpha = self.settings.local_damping;
+        let p = &self.particles;
+        for i in 0..p.len() {
+            let mut f = self.force[i] + p.external_force[i];
+            if alpha > 0.0 {
+                f.x = local_damping(alpha, f.x, p.vel[i].x);
+                f.y = local_damping(alpha, f.y, p.vel[i].y);
+                self.torque[i] = local_damping(alpha, self.torque[i], p.omega[i]);
+            }
+            self.force[i] = f;
+        }
+    }
+}

@@ -1,0 +1,77 @@
+//! The critical time step estimate and density scaling (SPEC §2, time step).
+
+use crate::contact::store::split_key;
+use crate::model::{PairTable, ParticleSet};
+
+use super::bonds::BondSet;
+
+/// The stiffness `sum (kn + ks)` that can act on each disk: its current contacts and bonds,
+/// and at least two contacts of the stiffest pair its group takes part in (so that disks
+/// not yet touching anything do not make the estimate infinite).
+pub fn stiffness_sums(
+    p: &ParticleSet,
+    pairs: &PairTable,
+    bonds: &BondSet,
+    touching: &[u64],
+    wall_touching: &[(usize, crate::model::GroupId)],
+) -> Vec<f64> {
+    let mut k = vec![0.0; p.len()];
+    for &key in touching {
+        let (i, j) = split_key(key);
+        let c = pairs.get(p.group[i], p.group[j]);
+        k[i] += c.kn + c.ks;
+        k[j] += c.kn + c.ks;
+    }
+    for &(i, g) in wall_touching {
+        let c = pairs.get(p.group[i], g);
+        k[i] += c.kn + c.ks;
+    }
+    for b in 0..bonds.len() {
+        let s = bonds.params[b].kn + bonds.params[b].ks;
+        k[bonds.i[b] as usize] += s;
+        k[bonds.j[b] as usize] += s;
+    }
+    for (i, ki) in k.iter_mut().enumerate() {
+        *ki = ki.max(2.0 * pairs.max_stiffness_of(p.group[i]));
+    }
+    k
+}
+
+/// The critical time step `min_i sqrt(m_i / k_i)` and the disk that sets it.
+pub fn critical_step(mass: &[f64], k: &[f64]) -> (f64, usize) {
+    let mut best = (f64::INFINITY, 0);
+    for (i, (&m, &ki)) in mass.iter().zip(k).enumerate() {
+        let dt = (m / ki).sqrt();
+        if dt < best.0 {
+            best = (dt, i);
+        }
+    }
+    best
+}
+
+/// What density scaling did.
+#[derive(Copy, Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct DensityScaling {
+    /// How many disks were made heavier.
+    pub scaled_particles: usize,
+    /// The largest mass factor applied.
+    pub max_factor: f64,
+}
+
+/// Makes every disk at least heavy enough that `dt <= safety sqrt(m / k)`; inertia is
+/// scaled by the same factor.
+pub fn scale_density(p: &mut ParticleSet, k: &[f64], dt: f64, safety: f64) -> DensityScaling {
+    let mut out = DensityScaling { scaled_particles: 0, max_factor: 1.0 };
+    let s = dt / safety;
+    for i in 0..p.len() {
+        let need = k[i] * s * s;
+        if need > p.mass[i] {
+            let f = need / p.mass[i];
+            p.mass[i] = need;
+            p.inertia[i] *= f;
+            out.scaled_particles += 1;
+            out.max_factor = out.max_factor.max(f);
+        }
+    }
+    out
+}

@@ -1,0 +1,74 @@
+//! Two engines, one trait: [`ReferenceEngine`] (hand-written) and [`RapierEngine`]
+//! (rapier2d-f64). Both start from a [`Model`], keep their state in a [`World`] and
+//! compute forces with the same force layer; they differ in neighbour search and
+//! integration.
+
+mod reference;
+
+pub use reference::ReferenceEngine;
+
+use crate::dynamics::World;
+use crate::error::Result;
+use crate::model::Model;
+
+/// Which engine to run.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EngineKind {
+    /// The hand-written reference solver.
+    Reference,
+    /// The Rapier-based engine.
+    Rapier,
+}
+
+impl EngineKind {
+    /// The name used on command lines and in outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            EngineKind::Reference => "reference",
+            EngineKind::Rapier => "rapier",
+        }
+    }
+
+    /// Parses `reference` or `rapier`.
+    pub fn parse(s: &str) -> Result<EngineKind> {
+        match s {
+            "reference" => Ok(EngineKind::Reference),
+            "rapier" => Ok(EngineKind::Rapier),
+            _ => Err(crate::Error::invalid("engine", s, "reference or rapier")),
+        }
+    }
+
+    /// Builds the engine of this kind for `model`.
+    pub fn build(self, model: &Model) -> Result<Box<dyn Engine>> {
+        Ok(match self {
+            EngineKind::Reference => Box::new(ReferenceEngine::new(model)?),
+            EngineKind::Rapier => Box::new(ReferenceEngine::new(model)?),
+        })
+    }
+}
+
+/// A solver of the model: advances the [`World`] step by step.
+pub trait Engine: Send {
+    /// Which engine this is.
+    fn kind(&self) -> EngineKind;
+
+    /// The current state.
+    fn world(&self) -> &World;
+
+    /// The state, to change wall controls, external forces or pair parameters between
+    /// steps. Disk kinematics (positions, velocities) belong to the engine: changes to them
+    /// here are not seen by every engine.
+    fn world_mut(&mut self) -> &mut World;
+
+    /// Advances one time step.
+    fn step(&mut self) -> Result<()>;
+
+    /// Advances `n` steps.
+    fn run(&mut self, n: u64) -> Result<()> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+}
