@@ -13,9 +13,12 @@ pub mod contact;
 pub mod dynamics;
 pub mod engine;
 pub mod error;
+pub mod lab;
 pub mod math;
 pub mod model;
 pub mod neighbour;
+pub mod paper;
+pub mod plot;
 pub mod rng;
 pub mod scenes;
 

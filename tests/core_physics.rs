@@ -327,7 +327,9 @@ fn local_damping_brings_a_loaded_packing_to_rest() {
         let mut e = kind.build(&m).unwrap();
         e.run(2000).unwrap();
         let ke_early = e.world().kinetic_energy();
-        e.run(100_000).unwrap();
+        // Frictionless disks rearrange for a while before they jam (about 0.45 s here).
+        let steps = (0.6 / e.world().dt()) as u64;
+        e.run(steps).unwrap();
         let ke = e.world().kinetic_energy();
         assert!(ke_early > 0.0);
         assert!(ke < 1e-6 * ke_early, "{kind:?}: kinetic energy {ke:e} from {ke_early:e}");

@@ -5,9 +5,13 @@ use crate::model::{PairTable, ParticleSet};
 
 use super::bonds::BondSet;
 
+/// The coordination assumed at least for every disk: a dense 2D packing averages about four
+/// contacts per disk.
+pub const MIN_CONTACTS: f64 = 4.0;
+
 /// The stiffness `sum (kn + ks)` that can act on each disk: its current contacts and bonds,
-/// and at least two contacts of the stiffest pair its group takes part in (so that disks
-/// not yet touching anything do not make the estimate infinite).
+/// and at least [`MIN_CONTACTS`] contacts of the stiffest pair its group takes part in, so
+/// that disks that are not yet touching, or that gain contacts later, stay stable.
 pub fn stiffness_sums(
     p: &ParticleSet,
     pairs: &PairTable,
@@ -32,7 +36,7 @@ pub fn stiffness_sums(
         k[bonds.j[b] as usize] += s;
     }
     for (i, ki) in k.iter_mut().enumerate() {
-        *ki = ki.max(2.0 * pairs.max_stiffness_of(p.group[i]));
+        *ki = ki.max(MIN_CONTACTS * pairs.max_stiffness_of(p.group[i]));
     }
     k
 }

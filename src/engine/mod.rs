@@ -43,7 +43,12 @@ impl EngineKind {
     pub fn build(self, model: &Model) -> Result<Box<dyn Engine>> {
         Ok(match self {
             EngineKind::Reference => Box::new(ReferenceEngine::new(model)?),
-            EngineKind::Rapier => Box::new(ReferenceEngine::new(model)?),
+            EngineKind::Rapier => {
+                return Err(crate::Error::NotReached {
+                    what: "the Rapier engine".into(),
+                    detail: "it is not built yet; use the reference engine".into(),
+                })
+            }
         })
     }
 }

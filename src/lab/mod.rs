@@ -1,0 +1,3 @@
+//! The paper's laboratory tests, each a module with a config in and a result out.
+
+pub mod specimen;
