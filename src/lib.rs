@@ -17,6 +17,7 @@ pub mod lab;
 pub mod math;
 pub mod model;
 pub mod neighbour;
+pub mod output;
 pub mod paper;
 pub mod plot;
 pub mod rng;

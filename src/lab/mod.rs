@@ -1,3 +1,4 @@
 //! The paper's laboratory tests, each a module with a config in and a result out.
 
+pub mod bag;
 pub mod specimen;

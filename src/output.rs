@@ -1,0 +1,149 @@
+//! Writing results: CSV tables, JSON summaries, and progress lines on long runs.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::error::{Error, Result};
+
+/// Creates `dir` (and parents) and returns it.
+pub fn ensure_dir(dir: impl AsRef<Path>) -> Result<PathBuf> {
+    let dir = dir.as_ref();
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    Ok(dir.to_path_buf())
+}
+
+/// Writes `value` as pretty JSON to `path`.
+pub fn write_json<T: serde::Serialize>(path: impl AsRef<Path>, value: &T) -> Result<()> {
+    let path = path.as_ref();
+    let text = serde_json::to_string_pretty(value).map_err(|e| Error::io(path, e))?;
+    std::fs::write(path, text + "\n").map_err(|e| Error::io(path, e))
+}
+
+/// A CSV file written row by row and flushed as it goes, so an interrupted run keeps
+/// what it had. Column names carry units (`axial_strain`, `sigma1_kpa`, ...).
+pub struct CsvLog {
+    path: PathBuf,
+    writer: csv::Writer<std::fs::File>,
+    columns: usize,
+}
+
+impl CsvLog {
+    /// Creates `path` with the header `columns`.
+    pub fn create(path: impl AsRef<Path>, columns: &[&str]) -> Result<CsvLog> {
+        let path = path.as_ref().to_path_buf();
+        let mut writer = csv::Writer::from_path(&path).map_err(|e| Error::io(&path, e))?;
+        writer.write_record(columns).map_err(|e| Error::io(&path, e))?;
+        writer.flush().map_err(|e| Error::io(&path, e))?;
+        Ok(CsvLog { path, writer, columns: columns.len() })
+    }
+
+    /// Appends one row of numbers and flushes it.
+    pub fn row(&mut self, values: &[f64]) -> Result<()> {
+        debug_assert_eq!(values.len(), self.columns);
+        self.writer.write_record(values.iter().map(|v| format!("{v:e}"))).map_err(|e| Error::io(&self.path, e))?;
+        self.writer.flush().map_err(|e| Error::io(&self.path, e))
+    }
+}
+
+/// Writes a whole table at once.
+pub fn write_csv(path: impl AsRef<Path>, columns: &[&str], rows: &[Vec<f64>]) -> Result<()> {
+    let mut log = CsvLog::create(path, columns)?;
+    for r in rows {
+        log.row(r)?;
+    }
+    Ok(())
+}
+
+/// Progress of a long run, printed to stderr at most every `interval` seconds with an
+/// estimate of the time left.
+pub struct Progress {
+    label: String,
+    start: Instant,
+    last: Instant,
+    interval: f64,
+    quiet: bool,
+}
+
+impl Progress {
+    /// A progress reporter; `quiet` silences it (tests).
+    pub fn new(label: impl Into<String>, quiet: bool) -> Progress {
+        let now = Instant::now();
+        Progress { label: label.into(), start: now, last: now, interval: 5.0, quiet }
+    }
+
+    /// Reports that `fraction` (0..1) is done, with a short status text.
+    pub fn update(&mut self, fraction: f64, status: impl FnOnce() -> String) {
+        if self.quiet || self.last.elapsed().as_secs_f64() < self.interval {
+            return;
+        }
+        self.last = Instant::now();
+        let elapsed = self.start.elapsed().as_secs_f64();
+        let left = if fraction > 1e-6 { elapsed * (1.0 - fraction) / fraction } else { f64::NAN };
+        let mut err = std::io::stderr().lock();
+        let _ = writeln!(
+            err,
+            "[{}] {:5.1}%  {}  elapsed {:.0} s, about {:.0} s left",
+            self.label,
+            100.0 * fraction,
+            status(),
+            elapsed,
+            left
+        );
+    }
+
+    /// Seconds since the start.
+    pub fn elapsed(&self) -> f64 {
+        self.start.elapsed().as_secs_f64()
+    }
+}
+
+/// Least-squares slope of `y = k x` through the origin and its (centred) R².
+pub fn fit_through_origin(points: &[(f64, f64)]) -> (f64, f64) {
+    let sxy: f64 = points.iter().map(|(x, y)| x * y).sum();
+    let sxx: f64 = points.iter().map(|(x, _)| x * x).sum();
+    let k = sxy / sxx;
+    (k, r_squared(points, |x| k * x))
+}
+
+/// Least-squares line `y = a + b x`: returns `(a, b, R²)`.
+pub fn fit_line(points: &[(f64, f64)]) -> (f64, f64, f64) {
+    let n = points.len() as f64;
+    let mx = points.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxy: f64 = points.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = points.iter().map(|(x, _)| (x - mx) * (x - mx)).sum();
+    let b = sxy / sxx;
+    let a = my - b * mx;
+    (a, b, r_squared(points, |x| a + b * x))
+}
+
+/// `1 - SS_res / SS_tot` of a model against points, with the total about the mean of y.
+pub fn r_squared(points: &[(f64, f64)], model: impl Fn(f64) -> f64) -> f64 {
+    let n = points.len() as f64;
+    let my = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let ss_tot: f64 = points.iter().map(|(_, y)| (y - my) * (y - my)).sum();
+    let ss_res: f64 = points.iter().map(|(x, y)| (y - model(*x)).powi(2)).sum();
+    if ss_tot > 0.0 {
+        1.0 - ss_res / ss_tot
+    } else if ss_res == 0.0 {
+        1.0
+    } else {
+        0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fits_recover_exact_lines() {
+        let pts: Vec<(f64, f64)> = (1..6).map(|i| (i as f64, 0.3 * i as f64)).collect();
+        let (k, r2) = fit_through_origin(&pts);
+        assert!((k - 0.3).abs() < 1e-12 && (r2 - 1.0).abs() < 1e-12);
+        let pts: Vec<(f64, f64)> = (1..6).map(|i| (i as f64, 2.0 + 0.5 * i as f64)).collect();
+        let (a, b, r2) = fit_line(&pts);
+        assert!((a - 2.0).abs() < 1e-12 && (b - 0.5).abs() < 1e-12 && (r2 - 1.0).abs() < 1e-12);
+    }
+}
