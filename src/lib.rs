@@ -9,6 +9,7 @@
 // loops over the structure-of-arrays state read more clearly than zipped iterators.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
+pub mod cli;
 pub mod contact;
 pub mod dynamics;
 pub mod engine;

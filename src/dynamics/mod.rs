@@ -252,6 +252,22 @@ impl World {
             .sum()
     }
 
+    /// Root-mean-square translational speed of the disks (m/s), weighted by mass: a measure
+    /// of rest that a free rattler spinning in its pore does not spoil.
+    pub fn rms_speed(&self) -> f64 {
+        let p = &self.particles;
+        let (mut mv2, mut m) = (0.0, 0.0);
+        for i in 0..p.len() {
+            mv2 += p.mass[i] * p.vel[i].norm_squared();
+            m += p.mass[i];
+        }
+        if m > 0.0 {
+            (mv2 / m).sqrt()
+        } else {
+            0.0
+        }
+    }
+
     /// Elastic energy stored in contacts and intact bonds (J/m).
     pub fn elastic_energy(&self) -> f64 {
         let p = &self.particles;

@@ -1,4 +1,5 @@
 //! The paper's laboratory tests, each a module with a config in and a result out.
 
 pub mod bag;
+pub mod soil_biaxial;
 pub mod specimen;

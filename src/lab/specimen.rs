@@ -215,7 +215,8 @@ pub fn pack(cfg: &SpecimenConfig) -> Result<Specimen> {
     for (&(x, y, _), &d) in placed.iter().zip(&diameters) {
         m.add_disk(vec2(x, y), 0.5 * d, SOIL);
     }
-    m.add_box_walls(0.0, cfg.width, 0.0, cfg.height, 0.05 * cfg.width.max(cfg.height), WALL)?;
+    // Walls long enough to keep touching each other while the specimen dilates.
+    m.add_box_walls(0.0, cfg.width, 0.0, cfg.height, 0.3 * cfg.width.max(cfg.height), WALL)?;
     m.settings.local_damping = paper::LOCAL_DAMPING;
     let full: Vec<f64> = m.particles.radius.clone();
     let mut e = ReferenceEngine::new(&m)?;
@@ -234,10 +235,7 @@ pub fn pack(cfg: &SpecimenConfig) -> Result<Specimen> {
     while settle < 200 {
         e.run(500)?;
         settle += 1;
-        let w = e.world();
-        let ke = w.kinetic_energy();
-        let mass: f64 = w.particles.mass.iter().sum();
-        if (2.0 * ke / mass).sqrt() < 1e-5 {
+        if e.world().rms_speed() < 1e-5 {
             break;
         }
     }

@@ -1,0 +1,542 @@
+//! The soil biaxial test (SPEC §4.1, paper §2.1, Figs. 1-3): isotropic consolidation to the
+//! confining pressure by servo-controlled walls, then compression at a constant axial strain
+//! rate with the side walls held at the confining pressure; the s-t fit of the strengths at
+//! several pressures gives the friction angle.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::specimen::{grading_curve, pack, FractalGrading, Specimen, SpecimenConfig};
+use crate::engine::{Engine, EngineKind};
+use crate::error::{check_positive, Error, Result};
+use crate::math::vec2;
+use crate::model::{Model, Servo, WallControl};
+use crate::output::{ensure_dir, fit_through_origin, write_csv, write_json, CsvLog, Progress};
+use crate::paper;
+use crate::plot::LinePlot;
+
+/// Walls of a specimen, in the order [`Model::add_box_walls`] creates them.
+const BOTTOM: usize = 0;
+const TOP: usize = 1;
+const LEFT: usize = 2;
+const RIGHT: usize = 3;
+
+/// How to load a specimen in the biaxial apparatus (shared by the soil and soilbag tests).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Loading {
+    /// Axial strain rate of the compression (1/s); each platen moves at `rate H0 / 2`.
+    pub strain_rate: f64,
+    /// Servo gain factor `alpha_s` (0 < alpha <= 1).
+    pub servo_alpha: f64,
+    /// Largest servo wall speed (m/s).
+    pub servo_max_speed: f64,
+    /// Local damping coefficient.
+    pub local_damping: f64,
+    /// Consolidation ends when every wall stress is within this fraction of the target.
+    pub consolidation_tolerance: f64,
+    /// Consolidation fails after this many steps.
+    pub max_consolidation_steps: u64,
+    /// A record (averaged over the steps since the last one) every this much axial strain.
+    pub record_strain: f64,
+}
+
+impl Loading {
+    /// The settings of this project's biaxial runs: strain rate 0.1 /s (inertial number
+    /// below 1e-4, quasi-static), alpha_s = 0.9, local damping 0.7. The servo is
+    /// proportional, so a side wall that must keep moving out as the specimen dilates lags
+    /// behind its target by `v / G`; the rate is chosen to keep that lag under 2% at 25 kPa.
+    pub fn standard() -> Self {
+        Loading {
+            strain_rate: 0.1,
+            servo_alpha: 0.9,
+            servo_max_speed: 0.05,
+            local_damping: paper::LOCAL_DAMPING,
+            consolidation_tolerance: 0.01,
+            max_consolidation_steps: 400_000,
+            record_strain: 0.0025,
+        }
+    }
+
+    /// Checks the fields.
+    pub fn validate(&self) -> Result<()> {
+        check_positive("loading.strain_rate", self.strain_rate)?;
+        if !(self.servo_alpha > 0.0 && self.servo_alpha <= 1.0) {
+            return Err(Error::invalid("loading.servo_alpha", self.servo_alpha, "0 < alpha <= 1"));
+        }
+        check_positive("loading.servo_max_speed", self.servo_max_speed)?;
+        if !(self.local_damping >= 0.0 && self.local_damping < 1.0) {
+            return Err(Error::invalid("loading.local_damping", self.local_damping, "0 <= alpha < 1"));
+        }
+        check_positive("loading.consolidation_tolerance", self.consolidation_tolerance)?;
+        check_positive("loading.record_strain", self.record_strain)
+    }
+
+    /// Servo control holding `target` (Pa).
+    pub fn servo(&self, target: f64) -> WallControl {
+        WallControl::Servo(Servo { target_stress: target, alpha: self.servo_alpha, max_speed: self.servo_max_speed })
+    }
+}
+
+/// A soil biaxial campaign.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BiaxialConfig {
+    /// Name of the preset, for outputs.
+    pub preset: String,
+    /// The specimen.
+    pub specimen: SpecimenConfig,
+    /// Confining pressures (kPa).
+    pub confining_kpa: Vec<f64>,
+    /// Compression stops at this axial strain.
+    pub final_strain: f64,
+    /// The residual strength is the mean deviatoric stress over this last strain range.
+    pub residual_window: f64,
+    /// Loading settings.
+    pub loading: Loading,
+    /// Engine.
+    pub engine: EngineKind,
+    /// Run the pressures in parallel threads.
+    pub parallel: bool,
+    /// No progress lines.
+    pub quiet: bool,
+}
+
+impl BiaxialConfig {
+    /// The paper's test: 0.1 x 0.2 m specimen, porosity 0.16, 25/50/75/100 kPa, 15% strain.
+    pub fn paper(engine: EngineKind) -> Self {
+        BiaxialConfig {
+            preset: "paper".into(),
+            specimen: SpecimenConfig::paper(),
+            confining_kpa: vec![25.0, 50.0, 75.0, 100.0],
+            final_strain: 0.15,
+            residual_window: 0.02,
+            loading: Loading::standard(),
+            engine,
+            parallel: true,
+            quiet: false,
+        }
+    }
+
+    /// A small, short version for tests: 0.05 x 0.1 m, porosity 0.17 (a specimen this small
+    /// has relatively more wall-side voids, and 0.16 would need large overlaps), 10% strain.
+    pub fn quick(engine: EngineKind) -> Self {
+        let mut c = Self::paper(engine);
+        c.preset = "quick".into();
+        c.specimen.width = 0.05;
+        c.specimen.height = 0.1;
+        c.specimen.porosity = 0.17;
+        c.final_strain = 0.10;
+        c.loading.strain_rate = 0.2;
+        c.loading.record_strain = 0.005;
+        c
+    }
+
+    /// Checks the fields.
+    pub fn validate(&self) -> Result<()> {
+        self.specimen.validate()?;
+        self.loading.validate()?;
+        if self.confining_kpa.is_empty() {
+            return Err(Error::invalid("confining_kpa", "[]", "at least one pressure"));
+        }
+        for (k, p) in self.confining_kpa.iter().enumerate() {
+            check_positive(format!("confining_kpa[{k}]"), *p)?;
+        }
+        if !(self.final_strain > 0.0 && self.final_strain < 0.5) {
+            return Err(Error::invalid("final_strain", self.final_strain, "0 < strain < 0.5"));
+        }
+        if !(self.residual_window > 0.0 && self.residual_window < self.final_strain) {
+            return Err(Error::invalid("residual_window", self.residual_window, "0 < window < final_strain"));
+        }
+        Ok(())
+    }
+}
+
+/// One recorded point of a compression, averaged over the steps since the previous one.
+#[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BiaxialRecord {
+    /// Axial strain (compression positive).
+    pub axial_strain: f64,
+    /// Volumetric (area) strain, compression positive: dilation is negative.
+    pub volumetric_strain: f64,
+    /// Major principal stress, the mean of top and bottom walls (kPa).
+    pub sigma1_kpa: f64,
+    /// Minor principal stress, the mean of the side walls (kPa).
+    pub sigma2_kpa: f64,
+}
+
+impl BiaxialRecord {
+    /// `t = (sigma1 - sigma2) / 2` (kPa).
+    pub fn deviator_kpa(&self) -> f64 {
+        0.5 * (self.sigma1_kpa - self.sigma2_kpa)
+    }
+
+    /// `s = (sigma1 + sigma2) / 2` (kPa).
+    pub fn mean_kpa(&self) -> f64 {
+        0.5 * (self.sigma1_kpa + self.sigma2_kpa)
+    }
+}
+
+/// The compression at one confining pressure.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BiaxialCurve {
+    /// Confining pressure (kPa).
+    pub confining_kpa: f64,
+    /// The curve.
+    pub records: Vec<BiaxialRecord>,
+    /// Peak of `t` (kPa).
+    pub peak_deviator_kpa: f64,
+    /// Residual `t`: its mean over the last `residual_window` of strain (kPa).
+    pub final_deviator_kpa: f64,
+    /// `s` at the residual state (kPa).
+    pub final_mean_kpa: f64,
+    /// Porosity after consolidation.
+    pub consolidated_porosity: f64,
+    /// Largest relative deviation of the side stress from the target during compression.
+    pub side_stress_error: f64,
+    /// Inertial number `rate d_mean sqrt(rho / sigma2)` of the compression.
+    pub inertial_number: f64,
+    /// Steps of consolidation.
+    pub consolidation_steps: u64,
+    /// Steps of compression.
+    pub compression_steps: u64,
+    /// Wall-clock time (s).
+    pub wall_seconds: f64,
+}
+
+/// The result of a soil biaxial campaign.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BiaxialResult {
+    /// Engine used.
+    pub engine: EngineKind,
+    /// Preset name.
+    pub preset: String,
+    /// Number of disks.
+    pub n_particles: usize,
+    /// Porosity of the packed specimen.
+    pub porosity: f64,
+    /// Mean contact overlap over mean radius after packing.
+    pub packing_overlap_ratio: f64,
+    /// Time step (s).
+    pub dt: f64,
+    /// The curves, one per pressure.
+    pub curves: Vec<BiaxialCurve>,
+    /// Slope of the line through the origin fitted to the (s, t) strength points.
+    pub sin_phi: f64,
+    /// Friction angle (degrees).
+    pub phi_deg: f64,
+    /// Centred R² of that fit.
+    pub fit_r2: f64,
+    /// Grading of the specimen: diameter (m), fraction larger by number, the law's fraction.
+    pub grading: Vec<(f64, f64, f64)>,
+    /// Wall-clock time of the whole campaign (s).
+    pub wall_seconds: f64,
+}
+
+/// Consolidates `engine`'s specimen isotropically to `target` (Pa) with servo walls.
+pub fn consolidate(engine: &mut dyn Engine, loading: &Loading, target: f64, walls: [usize; 4]) -> Result<u64> {
+    for w in walls {
+        engine.world_mut().set_wall_control(w, loading.servo(target));
+    }
+    let start = engine.world().step;
+    // Settled: every wall within tolerance at several checks in a row, and the disks
+    // moving slower than 1 mm/s on average.
+    let mut settled_checks = 0;
+    loop {
+        engine.run(200)?;
+        let w = engine.world();
+        let worst = walls.iter().map(|&k| (w.wall_stress(k) - target).abs() / target).fold(0.0, f64::max);
+        let rms_speed = w.rms_speed();
+        if worst <= loading.consolidation_tolerance && rms_speed < 1e-3 {
+            settled_checks += 1;
+            if settled_checks >= 5 {
+                return Ok(w.step - start);
+            }
+        } else {
+            settled_checks = 0;
+        }
+        if w.step - start > loading.max_consolidation_steps {
+            return Err(Error::NotReached {
+                what: format!("isotropic consolidation to {:.1} kPa", target / 1e3),
+                detail: format!(
+                    "after {} steps the worst wall is {:.2}% off the target and the disks move at {:.2e} m/s (rms); \
+                     raise loading.max_consolidation_steps or loading.servo_max_speed",
+                    loading.max_consolidation_steps,
+                    100.0 * worst,
+                    rms_speed
+                ),
+            });
+        }
+    }
+}
+
+/// Runs one pressure on a packed specimen.
+pub fn run_pressure(
+    cfg: &BiaxialConfig,
+    specimen: &Model,
+    confining_kpa: f64,
+    log: Option<&Path>,
+) -> Result<BiaxialCurve> {
+    let clock = std::time::Instant::now();
+    let sigma_c = confining_kpa * 1e3;
+    let mut model = specimen.clone();
+    model.settings.local_damping = cfg.loading.local_damping;
+    let mut e = cfg.engine.build(&model)?;
+    let consolidation_steps = consolidate(e.as_mut(), &cfg.loading, sigma_c, [BOTTOM, TOP, LEFT, RIGHT])?;
+    let (h0, w0) = (e.world().wall_span(LEFT), e.world().wall_span(TOP));
+    let area_disks = e.world().particles.area();
+    let consolidated_porosity = 1.0 - area_disks / (h0 * w0);
+    let v = 0.5 * cfg.loading.strain_rate * h0;
+    e.world_mut().set_wall_control(TOP, WallControl::Velocity(vec2(0.0, -v)));
+    e.world_mut().set_wall_control(BOTTOM, WallControl::Velocity(vec2(0.0, v)));
+    let dt = e.world().dt();
+    let record_steps = ((cfg.loading.record_strain * h0 / (2.0 * v * dt)).round() as u64).max(1);
+    // A whole number of records, so the last one averages as many steps as the others.
+    let total_steps = (cfg.final_strain * h0 / (2.0 * v * dt) / record_steps as f64).ceil() as u64 * record_steps;
+    let mut csv = match log {
+        Some(p) => {
+            Some(CsvLog::create(p, &["axial_strain", "volumetric_strain", "sigma1_kpa", "sigma2_kpa", "deviator_kpa"])?)
+        }
+        None => None,
+    };
+    let mut progress = Progress::new(format!("{} biaxial {confining_kpa} kPa", cfg.engine.name()), cfg.quiet);
+    // The consolidated state starts the curve.
+    let start = BiaxialRecord {
+        axial_strain: 0.0,
+        volumetric_strain: 0.0,
+        sigma1_kpa: 0.5 * (e.world().wall_stress(TOP) + e.world().wall_stress(BOTTOM)) / 1e3,
+        sigma2_kpa: 0.5 * (e.world().wall_stress(LEFT) + e.world().wall_stress(RIGHT)) / 1e3,
+    };
+    let mut records = vec![start];
+    if let Some(c) = csv.as_mut() {
+        c.row(&[
+            start.axial_strain,
+            start.volumetric_strain,
+            start.sigma1_kpa,
+            start.sigma2_kpa,
+            start.deviator_kpa(),
+        ])?;
+    }
+    let (mut s1, mut s2, mut n) = (0.0, 0.0, 0u64);
+    let mut side_error: f64 = 0.0;
+    for k in 1..=total_steps {
+        e.step()?;
+        let w = e.world();
+        s1 += 0.5 * (w.wall_stress(TOP) + w.wall_stress(BOTTOM));
+        s2 += 0.5 * (w.wall_stress(LEFT) + w.wall_stress(RIGHT));
+        n += 1;
+        if k % record_steps == 0 {
+            let (h, width) = (w.wall_span(LEFT), w.wall_span(TOP));
+            let rec = BiaxialRecord {
+                axial_strain: (h0 - h) / h0,
+                volumetric_strain: 1.0 - (h * width) / (h0 * w0),
+                sigma1_kpa: s1 / n as f64 / 1e3,
+                sigma2_kpa: s2 / n as f64 / 1e3,
+            };
+            side_error = side_error.max((rec.sigma2_kpa - confining_kpa).abs() / confining_kpa);
+            if let Some(c) = csv.as_mut() {
+                c.row(&[rec.axial_strain, rec.volumetric_strain, rec.sigma1_kpa, rec.sigma2_kpa, rec.deviator_kpa()])?;
+            }
+            records.push(rec);
+            (s1, s2, n) = (0.0, 0.0, 0);
+            progress.update(k as f64 / total_steps as f64, || {
+                format!("strain {:.3}, t = {:.1} kPa", rec.axial_strain, rec.deviator_kpa())
+            });
+        }
+    }
+    let peak = records.iter().map(|r| r.deviator_kpa()).fold(f64::MIN, f64::max);
+    let last = records.last().map(|r| r.axial_strain).unwrap_or(0.0);
+    let tail: Vec<&BiaxialRecord> = records.iter().filter(|r| r.axial_strain >= last - cfg.residual_window).collect();
+    let final_deviator = tail.iter().map(|r| r.deviator_kpa()).sum::<f64>() / tail.len() as f64;
+    let final_mean = tail.iter().map(|r| r.mean_kpa()).sum::<f64>() / tail.len() as f64;
+    let p = &e.world().particles;
+    let d_mean = 2.0 * p.radius.iter().sum::<f64>() / p.len() as f64;
+    let inertial_number = cfg.loading.strain_rate * d_mean * (cfg.specimen.density / sigma_c).sqrt();
+    Ok(BiaxialCurve {
+        confining_kpa,
+        records,
+        peak_deviator_kpa: peak,
+        final_deviator_kpa: final_deviator,
+        final_mean_kpa: final_mean,
+        consolidated_porosity,
+        side_stress_error: side_error,
+        inertial_number,
+        consolidation_steps,
+        compression_steps: total_steps,
+        wall_seconds: clock.elapsed().as_secs_f64(),
+    })
+}
+
+/// Runs `f` on every item, in parallel threads when asked; results keep the input order.
+pub fn map_maybe_parallel<T: Sync, R: Send>(items: &[T], parallel: bool, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    if !parallel || items.len() < 2 {
+        return items.iter().map(&f).collect();
+    }
+    std::thread::scope(|s| {
+        let handles: Vec<_> = items.iter().map(|it| s.spawn(|| f(it))).collect();
+        handles.into_iter().map(|h| h.join().expect("a worker thread panicked")).collect()
+    })
+}
+
+/// Packs the specimen and runs every pressure; with `out_dir`, each curve is written to
+/// `biaxial_<p>kpa.csv` there as it is computed.
+pub fn run_biaxial(cfg: &BiaxialConfig, out_dir: Option<&Path>) -> Result<BiaxialResult> {
+    cfg.validate()?;
+    let clock = std::time::Instant::now();
+    let specimen: Specimen = pack(&cfg.specimen)?;
+    let dir: Option<PathBuf> = out_dir.map(ensure_dir).transpose()?;
+    let logs: Vec<Option<PathBuf>> =
+        cfg.confining_kpa.iter().map(|p| dir.as_ref().map(|d| d.join(format!("biaxial_{p}kpa.csv")))).collect();
+    let jobs: Vec<(f64, Option<PathBuf>)> = cfg.confining_kpa.iter().cloned().zip(logs).collect();
+    let curves =
+        map_maybe_parallel(&jobs, cfg.parallel, |(p, log)| run_pressure(cfg, &specimen.model, *p, log.as_deref()));
+    let curves: Vec<BiaxialCurve> = curves.into_iter().collect::<Result<_>>()?;
+    let points: Vec<(f64, f64)> = curves.iter().map(|c| (c.final_mean_kpa, c.final_deviator_kpa)).collect();
+    let (sin_phi, fit_r2) = fit_through_origin(&points);
+    let dt = cfg.engine.build(&specimen.model)?.world().dt();
+    let grading: &FractalGrading = &cfg.specimen.grading;
+    Ok(BiaxialResult {
+        engine: cfg.engine,
+        preset: cfg.preset.clone(),
+        n_particles: specimen.model.particles.len(),
+        porosity: specimen.porosity,
+        packing_overlap_ratio: specimen.mean_overlap_ratio,
+        dt,
+        curves,
+        sin_phi,
+        phi_deg: sin_phi.asin().to_degrees(),
+        fit_r2,
+        grading: grading_curve(&specimen.diameters, grading, 25)
+            .iter()
+            .map(|g| (g.diameter, g.fraction_larger, g.law))
+            .collect(),
+        wall_seconds: clock.elapsed().as_secs_f64(),
+    })
+}
+
+/// The summary written as `summary.json`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct BiaxialSummary {
+    /// Engine name.
+    pub engine: String,
+    /// Preset name.
+    pub preset: String,
+    /// Number of disks.
+    pub n_particles: usize,
+    /// Packed porosity.
+    pub porosity: f64,
+    /// Porosity after consolidation, per pressure.
+    pub consolidated_porosity: Vec<f64>,
+    /// Confining pressures (kPa).
+    pub confining_kpa: Vec<f64>,
+    /// Peak `t` per pressure (kPa).
+    pub peak_deviator_kpa: Vec<f64>,
+    /// Residual `t` per pressure (kPa).
+    pub final_deviator_kpa: Vec<f64>,
+    /// Residual `s` per pressure (kPa).
+    pub final_mean_kpa: Vec<f64>,
+    /// Fitted `sin(phi)`.
+    pub sin_phi: f64,
+    /// Friction angle (degrees).
+    pub phi_deg: f64,
+    /// R² of the fit.
+    pub fit_r2: f64,
+    /// The paper's `sin(phi)`.
+    pub paper_sin_phi: f64,
+    /// The paper's friction angle (degrees).
+    pub paper_phi_deg: f64,
+    /// Inertial number per pressure.
+    pub inertial_number: Vec<f64>,
+    /// Largest side-stress deviation from the target per pressure.
+    pub side_stress_error: Vec<f64>,
+    /// Time step (s).
+    pub dt: f64,
+    /// Wall-clock time (s).
+    pub wall_seconds: f64,
+}
+
+impl BiaxialResult {
+    /// The summary of this result.
+    pub fn summary(&self) -> BiaxialSummary {
+        let c = &self.curves;
+        BiaxialSummary {
+            engine: self.engine.name().into(),
+            preset: self.preset.clone(),
+            n_particles: self.n_particles,
+            porosity: self.porosity,
+            consolidated_porosity: c.iter().map(|c| c.consolidated_porosity).collect(),
+            confining_kpa: c.iter().map(|c| c.confining_kpa).collect(),
+            peak_deviator_kpa: c.iter().map(|c| c.peak_deviator_kpa).collect(),
+            final_deviator_kpa: c.iter().map(|c| c.final_deviator_kpa).collect(),
+            final_mean_kpa: c.iter().map(|c| c.final_mean_kpa).collect(),
+            sin_phi: self.sin_phi,
+            phi_deg: self.phi_deg,
+            fit_r2: self.fit_r2,
+            paper_sin_phi: paper::SIN_PHI,
+            paper_phi_deg: paper::PHI_DEG,
+            inertial_number: c.iter().map(|c| c.inertial_number).collect(),
+            side_stress_error: c.iter().map(|c| c.side_stress_error).collect(),
+            dt: self.dt,
+            wall_seconds: self.wall_seconds,
+        }
+    }
+}
+
+/// Writes `summary.json`, the curves as CSV, the grading, and the plots like the paper's
+/// Figs. 1-3 into `dir`.
+pub fn write_biaxial_outputs(r: &BiaxialResult, dir: &Path) -> Result<()> {
+    ensure_dir(dir)?;
+    write_json(dir.join("summary.json"), &r.summary())?;
+    for c in &r.curves {
+        let rows: Vec<Vec<f64>> = c
+            .records
+            .iter()
+            .map(|x| vec![x.axial_strain, x.volumetric_strain, x.sigma1_kpa, x.sigma2_kpa, x.deviator_kpa()])
+            .collect();
+        write_csv(
+            dir.join(format!("biaxial_{}kpa.csv", c.confining_kpa)),
+            &["axial_strain", "volumetric_strain", "sigma1_kpa", "sigma2_kpa", "deviator_kpa"],
+            &rows,
+        )?;
+    }
+    let rows: Vec<Vec<f64>> = r.grading.iter().map(|g| vec![g.0 * 1e3, g.1, g.2]).collect();
+    write_csv(dir.join("grading.csv"), &["diameter_mm", "fraction_larger", "fractal_law"], &rows)?;
+    let png = |p: &LinePlot, name: &str| -> Result<()> {
+        let path = dir.join(name);
+        p.save_png(&path, 900, 650).map_err(|e| Error::io(&path, e))
+    };
+    let mut fig1 = LinePlot::new(
+        format!("Fig. 1: deviatoric stress, soil biaxial test ({})", r.engine.name()),
+        "axial strain",
+        "(sigma1 - sigma2)/2 (kPa)",
+    );
+    for c in &r.curves {
+        fig1 =
+            fig1.line(format!("{} kPa", c.confining_kpa), c.records.iter().map(|x| (x.axial_strain, x.deviator_kpa())));
+    }
+    png(&fig1, "fig1_deviator.png")?;
+    let fifty =
+        r.curves.iter().min_by(|a, b| (a.confining_kpa - 50.0).abs().total_cmp(&(b.confining_kpa - 50.0).abs()));
+    if let Some(c) = fifty {
+        let fig2 = LinePlot::new(
+            format!("Fig. 2: volumetric strain at {} kPa ({}); dilation negative", c.confining_kpa, r.engine.name()),
+            "axial strain",
+            "volumetric strain (compression +)",
+        )
+        .line(format!("{} kPa", c.confining_kpa), c.records.iter().map(|x| (x.axial_strain, x.volumetric_strain)));
+        png(&fig2, "fig2_volumetric.png")?;
+    }
+    let smax = r.curves.iter().map(|c| c.final_mean_kpa).fold(0.0, f64::max) * 1.1;
+    let fig3 = LinePlot::new(format!("Fig. 3: s-t plot ({})", r.engine.name()), "s (kPa)", "t (kPa)")
+        .markers("residual strength", r.curves.iter().map(|c| (c.final_mean_kpa, c.final_deviator_kpa)))
+        .line(
+            format!("fit: sin phi = {:.3}, phi = {:.2} deg", r.sin_phi, r.phi_deg),
+            [(0.0, 0.0), (smax, r.sin_phi * smax)],
+        )
+        .dashed(format!("paper: sin phi = {}", paper::SIN_PHI), [(0.0, 0.0), (smax, paper::SIN_PHI * smax)]);
+    png(&fig3, "fig3_s_t.png")?;
+    let grading = LinePlot::new("Grading of the specimen", "diameter (mm)", "fraction larger (by number)")
+        .markers("specimen", r.grading.iter().map(|g| (g.0 * 1e3, g.1)))
+        .line("fractal law, D = 1.3", r.grading.iter().map(|g| (g.0 * 1e3, g.2)));
+    png(&grading, "grading.png")?;
+    Ok(())
+}

@@ -1,0 +1,77 @@
+//! The soil specimen and the biaxial test at reduced size (SPEC §4.1).
+
+use soilbag::lab::soil_biaxial::{run_biaxial, BiaxialConfig};
+use soilbag::lab::specimen::{draw_diameters, pack, FractalGrading, SpecimenConfig};
+use soilbag::rng::Rng;
+use soilbag::{EngineKind, Error};
+
+#[test]
+fn drawn_diameters_follow_the_fractal_law() {
+    let mut cfg = SpecimenConfig::paper();
+    cfg.width = 0.3;
+    cfg.height = 0.3;
+    let d = draw_diameters(&cfg, &mut Rng::new(3));
+    assert!(d.len() > 10_000, "{} disks", d.len());
+    let g = FractalGrading::paper();
+    assert!(d.iter().all(|&x| x >= g.dmin && x <= g.dmax));
+    // Kolmogorov-Smirnov distance of the number fraction larger than d (1% critical value
+    // for n > 10,000 is 0.016).
+    let mut sorted = d.clone();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len() as f64;
+    let ks = sorted
+        .iter()
+        .enumerate()
+        .map(|(k, &x)| ((1.0 - k as f64 / n) - g.fraction_larger(x)).abs())
+        .fold(0.0, f64::max);
+    assert!(ks < 0.016, "KS distance {ks}");
+    // The law itself: the fraction larger than d scales as d^-D away from the upper cut.
+    assert!((g.fraction_larger(g.dmin) - 1.0).abs() < 1e-12 && g.fraction_larger(g.dmax).abs() < 1e-12);
+}
+
+#[test]
+fn packing_reaches_the_porosity_or_says_why_not() {
+    let mut cfg = SpecimenConfig::paper();
+    cfg.width = 0.05;
+    cfg.height = 0.1;
+    cfg.porosity = 0.17;
+    let s = pack(&cfg).unwrap();
+    assert!((s.porosity - 0.17).abs() < 0.005, "porosity {}", s.porosity);
+    cfg.porosity = 0.10;
+    match pack(&cfg) {
+        Err(Error::NotReached { what, detail }) => {
+            assert!(what.contains("porosity 0.1"), "{what}");
+            assert!(detail.contains("overlap"), "{detail}");
+        }
+        other => panic!("expected NotReached, got {:?}", other.map(|s| s.porosity)),
+    }
+}
+
+#[test]
+fn biaxial_test_holds_the_confining_stress_dilates_and_fits_a_friction_line() {
+    let mut cfg = BiaxialConfig::quick(EngineKind::Reference);
+    cfg.confining_kpa = vec![25.0, 50.0, 100.0];
+    cfg.quiet = true;
+    let r = run_biaxial(&cfg, None).unwrap();
+    for c in &r.curves {
+        assert!(
+            c.side_stress_error < 0.02,
+            "{} kPa: side stress off by {:.2}%",
+            c.confining_kpa,
+            100.0 * c.side_stress_error
+        );
+        let last = c.records.last().unwrap();
+        assert!(
+            last.volumetric_strain < 0.0,
+            "{} kPa: no dilation (volumetric strain {})",
+            c.confining_kpa,
+            last.volumetric_strain
+        );
+        assert!(c.peak_deviator_kpa > c.final_deviator_kpa, "{} kPa: no peak above the residual", c.confining_kpa);
+        assert!(c.inertial_number < 1e-3, "not quasi-static: I = {}", c.inertial_number);
+    }
+    // Strength grows with the confining pressure, on a line through the origin.
+    assert!(r.curves.windows(2).all(|w| w[1].final_deviator_kpa > w[0].final_deviator_kpa));
+    assert!(r.fit_r2 >= 0.95, "R2 = {}", r.fit_r2);
+    assert!(r.sin_phi > 0.1 && r.sin_phi < 0.6, "sin phi = {}", r.sin_phi);
+}
