@@ -2,4 +2,6 @@
 
 pub mod bag;
 pub mod soil_biaxial;
+pub mod soilbag;
 pub mod specimen;
+pub mod theory;

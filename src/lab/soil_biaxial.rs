@@ -74,7 +74,7 @@ impl Loading {
 
     /// Servo control holding `target` (Pa).
     pub fn servo(&self, target: f64) -> WallControl {
-        WallControl::Servo(Servo { target_stress: target, alpha: self.servo_alpha, max_speed: self.servo_max_speed })
+        WallControl::Servo(Servo::new(target, self.servo_alpha, self.servo_max_speed))
     }
 }
 

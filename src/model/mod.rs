@@ -264,6 +264,9 @@ impl Model {
                     return Err(Error::invalid(format!("walls[{k}].servo.alpha"), s.alpha, "0 < alpha <= 1"));
                 }
                 check_positive(format!("walls[{k}].servo.max_speed"), s.max_speed)?;
+                if let Some(k_s) = s.stiffness {
+                    check_positive(format!("walls[{k}].servo.stiffness"), k_s)?;
+                }
             }
         }
         let s = &self.settings;

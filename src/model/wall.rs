@@ -17,7 +17,8 @@ pub enum WallControl {
 }
 
 /// Servo control: `v = G (sigma_measured - sigma_target)` away from the specimen, with
-/// `G = alpha A / (sum of contact kn on the wall * dt)` and the speed capped (SPEC 4.1).
+/// `G = alpha A / (k dt)` and the speed capped (SPEC 4.1). `k` is the sum of the normal
+/// stiffnesses of the wall's contacts (`kn Nc`) unless `stiffness` overrides it.
 #[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Servo {
     /// Target compressive stress (Pa).
@@ -26,6 +27,16 @@ pub struct Servo {
     pub alpha: f64,
     /// Largest wall speed (m/s).
     pub max_speed: f64,
+    /// The stiffness the wall meets (N/m per metre), when the wall's own contacts overstate
+    /// it: a bag of many tiny disks on a wall sums to far more than the soil behind it offers.
+    pub stiffness: Option<f64>,
+}
+
+impl Servo {
+    /// A servo with the gain from the wall's contacts.
+    pub fn new(target_stress: f64, alpha: f64, max_speed: f64) -> Self {
+        Servo { target_stress, alpha, max_speed, stiffness: None }
+    }
 }
 
 /// The length over which a wall's force is spread to give its stress.

@@ -1,0 +1,94 @@
+//! The main job: biaxial compression of the paper's soilbag (§4, Figs. 8-10), its strength
+//! at bag breakage beside the Matsuoka-Liu theory, and the same soil without a bag.
+//!
+//! `cargo run --release --example soilbag_biaxial -- [--engine rapier|reference|both]
+//!  [--confining 25,50,75,100] [--preset paper|quick] [--out DIR] [--soil-summary FILE]`
+
+use soilbag::cli::{fail, Args};
+use soilbag::lab::soilbag::{run_soilbag, write_soilbag_outputs, SoilbagConfig};
+use soilbag::EngineKind;
+
+const USAGE: &str = "soilbag_biaxial [--engine rapier|reference|both] [--confining 25,50,75,100] \
+                     [--preset paper|quick] [--out DIR] [--soil-summary FILE]";
+
+fn main() {
+    let args = Args::from_env(&["engine", "confining", "preset", "out", "soil-summary"], &[], USAGE);
+    let engines = match args.get("engine").unwrap_or("rapier") {
+        "both" => vec![EngineKind::Reference, EngineKind::Rapier],
+        s => vec![EngineKind::parse(s).unwrap_or_else(|e| fail(&format!("{e} (or both)")))],
+    };
+    let preset = args.preset(&["paper", "quick"]).to_string();
+    let confining: Vec<f64> = match args.get("confining") {
+        None => vec![50.0],
+        Some(s) => s
+            .split(',')
+            .map(|x| {
+                x.trim().parse::<f64>().unwrap_or_else(|_| fail(&format!("--confining: '{x}' is not a number (kPa)")))
+            })
+            .collect(),
+    };
+    let measured_phi = args.get("soil-summary").map(|path| {
+        let text = std::fs::read_to_string(path).unwrap_or_else(|e| fail(&format!("--soil-summary {path}: {e}")));
+        let v: serde_json::Value =
+            serde_json::from_str(&text).unwrap_or_else(|e| fail(&format!("--soil-summary {path}: {e}")));
+        v.get("phi_deg")
+            .and_then(|p| p.as_f64())
+            .unwrap_or_else(|| fail(&format!("--soil-summary {path}: no number 'phi_deg'")))
+    });
+    let out_root = std::path::PathBuf::from(args.get("out").unwrap_or("out/soilbag_biaxial"));
+    for engine in engines {
+        let mut cfg = if preset == "paper" { SoilbagConfig::paper(engine) } else { SoilbagConfig::quick(engine) };
+        cfg.confining_kpa = confining.clone();
+        let out = out_root.join(engine.name());
+        eprintln!(
+            "soilbag biaxial test: {} preset, {} engine, B = {} m, H = {} m, sigma2 = {:?} kPa; outputs in {}",
+            cfg.preset,
+            engine.name(),
+            cfg.bag_b,
+            cfg.bag_h,
+            cfg.confining_kpa,
+            out.display()
+        );
+        let bagged = run_soilbag(&cfg, Some(&out)).unwrap_or_else(|e| fail(&e.to_string()));
+        let mut plain = cfg.clone();
+        plain.with_bag = false;
+        plain.max_strain = 0.15;
+        let nobag = run_soilbag(&plain, Some(&out)).unwrap_or_else(|e| fail(&e.to_string()));
+        let extra = measured_phi.map(|p| (p, "measured"));
+        write_soilbag_outputs(&bagged, &out, extra, Some(&nobag)).unwrap_or_else(|e| fail(&e.to_string()));
+        write_soilbag_outputs(&nobag, &out.join("no_bag"), None, None).unwrap_or_else(|e| fail(&e.to_string()));
+        let s = bagged.summary();
+        println!(
+            "\n{} engine, {} preset: {} soil disks, {} bag disks, dt = {:.3e} s{}",
+            engine.name(),
+            cfg.preset,
+            s.n_soil_particles,
+            s.n_bag_particles,
+            s.dt,
+            if s.density_scaling { " (bag density scaled)" } else { "" }
+        );
+        println!(
+            "{:>9} {:>14} {:>14} {:>12} {:>14} {:>14}",
+            "s2 (kPa)", "s1 break (kPa)", "theory (kPa)", "strain", "no bag s1 pk", "max T (N/m)"
+        );
+        for (k, c) in bagged.curves.iter().enumerate() {
+            let peak_nobag = nobag.curves[k].records.iter().map(|r| r.sigma1_kpa).fold(0.0, f64::max);
+            println!(
+                "{:>9} {:>14.2} {:>14.2} {:>12.4} {:>14.2} {:>14.1}{}",
+                c.confining_kpa,
+                c.sigma1_at_break_kpa,
+                s.theory_sigma1_kpa[k],
+                c.axial_strain_at_break,
+                peak_nobag,
+                c.max_tension_n_per_m,
+                if c.broke { "" } else { "  (bag did not break)" }
+            );
+        }
+        println!(
+            "theory with phi = {} deg (Kp = {:.3}); wall time {:.1} s",
+            s.phi_deg_used,
+            s.kp,
+            s.wall_seconds + nobag.wall_seconds
+        );
+    }
+}
