@@ -21,31 +21,32 @@ pub fn soil_model(kn: f64, ks: f64, mu: f64, density: f64) -> Model {
     Model::new(groups, pairs)
 }
 
-/// A dense box of about `n` soil disks (radii uniform in 0.8-2 mm) on a jittered square
-/// lattice whose neighbours overlap slightly, inside four walls; paper soil parameters.
-/// Returns the model and the box size (m).
+/// A dense box of `n` soil disks (radii 1.1-1.3 mm) on a hexagonal lattice whose
+/// neighbours overlap slightly (about three contacts per disk), inside four walls; paper
+/// soil parameters. Returns the model and the box width (m).
 pub fn dense_box(n: usize, seed: u64) -> Result<(Model, f64)> {
     let mut m = soil_model(1e8, 1e8, 0.2, 2160.0);
     let mut rng = Rng::new(seed);
-    let side = (n as f64).sqrt().ceil() as usize;
-    let rmax = 2.0e-3;
-    let pitch = 2.0 * rmax * 0.985;
-    let size = side as f64 * pitch;
+    let cols = ((n as f64) * 2.0 / 3f64.sqrt()).sqrt().ceil() as usize;
+    let pitch = 2.0 * 1.2e-3 * 0.995;
+    let row_height = pitch * 3f64.sqrt() / 2.0;
     let mut count = 0;
-    'outer: for row in 0..side {
-        for col in 0..side {
+    let mut row = 0;
+    while count < n {
+        for col in 0..cols {
             if count == n {
-                break 'outer;
+                break;
             }
-            let r = rng.range(0.8e-3, rmax);
-            let jitter = (pitch - 2.0 * r).max(0.0) * 0.5;
-            let x = (col as f64 + 0.5) * pitch + rng.range(-jitter, jitter);
-            let y = (row as f64 + 0.5) * pitch + rng.range(-jitter, jitter);
-            m.add_disk(vec2(x, y), r, SOIL);
+            let shift = if row % 2 == 1 { 0.5 * pitch } else { 0.0 };
+            let x = (col as f64 + 0.5) * pitch + shift;
+            let y = (row as f64 + 0.5) * row_height + 0.5 * pitch - 0.5 * row_height;
+            m.add_disk(vec2(x, y), rng.range(1.1e-3, 1.3e-3), SOIL);
             count += 1;
         }
+        row += 1;
     }
-    let top = (count as f64 / side as f64).ceil() * pitch;
-    m.add_box_walls(0.0, size, 0.0, top, 0.1 * size, WALL)?;
-    Ok((m, size))
+    let width = (cols as f64 + 0.5) * pitch;
+    let height = (row as f64 - 1.0) * row_height + pitch;
+    m.add_box_walls(0.0, width, 0.0, height, 0.1 * width, WALL)?;
+    Ok((m, width))
 }
