@@ -23,7 +23,7 @@ pub mod rng;
 pub mod scenes;
 
 pub use dynamics::World;
-pub use engine::{Engine, EngineKind, ReferenceEngine};
+pub use engine::{Engine, EngineKind, RapierEngine, ReferenceEngine};
 pub use error::{Error, Result};
 pub use math::{vec2, Vec2};
 pub use model::Model;

@@ -3,8 +3,10 @@
 //! compute forces with the same force layer; they differ in neighbour search and
 //! integration.
 
+pub mod rapier;
 mod reference;
 
+pub use rapier::RapierEngine;
 pub use reference::ReferenceEngine;
 
 use crate::dynamics::World;
@@ -43,12 +45,7 @@ impl EngineKind {
     pub fn build(self, model: &Model) -> Result<Box<dyn Engine>> {
         Ok(match self {
             EngineKind::Reference => Box::new(ReferenceEngine::new(model)?),
-            EngineKind::Rapier => {
-                return Err(crate::Error::NotReached {
-                    what: "the Rapier engine".into(),
-                    detail: "it is not built yet; use the reference engine".into(),
-                })
-            }
+            EngineKind::Rapier => Box::new(RapierEngine::new(model)?),
         })
     }
 }

@@ -5,7 +5,7 @@ use soilbag::EngineKind;
 
 /// The engines every physics test runs on.
 pub fn engines() -> Vec<EngineKind> {
-    vec![EngineKind::Reference]
+    vec![EngineKind::Reference, EngineKind::Rapier]
 }
 
 /// Relative difference `|a - b| / |b|`.

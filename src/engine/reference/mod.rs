@@ -65,6 +65,9 @@ impl ReferenceEngine {
         self.list.rebuilds
     }
 
+    /// Symplectic Euler with Rapier's exact operation order (its staged solver computes
+    /// `force * inv_mass * dt` and `inv_inertia * torque * dt`, adds them to the velocities,
+    /// then `x += v * dt`), so both engines produce the same bits from the same forces.
     fn integrate(&mut self) -> Result<()> {
         let dt = self.world.dt();
         let w = &mut self.world;
@@ -80,7 +83,8 @@ impl ReferenceEngine {
                 p.vel[i].y += f.y * inv_m * dt;
             }
             if !fix.rotation {
-                p.omega[i] += w.torque[i] / p.inertia[i] * dt;
+                let inv_i = 1.0 / p.inertia[i];
+                p.omega[i] += inv_i * w.torque[i] * dt;
             }
             let v = p.vel[i];
             p.pos[i] += v * dt;
