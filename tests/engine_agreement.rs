@@ -1,0 +1,77 @@
+//! The two engines run the same scenes and must agree: positions after 500 steps of a small
+//! mixed scene, and the wall-stress curves of a short biaxial-style compression.
+
+use soilbag::scenes::{biaxial_box, mixed_scene};
+use soilbag::{Engine, EngineKind, Model};
+
+fn build(kind: EngineKind, m: &Model) -> Box<dyn Engine> {
+    kind.build(m).unwrap()
+}
+
+fn max_position_difference(a: &dyn Engine, b: &dyn Engine) -> f64 {
+    let (pa, pb) = (&a.world().particles.pos, &b.world().particles.pos);
+    pa.iter().zip(pb).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max)
+}
+
+#[test]
+fn small_mixed_scene_positions_agree_after_500_steps() {
+    let m = mixed_scene(3).unwrap();
+    let mut reference = build(EngineKind::Reference, &m);
+    let mut rapier = build(EngineKind::Rapier, &m);
+    let (mut contacts, mut wall_contacts) = (0, 0);
+    for _ in 0..500 {
+        reference.step().unwrap();
+        rapier.step().unwrap();
+        contacts += reference.world().contacts.len();
+        wall_contacts += reference.world().wall_contacts.len();
+    }
+    let diff = max_position_difference(reference.as_ref(), rapier.as_ref());
+    let (wr, wp) = (reference.world(), rapier.world());
+    let omega_diff = wr.particles.omega.iter().zip(&wp.particles.omega).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let bond_diff = wr.bonds.fn_.iter().zip(&wp.bonds.fn_).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    println!(
+        "mixed scene, 500 steps (dt = {:.3e} s): max position difference {diff:e} m, max spin difference {omega_diff:e} \
+         rad/s, max bond normal-force difference {bond_diff:e} N/m; contact-steps {contacts}, wall contact-steps {wall_contacts}",
+        wr.dt()
+    );
+    // The scene must exercise contacts, wall contacts and bonds, or the agreement says little.
+    assert!(contacts > 0 && wall_contacts > 0, "no contacts: {contacts}, wall contacts: {wall_contacts}");
+    assert!(wr.bonds.fn_.iter().any(|f| f.abs() > 0.0), "the chain carries no force");
+    assert!(diff < 1e-9, "positions differ by {diff:e} m");
+}
+
+#[test]
+fn biaxial_compression_wall_stresses_agree_within_two_percent() {
+    let m = biaxial_box(20, 15, 7, 0.1, 2e5, false).unwrap();
+    let mut engines = [build(EngineKind::Reference, &m), build(EngineKind::Rapier, &m)];
+    let every = 50;
+    let records = 80;
+    let mut curves = [Vec::new(), Vec::new()];
+    for _ in 0..records {
+        for (e, curve) in engines.iter_mut().zip(&mut curves) {
+            e.run(every).unwrap();
+            let w = e.world();
+            curve.push((0..4).map(|k| w.wall_stress(k)).collect::<Vec<f64>>());
+        }
+    }
+    let dt = engines[0].world().dt();
+    let mut worst = 0.0_f64;
+    for k in 0..4 {
+        let max = curves[0].iter().map(|s| s[k].abs()).fold(0.0, f64::max);
+        println!("wall {k}: max stress {max:e} Pa, final {:e} Pa", curves[0].last().unwrap()[k]);
+        assert!(max > 0.0, "wall {k} never carried a load");
+        for (r, (a, b)) in curves[0].iter().zip(&curves[1]).enumerate() {
+            let d = (a[k] - b[k]).abs() / max;
+            worst = worst.max(d);
+            assert!(d <= 0.02, "wall {k}, record {r}: stress {:e} Pa vs {:e} Pa (max {max:e})", a[k], b[k]);
+        }
+    }
+    let top = curves[0].last().unwrap()[1];
+    println!(
+        "biaxial, 300 disks, {} steps (dt = {dt:.3e} s, top wall moved {:.3e} m): final top stress {top:.4e} Pa, \
+         max wall-stress difference {worst:e} of each wall's max stress; max position difference {:e} m",
+        every * records,
+        0.1 * dt * (every * records) as f64,
+        max_position_difference(engines[0].as_ref(), engines[1].as_ref())
+    );
+}
