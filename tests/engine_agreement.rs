@@ -75,3 +75,54 @@ fn biaxial_compression_wall_stresses_agree_within_two_percent() {
         max_position_difference(engines[0].as_ref(), engines[1].as_ref())
     );
 }
+
+/// A disk fast enough to cover more than the prediction distance per step (relative to a
+/// disk at rest) still hits it on the same step as in the reference engine: the Rapier
+/// engine refreshes its pair set when the prediction distance does not cover a step. The
+/// prediction distance (the skin) is made small so that the collision stays gentle.
+#[test]
+fn a_disk_faster_than_the_prediction_distance_still_collides() {
+    use soilbag::scenes::{soil_model, SOIL};
+    use soilbag::{vec2, RapierEngine, ReferenceEngine};
+    let r = 1e-3;
+    let mut m = soil_model(1e8, 1e8, 0.0, 2160.0);
+    let a = m.add_disk(vec2(0.0, 0.0), r, SOIL);
+    m.add_disk(vec2(0.02, 0.0), r, SOIL);
+    m.settings.skin = Some(0.02 * r);
+    let dt = ReferenceEngine::new(&m).unwrap().world().dt();
+    // 0.05 r per step: more than the prediction distance (and the reference engine's skin).
+    m.particles.vel[a] = vec2(0.05 * r / dt, 0.0);
+    let mut reference = ReferenceEngine::new(&m).unwrap();
+    let mut rapier = RapierEngine::new(&m).unwrap();
+    let mut touched = 0;
+    for _ in 0..600 {
+        reference.step().unwrap();
+        rapier.step().unwrap();
+        touched += reference.world().contacts.len();
+        assert_eq!(reference.world().contacts.len(), rapier.world().contacts.len());
+    }
+    assert!(touched > 0, "the disks never touched");
+    assert!(rapier.refreshes() > 0);
+    assert!(reference.world().particles.vel[1].x > 0.0, "the struck disk did not move");
+    let diff = max_position_difference(&reference, &rapier);
+    assert!(diff < 1e-9, "positions differ by {diff:e} m");
+}
+
+/// Disks grown and pushed through `world_mut` (as the specimen packing does) are seen by the
+/// Rapier engine too.
+#[test]
+fn changes_through_world_mut_reach_both_engines() {
+    let m = mixed_scene(5).unwrap();
+    let mut engines = [build(EngineKind::Reference, &m), build(EngineKind::Rapier, &m)];
+    for e in engines.iter_mut() {
+        e.run(100).unwrap();
+        let w = e.world_mut();
+        for k in 0..20 {
+            w.particles.radius[k] *= 1.05;
+            w.particles.vel[k].y += 0.1;
+        }
+        e.run(300).unwrap();
+    }
+    let diff = max_position_difference(engines[0].as_ref(), engines[1].as_ref());
+    assert!(diff < 1e-9, "positions differ by {diff:e} m");
+}
