@@ -127,7 +127,7 @@ pub fn biaxial_box(
         m.walls[1].translate(vec2(0.0, 1.0e-3));
     }
     m.walls[1].control = WallControl::Velocity(vec2(0.0, -top_speed));
-    let servo = Servo { target_stress: side_stress, alpha: 0.5, max_speed: 0.05 };
+    let servo = Servo::new(side_stress, 0.5, 0.05);
     m.walls[2].control = WallControl::Servo(servo);
     m.walls[3].control = WallControl::Servo(servo);
     Ok(m)

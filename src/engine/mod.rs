@@ -58,9 +58,9 @@ pub trait Engine: Send {
     /// The current state.
     fn world(&self) -> &World;
 
-    /// The state, to change wall controls, external forces or pair parameters between
-    /// steps. Disk kinematics (positions, velocities) belong to the engine: changes to them
-    /// here are not seen by every engine.
+    /// The state, to change wall controls, external forces, pair parameters, or disks'
+    /// positions, velocities, radii and masses between steps; every engine takes the changes
+    /// up before its next step.
     fn world_mut(&mut self) -> &mut World;
 
     /// Advances one time step.

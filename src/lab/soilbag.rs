@@ -315,7 +315,10 @@ pub struct SoilbagCurve {
     pub broke: bool,
     /// Axial strain at the first break.
     pub axial_strain_at_break: f64,
-    /// Largest record-averaged sigma1 up to the first break (kPa): the strength.
+    /// Axial strain at the peak of sigma1.
+    pub axial_strain_at_peak: f64,
+    /// The strength: the peak of record-averaged sigma1 (kPa), reached at or just after the
+    /// first break.
     pub sigma1_at_break_kpa: f64,
     /// `(sigma1 - sigma2)/2` with that sigma1 (kPa).
     pub deviator_at_break_kpa: f64,
@@ -471,15 +474,19 @@ pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option
         Some(k) => k as f64 * strain_per_step,
         None => records.last().map(|r| r.axial_strain).unwrap_or(0.0),
     };
-    let upto: Vec<&SoilbagRecord> =
-        records.iter().filter(|r| r.axial_strain <= strain_at_break + cfg.loading.record_strain).collect();
-    let best = upto.iter().max_by(|a, b| a.sigma1_kpa.total_cmp(&b.sigma1_kpa)).copied().copied();
-    let (sigma1_at_break, deviator_at_break) = best.map(|r| (r.sigma1_kpa, r.deviator_kpa())).unwrap_or((0.0, 0.0));
+    // The bag fails progressively: the first bond break comes at or just before the peak of
+    // sigma1, and the run stops once sigma1 has fallen well below that peak. The strength is
+    // that peak, as in the paper ("the deviatoric stresses at the bag broken points ... the
+    // peak values").
+    let best = records.iter().max_by(|a, b| a.sigma1_kpa.total_cmp(&b.sigma1_kpa)).copied();
+    let (sigma1_at_break, deviator_at_break, strain_at_peak) =
+        best.map(|r| (r.sigma1_kpa, r.deviator_kpa(), r.axial_strain)).unwrap_or((0.0, 0.0, 0.0));
     Ok(SoilbagCurve {
         confining_kpa,
         records,
         broke,
         axial_strain_at_break: strain_at_break,
+        axial_strain_at_peak: strain_at_peak,
         sigma1_at_break_kpa: sigma1_at_break,
         deviator_at_break_kpa: deviator_at_break,
         max_tension_n_per_m: max_tension,
