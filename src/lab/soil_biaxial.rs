@@ -232,11 +232,18 @@ pub struct BiaxialResult {
     pub wall_seconds: f64,
 }
 
-/// Consolidates `engine`'s specimen isotropically to `target` (Pa) with servo walls.
-pub fn consolidate(engine: &mut dyn Engine, loading: &Loading, target: f64, walls: [usize; 4]) -> Result<u64> {
-    for w in walls {
-        engine.world_mut().set_wall_control(w, loading.servo(target));
+/// Consolidates `engine`'s specimen isotropically to `target` (Pa): gives each wall its
+/// servo control and runs until every wall's stress is settled at the target.
+pub fn consolidate(
+    engine: &mut dyn Engine,
+    loading: &Loading,
+    target: f64,
+    servos: &[(usize, WallControl)],
+) -> Result<u64> {
+    for &(w, control) in servos {
+        engine.world_mut().set_wall_control(w, control);
     }
+    let walls: Vec<usize> = servos.iter().map(|s| s.0).collect();
     let start = engine.world().step;
     // Settled: every wall within tolerance at several checks in a row, and the disks
     // moving slower than 1 mm/s on average.
@@ -281,7 +288,8 @@ pub fn run_pressure(
     let mut model = specimen.clone();
     model.settings.local_damping = cfg.loading.local_damping;
     let mut e = cfg.engine.build(&model)?;
-    let consolidation_steps = consolidate(e.as_mut(), &cfg.loading, sigma_c, [BOTTOM, TOP, LEFT, RIGHT])?;
+    let servos = [BOTTOM, TOP, LEFT, RIGHT].map(|w| (w, cfg.loading.servo(sigma_c)));
+    let consolidation_steps = consolidate(e.as_mut(), &cfg.loading, sigma_c, &servos)?;
     let (h0, w0) = (e.world().wall_span(LEFT), e.world().wall_span(TOP));
     let area_disks = e.world().particles.area();
     let consolidated_porosity = 1.0 - area_disks / (h0 * w0);

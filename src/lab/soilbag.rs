@@ -198,7 +198,8 @@ pub fn build_soilbag(cfg: &SoilbagConfig, sigma2: f64) -> Result<SoilbagModel> {
     let mut m = specimen.model.clone();
     m.settings.local_damping = cfg.loading.local_damping;
     let mut e = ReferenceEngine::new(&m)?;
-    consolidate(&mut e, &cfg.loading, sigma2, [BOTTOM, TOP, LEFT, RIGHT])?;
+    let servos = [BOTTOM, TOP, LEFT, RIGHT].map(|w| (w, cfg.loading.servo(sigma2)));
+    consolidate(&mut e, &cfg.loading, sigma2, &servos)?;
     let w = e.world();
     let (x0, x1) = (w.walls[LEFT].a.x, w.walls[RIGHT].a.x);
     let (y0, y1) = (w.walls[BOTTOM].a.y, w.walls[TOP].a.y);
@@ -363,13 +364,8 @@ pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option
         }
         WallControl::Servo(s)
     };
-    for w in walls {
-        let span = e.world().wall_span(w);
-        e.world_mut().set_wall_control(w, servo(sigma2, span));
-    }
-    let mut loading = cfg.loading.clone();
-    loading.consolidation_tolerance = loading.consolidation_tolerance.max(0.02);
-    consolidate_with(e.as_mut(), &loading, sigma2, &walls)?;
+    let servos = walls.map(|w| (w, servo(sigma2, e.world().wall_span(w))));
+    consolidate(e.as_mut(), &cfg.loading, sigma2, &servos)?;
     let h0 = e.world().wall_span(LEFT);
     let v = 0.5 * cfg.loading.strain_rate * h0;
     e.world_mut().set_wall_control(TOP, WallControl::Velocity(vec2(0.0, -v)));
@@ -503,17 +499,6 @@ pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option
     })
 }
 
-/// Consolidation with the walls' controls already set (the soilbag's servo gains differ
-/// from the plain ones).
-fn consolidate_with(engine: &mut dyn Engine, loading: &Loading, target: f64, walls: &[usize; 4]) -> Result<u64> {
-    let controls: Vec<WallControl> = walls.iter().map(|&w| engine.world().walls[w].control).collect();
-    let steps = consolidate(engine, loading, target, *walls);
-    for (&w, c) in walls.iter().zip(controls) {
-        engine.world_mut().set_wall_control(w, c);
-    }
-    steps
-}
-
 /// The result of a soilbag campaign.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SoilbagResult {
@@ -552,7 +537,7 @@ pub struct SoilbagSummary {
     pub with_bag: bool,
     /// Confining pressures (kPa).
     pub confining_kpa: Vec<f64>,
-    /// Strength: sigma1 at the first bond break (kPa).
+    /// Strength: the peak sigma1, which comes with the bag's breakage (kPa).
     pub sigma1_at_break_kpa: Vec<f64>,
     /// `(sigma1 - sigma2)/2` there (kPa).
     pub deviator_at_break_kpa: Vec<f64>,
