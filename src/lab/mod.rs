@@ -1,4 +1,6 @@
 //! The paper's laboratory tests, each a module with a config in and a result out.
 
 pub mod bag;
+pub mod bag_friction;
+pub mod bag_tensile;
 pub mod specimen;

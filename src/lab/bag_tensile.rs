@@ -1,0 +1,366 @@
+//! The bag tensile test (SPEC §4.2, paper §2.2 and Fig. 4): a straight bonded strip pulled
+//! apart at its two end disks at a slow constant rate until a bond breaks.
+//!
+//! The tension T (N per metre of thickness) is measured as the reaction on the pulled end
+//! disks and checked against the bond forces; strain is the elongation over the initial
+//! distance between the pulled disks.
+
+use std::path::Path;
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::contact::store::pair_key;
+use crate::engine::EngineKind;
+use crate::error::{check_non_negative, check_positive, Error, Result};
+use crate::lab::bag::{add_chain, paper_bond, BagSpacing, ChainSpec};
+use crate::math::vec2;
+use crate::model::{BondParams, ContactParams, Fixity, Group, GroupId, Model, PairTable};
+use crate::output::{ensure_dir, fit_line, write_csv, write_json, Progress};
+use crate::paper;
+use crate::plot::LinePlot;
+
+/// The group of the strip's disks.
+const BAG: GroupId = GroupId(0);
+
+/// What tensile test to run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TensileConfig {
+    /// Initial distance between the centres of the two pulled end disks (m).
+    pub length: f64,
+    /// Radius of the bag disks (m).
+    pub disk_radius: f64,
+    /// Spacing rule of the strip.
+    pub spacing: BagSpacing,
+    /// Bond parameters.
+    pub bond: BondParams,
+    /// Speed of each pulled end (m/s); the ends move apart at twice this.
+    pub pull_speed: f64,
+    /// A point of the curve is recorded every this much strain.
+    pub record_strain_interval: f64,
+    /// How much further to pull after the first break, to show the drop (strain).
+    pub post_break_strain: f64,
+    /// Local damping coefficient.
+    pub local_damping: f64,
+    /// Which engine runs it.
+    pub engine: EngineKind,
+    /// No progress lines.
+    pub quiet: bool,
+}
+
+impl TensileConfig {
+    /// The paper's strip: 0.2 mm disks at spacing = radius, bonds 1e7 N/m/m and 400 N/m,
+    /// 20 mm long (201 disks; the paper does not give the length), pulled at 2.5 mm/s per
+    /// end: the elastic wave crosses the strip about 7700 times per unit strain.
+    pub fn paper() -> Self {
+        TensileConfig {
+            length: 0.02,
+            disk_radius: 0.5 * paper::BAG_DIAMETER,
+            spacing: BagSpacing::Overlapping,
+            bond: paper_bond(),
+            pull_speed: 2.5e-3,
+            record_strain_interval: 0.002,
+            post_break_strain: 0.01,
+            local_damping: paper::LOCAL_DAMPING,
+            engine: EngineKind::Reference,
+            quiet: false,
+        }
+    }
+
+    /// A short strip (4 mm, 41 disks) pulled at 10 mm/s per end, for tests: still about
+    /// 1900 wave crossings per unit strain.
+    pub fn quick() -> Self {
+        TensileConfig { length: 0.004, pull_speed: 1e-2, record_strain_interval: 0.004, ..Self::paper() }
+    }
+
+    /// Checks the fields.
+    pub fn validate(&self) -> Result<()> {
+        check_positive("tensile.length", self.length)?;
+        check_positive("tensile.disk_radius", self.disk_radius)?;
+        check_positive("tensile.pull_speed", self.pull_speed)?;
+        check_positive("tensile.record_strain_interval", self.record_strain_interval)?;
+        check_non_negative("tensile.post_break_strain", self.post_break_strain)?;
+        self.bond.validate("tensile.bond")?;
+        if self.length < 2.0 * self.spacing.distance(self.disk_radius) {
+            return Err(Error::invalid("tensile.length", self.length, "at least two disk spacings"));
+        }
+        Ok(())
+    }
+}
+
+/// One recorded point of the tensile curve.
+#[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TensilePoint {
+    /// Elongation over the initial length between the pulled disks.
+    pub strain: f64,
+    /// Tension from the reactions on the pulled end disks (N/m).
+    pub tension: f64,
+    /// Mean tension of the intact bonds (N/m), as a check of the reaction.
+    pub bond_tension: f64,
+}
+
+/// What the tensile test measured.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TensileResult {
+    /// The engine that ran it.
+    pub engine: EngineKind,
+    /// The configuration.
+    pub config: TensileConfig,
+    /// The T-strain curve, up to a little after the break.
+    pub curve: Vec<TensilePoint>,
+    /// Number of disks in the strip.
+    pub disks: usize,
+    /// Actual centre spacing (m).
+    pub spacing: f64,
+    /// Initial distance between the pulled disks (m).
+    pub initial_length: f64,
+    /// Slope of a line fitted to T vs strain below 90 % of the strength (N/m).
+    pub stiffness: f64,
+    /// Intercept of that line (N/m); ideally zero.
+    pub stiffness_intercept: f64,
+    /// R² of that line.
+    pub linearity_r2: f64,
+    /// The closed-form stiffness `kn x spacing` (N/m).
+    pub analytic_stiffness: f64,
+    /// Largest tension before the first bond broke (N/m).
+    pub strength: f64,
+    /// Strain when the first bond broke.
+    pub strain_at_break: f64,
+    /// Normal force the first broken bond would have carried (N/m, tension positive).
+    pub first_break_tension: f64,
+    /// Bonds broken by the end of the run.
+    pub bonds_broken: usize,
+    /// True if the strip broke before its tension reached 99 % of the bond strength.
+    pub premature_break: bool,
+    /// Largest |reaction - bond tension| / strength over the loading (the two measures
+    /// of T agree when the pull is quasi-static).
+    pub max_reaction_bond_mismatch: f64,
+    /// Speed of an elastic wave along the strip, `spacing sqrt(kn / m)` (m/s).
+    pub wave_speed: f64,
+    /// How many times that wave crosses the strip per unit strain, `c / (2 v)`.
+    pub wave_crossings_per_unit_strain: f64,
+    /// Time step (s).
+    pub dt: f64,
+    /// Steps run.
+    pub steps: u64,
+    /// Simulated time (s).
+    pub simulated_time: f64,
+    /// Wall-clock time of the run (s).
+    pub wall_seconds: f64,
+}
+
+/// Builds the strip model: one bag group, the chain along the x axis, the end disks
+/// prescribed at `-v` and `+v` and the others given the linear velocity profile of a
+/// uniform stretch, so the pull starts in its steady state and sends no wave down the strip.
+pub fn tensile_model(cfg: &TensileConfig) -> Result<(Model, crate::lab::bag::Chain)> {
+    cfg.validate()?;
+    let mut pairs = PairTable::new(1);
+    pairs.set(BAG, BAG, ContactParams::linear(paper::BAG_KN, paper::BAG_KN / paper::KN_OVER_KS, paper::BAG_MU));
+    let mut m = Model::new(vec![Group { name: "bag".into(), density: paper::DENSITY }], pairs);
+    m.settings.local_damping = cfg.local_damping;
+    let spec = ChainSpec {
+        points: vec![vec2(0.0, 0.0), vec2(cfg.length, 0.0)],
+        closed: false,
+        disk_radius: cfg.disk_radius,
+        spacing: cfg.spacing,
+        bond: cfg.bond,
+        group: BAG,
+    };
+    let chain = add_chain(&mut m, &spec)?;
+    let (first, last) = (chain.first, chain.first + chain.count - 1);
+    for i in chain.disks() {
+        let u = (m.particles.pos[i].x - m.particles.pos[first].x) / chain.length;
+        m.particles.vel[i] = vec2(cfg.pull_speed * (2.0 * u - 1.0), 0.0);
+    }
+    m.particles.fixity[first] = Fixity::FIXED;
+    m.particles.fixity[last] = Fixity::FIXED;
+    m.particles.vel[first] = vec2(-cfg.pull_speed, 0.0);
+    m.particles.vel[last] = vec2(cfg.pull_speed, 0.0);
+    Ok((m, chain))
+}
+
+/// The force before local damping, from the damped force `fd` of a degree of freedom
+/// moving at `v`. The world's force on a prescribed disk includes the damping term
+/// `-alpha |f| sign(v)`, which does not act on a disk whose velocity is prescribed; the
+/// reaction is the undamped force. `fd` has the sign of `f` since `alpha < 1`.
+pub fn undamped(alpha: f64, fd: f64, v: f64) -> f64 {
+    if v == 0.0 || alpha == 0.0 {
+        fd
+    } else if fd * v > 0.0 {
+        fd / (1.0 - alpha)
+    } else {
+        fd / (1.0 + alpha)
+    }
+}
+
+/// Runs the tensile test.
+pub fn run_tensile(cfg: &TensileConfig) -> Result<TensileResult> {
+    let start = Instant::now();
+    let (model, chain) = tensile_model(cfg)?;
+    let mut engine = cfg.engine.build(&model)?;
+    let (left, right) = (chain.first, chain.first + chain.count - 1);
+    let l0 = chain.length;
+    let alpha = cfg.local_damping;
+    let dt = engine.world().dt();
+    let mass = engine.world().particles.mass[left];
+    let wave_speed = chain.spacing * (cfg.bond.kn / mass).sqrt();
+    let crossings = wave_speed / (2.0 * cfg.pull_speed);
+    // The end bonds, to compare the reaction with the force in the bond it comes from.
+    let bond_index = |a: usize, b: usize| {
+        let w = engine.world();
+        (0..w.bonds.len()).find(|&k| pair_key(w.bonds.i[k] as usize, w.bonds.j[k] as usize) == pair_key(a, b))
+    };
+    let (left_bond, right_bond) = (bond_index(left, left + 1), bond_index(right - 1, right));
+    let expected_break = cfg.bond.tensile_strength / chain.analytic_stiffness(&cfg.bond);
+    let max_steps = (3.0 * expected_break * l0 / (2.0 * cfg.pull_speed) / dt).ceil() as u64 + 10;
+    let mut progress = Progress::new(format!("tensile {}", cfg.engine.name()), cfg.quiet);
+
+    let mut curve = Vec::new();
+    let (mut strength, mut strain_at_break, mut first_break_tension) = (0.0f64, None::<f64>, 0.0);
+    let (mut mismatch, mut next_record) = (0.0f64, 0.0f64);
+    let mut last_intact: Option<TensilePoint> = None;
+    let mut steps = 0u64;
+    loop {
+        // The forces of a step come from the positions at its start: pair them with that
+        // strain.
+        let strain = {
+            let p = &engine.world().particles;
+            (p.pos[right].x - p.pos[left].x) / l0 - 1.0
+        };
+        engine.step()?;
+        steps += 1;
+        let w = engine.world();
+        let p = &w.particles;
+        let t_left = undamped(alpha, w.force[left].x, p.vel[left].x);
+        let t_right = -undamped(alpha, w.force[right].x, p.vel[right].x);
+        let tension = 0.5 * (t_left + t_right);
+        let broken = !w.bonds.breaks.is_empty();
+        let intact = w.bonds.len() - w.bonds.breaks.len();
+        let bond_tension = (0..w.bonds.len()).map(|b| w.bonds.tension(b)).sum::<f64>() / intact.max(1) as f64;
+        let point = TensilePoint { strain, tension, bond_tension };
+        if !broken {
+            strength = strength.max(tension);
+            let ends: Vec<f64> = [left_bond, right_bond].iter().flatten().map(|&b| w.bonds.tension(b)).collect();
+            let end_bonds = ends.iter().sum::<f64>() / ends.len().max(1) as f64;
+            mismatch = mismatch.max((tension - end_bonds).abs() / cfg.bond.tensile_strength);
+        } else if strain_at_break.is_none() {
+            strain_at_break = Some(strain);
+            first_break_tension = -w.bonds.breaks[0].normal_force;
+            // Keep the last intact state, the top of the curve, as well as the break.
+            curve.extend(last_intact.take());
+            curve.push(point);
+        }
+        if strain >= next_record {
+            curve.push(point);
+            next_record = strain + cfg.record_strain_interval;
+        } else if !broken {
+            last_intact = Some(point);
+        }
+        progress.update(strain / expected_break, || format!("strain {strain:.4}, T = {tension:.2} N/m"));
+        if let Some(sb) = strain_at_break {
+            if strain >= sb + cfg.post_break_strain {
+                break;
+            }
+        }
+        if steps >= max_steps {
+            return Err(Error::NotReached {
+                what: "a bond break in the tensile test".into(),
+                detail: format!(
+                    "no bond broke by strain {strain:.4} (expected near {expected_break:.4}); T = {tension:.3} N/m"
+                ),
+            });
+        }
+    }
+    let w = engine.world();
+    let strain_at_break = strain_at_break.unwrap_or(f64::NAN);
+    let fit_pts: Vec<(f64, f64)> = curve
+        .iter()
+        .filter(|q| q.strain < strain_at_break && q.tension <= 0.9 * strength)
+        .map(|q| (q.strain, q.tension))
+        .collect();
+    let (intercept, stiffness, r2) = fit_line(&fit_pts);
+    Ok(TensileResult {
+        engine: cfg.engine,
+        config: cfg.clone(),
+        curve,
+        disks: chain.count,
+        spacing: chain.spacing,
+        initial_length: l0,
+        stiffness,
+        stiffness_intercept: intercept,
+        linearity_r2: r2,
+        analytic_stiffness: chain.analytic_stiffness(&cfg.bond),
+        strength,
+        strain_at_break,
+        first_break_tension,
+        bonds_broken: w.bonds.breaks.len(),
+        premature_break: strength < 0.99 * cfg.bond.tensile_strength,
+        max_reaction_bond_mismatch: mismatch,
+        wave_speed,
+        wave_crossings_per_unit_strain: crossings,
+        dt,
+        steps,
+        simulated_time: w.time,
+        wall_seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Writes `tensile.csv`, `tensile.png` (T vs strain with the strength dashed, like the
+/// paper's Fig. 4) and `summary.json` into `dir`.
+pub fn write_tensile_outputs(r: &TensileResult, dir: impl AsRef<Path>) -> Result<()> {
+    let dir = ensure_dir(dir)?;
+    let rows: Vec<Vec<f64>> = r.curve.iter().map(|q| vec![q.strain, q.tension, q.bond_tension]).collect();
+    write_csv(dir.join("tensile.csv"), &["strain", "tension_n_per_m", "mean_bond_tension_n_per_m"], &rows)?;
+    let xmax = r.curve.iter().map(|q| q.strain).fold(0.0, f64::max);
+    let strength = r.config.bond.tensile_strength;
+    let png = dir.join("tensile.png");
+    LinePlot::new(format!("Bag tensile test ({} engine)", r.engine.name()), "strain (-)", "tension T (N/m)")
+        .line("DEM strip", r.curve.iter().map(|q| (q.strain, q.tension)))
+        .dashed(format!("tensile strength {strength} N/m"), [(0.0, strength), (xmax, strength)])
+        .y_range(0.0, 1.15 * strength)
+        .legend(crate::plot::LegendPosition::UpperLeft)
+        .save_png(&png, 800, 600)
+        .map_err(|e| Error::io(&png, e))?;
+    let summary = serde_json::json!({
+        "engine": r.engine.name(),
+        "stiffness_n_per_m": r.stiffness,
+        "stiffness_intercept_n_per_m": r.stiffness_intercept,
+        "analytic_stiffness_n_per_m": r.analytic_stiffness,
+        "stiffness_relative_error": (r.stiffness - r.analytic_stiffness) / r.analytic_stiffness,
+        "strength_n_per_m": r.strength,
+        "bond_tensile_strength_n_per_m": strength,
+        "strain_at_break": r.strain_at_break,
+        "first_break_tension_n_per_m": r.first_break_tension,
+        "linearity_r2": r.linearity_r2,
+        "bonds_broken": r.bonds_broken,
+        "premature_break": r.premature_break,
+        "max_reaction_bond_mismatch_fraction_of_strength": r.max_reaction_bond_mismatch,
+        "disks": r.disks,
+        "spacing_m": r.spacing,
+        "initial_length_m": r.initial_length,
+        "pull_speed_per_end_m_per_s": r.config.pull_speed,
+        "wave_speed_m_per_s": r.wave_speed,
+        "wave_crossings_per_unit_strain": r.wave_crossings_per_unit_strain,
+        "local_damping": r.config.local_damping,
+        "dt_s": r.dt,
+        "steps": r.steps,
+        "simulated_time_s": r.simulated_time,
+        "wall_seconds": r.wall_seconds,
+        "units": "forces per metre of thickness (N/m)",
+    });
+    write_json(dir.join("summary.json"), &summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::local_damping;
+
+    #[test]
+    fn undamped_inverts_local_damping() {
+        for (f, v) in [(3.0, 1.0), (3.0, -1.0), (-3.0, 1.0), (-3.0, -1.0), (2.0, 0.0)] {
+            let fd = local_damping(0.7, f, v);
+            assert!((undamped(0.7, fd, v) - f).abs() < 1e-12, "f = {f}, v = {v}");
+        }
+    }
+}

@@ -1,0 +1,71 @@
+//! The bag tests of the paper (SPEC §4.2, §4.3) on their quick presets, run on every
+//! engine.
+
+mod common;
+
+use common::{engines, rel};
+use soilbag::lab::bag::BagSpacing;
+use soilbag::lab::bag_friction::{run_friction, FrictionConfig, FrictionResult};
+use soilbag::lab::bag_tensile::{run_tensile, TensileConfig, TensileResult};
+use soilbag::EngineKind;
+
+fn tensile(kind: EngineKind) -> TensileResult {
+    let cfg = TensileConfig { engine: kind, quiet: true, ..TensileConfig::quick() };
+    run_tensile(&cfg).unwrap()
+}
+
+fn friction(kind: EngineKind) -> FrictionResult {
+    let cfg = FrictionConfig { engine: kind, quiet: true, ..FrictionConfig::quick() };
+    run_friction(&cfg).unwrap()
+}
+
+/// The strip is linear up to failure, breaks at its 400 N/m tensile strength, and its
+/// stiffness is the closed-form `kn x spacing`.
+#[test]
+fn strip_is_linear_and_breaks_at_its_tensile_strength() {
+    for kind in engines() {
+        let r = tensile(kind);
+        let strength = r.config.bond.tensile_strength;
+        assert!(rel(r.strength, strength) < 0.01, "{kind:?}: strength {} N/m, expected {strength}", r.strength);
+        assert!(!r.premature_break, "{kind:?}: a bond broke at T = {} N/m", r.strength);
+        assert!(
+            rel(r.stiffness, r.analytic_stiffness) < 0.01,
+            "{kind:?}: stiffness {} N/m, closed form {} N/m",
+            r.stiffness,
+            r.analytic_stiffness
+        );
+        assert!(r.linearity_r2 > 0.9999, "{kind:?}: R² = {}", r.linearity_r2);
+        let expected_strain = strength / r.analytic_stiffness;
+        assert!(rel(r.strain_at_break, expected_strain) < 0.01, "{kind:?}: broke at strain {}", r.strain_at_break);
+        // The reaction on the pulled disks is the force in the strip.
+        assert!(r.max_reaction_bond_mismatch < 0.01, "{kind:?}: reaction vs bonds {}", r.max_reaction_bond_mismatch);
+        // Quasi-static: the elastic wave crosses the strip many times per unit strain.
+        assert!(r.wave_crossings_per_unit_strain > 500.0);
+        assert!(r.bonds_broken >= 1);
+        // After the break the strip carries nothing.
+        assert!(r.curve.last().unwrap().tension.abs() < 0.01 * strength, "{kind:?}: T after break");
+    }
+}
+
+/// Peak side thrust is linear in the normal force for both bag types, both apparent
+/// coefficients exceed the input 0.2 and the smoother overlapping bag's is the lower.
+#[test]
+fn interface_friction_is_linear_and_rougher_without_overlap() {
+    for kind in engines() {
+        let r = friction(kind);
+        for s in &r.series {
+            assert!(s.r2 >= 0.98, "{kind:?} {:?}: R² = {}", s.bag, s.r2);
+            assert!(s.mu_eff > r.config.interface_mu, "{kind:?} {:?}: mu_eff = {}", s.bag, s.mu_eff);
+            let max = s.fn_n.iter().cloned().fold(0.0, f64::max);
+            let min = s.fn_n.iter().cloned().fold(f64::INFINITY, f64::min);
+            assert!(s.fn_n.len() >= 5 && max >= 5.0 * min);
+        }
+        for run in &r.runs {
+            assert_eq!(run.bonds_broken, 0, "{kind:?} {:?} Fn = {}: bonds broke", run.bag, run.fn_n);
+            assert!(run.upper_stayed_on_lower, "{kind:?} {:?} Fn = {}", run.bag, run.fn_n);
+        }
+        let over = r.series_of(BagSpacing::Overlapping).unwrap().mu_eff;
+        let non = r.series_of(BagSpacing::NonOverlapping).unwrap().mu_eff;
+        assert!(over < non, "{kind:?}: overlapping mu {over} should be below non-overlapping {non}");
+    }
+}
