@@ -69,3 +69,23 @@ fn interface_friction_is_linear_and_rougher_without_overlap() {
         assert!(over < non, "{kind:?}: overlapping mu {over} should be below non-overlapping {non}");
     }
 }
+
+/// The peak is quasi-static: halving the push speed changes it by under 1 % at the
+/// smallest normal force, where a dynamic excess would show most.
+#[test]
+fn friction_peak_does_not_depend_on_the_push_speed() {
+    for kind in engines() {
+        let cfg = FrictionConfig { engine: kind, quiet: true, ..FrictionConfig::quick() };
+        let fn_n = cfg.normal_forces[0];
+        let fast = soilbag::lab::bag_friction::run_friction_case(&cfg, BagSpacing::Overlapping, fn_n).unwrap();
+        let slow_cfg = FrictionConfig { push_speed: 0.5 * cfg.push_speed, ..cfg };
+        let slow = soilbag::lab::bag_friction::run_friction_case(&slow_cfg, BagSpacing::Overlapping, fn_n).unwrap();
+        assert!(
+            rel(fast.fs_peak_n, slow.fs_peak_n) < 0.01,
+            "{kind:?}: peak {} N/m at {} m/s, {} N/m at half speed",
+            fast.fs_peak_n,
+            cfg.push_speed,
+            slow.fs_peak_n
+        );
+    }
+}

@@ -8,6 +8,14 @@
 //! apparent interface friction coefficient `mu_eff = peak Fs / Fn`.
 //!
 //! Forces are per metre of thickness: Fn and Fs are in N/m (N for a 1 m thick slice).
+//!
+//! What sets the coefficient: the upper disks sit in the valleys of the lower layer, whose
+//! contact normals lean by `asin(s / 4r)` from the vertical (14.5 deg for the overlapping
+//! bag, 30 deg for the non-overlapping one), so a rigid upper layer starts to slide at
+//! `Fs / Fn = tan(theta + atan(mu))`: 0.48 and 0.88 with mu = 0.2. Past the peak the
+//! contact-bonded upper chain counter-rotates neighbour against neighbour (a gear mode that
+//! contact bonds do not resist, and the frictionless contacts of disks two apart in one
+//! layer do not either), so part of its disks roll and Fs falls below the rigid estimate.
 
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};

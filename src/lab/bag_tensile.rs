@@ -4,6 +4,11 @@
 //! The tension T (N per metre of thickness) is measured as the reaction on the pulled end
 //! disks and checked against the bond forces; strain is the elongation over the initial
 //! distance between the pulled disks.
+//!
+//! The strip starts with the velocity profile of a uniform stretch, so every bond carries
+//! the same tension to rounding: all of them reach the strength in the same step and the
+//! whole strip comes apart at once (`bonds_broken` = all bonds). That is the exact answer
+//! for an ideal uniform strip; a real one fails at its weakest bond.
 
 use std::path::Path;
 use std::time::Instant;
