@@ -215,10 +215,18 @@ impl World {
         let p = &self.particles;
         for i in 0..p.len() {
             let mut f = self.force[i] + p.external_force[i];
+            // A prescribed degree of freedom is not damped: its force is the reaction.
+            let fix = p.fixity[i];
             if alpha > 0.0 {
-                f.x = local_damping(alpha, f.x, p.vel[i].x);
-                f.y = local_damping(alpha, f.y, p.vel[i].y);
-                self.torque[i] = local_damping(alpha, self.torque[i], p.omega[i]);
+                if !fix.x {
+                    f.x = local_damping(alpha, f.x, p.vel[i].x);
+                }
+                if !fix.y {
+                    f.y = local_damping(alpha, f.y, p.vel[i].y);
+                }
+                if !fix.rotation {
+                    self.torque[i] = local_damping(alpha, self.torque[i], p.omega[i]);
+                }
             }
             self.force[i] = f;
         }

@@ -1,6 +1,8 @@
 //! The paper's laboratory tests, each a module with a config in and a result out.
 
 pub mod bag;
+pub mod bag_friction;
+pub mod bag_tensile;
 pub mod soil_biaxial;
 pub mod soilbag;
 pub mod specimen;
