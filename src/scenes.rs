@@ -21,33 +21,13 @@ pub fn soil_model(kn: f64, ks: f64, mu: f64, density: f64) -> Model {
     Model::new(groups, pairs)
 }
 
-/// A dense box of `n` soil disks (radii 1.1-1.3 mm) on a hexagonal lattice whose
-/// neighbours overlap slightly (about three contacts per disk), inside four walls; paper
-/// soil parameters. Returns the model and the box width (m).
+/// A dense box of about `n` soil disks: [`hex_box`] with as many columns as rows are high.
+/// Returns the model and the box width (m).
 pub fn dense_box(n: usize, seed: u64) -> Result<(Model, f64)> {
-    let mut m = soil_model(1e8, 1e8, 0.2, 2160.0);
-    let mut rng = Rng::new(seed);
-    let cols = ((n as f64) * 2.0 / 3f64.sqrt()).sqrt().ceil() as usize;
-    let pitch = 2.0 * 1.2e-3 * 0.995;
-    let row_height = pitch * 3f64.sqrt() / 2.0;
-    let mut count = 0;
-    let mut row = 0;
-    while count < n {
-        for col in 0..cols {
-            if count == n {
-                break;
-            }
-            let shift = if row % 2 == 1 { 0.5 * pitch } else { 0.0 };
-            let x = (col as f64 + 0.5) * pitch + shift;
-            let y = (row as f64 + 0.5) * row_height + 0.5 * pitch - 0.5 * row_height;
-            m.add_disk(vec2(x, y), rng.range(1.1e-3, 1.3e-3), SOIL);
-            count += 1;
-        }
-        row += 1;
-    }
-    let width = (cols as f64 + 0.5) * pitch;
-    let height = (row as f64 - 1.0) * row_height + pitch;
-    m.add_box_walls(0.0, width, 0.0, height, 0.1 * width, WALL)?;
+    let cols = ((n as f64) * 3f64.sqrt() / 2.0).sqrt().ceil() as usize;
+    let rows = n.div_ceil(cols);
+    let m = hex_box(cols, rows, seed)?;
+    let width = m.walls[3].a.x - m.walls[2].a.x;
     Ok((m, width))
 }
 
@@ -80,8 +60,8 @@ pub const CHAIN_BOND: BondParams = BondParams { kn: 1e8, ks: 1e8, tensile_streng
 
 /// A dense box of `cols` x `rows` soil disks on a hexagonal lattice of pitch 2.4 mm,
 /// radii 1.2 mm +- 1 % (so neighbours touch or overlap by at most 12 um), inside four
-/// walls that touch the outermost disks; paper soil parameters. Unlike [`dense_box`], it
-/// carries load from the first step. Walls are bottom, top, left, right (0-3).
+/// walls that touch the outermost disks; paper soil parameters; it carries load from the
+/// first step. Walls are bottom, top, left, right (0-3).
 pub fn hex_box(cols: usize, rows: usize, seed: u64) -> Result<Model> {
     let mut m = soil_model(1e8, 1e8, 0.2, 2160.0);
     let mut rng = Rng::new(seed);
