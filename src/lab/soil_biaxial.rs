@@ -14,7 +14,7 @@ use crate::math::vec2;
 use crate::model::{Model, Servo, WallControl};
 use crate::output::{ensure_dir, fit_through_origin, write_csv, write_json, CsvLog, Progress};
 use crate::paper;
-use crate::plot::LinePlot;
+use crate::plot::{LegendPosition, LinePlot};
 
 /// Walls of a specimen, in the order [`Model::add_box_walls`] creates them.
 const BOTTOM: usize = 0;
@@ -540,7 +540,8 @@ pub fn write_biaxial_outputs(r: &BiaxialResult, dir: &Path) -> Result<()> {
             format!("fit: sin phi = {:.3}, phi = {:.2} deg", r.sin_phi, r.phi_deg),
             [(0.0, 0.0), (smax, r.sin_phi * smax)],
         )
-        .dashed(format!("paper: sin phi = {}", paper::SIN_PHI), [(0.0, 0.0), (smax, paper::SIN_PHI * smax)]);
+        .dashed(format!("paper: sin phi = {}", paper::SIN_PHI), [(0.0, 0.0), (smax, paper::SIN_PHI * smax)])
+        .legend(LegendPosition::LowerRight);
     png(&fig3, "fig3_s_t.png")?;
     let grading = LinePlot::new("Grading of the specimen", "diameter (mm)", "fraction larger (by number)")
         .markers("specimen", r.grading.iter().map(|g| (g.0 * 1e3, g.1)))

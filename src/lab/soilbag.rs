@@ -17,7 +17,7 @@ use crate::math::{vec2, Vec2};
 use crate::model::{BondParams, ContactParams, Group, GroupId, Model, PairTable, Servo, TimeStep, WallControl};
 use crate::output::{ensure_dir, write_csv, write_json, CsvLog, Progress};
 use crate::paper;
-use crate::plot::{LinePlot, SegmentPlot};
+use crate::plot::{LegendPosition, LinePlot, SegmentPlot};
 
 /// Groups of a soilbag model.
 pub const SOIL: GroupId = GroupId(0);
@@ -321,8 +321,9 @@ pub struct SoilbagCurve {
     /// The strength: the peak of record-averaged sigma1 (kPa), reached at or just after the
     /// first break.
     pub sigma1_at_break_kpa: f64,
-    /// `(sigma1 - sigma2)/2` with that sigma1 (kPa).
-    pub deviator_at_break_kpa: f64,
+    /// The side stress measured at that peak (kPa): the proportional servo lags behind its
+    /// target while the bag widens.
+    pub sigma2_at_break_kpa: f64,
     /// Largest tension ever carried by a bond (N/m).
     pub max_tension_n_per_m: f64,
     /// Tension around the bag, every `snapshot_strain` and at the first break (last).
@@ -475,8 +476,8 @@ pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option
     // that peak, as in the paper ("the deviatoric stresses at the bag broken points ... the
     // peak values").
     let best = records.iter().max_by(|a, b| a.sigma1_kpa.total_cmp(&b.sigma1_kpa)).copied();
-    let (sigma1_at_break, deviator_at_break, strain_at_peak) =
-        best.map(|r| (r.sigma1_kpa, r.deviator_kpa(), r.axial_strain)).unwrap_or((0.0, 0.0, 0.0));
+    let (sigma1_at_break, sigma2_at_break, strain_at_peak) =
+        best.map(|r| (r.sigma1_kpa, r.sigma2_kpa, r.axial_strain)).unwrap_or((0.0, 0.0, 0.0));
     Ok(SoilbagCurve {
         confining_kpa,
         records,
@@ -484,7 +485,7 @@ pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option
         axial_strain_at_break: strain_at_break,
         axial_strain_at_peak: strain_at_peak,
         sigma1_at_break_kpa: sigma1_at_break,
-        deviator_at_break_kpa: deviator_at_break,
+        sigma2_at_break_kpa: sigma2_at_break,
         max_tension_n_per_m: max_tension,
         snapshots,
         break_position: first.map(|b| (b.position.x, b.position.y)),
@@ -545,8 +546,12 @@ pub struct SoilbagSummary {
     pub axial_strain_at_break: Vec<f64>,
     /// Whether the bag broke at each pressure.
     pub broke: Vec<bool>,
-    /// Matsuoka-Liu sigma1 at failure with `phi_deg_used` (kPa).
+    /// Matsuoka-Liu sigma1 at failure with `phi_deg_used` at the target sigma2 (kPa).
     pub theory_sigma1_kpa: Vec<f64>,
+    /// Side stress measured at the peak (kPa).
+    pub sigma2_at_break_kpa: Vec<f64>,
+    /// The theory at the measured side stress (kPa).
+    pub theory_sigma1_at_measured_sigma2_kpa: Vec<f64>,
     /// Friction angle of the theory (degrees).
     pub phi_deg_used: f64,
     /// Its Kp.
@@ -595,7 +600,12 @@ impl SoilbagResult {
             with_bag: c.with_bag,
             confining_kpa: cs.iter().map(|x| x.confining_kpa).collect(),
             sigma1_at_break_kpa: cs.iter().map(|x| x.sigma1_at_break_kpa).collect(),
-            deviator_at_break_kpa: cs.iter().map(|x| x.deviator_at_break_kpa).collect(),
+            deviator_at_break_kpa: cs.iter().map(|x| 0.5 * (x.sigma1_at_break_kpa - x.sigma2_at_break_kpa)).collect(),
+            sigma2_at_break_kpa: cs.iter().map(|x| x.sigma2_at_break_kpa).collect(),
+            theory_sigma1_at_measured_sigma2_kpa: cs
+                .iter()
+                .map(|x| self.theory_kpa(c.phi_deg, x.sigma2_at_break_kpa))
+                .collect(),
             axial_strain_at_break: cs.iter().map(|x| x.axial_strain_at_break).collect(),
             broke: cs.iter().map(|x| x.broke).collect(),
             theory_sigma1_kpa: cs.iter().map(|x| self.theory_kpa(c.phi_deg, x.confining_kpa)).collect(),
@@ -749,6 +759,7 @@ pub fn write_soilbag_outputs(
         if let Some((phi, label)) = extra_phi {
             fig9 = fig9.dashed(format!("Matsuoka-Liu, {label} phi = {phi:.2} deg"), line(phi));
         }
+        fig9 = fig9.legend(LegendPosition::LowerRight);
         png(&fig9, "fig9_strength.png")?;
     }
     Ok(())
