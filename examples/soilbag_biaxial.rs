@@ -68,22 +68,25 @@ fn main() {
             if s.density_scaling { " (bag density scaled)" } else { "" }
         );
         println!(
-            "{:>9} {:>14} {:>14} {:>12} {:>14} {:>14}",
-            "s2 (kPa)", "s1 break (kPa)", "theory (kPa)", "strain", "no bag s1 pk", "max T (N/m)"
+            "{:>9} {:>10} {:>13} {:>12} {:>12} {:>12} {:>12} {:>11}",
+            "s2 target", "s2 (kPa)", "s1 peak", "theory", "at meas. s2", "break strain", "no bag s1", "max T (N/m)"
         );
         for (k, c) in bagged.curves.iter().enumerate() {
             let peak_nobag = nobag.curves[k].records.iter().map(|r| r.sigma1_kpa).fold(0.0, f64::max);
             println!(
-                "{:>9} {:>14.2} {:>14.2} {:>12.4} {:>14.2} {:>14.1}{}",
+                "{:>9} {:>10.2} {:>13.2} {:>12.2} {:>12.2} {:>12.4} {:>12.2} {:>11.1}{}",
                 c.confining_kpa,
+                c.sigma2_at_break_kpa,
                 c.sigma1_at_break_kpa,
                 s.theory_sigma1_kpa[k],
+                s.theory_sigma1_at_measured_sigma2_kpa[k],
                 c.axial_strain_at_break,
                 peak_nobag,
                 c.max_tension_n_per_m,
                 if c.broke { "" } else { "  (bag did not break)" }
             );
         }
+        println!("stresses in kPa; s1 peak is the strength (the peak that comes with the bag's breakage)");
         println!(
             "theory with phi = {} deg (Kp = {:.3}); wall time {:.1} s",
             s.phi_deg_used,
