@@ -45,6 +45,13 @@ impl ContactStore {
         self.fs.clear();
     }
 
+    /// Keeps the first `len` contacts.
+    pub fn truncate(&mut self, len: usize) {
+        self.keys.truncate(len);
+        self.fn_.truncate(len);
+        self.fs.truncate(len);
+    }
+
     /// Appends a contact; keys must be pushed in increasing order.
     #[inline]
     pub fn push(&mut self, key: u64, fn_: f64, fs: f64) {

@@ -34,24 +34,6 @@ impl World {
         Ok(())
     }
 
-    /// Applies equal and opposite `f` (on `j`) at `xc`.
-    #[inline]
-    fn apply_pair(&mut self, i: usize, j: usize, xc: Vec2, f: Vec2) {
-        let p = &self.particles;
-        let (ti, tj) = (cross(xc - p.pos[i], -f), cross(xc - p.pos[j], f));
-        self.force[i] -= f;
-        self.force[j] += f;
-        self.torque[i] += ti;
-        self.torque[j] += tj;
-    }
-
-    /// Relative velocity of `j` with respect to `i` at `xc`.
-    #[inline]
-    fn relative_velocity(&self, i: usize, j: usize, xc: Vec2) -> Vec2 {
-        let p = &self.particles;
-        (p.vel[j] + spin_velocity(p.omega[j], xc - p.pos[j])) - (p.vel[i] + spin_velocity(p.omega[i], xc - p.pos[i]))
-    }
-
     fn bond_forces(&mut self) -> Result<()> {
         let dt = self.dt();
         for b in 0..self.bonds.len() {
@@ -63,14 +45,14 @@ impl World {
             let t = perp(n);
             let overlap = p.radius[i] + p.radius[j] - d;
             let xc = p.pos[i] + (p.radius[i] - 0.5 * overlap) * n;
-            let vrel = self.relative_velocity(i, j, xc);
+            let vrel = relative_velocity(&p.pos, &p.vel, &p.omega, i, j, xc);
             let ds = vrel.dot(&t) * dt;
             if !self.bonds.broken[b] {
                 match contact_bond(&self.bonds.params[b], d, self.bonds.d0[b], ds, self.bonds.fs[b]) {
                     BondForce::Intact { fn_, fs } => {
                         self.bonds.fn_[b] = fn_;
                         self.bonds.fs[b] = fs;
-                        self.apply_pair(i, j, xc, fn_ * n + fs * t);
+                        apply_pair(&p.pos, &mut self.force, &mut self.torque, i, j, xc, fn_ * n + fs * t);
                     }
                     BondForce::Broken { cause, fn_, fs } => {
                         self.bonds.broken[b] = true;
@@ -100,7 +82,7 @@ impl World {
                     let lf = linear_contact(&c, gap_overlap, ds, self.bonds.fs[b], vn, vt, m);
                     self.bonds.fn_[b] = lf.fn_;
                     self.bonds.fs[b] = lf.fs;
-                    self.apply_pair(i, j, xc, lf.fn_ * n + lf.fs_total * t);
+                    apply_pair(&p.pos, &mut self.force, &mut self.torque, i, j, xc, lf.fn_ * n + lf.fs_total * t);
                 } else {
                     self.bonds.fn_[b] = 0.0;
                     self.bonds.fs[b] = 0.0;
@@ -113,10 +95,26 @@ impl World {
     fn disk_contacts(&mut self, pairs: &[u64]) -> Result<()> {
         let dt = self.dt();
         let mut next = std::mem::take(&mut self.next_contacts);
-        next.clear();
+        // The hot loop of the engines: the arrays are borrowed once, split from `self`, and
+        // cut to one length so the compiler can drop most bounds checks after `j < n`.
+        let p = &self.particles;
+        let n = p.len();
+        let (pos, vel, omega) = (&p.pos[..n], &p.vel[..n], &p.omega[..n]);
+        let (radius, mass, group) = (&p.radius[..n], &p.mass[..n], &p.group[..n]);
+        let (force, torque) = (&mut self.force[..n], &mut self.torque[..n]);
+        let (table, prev, bonded) = (&self.pairs, &self.contacts, &self.bonds.sorted_keys[..]);
+        // Written by index into buffers long enough for every candidate and cut to length
+        // after: three `push`es per contact cost more than the contact law itself. Only the
+        // growth is initialised (the store is a buffer of two steps ago, no clear needed).
+        if next.len() < pairs.len() {
+            next.keys.resize(pairs.len(), 0);
+            next.fn_.resize(pairs.len(), 0.0);
+            next.fs.resize(pairs.len(), 0.0);
+        }
+        let mut count = 0;
         let (mut hist, mut bond_cursor) = (0usize, 0usize);
+        let mut too_deep = None;
         for &key in pairs {
-            let bonded = &self.bonds.sorted_keys;
             while bond_cursor < bonded.len() && bonded[bond_cursor] < key {
                 bond_cursor += 1;
             }
@@ -124,9 +122,9 @@ impl World {
                 continue;
             }
             let (i, j) = split_key(key);
-            let p = &self.particles;
-            let dvec = p.pos[j] - p.pos[i];
-            let (ri, rj) = (p.radius[i], p.radius[j]);
+            assert!(i < j && j < n, "pair ({i}, {j}) out of range");
+            let dvec = pos[j] - pos[i];
+            let (ri, rj) = (radius[i], radius[j]);
             let d2 = dvec.norm_squared();
             if d2 >= (ri + rj) * (ri + rj) {
                 continue;
@@ -134,23 +132,31 @@ impl World {
             let d = d2.sqrt();
             let overlap = ri + rj - d;
             if overlap > MAX_OVERLAP_FRACTION * ri.min(rj) {
-                self.next_contacts = next;
-                return Err(self.unstable(
-                    i,
-                    &format!("its overlap with particle {j} is {overlap:.3e} m, over half the smaller radius"),
-                    "the loading is too fast or the time step too large: lower the wall velocity or servo max_speed, raise damping, or use TimeStep::Auto",
-                ));
+                too_deep = Some((i, j, overlap));
+                break;
             }
-            let n = dvec / d;
-            let t = perp(n);
-            let xc = p.pos[i] + (ri - 0.5 * overlap) * n;
-            let vrel = self.relative_velocity(i, j, xc);
-            let c = self.pairs.get(p.group[i], p.group[j]);
-            let m = effective_mass(p.mass[i], p.mass[j]);
-            let fs_prev = self.contacts.cursor_take(&mut hist, key);
-            let lf = linear_contact(c, overlap, vrel.dot(&t) * dt, fs_prev, -vrel.dot(&n), vrel.dot(&t), m);
-            next.push(key, lf.fn_, lf.fs);
-            self.apply_pair(i, j, xc, lf.fn_ * n + lf.fs_total * t);
+            let nrm = dvec / d;
+            let t = perp(nrm);
+            let xc = pos[i] + (ri - 0.5 * overlap) * nrm;
+            let vrel = relative_velocity(pos, vel, omega, i, j, xc);
+            let c = table.get(group[i], group[j]);
+            let m = effective_mass(mass[i], mass[j]);
+            let fs_prev = prev.cursor_take(&mut hist, key);
+            let lf = linear_contact(c, overlap, vrel.dot(&t) * dt, fs_prev, -vrel.dot(&nrm), vrel.dot(&t), m);
+            next.keys[count] = key;
+            next.fn_[count] = lf.fn_;
+            next.fs[count] = lf.fs;
+            count += 1;
+            apply_pair(pos, force, torque, i, j, xc, lf.fn_ * nrm + lf.fs_total * t);
+        }
+        next.truncate(count);
+        if let Some((i, j, overlap)) = too_deep {
+            self.next_contacts = next;
+            return Err(self.unstable(
+                i,
+                &format!("its overlap with particle {j} is {overlap:.3e} m, over half the smaller radius"),
+                "the loading is too fast or the time step too large: lower the wall velocity or servo max_speed, raise damping, or use TimeStep::Auto",
+            ));
         }
         self.next_contacts = std::mem::replace(&mut self.contacts, next);
         Ok(())
@@ -223,4 +229,20 @@ impl World {
             self.force[i] = f;
         }
     }
+}
+
+/// Applies equal and opposite `f` (on `j`) at `xc`.
+#[inline(always)]
+fn apply_pair(pos: &[Vec2], force: &mut [Vec2], torque: &mut [f64], i: usize, j: usize, xc: Vec2, f: Vec2) {
+    let (ti, tj) = (cross(xc - pos[i], -f), cross(xc - pos[j], f));
+    force[i] -= f;
+    force[j] += f;
+    torque[i] += ti;
+    torque[j] += tj;
+}
+
+/// Relative velocity of `j` with respect to `i` at `xc`.
+#[inline(always)]
+fn relative_velocity(pos: &[Vec2], vel: &[Vec2], omega: &[f64], i: usize, j: usize, xc: Vec2) -> Vec2 {
+    (vel[j] + spin_velocity(omega[j], xc - pos[j])) - (vel[i] + spin_velocity(omega[i], xc - pos[i]))
 }

@@ -11,6 +11,7 @@ pub struct CellGrid {
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
     cell_of: Vec<u32>,
+    fill: Vec<u32>,
 }
 
 impl CellGrid {
@@ -50,12 +51,16 @@ impl CellGrid {
         }
         self.sorted.clear();
         self.sorted.resize(n, 0);
-        let mut fill: Vec<u32> = self.cell_start[..ncell].to_vec();
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.cell_start[..ncell]);
         for (i, &c) in self.cell_of.iter().enumerate() {
-            self.sorted[fill[c as usize] as usize] = i as u32;
-            fill[c as usize] += 1;
+            self.sorted[self.fill[c as usize] as usize] = i as u32;
+            self.fill[c as usize] += 1;
         }
+        // The keys come out grouped by `i` in increasing order, so sorting each disk's few
+        // partners sorts the whole list.
         for i in 0..n {
+            let first = out.len();
             let c = self.cell_of[i] as usize;
             let (cx, cy) = ((c % nx) as isize, (c / nx) as isize);
             for dy in -1..=1isize {
@@ -81,8 +86,8 @@ impl CellGrid {
                     }
                 }
             }
+            out[first..].sort_unstable();
         }
-        out.sort_unstable();
     }
 }
 

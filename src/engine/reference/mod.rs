@@ -18,18 +18,27 @@ struct VerletList {
     wall_pairs: Vec<u64>,
     ref_pos: Vec<Vec2>,
     ref_walls: Vec<Vec2>,
+    /// The largest squared displacement of a disk from `ref_pos`, kept up to date by the
+    /// integration so that no separate pass over the disks is needed.
+    max_disp2: f64,
+    /// Set when the disks may have been changed behind the integration's back (through
+    /// `world_mut`): `max_disp2` is then recomputed from the positions.
+    stale: bool,
     rebuilds: u64,
 }
 
 impl VerletList {
-    fn needs_rebuild(&self, w: &World) -> bool {
+    fn needs_rebuild(&mut self, w: &World) -> bool {
         if self.ref_pos.len() != w.particles.len() {
             return true;
         }
-        let max_disp2 =
-            w.particles.pos.iter().zip(&self.ref_pos).map(|(a, b)| (a - b).norm_squared()).fold(0.0, f64::max);
+        if self.stale {
+            self.max_disp2 =
+                w.particles.pos.iter().zip(&self.ref_pos).map(|(a, b)| (a - b).norm_squared()).fold(0.0, f64::max);
+            self.stale = false;
+        }
         let max_wall2 = w.walls.iter().zip(&self.ref_walls).map(|(a, b)| (a.a - b).norm_squared()).fold(0.0, f64::max);
-        let (d, dw) = (max_disp2.sqrt(), max_wall2.sqrt());
+        let (d, dw) = (self.max_disp2.sqrt(), max_wall2.sqrt());
         2.0 * d >= self.skin || d + dw >= self.skin
     }
 
@@ -40,6 +49,8 @@ impl VerletList {
         self.ref_pos.clone_from(&p.pos);
         self.ref_walls.clear();
         self.ref_walls.extend(w.walls.iter().map(|wall| wall.a));
+        self.max_disp2 = 0.0;
+        self.stale = false;
         self.rebuilds += 1;
     }
 }
@@ -68,30 +79,52 @@ impl ReferenceEngine {
     /// Symplectic Euler with Rapier's exact operation order (its staged solver computes
     /// `force * inv_mass * dt` and `inv_inertia * torque * dt`, adds them to the velocities,
     /// then `x += v * dt`), so both engines produce the same bits from the same forces.
+    /// The same pass checks the disks and tracks their displacement for the neighbour list.
     fn integrate(&mut self) -> Result<()> {
         let dt = self.world.dt();
         let w = &mut self.world;
         let p = &mut w.particles;
-        for i in 0..p.len() {
-            let fix = p.fixity[i];
-            let f = w.force[i];
-            let inv_m = 1.0 / p.mass[i];
+        let n = p.len();
+        let (pos, vel, omega, rot) = (&mut p.pos[..n], &mut p.vel[..n], &mut p.omega[..n], &mut p.rot[..n]);
+        let (mass, inertia, fixity) = (&p.mass[..n], &p.inertia[..n], &p.fixity[..n]);
+        let (force, torque) = (&w.force[..n], &w.torque[..n]);
+        let (lo, hi) = w.settings.domain;
+        // A rebuild is due before the next step anyway when the list is missing or stale.
+        let track = self.list.ref_pos.len() == n && !self.list.stale;
+        let ref_pos = if track { &self.list.ref_pos[..n] } else { &[] };
+        let mut max_disp2 = self.list.max_disp2;
+        let mut all_ok = true;
+        for i in 0..n {
+            let fix = fixity[i];
+            let f = force[i];
+            let inv_m = 1.0 / mass[i];
             if !fix.x {
-                p.vel[i].x += f.x * inv_m * dt;
+                vel[i].x += f.x * inv_m * dt;
             }
             if !fix.y {
-                p.vel[i].y += f.y * inv_m * dt;
+                vel[i].y += f.y * inv_m * dt;
             }
             if !fix.rotation {
-                let inv_i = 1.0 / p.inertia[i];
-                p.omega[i] += inv_i * w.torque[i] * dt;
+                let inv_i = 1.0 / inertia[i];
+                omega[i] += inv_i * torque[i] * dt;
             }
-            let v = p.vel[i];
-            p.pos[i] += v * dt;
-            p.rot[i] += p.omega[i] * dt;
+            let v = vel[i];
+            let x = pos[i] + v * dt;
+            pos[i] = x;
+            rot[i] += omega[i] * dt;
+            // NaN fails every comparison, so this also catches non-finite values.
+            all_ok &= x.x >= lo.x && x.y >= lo.y && x.x <= hi.x && x.y <= hi.y && v.x.is_finite() && v.y.is_finite();
+            all_ok &= omega[i].is_finite();
+            if track {
+                max_disp2 = max_disp2.max((x - ref_pos[i]).norm_squared());
+            }
         }
-        for i in 0..w.particles.len() {
-            w.check_particle(i)?;
+        self.list.max_disp2 = max_disp2;
+        if !all_ok {
+            // Report exactly what the per-disk check says, for the first disk that fails it.
+            for i in 0..n {
+                w.check_particle(i)?;
+            }
         }
         Ok(())
     }
@@ -107,6 +140,7 @@ impl Engine for ReferenceEngine {
     }
 
     fn world_mut(&mut self) -> &mut World {
+        self.list.stale = true;
         &mut self.world
     }
 
