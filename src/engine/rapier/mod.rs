@@ -93,10 +93,14 @@ pub struct RapierEngine {
     lut: Vec<u32>,
     pairs: Vec<u64>,
     wall_pairs: Vec<u64>,
-    /// The disk state as last handed to Rapier, to notice changes made through `world_mut`.
-    known_pos: Vec<Vec2>,
-    known_vel: Vec<Vec2>,
-    known_omega: Vec<f64>,
+    /// Scratch of the bucket sort of `pairs`: the unsorted keys and the bucket starts.
+    unsorted: Vec<u64>,
+    bucket: Vec<u32>,
+    /// Set by `world_mut`: the disks may differ from Rapier's bodies, so the next step
+    /// compares them (without it, nothing can have changed and the comparison is skipped).
+    dirty: bool,
+    /// The radii and mass properties as last handed to Rapier (positions and velocities
+    /// are compared with Rapier's bodies themselves).
     known_radius: Vec<f64>,
     known_mass: Vec<f64>,
     known_inertia: Vec<f64>,
@@ -141,6 +145,10 @@ impl RapierEngine {
             soft_bodies: SoftBodySet::new(),
             ccd: CCDSolver::new(),
         };
+        // A BVH leaf is refitted only when its disk leaves the leaf's margin: 12.5 % of the
+        // disk's size instead of 0.04 L refits far fewer leaves as the disks jiggle, for a
+        // few more candidate pairs (measured: about 9 % fewer instructions per step).
+        physics.broad_phase.adaptive_change_detection_margin = true;
         let mut lut = Vec::new();
         let register = |lut: &mut Vec<u32>, ch: ColliderHandle, tag: u32| {
             let k = ch.into_raw_parts().0 as usize;
@@ -201,9 +209,6 @@ impl RapierEngine {
         physics.refresh();
         let p = &world.particles;
         Ok(RapierEngine {
-            known_pos: p.pos.clone(),
-            known_vel: p.vel.clone(),
-            known_omega: p.omega.clone(),
             known_radius: p.radius.clone(),
             known_mass: p.mass.clone(),
             known_inertia: p.inertia.clone(),
@@ -215,6 +220,9 @@ impl RapierEngine {
             lut,
             pairs: Vec::new(),
             wall_pairs: Vec::new(),
+            unsorted: Vec::new(),
+            bucket: Vec::new(),
+            dirty: false,
             refreshes: 0,
         })
     }
@@ -242,8 +250,10 @@ impl RapierEngine {
         let p = &self.world.particles;
         let mut changed = false;
         for i in 0..p.len() {
-            let kinematics =
-                p.pos[i] != self.known_pos[i] || p.vel[i] != self.known_vel[i] || p.omega[i] != self.known_omega[i];
+            let rb = &self.physics.bodies[self.disk_bodies[i]];
+            let kinematics = p.pos[i] != from_rapier(rb.translation())
+                || p.vel[i] != from_rapier(rb.linvel())
+                || p.omega[i] != rb.angvel();
             let mass = p.mass[i] != self.known_mass[i] || p.inertia[i] != self.known_inertia[i];
             let radius = p.radius[i] != self.known_radius[i];
             if !(kinematics || mass || radius) {
@@ -255,9 +265,6 @@ impl RapierEngine {
                 rb.set_translation(to_rapier(p.pos[i]), false);
                 rb.set_linvel(to_rapier(p.vel[i]), false);
                 rb.set_angvel(p.omega[i], false);
-                self.known_pos[i] = p.pos[i];
-                self.known_vel[i] = p.vel[i];
-                self.known_omega[i] = p.omega[i];
             }
             if mass {
                 rb.set_additional_mass_properties(MassProperties::new(Vector::ZERO, p.mass[i], p.inertia[i]), false);
@@ -273,33 +280,65 @@ impl RapierEngine {
     }
 
     /// The candidate pairs of the last detection, as sorted keys of the force layer.
+    /// Rapier lists them in its graph's order; a bucket sort on the first disk (then a
+    /// sort of each disk's few partners) is linear, where a comparison sort of every key
+    /// cost as much as the force computation.
     fn collect_pairs(&mut self) {
-        self.pairs.clear();
+        self.unsorted.clear();
         self.wall_pairs.clear();
+        let n = self.world.particles.len();
+        self.bucket.clear();
+        self.bucket.resize(n + 1, 0);
         let lut = &self.lut;
         for (c1, c2, _) in self.physics.narrow_phase.intersection_pairs() {
             let a = lut[c1.into_raw_parts().0 as usize];
             let b = lut[c2.into_raw_parts().0 as usize];
             match (a & WALL_TAG != 0, b & WALL_TAG != 0) {
                 (false, false) => {
-                    let (i, j) = (a.min(b) as u64, a.max(b) as u64);
-                    self.pairs.push((i << 32) | j);
+                    let (i, j) = (a.min(b), a.max(b));
+                    self.bucket[i as usize + 1] += 1;
+                    self.unsorted.push(((i as u64) << 32) | j as u64);
                 }
                 (false, true) => self.wall_pairs.push((((b & !WALL_TAG) as u64) << 32) | a as u64),
                 (true, false) => self.wall_pairs.push((((a & !WALL_TAG) as u64) << 32) | b as u64),
                 (true, true) => {}
             }
         }
-        self.pairs.sort_unstable();
+        for i in 0..n {
+            self.bucket[i + 1] += self.bucket[i];
+        }
+        self.pairs.clear();
+        self.pairs.resize(self.unsorted.len(), 0);
+        // Scatter with `bucket[i]` as the fill cursor of disk i: afterwards it holds the end of
+        // bucket i, which is the start of bucket i + 1.
+        for &key in &self.unsorted {
+            let slot = &mut self.bucket[(key >> 32) as usize];
+            self.pairs[*slot as usize] = key;
+            *slot += 1;
+        }
+        let mut start = 0;
+        for i in 0..n {
+            let end = self.bucket[i] as usize;
+            if end - start > 1 {
+                self.pairs[start..end].sort_unstable();
+            }
+            start = end;
+        }
         self.wall_pairs.sort_unstable();
     }
 
     /// Replaces every disk's user force and torque by ours; prescribed degrees of freedom
-    /// get none, so their velocity persists.
+    /// get none, so their velocity persists. `iter_mut` marks every body modified at once,
+    /// which is cheaper than one lookup (and one modified-list check) per disk.
     fn write_forces(&mut self) {
         let w = &self.world;
         let p = &w.particles;
-        for i in 0..p.len() {
+        for (_, rb) in self.physics.bodies.iter_mut() {
+            let tag = rb.user_data as u32;
+            if tag & WALL_TAG != 0 {
+                continue;
+            }
+            let i = tag as usize;
             let fix = p.fixity[i];
             let mut f = w.force[i];
             if fix.x {
@@ -309,7 +348,6 @@ impl RapierEngine {
                 f.y = 0.0;
             }
             let t = if fix.rotation { 0.0 } else { w.torque[i] };
-            let rb = &mut self.physics.bodies[self.disk_bodies[i]];
             rb.reset_forces(false);
             rb.reset_torques(false);
             rb.add_force(to_rapier(f), false);
@@ -317,11 +355,13 @@ impl RapierEngine {
         }
     }
 
-    /// Reads the integrated disks back; returns the largest disk speed.
-    fn read_back(&mut self) -> f64 {
+    /// Reads the integrated disks back and checks them; returns the largest disk speed.
+    fn read_back(&mut self) -> Result<f64> {
         let dt = self.world.dt();
+        let (lo, hi) = self.world.settings.domain;
         let p = &mut self.world.particles;
         let mut vmax2 = 0.0_f64;
+        let mut all_ok = true;
         for i in 0..p.len() {
             let rb = &self.physics.bodies[self.disk_bodies[i]];
             let (x, v, w) = (from_rapier(rb.translation()), from_rapier(rb.linvel()), rb.angvel());
@@ -329,12 +369,18 @@ impl RapierEngine {
             p.vel[i] = v;
             p.omega[i] = w;
             p.rot[i] += w * dt;
-            self.known_pos[i] = x;
-            self.known_vel[i] = v;
-            self.known_omega[i] = w;
             vmax2 = vmax2.max(v.norm_squared());
+            // NaN fails every comparison, so this also catches non-finite values.
+            all_ok &= x.x >= lo.x && x.y >= lo.y && x.x <= hi.x && x.y <= hi.y && v.x.is_finite() && v.y.is_finite();
+            all_ok &= w.is_finite();
         }
-        vmax2.sqrt()
+        if !all_ok {
+            // Report exactly what the per-disk check says, for the first disk that fails it.
+            for i in 0..self.world.particles.len() {
+                self.world.check_particle(i)?;
+            }
+        }
+        Ok(vmax2.sqrt())
     }
 
     /// Puts Rapier's wall bodies at our walls' poses, moving at their velocities.
@@ -360,11 +406,12 @@ impl Engine for RapierEngine {
     }
 
     fn world_mut(&mut self) -> &mut World {
+        self.dirty = true;
         &mut self.world
     }
 
     fn step(&mut self) -> Result<()> {
-        if self.push_changes() {
+        if std::mem::take(&mut self.dirty) && self.push_changes() {
             self.sync_walls();
             self.physics.refresh();
             self.refreshes += 1;
@@ -373,10 +420,7 @@ impl Engine for RapierEngine {
         self.world.compute_forces(&self.pairs, &self.wall_pairs)?;
         self.write_forces();
         self.physics.step();
-        let v_disk = self.read_back();
-        for i in 0..self.world.particles.len() {
-            self.world.check_particle(i)?;
-        }
+        let v_disk = self.read_back()?;
         self.world.advance_walls_and_clock();
         let v_wall = self.sync_walls();
         // The pair set describes the poses before this step: it holds every pair touching
