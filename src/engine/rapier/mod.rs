@@ -370,8 +370,10 @@ impl RapierEngine {
             p.omega[i] = w;
             p.rot[i] += w * dt;
             vmax2 = vmax2.max(v.norm_squared());
-            // NaN fails every comparison, so this also catches non-finite values.
-            all_ok &= x.x >= lo.x && x.y >= lo.y && x.x <= hi.x && x.y <= hi.y && v.x.is_finite() && v.y.is_finite();
+            // The check of `World::check_particle`, without branches; the first failure is
+            // reported by that check below.
+            all_ok &= x.x >= lo.x && x.y >= lo.y && x.x <= hi.x && x.y <= hi.y;
+            all_ok &= x.x.is_finite() && x.y.is_finite() && v.x.is_finite() && v.y.is_finite();
             all_ok &= w.is_finite();
         }
         if !all_ok {

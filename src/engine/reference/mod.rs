@@ -112,8 +112,10 @@ impl ReferenceEngine {
             let x = pos[i] + v * dt;
             pos[i] = x;
             rot[i] += omega[i] * dt;
-            // NaN fails every comparison, so this also catches non-finite values.
-            all_ok &= x.x >= lo.x && x.y >= lo.y && x.x <= hi.x && x.y <= hi.y && v.x.is_finite() && v.y.is_finite();
+            // The check of `World::check_particle`, without branches; the first failure is
+            // reported by that check below.
+            all_ok &= x.x >= lo.x && x.y >= lo.y && x.x <= hi.x && x.y <= hi.y;
+            all_ok &= x.x.is_finite() && x.y.is_finite() && v.x.is_finite() && v.y.is_finite();
             all_ok &= omega[i].is_finite();
             if track {
                 max_disp2 = max_disp2.max((x - ref_pos[i]).norm_squared());
