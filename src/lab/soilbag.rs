@@ -695,6 +695,7 @@ pub fn write_soilbag_outputs(
         if c.broke {
             fig8 = fig8.markers("first bond break", [(c.axial_strain_at_break, c.sigma1_at_break_kpa)]);
         }
+        fig8 = fig8.legend(LegendPosition::LowerRight);
         png(&fig8, &format!("fig8_soilbag_{}kpa.png", c.confining_kpa))?;
         if c.snapshots.is_empty() || c.snapshots[0].tension.is_empty() {
             continue;
