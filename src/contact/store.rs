@@ -74,9 +74,4 @@ impl ContactStore {
             0.0
         }
     }
-
-    /// The index of `key`, if active.
-    pub fn find(&self, key: u64) -> Option<usize> {
-        self.keys.binary_search(&key).ok()
-    }
 }

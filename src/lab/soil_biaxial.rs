@@ -400,7 +400,8 @@ pub fn run_biaxial(cfg: &BiaxialConfig, out_dir: Option<&Path>) -> Result<Biaxia
     let curves: Vec<BiaxialCurve> = curves.into_iter().collect::<Result<_>>()?;
     let points: Vec<(f64, f64)> = curves.iter().map(|c| (c.final_mean_kpa, c.final_deviator_kpa)).collect();
     let (sin_phi, fit_r2) = fit_through_origin(&points);
-    let dt = cfg.engine.build(&specimen.model)?.world().dt();
+    // The step the engines will choose, without building an engine to find out.
+    let dt = crate::dynamics::World::new(&specimen.model)?.dt();
     let grading: &FractalGrading = &cfg.specimen.grading;
     Ok(BiaxialResult {
         engine: cfg.engine,

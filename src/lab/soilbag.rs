@@ -259,7 +259,7 @@ pub fn build_soilbag(cfg: &SoilbagConfig, sigma2: f64) -> Result<SoilbagModel> {
         for i in 0..n_soil {
             soil_only.particles.add_disk(out.particles.pos[i], out.particles.radius[i], cfg.soil.density, SOIL);
         }
-        let dt = ReferenceEngine::new(&soil_only)?.world().dt();
+        let dt = crate::dynamics::World::new(&soil_only)?.dt();
         out.settings.time_step = TimeStep::Fixed(dt);
         out.settings.density_scaling = true;
     }
