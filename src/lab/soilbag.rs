@@ -79,8 +79,9 @@ impl SoilbagConfig {
     /// The paper's soilbag: B = 0.2 m, H = 0.1 m, 0.2 mm overlapping bag disks, 400 N/m,
     /// soil of SPEC §4.1 at porosity 0.16, at 50 kPa.
     pub fn paper(engine: EngineKind) -> Self {
+        // The soil biaxial test's rate: at 0.5 /s the servo lags and the soil is stronger
+        // (measured: sigma1 at breakage 173 kPa at 0.5 /s against 131 kPa at 0.1 /s, 50 kPa).
         let mut loading = Loading::standard();
-        loading.strain_rate = 0.5;
         // The bag widens fast as it flattens: the side walls must be free to follow.
         loading.servo_max_speed = 1.0;
         loading.record_strain = 0.0025;
