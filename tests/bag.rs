@@ -105,3 +105,31 @@ fn friction_peak_does_not_depend_on_the_push_speed() {
         );
     }
 }
+
+/// Counts frames and remembers their strains.
+#[derive(Default)]
+struct Recorder(std::sync::Mutex<Vec<(String, f64, usize)>>);
+
+impl soilbag::lab::observe::Observer for Recorder {
+    fn observe(&self, f: &soilbag::lab::observe::Frame<'_>) -> soilbag::Result<()> {
+        self.0.lock().unwrap().push((format!("{}/{}", f.test, f.case), f.strain, f.world.particles.len()));
+        Ok(())
+    }
+}
+
+#[test]
+fn observers_see_every_record_point_of_a_run() {
+    let rec = std::sync::Arc::new(Recorder::default());
+    let mut cfg = TensileConfig::quick();
+    cfg.quiet = true;
+    cfg.observers.push(rec.clone());
+    let r = run_tensile(&cfg).unwrap();
+    let frames = rec.0.lock().unwrap();
+    assert!(frames.len() >= 10, "{} frames", frames.len());
+    assert!(frames.iter().all(|(name, _, n)| name == "bag_tensile/strip" && *n == r.disks));
+    assert!(frames.windows(2).all(|w| w[1].1 > w[0].1), "strain grows from frame to frame");
+    // Observers are not part of the experiment: the result is the same without them.
+    let mut plain = TensileConfig::quick();
+    plain.quiet = true;
+    assert_eq!(run_tensile(&plain).unwrap().stiffness, r.stiffness);
+}

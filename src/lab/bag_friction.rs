@@ -27,6 +27,7 @@ use serde::{Deserialize, Serialize};
 use crate::engine::EngineKind;
 use crate::error::{check_non_negative, check_positive, Error, Result};
 use crate::lab::bag::{add_chain, paper_bond, BagSpacing, Chain, ChainSpec};
+use crate::lab::observe::{Frame, Observers};
 use crate::math::vec2;
 use crate::model::{BondParams, ContactParams, Fixity, Group, GroupId, Model, PairTable, Wall, WallControl};
 use crate::output::{ensure_dir, fit_line, fit_through_origin, write_json};
@@ -74,6 +75,9 @@ pub struct FrictionConfig {
     pub threads: usize,
     /// No progress lines.
     pub quiet: bool,
+    /// Observers of the running test (pictures, VTK, checkpoints); not serialized.
+    #[serde(skip)]
+    pub observers: Observers,
 }
 
 impl FrictionConfig {
@@ -100,6 +104,7 @@ impl FrictionConfig {
             engine: EngineKind::Reference,
             threads: 0,
             quiet: false,
+            observers: Observers::none(),
         }
     }
 
@@ -335,6 +340,7 @@ pub fn run_friction_case(cfg: &FrictionConfig, bag: BagSpacing, fn_n: f64) -> Re
     let push_steps = (cfg.push_spacings * s / (cfg.push_speed * dt)).ceil() as u64;
     let (mut peak, mut travel_at_peak) = (0.0f64, 0.0);
     let every = (push_steps / cfg.curve_points).max(1);
+    let case = format!("{}_fn{fn_n}", bag_name(bag));
     let mut curve = Vec::with_capacity((push_steps / every + 2) as usize);
     for k in 0..push_steps {
         e.step()?;
@@ -350,6 +356,14 @@ pub fn run_friction_case(cfg: &FrictionConfig, bag: BagSpacing, fn_n: f64) -> Re
         if k % every == 0 || k + 1 == push_steps {
             let c = mean(w);
             curve.push(FrictionPoint { travel, fs, upper_dx: c.x - c0.x, upper_dy: c.y - c0.y });
+            cfg.observers.observe(&Frame {
+                test: "bag_friction",
+                case: &case,
+                world: w,
+                strain: travel / s,
+                sigma1_kpa: 0.0,
+                sigma2_kpa: 0.0,
+            })?;
         }
     }
     let w = e.world();

@@ -19,6 +19,7 @@ use crate::contact::store::pair_key;
 use crate::engine::EngineKind;
 use crate::error::{check_non_negative, check_positive, Error, Result};
 use crate::lab::bag::{add_chain, paper_bond, BagSpacing, ChainSpec};
+use crate::lab::observe::{Frame, Observers};
 use crate::math::vec2;
 use crate::model::{BondParams, ContactParams, Fixity, Group, GroupId, Model, PairTable};
 use crate::output::{ensure_dir, fit_line, write_csv, write_json, Progress};
@@ -51,6 +52,9 @@ pub struct TensileConfig {
     pub engine: EngineKind,
     /// No progress lines.
     pub quiet: bool,
+    /// Observers of the running test (pictures, VTK, checkpoints); not serialized.
+    #[serde(skip)]
+    pub observers: Observers,
 }
 
 impl TensileConfig {
@@ -69,6 +73,7 @@ impl TensileConfig {
             local_damping: paper::LOCAL_DAMPING,
             engine: EngineKind::Reference,
             quiet: false,
+            observers: Observers::none(),
         }
     }
 
@@ -242,6 +247,14 @@ pub fn run_tensile(cfg: &TensileConfig) -> Result<TensileResult> {
         }
         if strain >= next_record {
             curve.push(point);
+            cfg.observers.observe(&Frame {
+                test: "bag_tensile",
+                case: "strip",
+                world: w,
+                strain,
+                sigma1_kpa: 0.0,
+                sigma2_kpa: 0.0,
+            })?;
             next_record = strain + cfg.record_strain_interval;
         } else if !broken {
             last_intact = Some(point);

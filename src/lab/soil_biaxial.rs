@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use super::specimen::{grading_curve, pack, FractalGrading, Specimen, SpecimenConfig};
 use crate::engine::{Engine, EngineKind};
 use crate::error::{check_positive, Error, Result};
+use crate::lab::observe::{Frame, Observers};
 use crate::math::vec2;
 use crate::model::{Model, Servo, WallControl};
 use crate::output::{ensure_dir, fit_through_origin, write_csv, write_json, CsvLog, Progress};
@@ -99,6 +100,9 @@ pub struct BiaxialConfig {
     pub parallel: bool,
     /// No progress lines.
     pub quiet: bool,
+    /// Observers of the running test (pictures, VTK, checkpoints); not serialized.
+    #[serde(skip)]
+    pub observers: Observers,
 }
 
 impl BiaxialConfig {
@@ -114,6 +118,7 @@ impl BiaxialConfig {
             engine,
             parallel: true,
             quiet: false,
+            observers: Observers::none(),
         }
     }
 
@@ -315,6 +320,15 @@ pub fn run_pressure(
         sigma2_kpa: 0.5 * (e.world().wall_stress(LEFT) + e.world().wall_stress(RIGHT)) / 1e3,
     };
     let mut records = vec![start];
+    let case = format!("{confining_kpa}kpa");
+    cfg.observers.observe(&Frame {
+        test: "soil_biaxial",
+        case: &case,
+        world: e.world(),
+        strain: 0.0,
+        sigma1_kpa: start.sigma1_kpa,
+        sigma2_kpa: start.sigma2_kpa,
+    })?;
     if let Some(c) = csv.as_mut() {
         c.row(&[
             start.axial_strain,
@@ -346,6 +360,14 @@ pub fn run_pressure(
             }
             records.push(rec);
             (s1, s2, n) = (0.0, 0.0, 0);
+            cfg.observers.observe(&Frame {
+                test: "soil_biaxial",
+                case: &case,
+                world: w,
+                strain: rec.axial_strain,
+                sigma1_kpa: rec.sigma1_kpa,
+                sigma2_kpa: rec.sigma2_kpa,
+            })?;
             progress.update(k as f64 / total_steps as f64, || {
                 format!("strain {:.3}, t = {:.1} kPa", rec.axial_strain, rec.deviator_kpa())
             });

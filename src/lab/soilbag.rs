@@ -13,6 +13,7 @@ use super::specimen::{pack, SpecimenConfig};
 use super::theory;
 use crate::engine::{Engine, EngineKind, ReferenceEngine};
 use crate::error::{check_positive, Error, Result};
+use crate::lab::observe::{Frame, Observers};
 use crate::math::{vec2, Vec2};
 use crate::model::{BondParams, ContactParams, Group, GroupId, Model, PairTable, Servo, TimeStep, WallControl};
 use crate::output::{ensure_dir, write_csv, write_json, CsvLog, Progress};
@@ -73,6 +74,9 @@ pub struct SoilbagConfig {
     pub parallel: bool,
     /// No progress lines.
     pub quiet: bool,
+    /// Observers of the running test (pictures, VTK, checkpoints); not serialized.
+    #[serde(skip)]
+    pub observers: Observers,
 }
 
 impl SoilbagConfig {
@@ -105,6 +109,7 @@ impl SoilbagConfig {
             engine,
             parallel: true,
             quiet: false,
+            observers: Observers::none(),
         }
     }
 
@@ -403,6 +408,15 @@ pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option
     };
     let mut records = Vec::new();
     let mut snapshots = vec![snapshot(e.world(), 0.0)];
+    let case = format!("{}{confining_kpa}kpa", if cfg.with_bag { "" } else { "nobag_" });
+    cfg.observers.observe(&Frame {
+        test: "soilbag",
+        case: &case,
+        world: e.world(),
+        strain: 0.0,
+        sigma1_kpa: 0.5 * (e.world().wall_stress(TOP) + e.world().wall_stress(BOTTOM)) / 1e3,
+        sigma2_kpa: 0.5 * (e.world().wall_stress(LEFT) + e.world().wall_stress(RIGHT)) / 1e3,
+    })?;
     let (mut s1, mut s2, mut n) = (0.0, 0.0, 0u64);
     let mut max_tension: f64 = 0.0;
     let mut break_step: Option<u64> = None;
@@ -450,6 +464,14 @@ pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option
             }
             records.push(rec);
             (s1, s2, n) = (0.0, 0.0, 0);
+            cfg.observers.observe(&Frame {
+                test: "soilbag",
+                case: &case,
+                world: w,
+                strain,
+                sigma1_kpa: rec.sigma1_kpa,
+                sigma2_kpa: rec.sigma2_kpa,
+            })?;
             peak_sigma1 = peak_sigma1.max(rec.sigma1_kpa);
             if break_step.is_some() && rec.sigma1_kpa < 0.9 * peak_sigma1 {
                 stop_step = k;
