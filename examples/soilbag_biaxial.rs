@@ -5,7 +5,7 @@
 //!  [--confining 25,50,75,100] [--preset paper|quick] [--out DIR] [--soil-summary FILE]`
 
 use soilbag::cli::{fail, Args};
-use soilbag::lab::soilbag::{run_soilbag, write_soilbag_outputs, SoilbagConfig};
+use soilbag::lab::soilbag::{run_soilbag_with_contrast, SoilbagConfig};
 use soilbag::EngineKind;
 
 const USAGE: &str = "soilbag_biaxial [--engine rapier|reference|both] [--confining 25,50,75,100] \
@@ -49,14 +49,8 @@ fn main() {
             cfg.confining_kpa,
             out.display()
         );
-        let bagged = run_soilbag(&cfg, Some(&out)).unwrap_or_else(|e| fail(&e.to_string()));
-        let mut plain = cfg.clone();
-        plain.with_bag = false;
-        plain.max_strain = 0.15;
-        let nobag = run_soilbag(&plain, Some(&out)).unwrap_or_else(|e| fail(&e.to_string()));
         let extra = measured_phi.map(|p| (p, "measured"));
-        write_soilbag_outputs(&bagged, &out, extra, Some(&nobag)).unwrap_or_else(|e| fail(&e.to_string()));
-        write_soilbag_outputs(&nobag, &out.join("no_bag"), None, None).unwrap_or_else(|e| fail(&e.to_string()));
+        let (bagged, nobag) = run_soilbag_with_contrast(&cfg, &out, extra).unwrap_or_else(|e| fail(&e.to_string()));
         let s = bagged.summary();
         println!(
             "\n{} engine, {} preset: {} soil disks, {} bag disks, dt = {:.3e} s{}",

@@ -23,6 +23,7 @@ pub mod paper;
 pub mod plot;
 pub mod rng;
 pub mod scenes;
+pub mod validation;
 
 pub use dynamics::World;
 pub use engine::{Engine, EngineKind, RapierEngine, ReferenceEngine};

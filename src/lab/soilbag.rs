@@ -788,3 +788,22 @@ pub fn write_soilbag_outputs(
     }
     Ok(())
 }
+
+/// Runs the soilbag campaign of `cfg` and the same soil without a bag (to 15% strain, for
+/// contrast), and writes both: the bagged outputs into `dir`, the unbagged into
+/// `dir/no_bag` (their curves are logged as `nobag_*.csv` in `dir` while they run).
+/// `extra_phi` adds a theory line with another friction angle to Fig. 9.
+pub fn run_soilbag_with_contrast(
+    cfg: &SoilbagConfig,
+    dir: &Path,
+    extra_phi: Option<(f64, &str)>,
+) -> Result<(SoilbagResult, SoilbagResult)> {
+    let bagged = run_soilbag(cfg, Some(dir))?;
+    let mut plain = cfg.clone();
+    plain.with_bag = false;
+    plain.max_strain = 0.15;
+    let nobag = run_soilbag(&plain, Some(dir))?;
+    write_soilbag_outputs(&bagged, dir, extra_phi, Some(&nobag))?;
+    write_soilbag_outputs(&nobag, &dir.join("no_bag"), None, None)?;
+    Ok((bagged, nobag))
+}

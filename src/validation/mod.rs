@@ -1,0 +1,326 @@
+//! The validation campaign: every test of the paper on both engines, each run's outputs kept
+//! with a record of the code it came from, and a report that sets them side by side
+//! ([`report`]).
+//!
+//! Layout under the campaign folder: `<preset>/<test>/<engine>/` holds one run (the test's
+//! own `summary.json`, CSVs and PNGs, plus `run.json`: commit, date, wall time, command);
+//! `REPORT.md` and `figures/` are built from whatever runs are there.
+
+pub mod report;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::engine::EngineKind;
+use crate::error::{Error, Result};
+use crate::lab::bag_friction::{run_friction, write_friction_outputs, FrictionConfig};
+use crate::lab::bag_tensile::{run_tensile, write_tensile_outputs, TensileConfig};
+use crate::lab::soil_biaxial::{map_maybe_parallel, run_biaxial, write_biaxial_outputs, BiaxialConfig};
+use crate::lab::soilbag::{run_soilbag_with_contrast, SoilbagConfig};
+use crate::output::{ensure_dir, write_json};
+
+/// Which size of the tests the campaign runs.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Preset {
+    /// The paper's specimens and loading.
+    Paper,
+    /// The reduced versions the tests use.
+    Quick,
+}
+
+impl Preset {
+    /// `paper` or `quick`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Paper => "paper",
+            Preset::Quick => "quick",
+        }
+    }
+}
+
+/// One of the paper's four tests.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LabTest {
+    /// Soil biaxial test (§2.1, Figs. 1-3).
+    SoilBiaxial,
+    /// Bag tensile test (§2.2, Fig. 4).
+    BagTensile,
+    /// Interface friction of bags (§3, Figs. 5-6).
+    BagFriction,
+    /// Soilbag biaxial compression (§4, Figs. 8-10).
+    Soilbag,
+}
+
+impl LabTest {
+    /// All four, in the paper's order.
+    pub const ALL: [LabTest; 4] = [LabTest::SoilBiaxial, LabTest::BagTensile, LabTest::BagFriction, LabTest::Soilbag];
+
+    /// Folder and command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            LabTest::SoilBiaxial => "soil_biaxial",
+            LabTest::BagTensile => "bag_tensile",
+            LabTest::BagFriction => "bag_friction",
+            LabTest::Soilbag => "soilbag",
+        }
+    }
+
+    /// Parses a [`LabTest::name`].
+    pub fn parse(s: &str) -> Result<LabTest> {
+        LabTest::ALL
+            .into_iter()
+            .find(|t| t.name() == s)
+            .ok_or_else(|| Error::invalid("test", s, "soil_biaxial, bag_tensile, bag_friction or soilbag"))
+    }
+
+    /// Rough wall time of one run on the reference engine (s), measured on the project's
+    /// 2-core machine; only used to estimate the time left.
+    fn expected_seconds(self, preset: Preset, engine: EngineKind) -> f64 {
+        let reference = match (preset, self) {
+            (Preset::Paper, LabTest::SoilBiaxial) => 1850.0,
+            (Preset::Paper, LabTest::BagTensile) => 64.0,
+            (Preset::Paper, LabTest::BagFriction) => 730.0,
+            (Preset::Paper, LabTest::Soilbag) => 5000.0,
+            (Preset::Quick, LabTest::SoilBiaxial) => 32.0,
+            (Preset::Quick, LabTest::BagTensile) => 0.6,
+            (Preset::Quick, LabTest::BagFriction) => 6.4,
+            (Preset::Quick, LabTest::Soilbag) => 140.0,
+        };
+        let rapier_factor = match self {
+            LabTest::SoilBiaxial => 4.4,
+            LabTest::BagTensile => 3.0,
+            LabTest::BagFriction => 6.8,
+            LabTest::Soilbag => 1.7,
+        };
+        match engine {
+            EngineKind::Reference => reference,
+            EngineKind::Rapier => reference * rapier_factor,
+        }
+    }
+}
+
+/// Where and how one run was made: `run.json` beside its outputs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunInfo {
+    /// Test name.
+    pub test: String,
+    /// Engine name.
+    pub engine: String,
+    /// Preset name.
+    pub preset: String,
+    /// Git commit of the code (`unknown` outside a git checkout).
+    pub commit: String,
+    /// True if the working tree had uncommitted changes to tracked files.
+    pub dirty: bool,
+    /// Date and time the run finished (UTC, ISO 8601).
+    pub finished_utc: String,
+    /// Wall time of the run (s).
+    pub wall_seconds: f64,
+    /// How it was made.
+    pub command: String,
+}
+
+impl RunInfo {
+    /// Reads `dir/run.json`, if there.
+    pub fn read(dir: &Path) -> Option<RunInfo> {
+        let text = std::fs::read_to_string(dir.join("run.json")).ok()?;
+        serde_json::from_str(&text).ok()
+    }
+}
+
+/// What the campaign runs.
+#[derive(Clone, Debug)]
+pub struct Campaign {
+    /// Paper or quick.
+    pub preset: Preset,
+    /// Engines, each runs every test.
+    pub engines: Vec<EngineKind>,
+    /// Tests to run.
+    pub tests: Vec<LabTest>,
+    /// Campaign folder (`validation/` for the committed report).
+    pub root: PathBuf,
+    /// Keep runs that already have a `run.json` instead of running them again.
+    pub reuse: bool,
+    /// No progress lines.
+    pub quiet: bool,
+}
+
+impl Campaign {
+    /// Every test on both engines.
+    pub fn full(preset: Preset, root: impl Into<PathBuf>) -> Campaign {
+        Campaign {
+            preset,
+            engines: vec![EngineKind::Reference, EngineKind::Rapier],
+            tests: LabTest::ALL.to_vec(),
+            root: root.into(),
+            reuse: false,
+            quiet: false,
+        }
+    }
+}
+
+/// The folder of one run.
+pub fn run_dir(root: &Path, preset: Preset, test: LabTest, engine: EngineKind) -> PathBuf {
+    root.join(preset.name()).join(test.name()).join(engine.name())
+}
+
+/// Runs one test on one engine into `dir` and records `run.json` there.
+pub fn run_one(preset: Preset, test: LabTest, engine: EngineKind, dir: &Path, quiet: bool) -> Result<RunInfo> {
+    let clock = Instant::now();
+    ensure_dir(dir)?;
+    let paper = preset == Preset::Paper;
+    match test {
+        LabTest::SoilBiaxial => {
+            let mut cfg = if paper { BiaxialConfig::paper(engine) } else { BiaxialConfig::quick(engine) };
+            cfg.quiet = quiet;
+            let r = run_biaxial(&cfg, Some(dir))?;
+            write_biaxial_outputs(&r, dir)?;
+        }
+        LabTest::BagTensile => {
+            let mut cfg = if paper { TensileConfig::paper() } else { TensileConfig::quick() };
+            cfg.engine = engine;
+            cfg.quiet = quiet;
+            write_tensile_outputs(&run_tensile(&cfg)?, dir)?;
+        }
+        LabTest::BagFriction => {
+            let mut cfg = if paper { FrictionConfig::paper() } else { FrictionConfig::quick() };
+            cfg.engine = engine;
+            cfg.quiet = quiet;
+            write_friction_outputs(&run_friction(&cfg)?, dir)?;
+        }
+        LabTest::Soilbag => {
+            let mut cfg = if paper { SoilbagConfig::paper(engine) } else { SoilbagConfig::quick(engine) };
+            // The quick preset keeps its single 50 kPa, the costliest run of the quick campaign.
+            if paper {
+                cfg.confining_kpa = vec![25.0, 50.0, 75.0, 100.0];
+            }
+            cfg.quiet = quiet;
+            run_soilbag_with_contrast(&cfg, dir, None)?;
+        }
+    }
+    let (commit, dirty) = git_state();
+    let info = RunInfo {
+        test: test.name().into(),
+        engine: engine.name().into(),
+        preset: preset.name().into(),
+        commit,
+        dirty,
+        finished_utc: utc_now(),
+        wall_seconds: clock.elapsed().as_secs_f64(),
+        command: format!("cargo run --release --example validate{}", if paper { "" } else { " -- --quick" }),
+    };
+    write_json(dir.join("run.json"), &info)?;
+    Ok(info)
+}
+
+/// Runs the campaign (each test on all its engines at once, in parallel threads; the tests
+/// parallelise their own cases too), then writes the report.
+pub fn run_campaign(c: &Campaign) -> Result<report::Report> {
+    let todo: Vec<(LabTest, Vec<EngineKind>)> = c
+        .tests
+        .iter()
+        .map(|&t| {
+            let engines = c
+                .engines
+                .iter()
+                .copied()
+                .filter(|&e| !(c.reuse && RunInfo::read(&run_dir(&c.root, c.preset, t, e)).is_some()))
+                .collect();
+            (t, engines)
+        })
+        .collect();
+    // Engines of one test run side by side, so a test costs its slower engine.
+    let cost = |t: LabTest, es: &[EngineKind]| es.iter().map(|&e| t.expected_seconds(c.preset, e)).fold(0.0, f64::max);
+    let total: f64 = todo.iter().map(|(t, es)| cost(*t, es)).sum();
+    let clock = Instant::now();
+    let mut done_cost = 0.0;
+    let mut made = Vec::new();
+    for (t, engines) in &todo {
+        if engines.is_empty() {
+            if !c.quiet {
+                eprintln!("[validate] {}: kept the runs already in {}", t.name(), c.root.display());
+            }
+            continue;
+        }
+        if !c.quiet {
+            let names: Vec<&str> = engines.iter().map(|e| e.name()).collect();
+            eprintln!("[validate] {} ({}) on {} ...", t.name(), c.preset.name(), names.join(" and "));
+        }
+        let results = map_maybe_parallel(engines, true, |&e| {
+            run_one(c.preset, *t, e, &run_dir(&c.root, c.preset, *t, e), c.quiet)
+        });
+        for r in results {
+            made.push(r?);
+        }
+        done_cost += cost(*t, engines);
+        if !c.quiet {
+            let elapsed = clock.elapsed().as_secs_f64();
+            let left = elapsed * (total - done_cost) / done_cost.max(1e-9);
+            eprintln!("[validate] {} done; campaign elapsed {elapsed:.0} s, about {left:.0} s left", t.name());
+        }
+    }
+    if !c.quiet {
+        eprintln!("[validate] {} runs made in {:.0} s", made.len(), clock.elapsed().as_secs_f64());
+    }
+    report::write_report(&c.root, c.preset)
+}
+
+/// The current commit (short hash) and whether tracked files have uncommitted changes.
+pub(crate) fn git_state() -> (String, bool) {
+    let run = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    match run(&["rev-parse", "--short", "HEAD"]) {
+        Some(commit) => {
+            let dirty = run(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty());
+            (commit, dirty)
+        }
+        None => ("unknown".into(), false),
+    }
+}
+
+/// Now, as `YYYY-MM-DDTHH:MM:SSZ`.
+pub fn utc_now() -> String {
+    let secs = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
+    let (days, rem) = ((secs / 86_400) as i64, secs % 86_400);
+    // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    format!("{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}Z", rem / 3600, rem % 3600 / 60, rem % 60)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip() {
+        for t in LabTest::ALL {
+            assert_eq!(LabTest::parse(t.name()).unwrap(), t);
+        }
+        assert!(LabTest::parse("triaxial").is_err());
+    }
+
+    #[test]
+    fn utc_date_has_the_iso_shape() {
+        let s = utc_now();
+        assert_eq!(s.len(), 20, "{s}");
+        assert!(s.starts_with("20") && s.ends_with('Z'), "{s}");
+    }
+}
