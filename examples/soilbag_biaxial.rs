@@ -2,17 +2,22 @@
 //! at bag breakage beside the Matsuoka-Liu theory, and the same soil without a bag.
 //!
 //! `cargo run --release --example soilbag_biaxial -- [--engine rapier|reference|both]
-//!  [--confining 25,50,75,100] [--preset paper|quick] [--out DIR] [--soil-summary FILE]`
+//!  [--confining 25,50,75,100] [--preset paper|quick] [--out DIR] [--soil-summary FILE]
+//!  [--vtk DIR] [--vtk-every N] [--animate FILE.gif] [--animate-every N] [--snapshots DIR]`
 
 use soilbag::cli::{fail, Args};
 use soilbag::lab::soilbag::{run_soilbag, write_soilbag_outputs, SoilbagConfig};
+use soilbag::render::observers::PictureOptions;
 use soilbag::EngineKind;
 
 const USAGE: &str = "soilbag_biaxial [--engine rapier|reference|both] [--confining 25,50,75,100] \
-                     [--preset paper|quick] [--out DIR] [--soil-summary FILE]";
+                     [--preset paper|quick] [--out DIR] [--soil-summary FILE] \
+                     [--vtk DIR] [--vtk-every N] [--animate FILE.gif] [--animate-every N] [--snapshots DIR]";
 
 fn main() {
-    let args = Args::from_env(&["engine", "confining", "preset", "out", "soil-summary"], &[], USAGE);
+    let keys = [["engine", "confining", "preset", "out", "soil-summary"].as_slice(), &PictureOptions::KEYS].concat();
+    let args = Args::from_env(&keys, &[], USAGE);
+    let pictures = PictureOptions::from_args(&args);
     let engines = match args.get("engine").unwrap_or("rapier") {
         "both" => vec![EngineKind::Reference, EngineKind::Rapier],
         s => vec![EngineKind::parse(s).unwrap_or_else(|e| fail(&format!("{e} (or both)")))],
@@ -36,9 +41,11 @@ fn main() {
             .unwrap_or_else(|| fail(&format!("--soil-summary {path}: no number 'phi_deg'")))
     });
     let out_root = std::path::PathBuf::from(args.get("out").unwrap_or("out/soilbag_biaxial"));
+    let several = engines.len() > 1;
     for engine in engines {
         let mut cfg = if preset == "paper" { SoilbagConfig::paper(engine) } else { SoilbagConfig::quick(engine) };
         cfg.confining_kpa = confining.clone();
+        let pics = if several { pictures.tagged(engine.name()) } else { pictures.clone() }.attach(&mut cfg.observers);
         let out = out_root.join(engine.name());
         eprintln!(
             "soilbag biaxial test: {} preset, {} engine, B = {} m, H = {} m, sigma2 = {:?} kPa; outputs in {}",
@@ -50,10 +57,12 @@ fn main() {
             out.display()
         );
         let bagged = run_soilbag(&cfg, Some(&out)).unwrap_or_else(|e| fail(&e.to_string()));
+        pics.finish().unwrap_or_else(|e| fail(&e.to_string()));
         let mut plain = cfg.clone();
         plain.with_bag = false;
         plain.max_strain = 0.15;
         let nobag = run_soilbag(&plain, Some(&out)).unwrap_or_else(|e| fail(&e.to_string()));
+        pics.finish().unwrap_or_else(|e| fail(&e.to_string()));
         let extra = measured_phi.map(|p| (p, "measured"));
         write_soilbag_outputs(&bagged, &out, extra, Some(&nobag)).unwrap_or_else(|e| fail(&e.to_string()));
         write_soilbag_outputs(&nobag, &out.join("no_bag"), None, None).unwrap_or_else(|e| fail(&e.to_string()));

@@ -21,6 +21,7 @@ pub mod neighbour;
 pub mod output;
 pub mod paper;
 pub mod plot;
+pub mod render;
 pub mod rng;
 pub mod scenes;
 

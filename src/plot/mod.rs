@@ -31,10 +31,10 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{register_font, FontStyle, FontTransform};
 
 /// The embedded font (DejaVu Sans, see `assets/DejaVuSans-LICENSE.txt`).
-static FONT_BYTES: &[u8] = include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/DejaVuSans.ttf"));
+pub(crate) static FONT_BYTES: &[u8] = include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/DejaVuSans.ttf"));
 
 /// Font family name used for every text drawn by this module.
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 
 /// Smallest accepted image side, in pixels.
 const MIN_SIDE: u32 = 64;
@@ -44,7 +44,7 @@ const MAX_SIDE: u32 = 16_384;
 const MIN_PANEL: (u32, u32) = (120, 100);
 
 /// Registers the embedded font with plotters exactly once.
-fn ensure_font() -> Result<(), PlotError> {
+pub(crate) fn ensure_font() -> Result<(), PlotError> {
     static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {
