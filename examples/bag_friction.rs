@@ -1,22 +1,26 @@
 //! The interface friction test of two bag layers (paper Figs. 5-6).
 //!
 //! `cargo run --release --example bag_friction -- [--engine reference|rapier]
-//! [--preset paper|quick] [--out DIR]`
+//! [--preset paper|quick] [--out DIR] [--vtk DIR] [--vtk-every N] [--animate FILE.gif]
+//! [--animate-every N] [--snapshots DIR]`
 
 use soilbag::cli::Args;
 use soilbag::lab::bag_friction::{run_friction, write_friction_outputs, FrictionConfig};
+use soilbag::render::observers::PictureOptions;
 use soilbag::EngineKind;
 
-const USAGE: &str = "bag_friction [--engine reference|rapier] [--preset paper|quick] [--out DIR]";
+const USAGE: &str = "bag_friction [--engine reference|rapier] [--preset paper|quick] [--out DIR] \
+                     [--vtk DIR] [--vtk-every N] [--animate FILE.gif] [--animate-every N] [--snapshots DIR]";
 
 fn main() {
-    let args = Args::from_env(&["engine", "preset", "out"], &[], USAGE);
+    let args = Args::from_env(&[["engine", "preset", "out"].as_slice(), &PictureOptions::KEYS].concat(), &[], USAGE);
     let engine = args.engine(EngineKind::Reference);
     let preset = args.preset(&["paper", "quick"]).to_string();
     let out = args.get("out").unwrap_or("out/bag_friction").to_string();
     let mut cfg = if preset == "paper" { FrictionConfig::paper() } else { FrictionConfig::quick() };
     cfg.engine = engine;
-    let r = run_friction(&cfg).unwrap_or_else(|e| {
+    let pictures = PictureOptions::from_args(&args).attach(&mut cfg.observers);
+    let r = run_friction(&cfg).and_then(|r| pictures.finish().map(|_| r)).unwrap_or_else(|e| {
         eprintln!("error: {e}");
         std::process::exit(1)
     });

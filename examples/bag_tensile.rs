@@ -1,22 +1,26 @@
 //! The bag tensile test (paper Fig. 4).
 //!
 //! `cargo run --release --example bag_tensile -- [--engine reference|rapier]
-//! [--preset paper|quick] [--out DIR]`
+//! [--preset paper|quick] [--out DIR] [--vtk DIR] [--vtk-every N] [--animate FILE.gif]
+//! [--animate-every N] [--snapshots DIR]`
 
 use soilbag::cli::Args;
 use soilbag::lab::bag_tensile::{run_tensile, write_tensile_outputs, TensileConfig};
+use soilbag::render::observers::PictureOptions;
 use soilbag::EngineKind;
 
-const USAGE: &str = "bag_tensile [--engine reference|rapier] [--preset paper|quick] [--out DIR]";
+const USAGE: &str = "bag_tensile [--engine reference|rapier] [--preset paper|quick] [--out DIR] \
+                     [--vtk DIR] [--vtk-every N] [--animate FILE.gif] [--animate-every N] [--snapshots DIR]";
 
 fn main() {
-    let args = Args::from_env(&["engine", "preset", "out"], &[], USAGE);
+    let args = Args::from_env(&[["engine", "preset", "out"].as_slice(), &PictureOptions::KEYS].concat(), &[], USAGE);
     let engine = args.engine(EngineKind::Reference);
     let preset = args.preset(&["paper", "quick"]).to_string();
     let out = args.get("out").unwrap_or("out/bag_tensile").to_string();
     let mut cfg = if preset == "paper" { TensileConfig::paper() } else { TensileConfig::quick() };
     cfg.engine = engine;
-    let r = run_tensile(&cfg).unwrap_or_else(|e| {
+    let pictures = PictureOptions::from_args(&args).attach(&mut cfg.observers);
+    let r = run_tensile(&cfg).and_then(|r| pictures.finish().map(|_| r)).unwrap_or_else(|e| {
         eprintln!("error: {e}");
         std::process::exit(1)
     });

@@ -1,22 +1,28 @@
 //! The soil biaxial test of the paper (§2.1, Figs. 1-3).
 //!
-//! `cargo run --release --example soil_biaxial -- [--engine reference|rapier] [--preset paper|quick] [--out DIR]`
+//! `cargo run --release --example soil_biaxial -- [--engine reference|rapier] [--preset paper|quick] [--out DIR]
+//!  [--vtk DIR] [--vtk-every N] [--animate FILE.gif] [--animate-every N] [--snapshots DIR]`
 
 use soilbag::cli::Args;
 use soilbag::lab::soil_biaxial::{run_biaxial, write_biaxial_outputs, BiaxialConfig};
+use soilbag::render::observers::PictureOptions;
 use soilbag::EngineKind;
 
 fn main() {
     let args = Args::from_env(
-        &["engine", "preset", "out"],
+        &[["engine", "preset", "out"].as_slice(), &PictureOptions::KEYS].concat(),
         &[],
-        "soil_biaxial [--engine reference|rapier] [--preset paper|quick] [--out DIR]",
+        &format!(
+            "soil_biaxial [--engine reference|rapier] [--preset paper|quick] [--out DIR] {}",
+            PictureOptions::USAGE
+        ),
     );
     let engine = args.engine(EngineKind::Reference);
-    let cfg = match args.preset(&["paper", "quick"]) {
+    let mut cfg = match args.preset(&["paper", "quick"]) {
         "paper" => BiaxialConfig::paper(engine),
         _ => BiaxialConfig::quick(engine),
     };
+    let pictures = PictureOptions::from_args(&args).attach(&mut cfg.observers);
     let out = std::path::PathBuf::from(args.get("out").unwrap_or("out/soil_biaxial"));
     eprintln!(
         "soil biaxial test, {} preset, {} engine, pressures {:?} kPa -> {}",
@@ -25,7 +31,9 @@ fn main() {
         cfg.confining_kpa,
         out.display()
     );
-    let result = run_biaxial(&cfg, Some(&out)).and_then(|r| write_biaxial_outputs(&r, &out).map(|_| r));
+    let result = run_biaxial(&cfg, Some(&out))
+        .and_then(|r| pictures.finish().map(|_| r))
+        .and_then(|r| write_biaxial_outputs(&r, &out).map(|_| r));
     match result {
         Ok(r) => {
             println!("{} disks, porosity {:.4}, dt {:.3e} s", r.n_particles, r.porosity, r.dt);

@@ -173,6 +173,10 @@ impl Observer for AnimationObserver {
         let first_break = !a.broken && !frame.world.bonds.breaks.is_empty();
         a.broken |= first_break;
         if a.seen % self.every == 0 || first_break {
+            // The moment before the first break, too, even if it was to be skipped.
+            if let Some(before) = a.skipped.take().filter(|_| first_break) {
+                a.draw(&before)?;
+            }
             a.skipped = None;
             a.draw(&scene)?;
         } else {
@@ -186,12 +190,14 @@ impl Observer for AnimationObserver {
 #[derive(Default)]
 struct Stills {
     broken: bool,
+    /// The frame before, to show the moment before the first break.
     last: Option<Scene>,
     written: Vec<PathBuf>,
 }
 
-/// PNG and SVG stills of each case: at the start, at the first broken bond and at the end,
-/// as `DIR/TEST_CASE_{start,break,end}.{png,svg}`.
+/// PNG and SVG stills of each case: at the start, at the last record point before the
+/// first broken bond (the bag at its tightest), at the first with one, and at the end, as
+/// `DIR/TEST_CASE_{start,prebreak,break,end}.{png,svg}`.
 pub struct SnapshotObserver {
     dir: PathBuf,
     cases: PerCase<Stills>,
@@ -238,6 +244,10 @@ impl Observer for SnapshotObserver {
         }
         if !s.broken && !frame.world.bonds.breaks.is_empty() {
             s.broken = true;
+            if let Some(before) = &s.last {
+                let w = self.save(before, &name, "prebreak")?;
+                s.written.extend(w);
+            }
             let w = self.save(&scene, &name, "break")?;
             s.written.extend(w);
         }
