@@ -151,3 +151,41 @@ fn an_animation_has_a_frame_per_record_point() {
     }
     assert_eq!(frames, 4);
 }
+
+#[test]
+fn picture_options_on_a_lab_test_write_every_output_and_leave_the_physics_alone() {
+    use soilbag::cli::Args;
+    use soilbag::lab::bag_tensile::{run_tensile, TensileConfig};
+    use soilbag::render::observers::PictureOptions;
+
+    let dir = temp_dir("lab");
+    let d = |s: &str| dir.join(s).to_string_lossy().into_owned();
+    let argv = ["--vtk", &d("vtk"), "--vtk-every", "20", "--animate", &d("strip.gif"), "--animate-every", "10"];
+    let argv = argv.iter().map(|s| s.to_string()).chain(["--snapshots".to_string(), d("stills")]);
+    let args = Args::parse(argv, &PictureOptions::KEYS, &[]).unwrap();
+    let opts = PictureOptions::from_args(&args);
+    assert_eq!((opts.vtk_every, opts.animate_every), (20, 10));
+
+    let plain = run_tensile(&TensileConfig::quick()).unwrap();
+    let mut cfg = TensileConfig::quick();
+    let pictures = opts.attach(&mut cfg.observers);
+    let watched = run_tensile(&cfg).unwrap();
+    pictures.finish().unwrap();
+    assert_eq!(watched.curve, plain.curve, "observers only read the state");
+    assert_eq!((watched.strength, watched.bonds_broken), (plain.strength, plain.bonds_broken));
+
+    let records = plain.curve.len();
+    let pvd = read_pvd(&dir.join("vtk/bag_tensile_strip.pvd")).unwrap();
+    assert!(records > 40, "{records} records");
+    assert_eq!(pvd.len(), 4 * records.div_ceil(20), "{records} records, every 20th saved, 4 parts each");
+    let bonds = read_vtp(&dir.join("vtk/bag_tensile_strip/bonds_000000.vtp")).unwrap();
+    assert_eq!(bonds.lines, plain.disks - 1);
+    let gif = fs::metadata(dir.join("strip_strip.gif")).unwrap().len();
+    assert!(gif > 10_000 && gif < 4_000_000, "{gif} bytes");
+    for what in ["start", "prebreak", "break", "end"] {
+        for ext in ["png", "svg"] {
+            let f = dir.join(format!("stills/bag_tensile_strip_{what}.{ext}"));
+            assert!(f.is_file(), "{}", f.display());
+        }
+    }
+}

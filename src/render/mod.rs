@@ -566,7 +566,7 @@ fn legend(out: &mut Vec<Prim>, scene: &Scene, l: &Layout, bag_group: Option<u16>
     }
     if !scene.breaks.is_empty() {
         out.push(Prim::Ring { x: x + 6.0 * s, y, r: 6.0 * s, width: 2.0 * s, colour: colours::BROKEN });
-        x += 16.0 * s;
+        x += 19.0 * s;
         label(out, &mut x, "broken bond");
     }
     if !scene.walls.is_empty() {
