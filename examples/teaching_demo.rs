@@ -92,7 +92,7 @@ impl Sim {
         consolidate(engine.as_mut(), &cfg.loading, sigma2, &servos)?;
         let h0 = engine.world().wall_span(LEFT);
         let extent = Scene::from_world(engine.world(), "").extent();
-        let view = extent.map(|e| e.padded(0.22, 0.1)).unwrap_or(View { lo: vec2(0.0, 0.0), hi: vec2(1.0, 1.0) });
+        let view = extent.map(|e| e.padded(0.3, 0.1)).unwrap_or(View { lo: vec2(0.0, 0.0), hi: vec2(1.0, 1.0) });
         let mut sim =
             Sim { engine, cfg, h0, servo_stiffness, curve: Vec::new(), first_break: None, view, sigma: (0.0, 0.0) };
         sim.sigma = sim.stresses();
@@ -139,6 +139,12 @@ impl Sim {
         self.curve.push((e, self.sigma.0));
         if self.first_break.is_none() && !self.engine.world().bonds.breaks.is_empty() {
             self.first_break = Some((e, self.sigma.0));
+        }
+        // The view stays put while the specimen fits, and grows when it does not.
+        if let Some(x) = Scene::from_world(self.engine.world(), "").extent() {
+            if !self.view.contains(&x) {
+                self.view = self.view.union(&x.padded(0.05, 0.05));
+            }
         }
         Ok(())
     }
