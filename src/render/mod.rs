@@ -377,7 +377,8 @@ struct Layout {
 impl Layout {
     fn new(scene: &Scene, style: &Style) -> Layout {
         let width = style.width.max(160);
-        let s = width as f32 / 640.0;
+        // Text and line sizes follow the width, but stay readable on narrow pictures.
+        let s = (width as f32 / 640.0).max(0.75);
         let colour_bar = !scene.bonds.is_empty() && scene.tension_scale > 0.0;
         let (top, bottom, left) = (50.0 * s, 24.0 * s, 8.0 * s);
         let right = if colour_bar { 88.0 * s } else { 8.0 * s };

@@ -86,6 +86,8 @@ impl Observer for VtkObserver {
 
 /// The width (px) of animations.
 pub const ANIMATION_WIDTH: u32 = 640;
+/// The largest height (px) of animations: taller specimens are drawn narrower.
+pub const MAX_ANIMATION_HEIGHT: u32 = 720;
 
 struct Animation {
     path: PathBuf,
@@ -143,7 +145,12 @@ impl Animation {
             _ => {}
         }
         if self.writer.is_none() {
-            let (w, h) = super::image_size(scene, &self.style);
+            let (mut w, mut h) = super::image_size(scene, &self.style);
+            // A tall specimen is drawn narrower, so that frames stay small to store and view.
+            if h > MAX_ANIMATION_HEIGHT {
+                self.style.width = (w * MAX_ANIMATION_HEIGHT / h).max(420);
+                (w, h) = super::image_size(scene, &self.style);
+            }
             self.style.height = Some(h);
             if let Some(dir) = self.path.parent().filter(|d| !d.as_os_str().is_empty()) {
                 std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
