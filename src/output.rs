@@ -63,13 +63,21 @@ pub struct Progress {
     last: Instant,
     interval: f64,
     quiet: bool,
+    /// The fraction done when this reporter started (a resumed run).
+    start_fraction: f64,
 }
 
 impl Progress {
     /// A progress reporter; `quiet` silences it (tests).
     pub fn new(label: impl Into<String>, quiet: bool) -> Progress {
         let now = Instant::now();
-        Progress { label: label.into(), start: now, last: now, interval: 5.0, quiet }
+        Progress { label: label.into(), start: now, last: now, interval: 5.0, quiet, start_fraction: 0.0 }
+    }
+
+    /// Tells that `fraction` was done before this reporter started (a run resumed from a
+    /// checkpoint), so the time left is estimated from this run's own pace.
+    pub fn starting_at(&mut self, fraction: f64) {
+        self.start_fraction = fraction.clamp(0.0, 1.0);
     }
 
     /// Reports that `fraction` (0..1) is done, with a short status text.
@@ -79,11 +87,15 @@ impl Progress {
         }
         self.last = Instant::now();
         let elapsed = self.start.elapsed().as_secs_f64();
-        let left = if fraction > 1e-6 { elapsed * (1.0 - fraction) / fraction } else { f64::NAN };
+        let done = fraction - self.start_fraction;
+        let left = if done > 1e-6 { elapsed * (1.0 - fraction) / done } else { f64::NAN };
+        let width = 20;
+        let filled = ((fraction.clamp(0.0, 1.0) * width as f64).round() as usize).min(width);
+        let bar = format!("{}{}", "#".repeat(filled), ".".repeat(width - filled));
         let mut err = std::io::stderr().lock();
         let _ = writeln!(
             err,
-            "[{}] {:5.1}%  {}  elapsed {:.0} s, about {:.0} s left",
+            "[{}] [{bar}] {:5.1}%  {}  elapsed {:.0} s, about {:.0} s left",
             self.label,
             100.0 * fraction,
             status(),

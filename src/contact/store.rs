@@ -5,7 +5,7 @@
 /// The store is rebuilt each step from the sorted candidate list of the engine: the
 /// previous store is read by a merge cursor ([`ContactStore::cursor_take`]), so shear
 /// history survives neighbour-list rebuilds and contacts that opened are dropped.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct ContactStore {
     /// Sorted keys of the active contacts.
     pub keys: Vec<u64>,

@@ -29,7 +29,7 @@ pub struct BondBreak {
 }
 
 /// Bonds as a structure of arrays.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct BondSet {
     /// First disk of each bond.
     pub i: Vec<u32>,

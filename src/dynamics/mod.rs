@@ -61,8 +61,9 @@ pub struct ContactRecord {
 }
 
 /// The state of a running simulation, shared by both engines. Engines own how the disks
-/// move (neighbour search and integration); everything else is here.
-#[derive(Clone, Debug)]
+/// move (neighbour search and integration); everything else is here. It serializes whole
+/// (checkpoints), but for the scratch stores a step refills.
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct World {
     /// Groups of the model.
     pub groups: Vec<Group>,
@@ -92,7 +93,9 @@ pub struct World {
     pub time: f64,
     /// Steps done.
     pub step: u64,
+    #[serde(skip)]
     pub(crate) next_contacts: ContactStore,
+    #[serde(skip)]
     pub(crate) next_wall_contacts: ContactStore,
 }
 

@@ -41,6 +41,16 @@ impl EngineKind {
         }
     }
 
+    /// An engine of this kind that continues `world` (e.g. restored from a checkpoint); both
+    /// engines select contacts by their gap and keep them sorted, so the run goes on with
+    /// the same bits whatever neighbour lists the original engine had.
+    pub fn resume(self, world: World) -> Box<dyn Engine> {
+        match self {
+            EngineKind::Reference => Box::new(ReferenceEngine::from_world(world)),
+            EngineKind::Rapier => Box::new(RapierEngine::from_world(world)),
+        }
+    }
+
     /// Builds the engine of this kind for `model`.
     pub fn build(self, model: &Model) -> Result<Box<dyn Engine>> {
         Ok(match self {

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use super::specimen::{grading_curve, pack, FractalGrading, Specimen, SpecimenConfig};
 use crate::engine::{Engine, EngineKind};
 use crate::error::{check_positive, Error, Result};
+use crate::lab::checkpoint::Checkpoints;
 use crate::lab::observe::{Frame, Observers};
 use crate::math::vec2;
 use crate::model::{Model, Servo, WallControl};
@@ -103,6 +104,9 @@ pub struct BiaxialConfig {
     /// Observers of the running test (pictures, VTK, checkpoints); not serialized.
     #[serde(skip)]
     pub observers: Observers,
+    /// Where the compressions checkpoint to and resume from; not serialized.
+    #[serde(skip)]
+    pub checkpoints: Checkpoints,
 }
 
 impl BiaxialConfig {
@@ -119,6 +123,7 @@ impl BiaxialConfig {
             parallel: true,
             quiet: false,
             observers: Observers::none(),
+            checkpoints: Checkpoints::none(),
         }
     }
 
@@ -281,7 +286,22 @@ pub fn consolidate(
     }
 }
 
-/// Runs one pressure on a packed specimen.
+/// The driver state of a compression at a record point, with which a checkpointed
+/// compression continues.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct CompressionState {
+    h0: f64,
+    w0: f64,
+    consolidated_porosity: f64,
+    consolidation_steps: u64,
+    records: Vec<BiaxialRecord>,
+    side_error: f64,
+    /// Compression steps done.
+    k: u64,
+}
+
+/// Runs one pressure on a packed specimen; with checkpoints in `cfg`, it starts from the
+/// last checkpoint of this pressure if there is one.
 pub fn run_pressure(
     cfg: &BiaxialConfig,
     specimen: &Model,
@@ -290,17 +310,45 @@ pub fn run_pressure(
 ) -> Result<BiaxialCurve> {
     let clock = std::time::Instant::now();
     let sigma_c = confining_kpa * 1e3;
-    let mut model = specimen.clone();
-    model.settings.local_damping = cfg.loading.local_damping;
-    let mut e = cfg.engine.build(&model)?;
-    let servos = [BOTTOM, TOP, LEFT, RIGHT].map(|w| (w, cfg.loading.servo(sigma_c)));
-    let consolidation_steps = consolidate(e.as_mut(), &cfg.loading, sigma_c, &servos)?;
-    let (h0, w0) = (e.world().wall_span(LEFT), e.world().wall_span(TOP));
-    let area_disks = e.world().particles.area();
-    let consolidated_porosity = 1.0 - area_disks / (h0 * w0);
+    let case = format!("{confining_kpa}kpa");
+    let resumed = cfg.checkpoints.load::<CompressionState>("soil_biaxial", &case)?;
+    let fresh = resumed.is_none();
+    let (mut e, st) = match resumed {
+        Some((world, st)) => (cfg.engine.resume(world), st),
+        None => {
+            let mut model = specimen.clone();
+            model.settings.local_damping = cfg.loading.local_damping;
+            let mut e = cfg.engine.build(&model)?;
+            let servos = [BOTTOM, TOP, LEFT, RIGHT].map(|w| (w, cfg.loading.servo(sigma_c)));
+            let consolidation_steps = consolidate(e.as_mut(), &cfg.loading, sigma_c, &servos)?;
+            let (h0, w0) = (e.world().wall_span(LEFT), e.world().wall_span(TOP));
+            let area_disks = e.world().particles.area();
+            let consolidated_porosity = 1.0 - area_disks / (h0 * w0);
+            let v = 0.5 * cfg.loading.strain_rate * h0;
+            e.world_mut().set_wall_control(TOP, WallControl::Velocity(vec2(0.0, -v)));
+            e.world_mut().set_wall_control(BOTTOM, WallControl::Velocity(vec2(0.0, v)));
+            // The consolidated state starts the curve.
+            let start = BiaxialRecord {
+                axial_strain: 0.0,
+                volumetric_strain: 0.0,
+                sigma1_kpa: 0.5 * (e.world().wall_stress(TOP) + e.world().wall_stress(BOTTOM)) / 1e3,
+                sigma2_kpa: 0.5 * (e.world().wall_stress(LEFT) + e.world().wall_stress(RIGHT)) / 1e3,
+            };
+            let st = CompressionState {
+                h0,
+                w0,
+                consolidated_porosity,
+                consolidation_steps,
+                records: vec![start],
+                side_error: 0.0,
+                k: 0,
+            };
+            (e, st)
+        }
+    };
+    let CompressionState { h0, w0, consolidated_porosity, consolidation_steps, mut records, mut side_error, k: done } =
+        st;
     let v = 0.5 * cfg.loading.strain_rate * h0;
-    e.world_mut().set_wall_control(TOP, WallControl::Velocity(vec2(0.0, -v)));
-    e.world_mut().set_wall_control(BOTTOM, WallControl::Velocity(vec2(0.0, v)));
     let dt = e.world().dt();
     let record_steps = ((cfg.loading.record_strain * h0 / (2.0 * v * dt)).round() as u64).max(1);
     // A whole number of records, so the last one averages as many steps as the others.
@@ -312,35 +360,25 @@ pub fn run_pressure(
         None => None,
     };
     let mut progress = Progress::new(format!("{} biaxial {confining_kpa} kPa", cfg.engine.name()), cfg.quiet);
-    // The consolidated state starts the curve.
-    let start = BiaxialRecord {
-        axial_strain: 0.0,
-        volumetric_strain: 0.0,
-        sigma1_kpa: 0.5 * (e.world().wall_stress(TOP) + e.world().wall_stress(BOTTOM)) / 1e3,
-        sigma2_kpa: 0.5 * (e.world().wall_stress(LEFT) + e.world().wall_stress(RIGHT)) / 1e3,
-    };
-    let mut records = vec![start];
-    let case = format!("{confining_kpa}kpa");
-    cfg.observers.observe(&Frame {
-        test: "soil_biaxial",
-        case: &case,
-        world: e.world(),
-        strain: 0.0,
-        sigma1_kpa: start.sigma1_kpa,
-        sigma2_kpa: start.sigma2_kpa,
-    })?;
+    progress.starting_at(done as f64 / total_steps as f64);
+    if fresh {
+        let start = records[0];
+        cfg.observers.observe(&Frame {
+            test: "soil_biaxial",
+            case: &case,
+            world: e.world(),
+            strain: 0.0,
+            sigma1_kpa: start.sigma1_kpa,
+            sigma2_kpa: start.sigma2_kpa,
+        })?;
+    }
     if let Some(c) = csv.as_mut() {
-        c.row(&[
-            start.axial_strain,
-            start.volumetric_strain,
-            start.sigma1_kpa,
-            start.sigma2_kpa,
-            start.deviator_kpa(),
-        ])?;
+        for r in &records {
+            c.row(&[r.axial_strain, r.volumetric_strain, r.sigma1_kpa, r.sigma2_kpa, r.deviator_kpa()])?;
+        }
     }
     let (mut s1, mut s2, mut n) = (0.0, 0.0, 0u64);
-    let mut side_error: f64 = 0.0;
-    for k in 1..=total_steps {
+    for k in done + 1..=total_steps {
         e.step()?;
         let w = e.world();
         s1 += 0.5 * (w.wall_stress(TOP) + w.wall_stress(BOTTOM));
@@ -371,6 +409,18 @@ pub fn run_pressure(
             progress.update(k as f64 / total_steps as f64, || {
                 format!("strain {:.3}, t = {:.1} kPa", rec.axial_strain, rec.deviator_kpa())
             });
+            if k < total_steps && cfg.checkpoints.due("soil_biaxial", &case) {
+                let st = CompressionState {
+                    h0,
+                    w0,
+                    consolidated_porosity,
+                    consolidation_steps,
+                    records: records.clone(),
+                    side_error,
+                    k,
+                };
+                cfg.checkpoints.save("soil_biaxial", &case, w, &st)?;
+            }
         }
     }
     let peak = records.iter().map(|r| r.deviator_kpa()).fold(f64::MIN, f64::max);

@@ -13,6 +13,7 @@ use super::specimen::{pack, SpecimenConfig};
 use super::theory;
 use crate::engine::{Engine, EngineKind, ReferenceEngine};
 use crate::error::{check_positive, Error, Result};
+use crate::lab::checkpoint::Checkpoints;
 use crate::lab::observe::{Frame, Observers};
 use crate::math::{vec2, Vec2};
 use crate::model::{BondParams, ContactParams, Group, GroupId, Model, PairTable, Servo, TimeStep, WallControl};
@@ -77,6 +78,9 @@ pub struct SoilbagConfig {
     /// Observers of the running test (pictures, VTK, checkpoints); not serialized.
     #[serde(skip)]
     pub observers: Observers,
+    /// Where the compressions checkpoint to and resume from; not serialized.
+    #[serde(skip)]
+    pub checkpoints: Checkpoints,
 }
 
 impl SoilbagConfig {
@@ -110,6 +114,7 @@ impl SoilbagConfig {
             parallel: true,
             quiet: false,
             observers: Observers::none(),
+            checkpoints: Checkpoints::none(),
         }
     }
 
@@ -354,34 +359,101 @@ pub struct SoilbagCurve {
     pub wall_seconds: f64,
 }
 
-/// Runs one confining pressure; with `log`, the curve is written there as it goes.
+/// What the compression keeps of the built soilbag.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Built {
+    chain: Option<Chain>,
+    n_soil: usize,
+    porosity: f64,
+    mean_diameter: f64,
+}
+
+/// The driver state of a compression at a record point, with which a checkpointed
+/// compression continues.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct CompressionState {
+    built: Built,
+    h0: f64,
+    records: Vec<SoilbagRecord>,
+    snapshots: Vec<TensionSnapshot>,
+    max_tension: f64,
+    break_step: Option<u64>,
+    stop_step: u64,
+    peak_sigma1: f64,
+    /// Compression steps done.
+    k: u64,
+}
+
+/// Runs one confining pressure; with `log`, the curve is written there as it goes. With
+/// checkpoints in `cfg`, it starts from the last checkpoint of this pressure if there is one.
 pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option<&Path>) -> Result<SoilbagCurve> {
     let clock = std::time::Instant::now();
     let sigma2 = confining_kpa * 1e3;
-    let built = build_soilbag(cfg, sigma2)?;
-    let mut e = cfg.engine.build(&built.model)?;
-    let walls = [BOTTOM, TOP, LEFT, RIGHT];
-    // The walls meet a bag of many tiny disks whose contact stiffnesses add up to far more
-    // than the soil behind it offers; the servo gain uses the soil's, about one grain
-    // contact per grain diameter of wall.
-    let servo = |target: f64, span: f64| {
-        let mut s = Servo::new(target, cfg.loading.servo_alpha, cfg.loading.servo_max_speed);
-        if cfg.with_bag {
-            s.stiffness = Some(cfg.soil.wall.kn * span / built.mean_diameter);
+    let case = format!("{}{confining_kpa}kpa", if cfg.with_bag { "" } else { "nobag_" });
+    let resumed = cfg.checkpoints.load::<CompressionState>("soilbag", &case)?;
+    let fresh = resumed.is_none();
+    let (mut e, st) = match resumed {
+        Some((world, st)) => (cfg.engine.resume(world), st),
+        None => {
+            let built = build_soilbag(cfg, sigma2)?;
+            let mut e = cfg.engine.build(&built.model)?;
+            let walls = [BOTTOM, TOP, LEFT, RIGHT];
+            // The walls meet a bag of many tiny disks whose contact stiffnesses add up to far
+            // more than the soil behind it offers; the servo gain uses the soil's, about one
+            // grain contact per grain diameter of wall.
+            let servo = |target: f64, span: f64| {
+                let mut s = Servo::new(target, cfg.loading.servo_alpha, cfg.loading.servo_max_speed);
+                if cfg.with_bag {
+                    s.stiffness = Some(cfg.soil.wall.kn * span / built.mean_diameter);
+                }
+                WallControl::Servo(s)
+            };
+            let servos = walls.map(|w| (w, servo(sigma2, e.world().wall_span(w))));
+            consolidate(e.as_mut(), &cfg.loading, sigma2, &servos)?;
+            let h0 = e.world().wall_span(LEFT);
+            let v = 0.5 * cfg.loading.strain_rate * h0;
+            e.world_mut().set_wall_control(TOP, WallControl::Velocity(vec2(0.0, -v)));
+            e.world_mut().set_wall_control(BOTTOM, WallControl::Velocity(vec2(0.0, v)));
+            let info = Built {
+                chain: built.chain,
+                n_soil: built.n_soil,
+                porosity: built.porosity,
+                mean_diameter: built.mean_diameter,
+            };
+            let st = CompressionState {
+                built: info,
+                h0,
+                records: Vec::new(),
+                snapshots: Vec::new(),
+                max_tension: 0.0,
+                break_step: None,
+                stop_step: 0,
+                peak_sigma1: 0.0,
+                k: 0,
+            };
+            (e, st)
         }
-        WallControl::Servo(s)
     };
-    let servos = walls.map(|w| (w, servo(sigma2, e.world().wall_span(w))));
-    consolidate(e.as_mut(), &cfg.loading, sigma2, &servos)?;
-    let h0 = e.world().wall_span(LEFT);
+    let CompressionState {
+        built,
+        h0,
+        mut records,
+        mut snapshots,
+        mut max_tension,
+        mut break_step,
+        mut stop_step,
+        mut peak_sigma1,
+        k: done,
+    } = st;
     let v = 0.5 * cfg.loading.strain_rate * h0;
-    e.world_mut().set_wall_control(TOP, WallControl::Velocity(vec2(0.0, -v)));
-    e.world_mut().set_wall_control(BOTTOM, WallControl::Velocity(vec2(0.0, v)));
     let dt = e.world().dt();
     let strain_per_step = 2.0 * v * dt / h0;
     let record_steps = ((cfg.loading.record_strain / strain_per_step).round() as u64).max(1);
     let snapshot_steps = ((cfg.snapshot_strain / strain_per_step).round() as u64).max(1);
     let max_steps = (cfg.max_strain / strain_per_step).ceil() as u64;
+    if fresh {
+        stop_step = max_steps;
+    }
     let mut csv = match log {
         Some(p) => Some(CsvLog::create(
             p,
@@ -389,9 +461,16 @@ pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option
         )?),
         None => None,
     };
+    if let Some(c) = csv.as_mut() {
+        for r in &records {
+            let broken = r.broken_bonds as f64;
+            c.row(&[r.axial_strain, r.sigma1_kpa, r.sigma2_kpa, r.deviator_kpa(), r.max_tension_n_per_m, broken])?;
+        }
+    }
     let label =
         format!("{} soilbag {confining_kpa} kPa{}", cfg.engine.name(), if cfg.with_bag { "" } else { " (no bag)" });
     let mut progress = Progress::new(label, cfg.quiet);
+    progress.starting_at(records.last().map(|r| r.axial_strain / cfg.max_strain).unwrap_or(0.0));
     let chain = built.chain;
     let bonds = chain.map(|c| c.bond_range()).unwrap_or(0..0);
     let snapshot = |w: &crate::dynamics::World, strain: f64| TensionSnapshot {
@@ -406,23 +485,19 @@ pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option
             })
             .collect(),
     };
-    let mut records = Vec::new();
-    let mut snapshots = vec![snapshot(e.world(), 0.0)];
-    let case = format!("{}{confining_kpa}kpa", if cfg.with_bag { "" } else { "nobag_" });
-    cfg.observers.observe(&Frame {
-        test: "soilbag",
-        case: &case,
-        world: e.world(),
-        strain: 0.0,
-        sigma1_kpa: 0.5 * (e.world().wall_stress(TOP) + e.world().wall_stress(BOTTOM)) / 1e3,
-        sigma2_kpa: 0.5 * (e.world().wall_stress(LEFT) + e.world().wall_stress(RIGHT)) / 1e3,
-    })?;
+    if fresh {
+        snapshots.push(snapshot(e.world(), 0.0));
+        cfg.observers.observe(&Frame {
+            test: "soilbag",
+            case: &case,
+            world: e.world(),
+            strain: 0.0,
+            sigma1_kpa: 0.5 * (e.world().wall_stress(TOP) + e.world().wall_stress(BOTTOM)) / 1e3,
+            sigma2_kpa: 0.5 * (e.world().wall_stress(LEFT) + e.world().wall_stress(RIGHT)) / 1e3,
+        })?;
+    }
     let (mut s1, mut s2, mut n) = (0.0, 0.0, 0u64);
-    let mut max_tension: f64 = 0.0;
-    let mut break_step: Option<u64> = None;
-    let mut stop_step = max_steps;
-    let mut peak_sigma1: f64 = 0.0;
-    for k in 1..=max_steps {
+    for k in done + 1..=max_steps {
         e.step()?;
         let w = e.world();
         s1 += 0.5 * (w.wall_stress(TOP) + w.wall_stress(BOTTOM));
@@ -444,7 +519,8 @@ pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option
         }
         let tension_now = bonds.clone().map(|b| w.bonds.tension(b)).fold(0.0, f64::max);
         max_tension = max_tension.max(tension_now);
-        if k % record_steps == 0 || k == stop_step {
+        let recorded = k % record_steps == 0 || k == stop_step;
+        if recorded {
             let rec = SoilbagRecord {
                 axial_strain: strain,
                 sigma1_kpa: s1 / n as f64 / 1e3,
@@ -485,6 +561,20 @@ pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option
         }
         if k >= stop_step {
             break;
+        }
+        if recorded && cfg.checkpoints.due("soilbag", &case) {
+            let st = CompressionState {
+                built: built.clone(),
+                h0,
+                records: records.clone(),
+                snapshots: snapshots.clone(),
+                max_tension,
+                break_step,
+                stop_step,
+                peak_sigma1,
+                k,
+            };
+            cfg.checkpoints.save("soilbag", &case, w, &st)?;
         }
     }
     let broke = break_step.is_some();

@@ -111,7 +111,12 @@ impl RapierEngine {
     /// Builds the engine for `model` (validated here): one rigid body per disk and wall,
     /// then a detection-only step so the first force evaluation has its pairs.
     pub fn new(model: &Model) -> Result<Self> {
-        let world = World::new(model)?;
+        Ok(Self::from_world(World::new(model)?))
+    }
+
+    /// Continues the simulation `world` (e.g. restored from a checkpoint): Rapier's bodies
+    /// are built at its disks' and walls' current state.
+    pub fn from_world(world: World) -> Self {
         let p = &world.particles;
         let n = p.len();
         let rmin = p.radius.iter().cloned().fold(f64::INFINITY, f64::min);
@@ -208,7 +213,7 @@ impl RapierEngine {
         }
         physics.refresh();
         let p = &world.particles;
-        Ok(RapierEngine {
+        RapierEngine {
             known_radius: p.radius.clone(),
             known_mass: p.mass.clone(),
             known_inertia: p.inertia.clone(),
@@ -224,7 +229,7 @@ impl RapierEngine {
             bucket: Vec::new(),
             dirty: false,
             refreshes: 0,
-        })
+        }
     }
 
     /// Rapier's prediction distance (m): pairs closer than this at the poses of the last

@@ -65,10 +65,14 @@ pub struct ReferenceEngine {
 impl ReferenceEngine {
     /// Builds the engine for `model` (validated here).
     pub fn new(model: &Model) -> Result<Self> {
-        let world = World::new(model)?;
+        Ok(Self::from_world(World::new(model)?))
+    }
+
+    /// Continues the simulation `world` (e.g. restored from a checkpoint).
+    pub fn from_world(world: World) -> Self {
         let rmin = world.particles.radius.iter().cloned().fold(f64::INFINITY, f64::min);
         let skin = world.settings.skin.unwrap_or(if rmin.is_finite() { 0.5 * rmin } else { 1e-3 });
-        Ok(ReferenceEngine { world, list: VerletList { skin, ..Default::default() } })
+        ReferenceEngine { world, list: VerletList { skin, ..Default::default() } }
     }
 
     /// How many times the neighbour list was rebuilt.

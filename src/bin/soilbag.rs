@@ -1,0 +1,3 @@
+//! The soilbag command-line tool.
+
+fn main() {}

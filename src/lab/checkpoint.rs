@@ -1,0 +1,121 @@
+//! Checkpoints of the long lab tests: at a record point (where the running averages have
+//! just been reset) a test hands its [`World`] and its driver state (phase, step counter,
+//! records so far, peak and break bookkeeping) to a store; a later run of the same test
+//! with the same store starts from the last one and ends with the same bits.
+//!
+//! The tests only encode and decode; where the bytes go (files, memory) is the store's
+//! business. Floats are written by `serde_json` with `float_roundtrip` parsing, so every
+//! `f64` comes back exactly.
+
+use std::sync::Arc;
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::dynamics::World;
+use crate::error::{Error, Result};
+
+/// The version of the checkpoint format.
+pub const FORMAT: u32 = 1;
+
+/// Where checkpoints go and come from.
+pub trait CheckpointStore: Send + Sync {
+    /// Whether a checkpoint of `case` of `test` is wanted now (called at every record point).
+    fn due(&self, test: &str, case: &str) -> bool;
+    /// Keeps `bytes` as the latest checkpoint of `case` of `test`.
+    fn save(&self, test: &str, case: &str, bytes: &[u8]) -> Result<()>;
+    /// The latest checkpoint of `case` of `test`, if any.
+    fn load(&self, test: &str, case: &str) -> Result<Option<Vec<u8>>>;
+}
+
+/// The checkpoint store attached to a test's configuration (none by default). Not part of
+/// the experiment's description: not serialized, and ignored when comparing configs.
+#[derive(Clone, Default)]
+pub struct Checkpoints(Option<Arc<dyn CheckpointStore>>);
+
+#[derive(Serialize)]
+struct Out<'a, D> {
+    format: u32,
+    test: &'a str,
+    case: &'a str,
+    driver: &'a D,
+    world: &'a World,
+}
+
+#[derive(Deserialize)]
+struct In<D> {
+    format: u32,
+    test: String,
+    case: String,
+    driver: D,
+    world: World,
+}
+
+impl Checkpoints {
+    /// No checkpoints.
+    pub fn none() -> Self {
+        Checkpoints(None)
+    }
+
+    /// Checkpoints into `store`.
+    pub fn new(store: Arc<dyn CheckpointStore>) -> Self {
+        Checkpoints(Some(store))
+    }
+
+    /// True when a store is attached.
+    pub fn is_enabled(&self) -> bool {
+        self.0.is_some()
+    }
+
+    /// Whether a checkpoint is wanted now.
+    pub fn due(&self, test: &str, case: &str) -> bool {
+        self.0.as_ref().is_some_and(|s| s.due(test, case))
+    }
+
+    /// Saves `world` and `driver` as the latest checkpoint of `case`.
+    pub fn save<D: Serialize>(&self, test: &str, case: &str, world: &World, driver: &D) -> Result<()> {
+        let Some(store) = &self.0 else { return Ok(()) };
+        let bytes = encode(test, case, world, driver)?;
+        store.save(test, case, &bytes)
+    }
+
+    /// The latest checkpoint of `case`, if the store has one.
+    pub fn load<D: DeserializeOwned>(&self, test: &str, case: &str) -> Result<Option<(World, D)>> {
+        let Some(store) = &self.0 else { return Ok(None) };
+        match store.load(test, case)? {
+            None => Ok(None),
+            Some(bytes) => decode(test, case, &bytes).map(Some),
+        }
+    }
+}
+
+/// The bytes of a checkpoint.
+pub fn encode<D: Serialize>(test: &str, case: &str, world: &World, driver: &D) -> Result<Vec<u8>> {
+    serde_json::to_vec(&Out { format: FORMAT, test, case, driver, world })
+        .map_err(|e| Error::io(format!("checkpoint of {test} {case}"), e))
+}
+
+/// A checkpoint from its bytes, checked to be of `case` of `test`.
+pub fn decode<D: DeserializeOwned>(test: &str, case: &str, bytes: &[u8]) -> Result<(World, D)> {
+    let what = format!("checkpoint of {test} {case}");
+    let c: In<D> = serde_json::from_slice(bytes).map_err(|e| Error::io(&what, format!("unreadable: {e}")))?;
+    if c.format != FORMAT || c.test != test || c.case != case {
+        return Err(Error::io(
+            &what,
+            format!("holds format {} of {} {}, expected format {FORMAT}", c.format, c.test, c.case),
+        ));
+    }
+    Ok((c.world, c.driver))
+}
+
+impl std::fmt::Debug for Checkpoints {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Checkpoints({})", if self.0.is_some() { "on" } else { "off" })
+    }
+}
+
+impl PartialEq for Checkpoints {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}

@@ -1,0 +1,112 @@
+//! Checkpoints of the long lab tests: a compression resumed from any of its checkpoints ends
+//! with the same bits as the uninterrupted one, on both engines.
+
+use std::sync::{Arc, Mutex};
+
+use soilbag::lab::checkpoint::{CheckpointStore, Checkpoints};
+use soilbag::lab::soil_biaxial::{run_biaxial, BiaxialConfig};
+use soilbag::lab::soilbag::{run_soilbag, SoilbagConfig};
+use soilbag::{EngineKind, Result};
+
+/// Keeps every checkpoint it is given; hands out the one chosen with `resume_from`.
+#[derive(Default)]
+struct Memory {
+    saved: Mutex<Vec<(String, Vec<u8>)>>,
+    resume_from: Mutex<Option<(String, Vec<u8>)>>,
+}
+
+impl CheckpointStore for Memory {
+    fn due(&self, _: &str, _: &str) -> bool {
+        true
+    }
+    fn save(&self, test: &str, case: &str, bytes: &[u8]) -> Result<()> {
+        self.saved.lock().unwrap().push((format!("{test}/{case}"), bytes.to_vec()));
+        Ok(())
+    }
+    fn load(&self, test: &str, case: &str) -> Result<Option<Vec<u8>>> {
+        let key = format!("{test}/{case}");
+        Ok(self.resume_from.lock().unwrap().as_ref().filter(|(k, _)| *k == key).map(|(_, b)| b.clone()))
+    }
+}
+
+fn small_biaxial(engine: EngineKind) -> BiaxialConfig {
+    let mut cfg = BiaxialConfig::quick(engine);
+    cfg.specimen.width = 0.03;
+    cfg.specimen.height = 0.06;
+    cfg.specimen.porosity = 0.2;
+    cfg.confining_kpa = vec![50.0];
+    cfg.final_strain = 0.02;
+    cfg.residual_window = 0.005;
+    cfg.loading.record_strain = 0.004;
+    cfg.quiet = true;
+    cfg
+}
+
+fn biaxial_resumes_bit_identically(engine: EngineKind) {
+    let mut cfg = small_biaxial(engine);
+    let plain = run_biaxial(&cfg, None).unwrap();
+    let store = Arc::new(Memory::default());
+    cfg.checkpoints = Checkpoints::new(store.clone());
+    let recorded = run_biaxial(&cfg, None).unwrap();
+    assert_eq!(plain.curves[0].records, recorded.curves[0].records, "checkpointing changed the run");
+    let saved = store.saved.lock().unwrap().clone();
+    assert!(saved.len() >= 3, "{} checkpoints", saved.len());
+    for (key, bytes) in [&saved[0], &saved[saved.len() / 2], saved.last().unwrap()] {
+        *store.resume_from.lock().unwrap() = Some((key.clone(), bytes.clone()));
+        let resumed = run_biaxial(&cfg, None).unwrap();
+        let (a, b) = (&plain.curves[0], &resumed.curves[0]);
+        assert_eq!(a.records, b.records);
+        assert_eq!(a.peak_deviator_kpa.to_bits(), b.peak_deviator_kpa.to_bits());
+        assert_eq!(a.final_deviator_kpa.to_bits(), b.final_deviator_kpa.to_bits());
+        assert_eq!(a.side_stress_error.to_bits(), b.side_stress_error.to_bits());
+        assert_eq!((a.consolidation_steps, a.compression_steps), (b.consolidation_steps, b.compression_steps));
+        assert_eq!(plain.phi_deg.to_bits(), resumed.phi_deg.to_bits());
+    }
+}
+
+#[test]
+fn biaxial_resumes_bit_identically_reference() {
+    biaxial_resumes_bit_identically(EngineKind::Reference);
+}
+
+#[test]
+fn biaxial_resumes_bit_identically_rapier() {
+    biaxial_resumes_bit_identically(EngineKind::Rapier);
+}
+
+#[test]
+fn soilbag_resumes_bit_identically() {
+    let mut cfg = SoilbagConfig::quick(EngineKind::Reference);
+    cfg.bag_b = 0.04;
+    cfg.bag_h = 0.02;
+    cfg.corner_radius = 2e-3;
+    cfg.soil.porosity = 0.2;
+    cfg.max_strain = 0.05;
+    cfg.loading.record_strain = 0.01;
+    cfg.snapshot_strain = 0.01;
+    cfg.quiet = true;
+    let plain = run_soilbag(&cfg, None).unwrap();
+    let store = Arc::new(Memory::default());
+    cfg.checkpoints = Checkpoints::new(store.clone());
+    let saved = {
+        run_soilbag(&cfg, None).unwrap();
+        store.saved.lock().unwrap().clone()
+    };
+    assert!(saved.len() >= 2, "{} checkpoints", saved.len());
+    let (key, bytes) = &saved[saved.len() / 2];
+    *store.resume_from.lock().unwrap() = Some((key.clone(), bytes.clone()));
+    let resumed = run_soilbag(&cfg, None).unwrap();
+    let (a, b) = (&plain.curves[0], &resumed.curves[0]);
+    assert_eq!(a.records, b.records);
+    assert_eq!(a.snapshots, b.snapshots);
+    assert_eq!(a.max_tension_n_per_m.to_bits(), b.max_tension_n_per_m.to_bits());
+    assert_eq!(a.steps, b.steps);
+    let strip = |mut v: serde_json::Value| {
+        v.as_object_mut().unwrap().remove("wall_seconds");
+        v
+    };
+    assert_eq!(
+        strip(serde_json::to_value(plain.summary()).unwrap()),
+        strip(serde_json::to_value(resumed.summary()).unwrap())
+    );
+}
