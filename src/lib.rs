@@ -14,6 +14,7 @@ pub mod contact;
 pub mod dynamics;
 pub mod engine;
 pub mod error;
+pub mod experiment;
 pub mod lab;
 pub mod math;
 pub mod model;

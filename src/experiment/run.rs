@@ -1,0 +1,391 @@
+//! Running an experiment: the output folder (refused if it holds results, unless forced),
+//! the runs of a sweep in parallel, results written as they go, checkpoints of the long
+//! compressions at intervals, a combined summary, and resuming an interrupted run.
+//!
+//! The folder holds `experiment.toml` (the file as run, which `--resume` reads back),
+//! `run.json`, and the lab test's outputs (`summary.json`, CSVs, plots) with its
+//! checkpoints in `checkpoints/`; a sweep puts each run's in `points/NN_key=value/` and
+//! writes a combined `summary.json` and `summary.csv`. A finished run leaves `.complete`
+//! and no checkpoints. The bag tensile and friction tests are short and have no
+//! checkpoints: an interrupted one starts again.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use serde_json::{json, Value};
+
+use super::schema::TestKind;
+use super::{locate, parse, Experiment, ExperimentError, Point, RunFailure, Source, TestConfig};
+use crate::error::Error;
+use crate::lab::bag_friction::{run_friction, write_friction_outputs};
+use crate::lab::bag_tensile::{run_tensile, write_tensile_outputs};
+use crate::lab::checkpoint::{CheckpointStore, Checkpoints};
+use crate::lab::soil_biaxial::{map_maybe_parallel, run_biaxial, write_biaxial_outputs};
+use crate::lab::soilbag::{run_soilbag, write_soilbag_outputs};
+use crate::output::write_json;
+
+/// How to run.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// The output folder instead of the file's.
+    pub out: Option<PathBuf>,
+    /// Overwrite the results of an earlier run in the folder.
+    pub force: bool,
+    /// No progress lines.
+    pub quiet: bool,
+    /// Seconds between checkpoints instead of the file's.
+    pub checkpoint_seconds: Option<f64>,
+}
+
+/// What a run produced.
+#[derive(Clone, Debug)]
+pub struct RunReport {
+    /// The output folder.
+    pub dir: PathBuf,
+    /// The summary: the lab test's for a single run, the combined one for a sweep.
+    pub summary: Value,
+    /// A table of the main results, one line per run.
+    pub table: String,
+    /// Runs that were already complete (resumed sweeps).
+    pub skipped: usize,
+}
+
+/// Files of an earlier run that make a folder "hold results".
+const MARKERS: [&str; 5] = ["summary.json", "checkpoints", "points", "experiment.toml", ".complete"];
+
+/// Checkpoints as files `DIR/TEST_CASE.json`, written atomically (a temporary file, then a
+/// rename), at most every `every` seconds per case.
+pub struct FileStore {
+    dir: PathBuf,
+    every: f64,
+    created: Instant,
+    last: Mutex<HashMap<String, Instant>>,
+}
+
+impl FileStore {
+    /// A store in `dir` (created on the first save).
+    pub fn new(dir: PathBuf, every: f64) -> Self {
+        FileStore { dir, every, created: Instant::now(), last: Mutex::new(HashMap::new()) }
+    }
+
+    fn path(&self, test: &str, case: &str) -> PathBuf {
+        self.dir.join(format!("{test}_{case}.json"))
+    }
+}
+
+impl CheckpointStore for FileStore {
+    fn due(&self, test: &str, case: &str) -> bool {
+        if self.every <= 0.0 {
+            return true;
+        }
+        let last = self.last.lock().map(|m| m.get(&format!("{test}/{case}")).copied()).unwrap_or(None);
+        last.unwrap_or(self.created).elapsed().as_secs_f64() >= self.every
+    }
+
+    fn save(&self, test: &str, case: &str, bytes: &[u8]) -> crate::Result<()> {
+        std::fs::create_dir_all(&self.dir).map_err(|e| Error::io(&self.dir, e))?;
+        let path = self.path(test, case);
+        let tmp = path.with_extension("json.tmp");
+        std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
+        std::fs::rename(&tmp, &path).map_err(|e| Error::io(&path, e))?;
+        if let Ok(mut m) = self.last.lock() {
+            m.insert(format!("{test}/{case}"), Instant::now());
+        }
+        Ok(())
+    }
+
+    fn load(&self, test: &str, case: &str) -> crate::Result<Option<Vec<u8>>> {
+        let path = self.path(test, case);
+        match std::fs::read(&path) {
+            Ok(b) => Ok(Some(b)),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(e) => Err(Error::io(&path, e)),
+        }
+    }
+}
+
+/// Runs `exp` into its folder (or `opts.out`), refusing a folder that holds results
+/// unless `opts.force`.
+pub fn run(exp: &Experiment, opts: &RunOptions) -> Result<RunReport, ExperimentError> {
+    let dir = opts.out.clone().unwrap_or_else(|| exp.default_dir());
+    let held: Vec<&str> = MARKERS.iter().copied().filter(|m| dir.join(m).exists()).collect();
+    if !held.is_empty() {
+        if !opts.force {
+            return Err(ExperimentError::Refused(format!(
+                "{}: the output folder already holds results ({}); pass --force to overwrite them, \
+                 `--resume {}` to continue that run, or --out DIR for another folder",
+                dir.display(),
+                held.join(", "),
+                dir.display()
+            )));
+        }
+        for m in held {
+            let p = dir.join(m);
+            let r = if p.is_dir() { std::fs::remove_dir_all(&p) } else { std::fs::remove_file(&p) };
+            r.map_err(|e| io_error(exp, &p, e))?;
+        }
+    }
+    std::fs::create_dir_all(&dir).map_err(|e| io_error(exp, &dir, e))?;
+    std::fs::write(dir.join("experiment.toml"), &exp.source.text)
+        .map_err(|e| io_error(exp, &dir.join("experiment.toml"), e))?;
+    let info = json!({
+        "name": exp.name,
+        "file": exp.source.file,
+        "test": exp.test().name(),
+        "runs": exp.points.iter().map(|p| p.label.clone()).collect::<Vec<_>>(),
+    });
+    write_json(dir.join("run.json"), &info).map_err(|e| run_error(exp, None, e))?;
+    execute(exp, &dir, opts, false)
+}
+
+/// Continues the run in `dir` from its checkpoints: runs that completed are kept, the
+/// others go on from their last checkpoint (or start again if they have none).
+pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunReport, ExperimentError> {
+    let file = dir.join("experiment.toml");
+    let text = std::fs::read_to_string(&file).map_err(|e| {
+        ExperimentError::Refused(format!(
+            "{}: nothing to resume: no experiment.toml ({e}); `soilbag run FILE --out {}` starts a run there",
+            dir.display(),
+            dir.display()
+        ))
+    })?;
+    let name = std::fs::read_to_string(dir.join("run.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+        .and_then(|v| v.get("name").and_then(|n| n.as_str()).map(String::from))
+        .unwrap_or_else(|| "experiment".into());
+    let exp = parse(&name, Source { file: file.display().to_string(), text })?;
+    execute(&exp, dir, opts, true)
+}
+
+/// The folder of one run of a sweep: `points/NN_key=value`, with a safe name.
+fn point_dir(dir: &Path, exp: &Experiment, k: usize) -> PathBuf {
+    if exp.sweep.is_empty() {
+        return dir.to_path_buf();
+    }
+    let label: String = exp.points[k]
+        .label
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || "._=-+".contains(c) { c } else { '_' })
+        .collect();
+    dir.join("points").join(format!("{k:02}_{label}"))
+}
+
+fn io_error(exp: &Experiment, path: &Path, e: impl std::fmt::Display) -> ExperimentError {
+    run_error(exp, None, Error::io(path, e))
+}
+
+fn run_error(exp: &Experiment, point: Option<&Point>, error: Error) -> ExperimentError {
+    // A value the lab test rejects at run time (a porosity it cannot reach, say) is still
+    // the file's mistake: locate it.
+    if let Some(ie) = locate(&exp.source, exp.test(), &exp.sweep, &error) {
+        if matches!(error, Error::InvalidInput { .. } | Error::NotReached { .. }) {
+            let mut ie = ie;
+            if let Some(p) = point.filter(|p| !p.label.is_empty()) {
+                ie.message = format!("{} (sweep point {})", ie.message, p.label);
+            }
+            return ExperimentError::Input(ie);
+        }
+    }
+    let advice = matches!(error, Error::Unstable { .. }).then(|| super::stability_advice(exp.test()));
+    ExperimentError::Run(Box::new(RunFailure {
+        file: exp.source.file.clone(),
+        point: point.map(|p| p.label.clone()).filter(|l| !l.is_empty()),
+        error,
+        advice,
+    }))
+}
+
+fn execute(exp: &Experiment, dir: &Path, opts: &RunOptions, resuming: bool) -> Result<RunReport, ExperimentError> {
+    let every = opts.checkpoint_seconds.unwrap_or_else(|| exp.checkpoint_seconds());
+    let indices: Vec<usize> = (0..exp.points.len()).collect();
+    let n = exp.points.len();
+    let outcomes = map_maybe_parallel(&indices, exp.parallel(), |&k| {
+        let pdir = point_dir(dir, exp, k);
+        let p = &exp.points[k];
+        if resuming && pdir.join(".complete").exists() {
+            return read_summary(exp, &pdir).map(|s| (s, true));
+        }
+        if !opts.quiet && n > 1 {
+            eprintln!("[run {}/{n}] {}: started, outputs in {}", k + 1, p.label, pdir.display());
+        }
+        let s = run_point(exp, p, &pdir, every, opts.quiet)?;
+        if !opts.quiet && n > 1 {
+            eprintln!("[run {}/{n}] {}: done", k + 1, p.label);
+        }
+        Ok((s, false))
+    });
+    let mut summaries = Vec::with_capacity(n);
+    let mut skipped = 0;
+    for o in outcomes {
+        let (s, was_done) = o?;
+        skipped += was_done as usize;
+        summaries.push(s);
+    }
+    let headline = headline_keys(exp.test());
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    let mut header: Vec<String> = Vec::new();
+    if !exp.sweep.is_empty() {
+        header.push("run".into());
+    }
+    header.extend(headline.iter().map(|h| h.to_string()));
+    rows.push(header);
+    let mut csv = String::new();
+    let mut csv_header: Vec<String> = exp.sweep.iter().map(|s| s.key.clone()).collect();
+    csv_header.extend(headline.iter().map(|h| h.to_string()));
+    csv.push_str(&csv_header.join(","));
+    csv.push('\n');
+    let mut points_json = Vec::new();
+    for (k, s) in summaries.iter().enumerate() {
+        let p = &exp.points[k];
+        let cells: Vec<String> = headline.iter().map(|h| render(s.get(*h))).collect();
+        let mut row: Vec<String> = Vec::new();
+        if !exp.sweep.is_empty() {
+            row.push(p.label.clone());
+        }
+        row.extend(cells.iter().cloned());
+        rows.push(row);
+        let mut crow: Vec<String> =
+            p.values.iter().map(|(_, v)| render(serde_json::to_value(v).ok().as_ref())).collect();
+        crow.extend(cells);
+        csv.push_str(&crow.iter().map(|c| csv_cell(c)).collect::<Vec<_>>().join(","));
+        csv.push('\n');
+        let values: serde_json::Map<String, Value> =
+            p.values.iter().map(|(key, v)| (key.clone(), serde_json::to_value(v).unwrap_or(Value::Null))).collect();
+        let rel = point_dir(dir, exp, k).strip_prefix(dir).map(|r| r.display().to_string()).unwrap_or_default();
+        points_json.push(json!({ "label": p.label, "values": values, "dir": rel, "summary": s }));
+    }
+    let columns = rows.iter().map(|r| r.len()).max().unwrap_or(0);
+    let widths: Vec<usize> =
+        (0..columns).map(|c| rows.iter().filter_map(|r| r.get(c)).map(|x| x.len()).max().unwrap_or(0)).collect();
+    let mut table = String::new();
+    for r in &rows {
+        let line: Vec<String> = r.iter().zip(&widths).map(|(x, w)| format!("{x:<w$}")).collect();
+        table.push_str(line.join("  ").trim_end());
+        table.push('\n');
+    }
+    let summary = if exp.sweep.is_empty() {
+        summaries.into_iter().next().unwrap_or(Value::Null)
+    } else {
+        let combined = json!({
+            "experiment": exp.name,
+            "test": exp.test().name(),
+            "sweep": exp.sweep.iter().map(|s| s.key.clone()).collect::<Vec<_>>(),
+            "runs": points_json,
+        });
+        write_json(dir.join("summary.json"), &combined).map_err(|e| run_error(exp, None, e))?;
+        let path = dir.join("summary.csv");
+        std::fs::write(&path, csv).map_err(|e| io_error(exp, &path, e))?;
+        combined
+    };
+    Ok(RunReport { dir: dir.to_path_buf(), summary, table, skipped })
+}
+
+fn csv_cell(c: &str) -> String {
+    if c.contains(',') || c.contains('"') {
+        format!("\"{}\"", c.replace('"', "\"\""))
+    } else {
+        c.to_string()
+    }
+}
+
+/// A summary value, short: numbers to 4 significant digits, lists joined with `;`.
+fn render(v: Option<&Value>) -> String {
+    match v {
+        None | Some(Value::Null) => "-".into(),
+        Some(Value::Number(n)) => match n.as_f64() {
+            Some(x) if n.is_f64() => format!("{x:.4}"),
+            _ => n.to_string(),
+        },
+        Some(Value::Array(a)) => a.iter().map(|x| render(Some(x))).collect::<Vec<_>>().join(";"),
+        Some(Value::String(s)) => s.clone(),
+        Some(other) => other.to_string(),
+    }
+}
+
+/// The summary keys the table shows, per test.
+fn headline_keys(test: TestKind) -> Vec<&'static str> {
+    match test {
+        TestKind::SoilBiaxial => vec!["confining_kpa", "peak_deviator_kpa", "final_deviator_kpa", "phi_deg", "fit_r2"],
+        TestKind::BagTensile => vec!["strength_n_per_m", "stiffness_n_per_m", "strain_at_break", "bonds_broken"],
+        TestKind::BagFriction => vec!["overlapping_mu_eff", "non_overlapping_mu_eff"],
+        TestKind::Soilbag => vec![
+            "confining_kpa",
+            "sigma1_at_break_kpa",
+            "theory_sigma1_kpa",
+            "axial_strain_at_break",
+            "broke",
+            "max_tension_n_per_m",
+        ],
+    }
+}
+
+fn read_summary(exp: &Experiment, pdir: &Path) -> Result<Value, ExperimentError> {
+    let path = pdir.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| io_error(exp, &path, e))?;
+    let mut v: Value = serde_json::from_str(&text).map_err(|e| io_error(exp, &path, e))?;
+    if exp.test() == TestKind::BagFriction {
+        // The friction test's summary nests per bag type: the table shows mu_eff.
+        for bag in ["overlapping", "non_overlapping"] {
+            if let Some(mu) = v.get(bag).and_then(|b| b.get("mu_eff")).cloned() {
+                v[format!("{bag}_mu_eff")] = mu;
+            }
+        }
+    }
+    Ok(v)
+}
+
+/// Runs one point into `pdir` and returns its summary.
+fn run_point(exp: &Experiment, p: &Point, pdir: &Path, every: f64, quiet: bool) -> Result<Value, ExperimentError> {
+    let fail = |e: Error| run_error(exp, Some(p), e);
+    std::fs::create_dir_all(pdir).map_err(|e| io_error(exp, pdir, e))?;
+    let store = Checkpoints::new(Arc::new(FileStore::new(pdir.join("checkpoints"), every)));
+    match &p.config {
+        TestConfig::SoilBiaxial(c) => {
+            let mut c = c.clone();
+            c.quiet |= quiet;
+            c.checkpoints = store;
+            let r = run_biaxial(&c, Some(pdir)).map_err(fail)?;
+            write_biaxial_outputs(&r, pdir).map_err(fail)?;
+        }
+        TestConfig::Soilbag(c, contrast) => {
+            let mut c = c.clone();
+            c.quiet |= quiet;
+            c.checkpoints = store;
+            let bagged = run_soilbag(&c, Some(pdir)).map_err(fail)?;
+            let nobag = if *contrast && c.with_bag {
+                let mut plain = c.clone();
+                plain.with_bag = false;
+                plain.max_strain = 0.15;
+                Some(run_soilbag(&plain, Some(pdir)).map_err(fail)?)
+            } else {
+                None
+            };
+            write_soilbag_outputs(&bagged, pdir, None, nobag.as_ref()).map_err(fail)?;
+            if let Some(nb) = &nobag {
+                write_soilbag_outputs(nb, &pdir.join("no_bag"), None, None).map_err(fail)?;
+            }
+        }
+        TestConfig::BagTensile(c) => {
+            let mut c = c.clone();
+            c.quiet |= quiet;
+            let r = run_tensile(&c).map_err(fail)?;
+            write_tensile_outputs(&r, pdir).map_err(fail)?;
+        }
+        TestConfig::BagFriction(c) => {
+            let mut c = c.clone();
+            c.quiet |= quiet;
+            let r = run_friction(&c).map_err(fail)?;
+            write_friction_outputs(&r, pdir).map_err(fail)?;
+        }
+    }
+    let cp = pdir.join("checkpoints");
+    if cp.exists() {
+        std::fs::remove_dir_all(&cp).map_err(|e| io_error(exp, &cp, e))?;
+    }
+    let done = pdir.join(".complete");
+    std::fs::write(&done, b"").map_err(|e| io_error(exp, &done, e))?;
+    read_summary(exp, pdir)
+}
