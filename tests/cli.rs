@@ -1,0 +1,521 @@
+//! The `soilbag` binary: bundled experiments pass `check`, each kind of bad input gets its
+//! located message and exit code, an unstable run is reported with a suggested fix, an
+//! output folder with results is refused unless forced, and an interrupted run resumed
+//! from its checkpoint ends with the same summary as an uninterrupted one.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use soilbag::experiment::bundled::BUNDLED;
+use soilbag::experiment::{self, Source, TestConfig};
+use soilbag::lab::bag_friction::FrictionConfig;
+use soilbag::lab::bag_tensile::TensileConfig;
+use soilbag::lab::soil_biaxial::BiaxialConfig;
+use soilbag::lab::soilbag::SoilbagConfig;
+use soilbag::EngineKind;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_soilbag"))
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// A fresh scratch folder for one test.
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("soilbag_cli_{}_{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+#[test]
+fn every_bundled_experiment_passes_check() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    for (name, _) in BUNDLED {
+        let file = format!("{root}/experiments/{name}.toml");
+        let o = run(&["check", &file]);
+        assert!(o.status.success(), "{file}: {}", stderr(&o));
+        assert!(stdout(&o).contains(": ok:"), "{}", stdout(&o));
+        // By name, from anywhere.
+        let o = bin().args(["check", name]).current_dir(std::env::temp_dir()).output().unwrap();
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+    }
+    let o = run(&["list"]);
+    assert!(o.status.success());
+    for (name, _) in BUNDLED {
+        assert!(stdout(&o).contains(name), "list lacks {name}");
+    }
+}
+
+#[test]
+fn bundled_paper_and_quick_files_are_the_presets() {
+    let e = EngineKind::Reference;
+    let config = |name: &str| experiment::load(name).unwrap().points.remove(0).config;
+    match config("soil_biaxial_paper") {
+        TestConfig::SoilBiaxial(c) => assert_eq!(c, BiaxialConfig::paper(e)),
+        other => panic!("{other:?}"),
+    }
+    match config("soil_biaxial_quick") {
+        TestConfig::SoilBiaxial(c) => assert_eq!(c, BiaxialConfig::quick(e)),
+        other => panic!("{other:?}"),
+    }
+    match config("bag_tensile_paper") {
+        TestConfig::BagTensile(c) => assert_eq!(c, TensileConfig::paper()),
+        other => panic!("{other:?}"),
+    }
+    match config("bag_tensile_quick") {
+        TestConfig::BagTensile(c) => assert_eq!(c, TensileConfig::quick()),
+        other => panic!("{other:?}"),
+    }
+    match config("bag_friction_paper") {
+        TestConfig::BagFriction(c) => assert_eq!(c, FrictionConfig::paper()),
+        other => panic!("{other:?}"),
+    }
+    match config("bag_friction_quick") {
+        TestConfig::BagFriction(c) => assert_eq!(c, FrictionConfig::quick()),
+        other => panic!("{other:?}"),
+    }
+    match config("soilbag_paper") {
+        TestConfig::Soilbag(c, contrast) => {
+            assert_eq!(c, SoilbagConfig::paper(e));
+            assert!(contrast);
+        }
+        other => panic!("{other:?}"),
+    }
+    match config("soilbag_quick") {
+        TestConfig::Soilbag(c, _) => assert_eq!(c, SoilbagConfig::quick(e)),
+        other => panic!("{other:?}"),
+    }
+    let sweep = experiment::load("sweep_tensile_strength").unwrap();
+    let strengths: Vec<f64> = sweep
+        .points
+        .iter()
+        .map(|p| match &p.config {
+            TestConfig::BagTensile(c) => c.bond.tensile_strength,
+            other => panic!("{other:?}"),
+        })
+        .collect();
+    assert_eq!(strengths, vec![200.0, 400.0, 800.0]);
+}
+
+/// `check` on `text` fails with exit code 2 and a message containing every one of `want`.
+fn check_fails(dir: &Path, name: &str, text: &str, want: &[&str]) {
+    let file = write(dir, name, text);
+    let o = run(&["check", &file]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+    for w in want {
+        assert!(err.contains(w), "{name}: expected '{w}' in: {err}");
+    }
+}
+
+#[test]
+fn bad_input_gets_file_line_key_and_what_is_allowed() {
+    let d = scratch("bad_input");
+    check_fails(
+        &d,
+        "unknown.toml",
+        "test = \"soilbag\"\npreset = \"quick\"\n\n[soilbag]\nbag_b = 0.1\nbag_width = 3\n",
+        &["unknown.toml:6:", "soilbag.bag_width", "unknown key `bag_width`", "allowed:", "`bag_b`"],
+    );
+    check_fails(
+        &d,
+        "wrong_type.toml",
+        "test = \"soilbag\"\n\n[soilbag.bond]\ntensile_strength = \"strong\"\n",
+        &["wrong_type.toml:4:", "soilbag.bond.tensile_strength", "allowed a number"],
+    );
+    check_fails(
+        &d,
+        "range.toml",
+        "test = \"soilbag\"\npreset = \"quick\"\n\n[soilbag.bond]\nkn = 1e7\ntensile_strength = -4\n",
+        &["range.toml:6:", "soilbag.bond.tensile_strength = -4", "allowed a finite number > 0"],
+    );
+    check_fails(
+        &d,
+        "list.toml",
+        "test = \"soil_biaxial\"\n[soil_biaxial]\nconfining_kpa = [50, -3]\n",
+        &["list.toml:3:", "soil_biaxial.confining_kpa[1] = -3", "allowed"],
+    );
+    check_fails(
+        &d,
+        "porosity.toml",
+        "test = \"soil_biaxial\"\n[soil_biaxial.specimen]\nporosity = 0.05\n",
+        &["porosity.toml:3:", "soil_biaxial.specimen.porosity = 0.05", "allowed >= 0.0931"],
+    );
+    check_fails(
+        &d,
+        "engine.toml",
+        "test = \"soilbag\"\nengine = \"bullet\"\n",
+        &["engine.toml:2:", "engine", "rapier"],
+    );
+    check_fails(&d, "no_test.toml", "preset = \"quick\"\n", &["no_test.toml", "missing key `test`"]);
+    check_fails(&d, "syntax.toml", "test = \"soilbag\"\n[soilbag\n", &["syntax.toml:2:"]);
+    check_fails(
+        &d,
+        "section.toml",
+        "test = \"soil_biaxial\"\n\n[soilbag]\nbag_b = 1.0\n",
+        &["section.toml:3:", "[soilbag]", "[soil_biaxial]"],
+    );
+    check_fails(
+        &d,
+        "sweep_type.toml",
+        "test = \"bag_tensile\"\n[sweep]\n\"bag_tensile.bond.tensile_strength\" = [200, \"x\"]\n",
+        &["sweep_type.toml:3:", "bag_tensile.bond.tensile_strength", "allowed a number"],
+    );
+    check_fails(
+        &d,
+        "sweep_key.toml",
+        "test = \"bag_tensile\"\n[sweep]\nbag_tensile.bond.strenght = [200, 300]\n",
+        &["sweep_key.toml:3:", "unknown key `strenght`"],
+    );
+    check_fails(
+        &d,
+        "sweep_range.toml",
+        "test = \"bag_tensile\"\n\n[sweep]\n\"bag_tensile.bond.tensile_strength\" = [200, -300]\n",
+        &["sweep_range.toml:4:", "bag_tensile.bond.tensile_strength = -300", "allowed a finite number > 0"],
+    );
+    // Not a file and not a bundled name.
+    let o = run(&["check", "no_such_experiment"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("soilbag list"), "{}", stderr(&o));
+    // Bad command lines.
+    assert_eq!(run(&[]).status.code(), Some(2));
+    assert_eq!(run(&["fly"]).status.code(), Some(2));
+    assert_eq!(run(&["run", "soilbag_quick", "--speed", "3"]).status.code(), Some(2));
+}
+
+/// A small soil biaxial test that takes seconds.
+const SMALL_BIAXIAL: &str = r#"test = "soil_biaxial"
+preset = "quick"
+parallel = false
+
+[soil_biaxial]
+confining_kpa = [50.0]
+final_strain = 0.05
+residual_window = 0.005
+
+[soil_biaxial.specimen]
+width = 0.03
+height = 0.06
+porosity = 0.2
+
+[soil_biaxial.loading]
+record_strain = 0.001
+"#;
+
+#[test]
+fn a_porosity_that_cannot_be_reached_is_located() {
+    let d = scratch("porosity");
+    let text = SMALL_BIAXIAL.replace("porosity = 0.2", "porosity = 0.12");
+    let file = write(&d, "dense.toml", &text);
+    let out = d.join("out");
+    let o = run(&["run", &file, "--out", out.to_str().unwrap(), "--quiet"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("dense.toml:13:"), "{err}");
+    assert!(err.contains("soil_biaxial.specimen.porosity"), "{err}");
+    assert!(err.contains("could not reach porosity 0.12"), "{err}");
+    assert!(err.contains("raise specimen.porosity"), "{err}");
+}
+
+#[test]
+fn an_unstable_run_names_particle_step_and_fix() {
+    let d = scratch("unstable");
+    let text = SMALL_BIAXIAL.replace("record_strain = 0.001", "record_strain = 0.001\nstrain_rate = 1000.0");
+    let file = write(&d, "wild.toml", &text);
+    let out = d.join("out");
+    let o = run(&["run", &file, "--out", out.to_str().unwrap(), "--quiet"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(err.contains("wild.toml"), "{err}");
+    assert!(err.contains("unstable at step"), "{err}");
+    assert!(err.contains("particle "), "{err}");
+    assert!(err.contains("suggested fix:"), "{err}");
+    assert!(err.contains("soil_biaxial.loading.strain_rate"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn a_folder_with_results_is_refused_unless_forced() {
+    let d = scratch("refuse");
+    let out = d.join("out");
+    let o = run(&["run", "bag_tensile_quick", "--out", out.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("summary.json").is_file());
+    assert!(stdout(&o).contains("strength_n_per_m"), "{}", stdout(&o));
+    let o = run(&["run", "bag_tensile_quick", "--out", out.to_str().unwrap(), "--quiet"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("already holds results") && err.contains("--force"), "{err}");
+    let o = run(&["run", "bag_tensile_quick", "--out", out.to_str().unwrap(), "--quiet", "--force"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Resuming a complete run redoes nothing.
+    let o = run(&["run", "--resume", out.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("already complete"), "{}", stdout(&o));
+    // Nothing to resume.
+    let o = run(&["run", "--resume", d.join("nowhere").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("nothing to resume"), "{}", stderr(&o));
+}
+
+/// The summary without its wall-clock times.
+fn summary_without_times(dir: &Path) -> serde_json::Value {
+    fn strip(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(m) => {
+                m.remove("wall_seconds");
+                m.values_mut().for_each(strip);
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    strip(&mut v);
+    v
+}
+
+/// Runs `file` into `dir` with a checkpoint at every record, kills the process once the
+/// first checkpoint is there, then resumes it.
+fn interrupt_and_resume(file: &str, dir: &Path) {
+    let mut child = bin()
+        .args(["run", file, "--out", dir.to_str().unwrap(), "--quiet", "--checkpoint-seconds", "0"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    let has_checkpoint = || {
+        walk(dir)
+            .iter()
+            .any(|p| p.extension().is_some_and(|e| e == "json") && p.to_string_lossy().contains("checkpoints"))
+    };
+    while !has_checkpoint() {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before its first checkpoint");
+        assert!(start.elapsed() < Duration::from_secs(600), "no checkpoint after 10 minutes");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!dir.join("summary.json").exists(), "the run finished before it was killed");
+    let o = run(&["run", "--resume", dir.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+fn walk(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    if let Ok(rd) = std::fs::read_dir(dir) {
+        for e in rd.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                out.extend(walk(&p));
+            } else {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn an_interrupted_and_resumed_run_ends_as_an_uninterrupted_one() {
+    let d = scratch("resume_biaxial");
+    let file = write(&d, "small.toml", SMALL_BIAXIAL);
+    let (whole, cut) = (d.join("whole"), d.join("cut"));
+    let o = run(&["run", &file, "--out", whole.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    interrupt_and_resume(&file, &cut);
+    assert_eq!(summary_without_times(&whole), summary_without_times(&cut));
+    let csv = |d: &Path| std::fs::read_to_string(d.join("biaxial_50kpa.csv")).unwrap();
+    assert_eq!(csv(&whole), csv(&cut));
+    assert!(!cut.join("checkpoints").exists(), "checkpoints are removed when the run completes");
+}
+
+#[test]
+fn an_interrupted_and_resumed_soilbag_sweep_ends_as_an_uninterrupted_one() {
+    let d = scratch("resume_soilbag");
+    let text = r#"test = "soilbag"
+preset = "quick"
+
+[soilbag]
+bag_b = 0.04
+bag_h = 0.02
+corner_radius = 2e-3
+max_strain = 0.05
+snapshot_strain = 0.01
+
+[soilbag.soil]
+porosity = 0.2
+
+[soilbag.loading]
+record_strain = 0.002
+
+[sweep]
+"soilbag.bond.tensile_strength" = [300.0, 400.0]
+"#;
+    let file = write(&d, "bags.toml", text);
+    let (whole, cut) = (d.join("whole"), d.join("cut"));
+    let o = run(&["run", &file, "--out", whole.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("bond.tensile_strength=300.0") && out.contains("sigma1_at_break_kpa"), "{out}");
+    assert!(whole.join("summary.csv").is_file());
+    interrupt_and_resume(&file, &cut);
+    assert_eq!(summary_without_times(&whole), summary_without_times(&cut));
+}
+
+/// A seeded generator of mutated TOML: bytes deleted, duplicated, swapped, replaced by
+/// TOML's own punctuation, keys and values from other files, lines shuffled.
+struct Mutator(u64);
+
+impl Mutator {
+    fn next(&mut self) -> u64 {
+        // xorshift64*
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+    fn mutate(&mut self, text: &str, pool: &[&str]) -> String {
+        const BITS: [&str; 24] = [
+            "[",
+            "]",
+            "=",
+            "\"",
+            "'",
+            ",",
+            ".",
+            "\n",
+            "#",
+            "-",
+            "1e309",
+            "nan",
+            "inf",
+            "-0",
+            "0",
+            "[[x]]",
+            "{}",
+            "true",
+            "1979-05-27",
+            "\"\"\"",
+            "1_000",
+            "0x10",
+            "[soilbag]",
+            "18446744073709551616",
+        ];
+        let mut s: Vec<char> = text.chars().collect();
+        for _ in 0..1 + self.below(4) {
+            let at = self.below(s.len() + 1);
+            match self.below(7) {
+                0 if !s.is_empty() => {
+                    let len = 1 + self.below(8);
+                    let end = (at + len).min(s.len());
+                    s.drain(at.min(end)..end);
+                }
+                1 => {
+                    let b = BITS[self.below(BITS.len())];
+                    s.splice(at..at, b.chars());
+                }
+                2 => {
+                    // A line from another file.
+                    let other = pool[self.below(pool.len())];
+                    let lines: Vec<&str> = other.lines().collect();
+                    let l = lines[self.below(lines.len())];
+                    let ins = format!("\n{l}\n");
+                    s.splice(at..at, ins.chars());
+                }
+                3 if s.len() > 1 => {
+                    let b = self.below(s.len());
+                    let a = at.min(s.len() - 1);
+                    s.swap(a, b);
+                }
+                4 => {
+                    // Swap two lines.
+                    let t: String = s.iter().collect();
+                    let mut lines: Vec<&str> = t.lines().collect();
+                    if lines.len() > 1 {
+                        let (a, b) = (self.below(lines.len()), self.below(lines.len()));
+                        lines.swap(a, b);
+                    }
+                    s = lines.join("\n").chars().collect();
+                }
+                5 => {
+                    // A number changed.
+                    let t: String = s.iter().collect();
+                    if let Some(p) = t.find(|c: char| c.is_ascii_digit()) {
+                        let rep = ["-1", "0", "1e12", "-1e-300", "2.5", "99999999999"][self.below(6)];
+                        let q = t[p..]
+                            .find(|c: char| !(c.is_ascii_digit() || c == '.' || c == 'e'))
+                            .map_or(t.len(), |k| p + k);
+                        s = format!("{}{}{}", &t[..p], rep, &t[q..]).chars().collect();
+                    }
+                }
+                _ => {
+                    let c = char::from_u32(self.below(0x250) as u32).unwrap_or('?');
+                    if at < s.len() {
+                        s[at] = c;
+                    } else {
+                        s.push(c);
+                    }
+                }
+            }
+        }
+        s.into_iter().collect()
+    }
+}
+
+#[test]
+fn malformed_and_random_toml_never_panics() {
+    let pool: Vec<&str> = BUNDLED.iter().map(|(_, t)| *t).collect();
+    let mut m = Mutator(0x005e_ed0f_5011_ba65);
+    let (mut ok, mut rejected) = (0, 0);
+    for k in 0..3000 {
+        let base = pool[k % pool.len()];
+        let mut text = m.mutate(base, &pool);
+        if k % 5 == 0 {
+            text = m.mutate(&text, &pool);
+        }
+        let source = Source { file: format!("fuzz_{k}.toml"), text: text.clone() };
+        let outcome = std::panic::catch_unwind(|| experiment::parse("fuzz", source));
+        match outcome {
+            Ok(Ok(_)) => ok += 1,
+            Ok(Err(e)) => {
+                assert!(e.to_string().starts_with(&format!("fuzz_{k}.toml")), "{e}");
+                rejected += 1;
+            }
+            Err(_) => panic!("parsing panicked on:\n{text}"),
+        }
+    }
+    assert!(ok > 100 && rejected > 100, "{ok} accepted, {rejected} rejected");
+    // Random bytes, and the binary's exit codes on a few mutants: 0 or 2, never a panic.
+    let d = scratch("fuzz");
+    for k in 0..12 {
+        let text: String = (0..200).map(|_| char::from_u32(m.below(0x80) as u32).unwrap_or(' ')).collect();
+        let junk = if k % 2 == 0 { text } else { m.mutate(pool[k % pool.len()], &pool) };
+        let file = write(&d, &format!("junk_{k}.toml"), &junk);
+        let o = run(&["check", &file]);
+        assert!(matches!(o.status.code(), Some(0) | Some(2)), "{:?}: {}", o.status, stderr(&o));
+    }
+}
