@@ -115,6 +115,18 @@ fn bundled_paper_and_quick_files_are_the_presets() {
     assert_eq!(strengths, vec![200.0, 400.0, 800.0]);
 }
 
+#[test]
+fn the_readme_example_passes_check() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let start = readme.find("```toml\n").expect("README has a TOML example") + "```toml\n".len();
+    let end = start + readme[start..].find("```").unwrap();
+    let d = scratch("readme");
+    let file = write(&d, "example.toml", &readme[start..end]);
+    let o = run(&["check", &file]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("3 runs"), "{}", stdout(&o));
+}
+
 /// `check` on `text` fails with exit code 2 and a message containing every one of `want`.
 fn check_fails(dir: &Path, name: &str, text: &str, want: &[&str]) {
     let file = write(dir, name, text);
