@@ -211,6 +211,22 @@ fn execute(exp: &Experiment, dir: &Path, opts: &RunOptions, resuming: bool) -> R
         if !opts.quiet && n > 1 {
             eprintln!("[run {}/{n}] {}: started, outputs in {}", k + 1, p.label, pdir.display());
         }
+        if !opts.quiet && resuming {
+            let cps: Vec<String> = std::fs::read_dir(pdir.join("checkpoints"))
+                .map(|rd| {
+                    rd.flatten()
+                        .map(|e| e.path())
+                        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+                        .map(|p| p.display().to_string())
+                        .collect()
+                })
+                .unwrap_or_default();
+            if cps.is_empty() {
+                eprintln!("{}: no checkpoint, starting again", pdir.display());
+            } else {
+                eprintln!("resuming from {}", cps.join(", "));
+            }
+        }
         let s = run_point(exp, p, &pdir, every, opts.quiet)?;
         if !opts.quiet && n > 1 {
             eprintln!("[run {}/{n}] {}: done", k + 1, p.label);
