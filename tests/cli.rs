@@ -282,6 +282,13 @@ fn a_folder_with_results_is_refused_unless_forced() {
     let o = run(&["run", "--resume", out.to_str().unwrap(), "--quiet"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("already complete"), "{}", stdout(&o));
+    // An edited experiment does not resume.
+    let edited = std::fs::read_to_string(out.join("experiment.toml")).unwrap() + "\n# edited\n";
+    std::fs::write(out.join("experiment.toml"), edited).unwrap();
+    std::fs::remove_file(out.join(".complete")).unwrap();
+    let o = run(&["run", "--resume", out.to_str().unwrap(), "--quiet"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("changed since the run started"), "{}", stderr(&o));
     // Nothing to resume.
     let o = run(&["run", "--resume", d.join("nowhere").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
