@@ -262,6 +262,14 @@ fn an_unstable_run_names_particle_step_and_fix() {
     assert!(err.contains("suggested fix:"), "{err}");
     assert!(err.contains("soil_biaxial.loading.strain_rate"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
+    // So fast that the platens would pass through the disks unseen: caught before compression.
+    let text = SMALL_BIAXIAL.replace("record_strain = 0.001", "record_strain = 0.001\nstrain_rate = 1e5");
+    let file = write(&d, "wilder.toml", &text);
+    let o = run(&["run", &file, "--out", d.join("out2").to_str().unwrap(), "--quiet"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(err.contains("pass through it unseen") && err.contains("suggested fix:"), "{err}");
+    assert!(err.contains("soil_biaxial.loading.strain_rate"), "{err}");
 }
 
 #[test]

@@ -16,6 +16,7 @@ use std::time::Instant;
 
 use serde_json::{json, Value};
 
+use super::guard::WallSpeedGuard;
 use super::schema::TestKind;
 use super::{locate, parse, Experiment, ExperimentError, Point, RunFailure, Source, TestConfig};
 use crate::error::Error;
@@ -380,6 +381,7 @@ fn run_point(exp: &Experiment, p: &Point, pdir: &Path, every: f64, quiet: bool) 
             let mut c = c.clone();
             c.quiet |= quiet;
             c.checkpoints = store;
+            c.observers.push(Arc::new(WallSpeedGuard));
             let r = run_biaxial(&c, Some(pdir)).map_err(fail)?;
             write_biaxial_outputs(&r, pdir).map_err(fail)?;
         }
@@ -387,6 +389,7 @@ fn run_point(exp: &Experiment, p: &Point, pdir: &Path, every: f64, quiet: bool) 
             let mut c = c.clone();
             c.quiet |= quiet;
             c.checkpoints = store;
+            c.observers.push(Arc::new(WallSpeedGuard));
             let bagged = run_soilbag(&c, Some(pdir)).map_err(fail)?;
             let nobag = if *contrast && c.with_bag {
                 let mut plain = c.clone();
