@@ -280,6 +280,27 @@ fn agreement(id: &str, test: &str, pair: &Pair, quantities: &[[Option<f64>; 2]])
     (c, note)
 }
 
+/// Appends a test's engine-agreement check, then its table of checks (those from `start`)
+/// and the note on whether its CSVs are identical.
+fn finish_checks(
+    body: &mut String,
+    checks: &mut Vec<Check>,
+    start: usize,
+    (id, test): (&str, &str),
+    pair: &Pair,
+    quantities: &[[Option<f64>; 2]],
+) {
+    let (agree, note) = agreement(id, test, pair, quantities);
+    checks.push(agree);
+    body.push_str(CHECK_HEADER);
+    for c in &checks[start..] {
+        body.push_str(&c.row());
+    }
+    if !note.is_empty() {
+        let _ = writeln!(body, "\nEngines: {note}.");
+    }
+}
+
 /// Compares every CSV in `a` (and its subfolders) with the same file in `b`.
 fn csv_identical(a: &Path, b: &Path) -> Option<(usize, bool)> {
     fn walk(dir: &Path, rel: &Path, out: &mut Vec<PathBuf>) {
@@ -412,15 +433,7 @@ pub fn write_report(root: &Path, preset: Preset) -> Result<Report> {
             quantities.push(soil.value(|r| r.nums("peak_deviator_kpa").get(k).copied()));
             quantities.push(soil.value(|r| r.nums("final_deviator_kpa").get(k).copied()));
         }
-        let (agree, note) = agreement("S6", "soil biaxial", &soil, &quantities);
-        checks.push(agree);
-        body.push_str(CHECK_HEADER);
-        for c in &checks[start..] {
-            body.push_str(&c.row());
-        }
-        if !note.is_empty() {
-            let _ = writeln!(body, "\nEngines: {note}.");
-        }
+        finish_checks(&mut body, &mut checks, start, ("S6", "soil biaxial"), &soil, &quantities);
         body.push_str("\n| engine | disks | porosity | dt (s) | sigma2 (kPa) | peak t (kPa) | residual t (kPa) | wall time (s) |\n|---|---|---|---|---|---|---|---|\n");
         for (e, r) in soil.runs() {
             let _ = writeln!(
@@ -530,15 +543,7 @@ pub fn write_report(root: &Path, preset: Preset) -> Result<Report> {
             |v| v == 0.0,
         ));
         let strain = tensile.value(|r| r.num(&["strain_at_break"]));
-        let (agree, note) = agreement("T5", "bag tensile", &tensile, &[stiffness, strength, strain]);
-        checks.push(agree);
-        body.push_str(CHECK_HEADER);
-        for c in &checks[start..] {
-            body.push_str(&c.row());
-        }
-        if !note.is_empty() {
-            let _ = writeln!(body, "\nEngines: {note}.");
-        }
+        finish_checks(&mut body, &mut checks, start, ("T5", "bag tensile"), &tensile, &[stiffness, strength, strain]);
         body.push_str(
             "\n| engine | disks | dt (s) | steps | strain at break | wall time (s) |\n|---|---|---|---|---|---|\n",
         );
@@ -620,15 +625,7 @@ pub fn write_report(root: &Path, preset: Preset) -> Result<Report> {
                 quantities.push(friction.value(|r| r.summary.get(bag)?.get("fs_peak_n")?.as_array()?.get(k)?.as_f64()));
             }
         }
-        let (agree, note) = agreement("F5", "bag friction", &friction, &quantities);
-        checks.push(agree);
-        body.push_str(CHECK_HEADER);
-        for c in &checks[start..] {
-            body.push_str(&c.row());
-        }
-        if !note.is_empty() {
-            let _ = writeln!(body, "\nEngines: {note}.");
-        }
+        finish_checks(&mut body, &mut checks, start, ("F5", "bag friction"), &friction, &quantities);
         body.push_str("\n| engine | Fn (N/m) | peak Fs overlapping | peak Fs non-overlapping | dt (s) | wall time (s) |\n|---|---|---|---|---|---|\n");
         let fs = |r: &Run, bag: &str| -> Vec<f64> {
             r.summary
@@ -765,15 +762,7 @@ pub fn write_report(root: &Path, preset: Preset) -> Result<Report> {
             "< 0.9",
             |v| v < 0.9,
         ));
-        let (agree, note) = agreement("B6", "soilbag", &bag, &quantities);
-        checks.push(agree);
-        body.push_str(CHECK_HEADER);
-        for c in &checks[start..] {
-            body.push_str(&c.row());
-        }
-        if !note.is_empty() {
-            let _ = writeln!(body, "\nEngines: {note}.");
-        }
+        finish_checks(&mut body, &mut checks, start, ("B6", "soilbag"), &bag, &quantities);
         body.push_str("\n| engine | bag disks | soil disks | dt (s) | density scaling | measured sigma2 at the peak (kPa) | theory there (kPa) | strain at break | wall time (s) |\n|---|---|---|---|---|---|---|---|---|\n");
         for (e, r) in bag.runs() {
             let _ = writeln!(
