@@ -8,7 +8,7 @@ use crate::error::Result;
 use crate::math::{cross, perp, spin_velocity, Vec2};
 
 /// Overlap beyond this fraction of the smaller radius means the run is unstable.
-const MAX_OVERLAP_FRACTION: f64 = 0.5;
+pub(super) const MAX_OVERLAP_FRACTION: f64 = 0.5;
 
 impl World {
     /// Computes the force and torque on every disk and the load on every wall.
@@ -18,6 +18,15 @@ impl World {
     /// both must include every touching pair (more is fine: they are filtered on the gap).
     /// Bonded pairs are handled by the bond loop whatever the lists say.
     pub fn compute_forces(&mut self, pairs: &[u64], wall_pairs: &[u64]) -> Result<()> {
+        self.zero_forces();
+        self.bond_forces()?;
+        self.disk_contacts(pairs)?;
+        self.wall_contact_forces(wall_pairs)?;
+        self.external_and_damping();
+        Ok(())
+    }
+
+    pub(super) fn zero_forces(&mut self) {
         for f in self.force.iter_mut() {
             *f = Vec2::zeros();
         }
@@ -27,14 +36,9 @@ impl World {
         for l in self.wall_loads.iter_mut() {
             *l = Default::default();
         }
-        self.bond_forces()?;
-        self.disk_contacts(pairs)?;
-        self.wall_contact_forces(wall_pairs)?;
-        self.external_and_damping();
-        Ok(())
     }
 
-    fn bond_forces(&mut self) -> Result<()> {
+    pub(super) fn bond_forces(&mut self) -> Result<()> {
         let dt = self.dt();
         for b in 0..self.bonds.len() {
             let (i, j) = (self.bonds.i[b] as usize, self.bonds.j[b] as usize);
@@ -140,7 +144,9 @@ impl World {
             let xc = pos[i] + (ri - 0.5 * overlap) * nrm;
             let vrel = relative_velocity(pos, vel, omega, i, j, xc);
             let c = table.get(group[i], group[j]);
-            let m = effective_mass(mass[i], mass[j]);
+            // The effective mass only enters the dashpots.
+            let m =
+                if c.normal_damping > 0.0 || c.shear_damping > 0.0 { effective_mass(mass[i], mass[j]) } else { 0.0 };
             let fs_prev = prev.cursor_take(&mut hist, key);
             let lf = linear_contact(c, overlap, vrel.dot(&t) * dt, fs_prev, -vrel.dot(&nrm), vrel.dot(&t), m);
             next.keys[count] = key;
@@ -162,7 +168,7 @@ impl World {
         Ok(())
     }
 
-    fn wall_contact_forces(&mut self, wall_pairs: &[u64]) -> Result<()> {
+    pub(super) fn wall_contact_forces(&mut self, wall_pairs: &[u64]) -> Result<()> {
         let dt = self.dt();
         let mut next: ContactStore = std::mem::take(&mut self.next_wall_contacts);
         next.clear();
@@ -216,7 +222,7 @@ impl World {
         Ok(())
     }
 
-    fn external_and_damping(&mut self) {
+    pub(super) fn external_and_damping(&mut self) {
         let alpha = self.settings.local_damping;
         let p = &self.particles;
         for i in 0..p.len() {
@@ -241,7 +247,7 @@ impl World {
 
 /// Applies equal and opposite `f` (on `j`) at `xc`.
 #[inline(always)]
-fn apply_pair(pos: &[Vec2], force: &mut [Vec2], torque: &mut [f64], i: usize, j: usize, xc: Vec2, f: Vec2) {
+pub(super) fn apply_pair(pos: &[Vec2], force: &mut [Vec2], torque: &mut [f64], i: usize, j: usize, xc: Vec2, f: Vec2) {
     let (ti, tj) = (cross(xc - pos[i], -f), cross(xc - pos[j], f));
     force[i] -= f;
     force[j] += f;
@@ -251,6 +257,6 @@ fn apply_pair(pos: &[Vec2], force: &mut [Vec2], torque: &mut [f64], i: usize, j:
 
 /// Relative velocity of `j` with respect to `i` at `xc`.
 #[inline(always)]
-fn relative_velocity(pos: &[Vec2], vel: &[Vec2], omega: &[f64], i: usize, j: usize, xc: Vec2) -> Vec2 {
+pub(super) fn relative_velocity(pos: &[Vec2], vel: &[Vec2], omega: &[f64], i: usize, j: usize, xc: Vec2) -> Vec2 {
     (vel[j] + spin_velocity(omega[j], xc - pos[j])) - (vel[i] + spin_velocity(omega[i], xc - pos[i]))
 }

@@ -4,9 +4,11 @@
 
 mod bonds;
 mod forces;
+mod slots;
 mod timestep;
 
 pub use bonds::{BondBreak, BondSet};
+pub(crate) use slots::PairSlots;
 pub use timestep::{critical_step, scale_density, stiffness_sums, DensityScaling};
 
 use serde::{Deserialize, Serialize};

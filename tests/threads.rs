@@ -1,0 +1,102 @@
+//! The reference engine on several threads gives the one-thread result bit for bit, and so
+//! does the Rapier engine (the shared force layer's two loops agree).
+
+use soilbag::scenes::{biaxial_box, dense_box, mixed_scene};
+use soilbag::{vec2, Engine, EngineKind, Model, ReferenceEngine, World};
+
+/// Every number of the state that a later step depends on, as bits.
+fn fingerprint(w: &World) -> Vec<u64> {
+    let p = &w.particles;
+    let mut out = Vec::new();
+    let push_vec = |v: &[soilbag::Vec2], out: &mut Vec<u64>| {
+        for x in v {
+            out.push(x.x.to_bits());
+            out.push(x.y.to_bits());
+        }
+    };
+    push_vec(&p.pos, &mut out);
+    push_vec(&p.vel, &mut out);
+    push_vec(&w.force, &mut out);
+    let scalars = [&p.omega, &p.rot, &w.torque, &w.contacts.fn_, &w.contacts.fs, &w.bonds.fn_, &w.bonds.fs];
+    for s in scalars {
+        out.extend(s.iter().map(|x| x.to_bits()));
+    }
+    out.extend(&w.contacts.keys);
+    out.extend(&w.wall_contacts.keys);
+    out.extend(w.wall_contacts.fs.iter().map(|x| x.to_bits()));
+    for l in &w.wall_loads {
+        out.extend([l.force.x.to_bits(), l.force.y.to_bits(), l.contacts as u64, l.kn_sum.to_bits()]);
+    }
+    for wall in &w.walls {
+        out.extend([wall.a.x.to_bits(), wall.a.y.to_bits()]);
+    }
+    out.push(w.bonds.breaks.len() as u64);
+    out
+}
+
+fn run(mut e: Box<dyn Engine>, steps: u64, every: u64) -> Vec<Vec<u64>> {
+    let mut prints = Vec::new();
+    for _ in 0..steps / every {
+        e.run(every).unwrap();
+        prints.push(fingerprint(e.world()));
+    }
+    prints
+}
+
+fn check(m: &Model, steps: u64, every: u64) {
+    let one = run(Box::new(ReferenceEngine::new(m).unwrap()), steps, every);
+    assert!(one.iter().all(|p| !p.is_empty()));
+    for threads in [2, 3] {
+        let many = run(Box::new(ReferenceEngine::with_threads(m, threads).unwrap()), steps, every);
+        for (k, (a, b)) in one.iter().zip(&many).enumerate() {
+            assert!(a == b, "{threads} threads differ from one after {} steps", (k as u64 + 1) * every);
+        }
+    }
+    let rapier = run(EngineKind::Rapier.build(m).unwrap(), steps, every);
+    for (k, (a, b)) in one.iter().zip(&rapier).enumerate() {
+        assert!(a == b, "the Rapier engine differs from the reference after {} steps", (k as u64 + 1) * every);
+    }
+}
+
+#[test]
+fn mixed_scene_with_bonds_is_identical_on_every_thread_count() {
+    check(&mixed_scene(3).unwrap(), 600, 50);
+}
+
+#[test]
+fn biaxial_box_with_chain_is_identical_on_every_thread_count() {
+    // Damping, servos, a bonded chain and enough disks for several parallel chunks.
+    check(&biaxial_box(40, 30, 7, 0.5, 2e5, true).unwrap(), 400, 100);
+}
+
+#[test]
+fn dense_box_is_identical_on_every_thread_count() {
+    let (mut m, _) = dense_box(12_000, 2).unwrap();
+    m.walls[1].control = soilbag::model::WallControl::Velocity(vec2(0.0, -0.5));
+    check(&m, 200, 100);
+}
+
+#[test]
+fn changes_between_steps_are_taken_up_on_every_thread_count() {
+    // Radii, velocities and friction changed through `world_mut` mid-run.
+    let m = biaxial_box(30, 20, 5, 0.2, 1e5, true).unwrap();
+    let drive = |mut e: Box<dyn Engine>| {
+        let mut prints = Vec::new();
+        for round in 0..4 {
+            e.run(60).unwrap();
+            let w = e.world_mut();
+            for r in w.particles.radius.iter_mut().step_by(7) {
+                *r *= 1.001;
+            }
+            w.particles.vel[round] = vec2(0.01, -0.02);
+            let mut c = *w.pairs.get(soilbag::scenes::SOIL, soilbag::scenes::SOIL);
+            c.mu = 0.1 * round as f64;
+            w.pairs.set(soilbag::scenes::SOIL, soilbag::scenes::SOIL, c);
+            prints.push(fingerprint(e.world()));
+        }
+        prints
+    };
+    let one = drive(Box::new(ReferenceEngine::new(&m).unwrap()));
+    assert_eq!(one, drive(Box::new(ReferenceEngine::with_threads(&m, 2).unwrap())));
+    assert_eq!(one, drive(EngineKind::Rapier.build(&m).unwrap()));
+}
