@@ -1,14 +1,32 @@
 //! Throughput of the engines on standard scenes.
 //!
-//! `cargo run --release --example bench -- [--engine reference|rapier|both] [--scenes 1000,5000,20000]
-//!  [--packing FILE.csv] [--steps N] [--json]`
+//! `cargo run --release --example bench -- [--engine reference|rapier|both] [--threads K]
+//!  [--scenes 1000,5000,20000,100000,soil,soilbag] [--packing FILE.csv] [--steps N] [--json]`
+//!
+//! Scenes: a number is a dense box of that many soil disks (top wall moving in at
+//! 0.01 m/s); `soil` is the paper's soil biaxial specimen (packed, then loaded as in the
+//! test: ends at the strain rate 0.1 /s, sides on the 50 kPa servo); `soilbag` the paper's
+//! soilbag specimen at 50 kPa, loaded the same way. Building the paper specimens packs them
+//! first (tens of seconds); only the steps are timed. `--threads` is for the reference
+//! engine (the Rapier engine runs on one). Timings are wall-clock: on a shared machine,
+//! read them with its load in mind.
 
 use std::time::Instant;
 
 use soilbag::cli::{fail, Args};
-use soilbag::model::{ContactParams, TimeStep, WallControl};
+use soilbag::engine::Engine;
+use soilbag::lab::soil_biaxial::Loading;
+use soilbag::lab::soilbag::{build_soilbag, SoilbagConfig};
+use soilbag::lab::specimen::{pack, SpecimenConfig};
+use soilbag::model::{ContactParams, Servo, TimeStep, WallControl};
 use soilbag::scenes::{dense_box, soil_model, SOIL, WALL};
-use soilbag::{vec2, EngineKind, Model};
+use soilbag::{vec2, EngineKind, Model, ReferenceEngine};
+
+/// Walls of the paper specimens: bottom, top, left, right.
+const BOTTOM: usize = 0;
+const TOP: usize = 1;
+const LEFT: usize = 2;
+const RIGHT: usize = 3;
 
 /// Peak resident memory of this process (MB), from /proc.
 fn peak_rss_mb() -> f64 {
@@ -19,6 +37,12 @@ fn peak_rss_mb() -> f64 {
         })
         .map(|kb| kb / 1024.0)
         .unwrap_or(f64::NAN)
+}
+
+/// Resets the peak resident memory to the current one (Linux `clear_refs` 5), so that each
+/// scene's peak is its own.
+fn reset_peak_rss() {
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
 }
 
 /// Disks from a CSV with header `x,y,r` (m), compressed between four walls at their bounding
@@ -49,11 +73,53 @@ fn packing_scene(path: &str) -> Model {
     m
 }
 
+/// Loads a specimen as the biaxial tests do: ends moving in at the standard strain rate,
+/// sides on the servo at 50 kPa (`servo_stiffness`: the soilbag test's gain override).
+fn load_biaxial(m: &mut Model, servo_stiffness: Option<f64>) {
+    let l = Loading::standard();
+    m.settings.local_damping = l.local_damping;
+    let h = m.walls[TOP].a.y - m.walls[BOTTOM].a.y;
+    let v = 0.5 * l.strain_rate * h;
+    m.walls[TOP].control = WallControl::Velocity(vec2(0.0, -v));
+    m.walls[BOTTOM].control = WallControl::Velocity(vec2(0.0, v));
+    for w in [LEFT, RIGHT] {
+        let mut s = Servo::new(50e3, l.servo_alpha, l.servo_max_speed);
+        s.stiffness = servo_stiffness;
+        m.walls[w].control = WallControl::Servo(s);
+    }
+}
+
+/// The paper's soil biaxial specimen, loaded.
+fn soil_scene() -> Model {
+    let mut m = pack(&SpecimenConfig::paper()).unwrap_or_else(|e| fail(&e.to_string())).model;
+    load_biaxial(&mut m, None);
+    m
+}
+
+/// The paper's soilbag specimen at 50 kPa, loaded.
+fn soilbag_scene() -> Model {
+    let cfg = SoilbagConfig::paper(EngineKind::Reference);
+    let built = build_soilbag(&cfg, 50e3).unwrap_or_else(|e| fail(&e.to_string()));
+    let mut m = built.model;
+    let span = m.walls[TOP].a.y - m.walls[BOTTOM].a.y;
+    load_biaxial(&mut m, Some(cfg.soil.wall.kn * span / built.mean_diameter));
+    m
+}
+
+fn build(kind: EngineKind, model: &Model, threads: usize) -> Box<dyn Engine> {
+    let e: soilbag::Result<Box<dyn Engine>> = match kind {
+        EngineKind::Reference => ReferenceEngine::with_threads(model, threads).map(|e| Box::new(e) as Box<dyn Engine>),
+        EngineKind::Rapier => kind.build(model),
+    };
+    e.unwrap_or_else(|e| fail(&e.to_string()))
+}
+
 fn main() {
     let args = Args::from_env(
         &["engine", "scenes", "packing", "steps", "threads"],
         &["json"],
-        "bench [--engine reference|rapier|both] [--scenes 1000,5000] [--packing FILE.csv] [--steps N] [--json]",
+        "bench [--engine reference|rapier|both] [--threads K] [--scenes 1000,5000,20000,100000,soil,soilbag] \
+         [--packing FILE.csv] [--steps N] [--json]",
     );
     let engines = match args.get("engine").unwrap_or("both") {
         "both" => vec![EngineKind::Reference, EngineKind::Rapier],
@@ -61,28 +127,51 @@ fn main() {
     };
     let steps: u64 =
         args.get("steps").map(|s| s.parse().unwrap_or_else(|_| fail("--steps takes a whole number"))).unwrap_or(1000);
-    let mut scenes: Vec<(String, Model)> = Vec::new();
-    if let Some(p) = args.get("packing") {
-        scenes.push((format!("packing:{p}"), packing_scene(p)));
-    } else {
-        let sizes = args.get("scenes").unwrap_or("1000,5000,20000");
-        for s in sizes.split(',') {
-            let n: usize = s.trim().parse().unwrap_or_else(|_| fail(&format!("--scenes: '{s}' is not a count")));
-            let (mut m, _) = dense_box(n, 1).unwrap_or_else(|e| fail(&e.to_string()));
-            m.walls[1].control = WallControl::Velocity(vec2(0.0, -0.01));
-            scenes.push((format!("dense_box_{n}"), m));
+    let threads: usize = args
+        .get("threads")
+        .map(|s| s.parse().ok().filter(|&k| k >= 1).unwrap_or_else(|| fail("--threads takes a whole number >= 1")))
+        .unwrap_or(1);
+    // Built one at a time, so each scene's peak memory is its own.
+    let scenes: Vec<String> = match args.get("packing") {
+        Some(p) => vec![format!("packing:{p}")],
+        None => args
+            .get("scenes")
+            .unwrap_or("1000,5000,20000,100000,soil,soilbag")
+            .split(',')
+            .map(|s| s.trim().to_string())
+            .collect(),
+    };
+    let build_scene = |s: &str| -> (String, Model) {
+        if let Some(p) = s.strip_prefix("packing:") {
+            return (s.to_string(), packing_scene(p));
         }
-    }
+        match s {
+            "soil" => ("paper_soil".into(), soil_scene()),
+            "soilbag" => ("paper_soilbag".into(), soilbag_scene()),
+            _ => {
+                let n: usize = s
+                    .parse()
+                    .unwrap_or_else(|_| fail(&format!("--scenes: '{s}' is neither a count nor one of soil, soilbag")));
+                let (mut m, _) = dense_box(n, 1).unwrap_or_else(|e| fail(&e.to_string()));
+                m.walls[1].control = WallControl::Velocity(vec2(0.0, -0.01));
+                (format!("dense_box_{n}"), m)
+            }
+        }
+    };
     let json = args.flag("json");
     if !json {
         println!(
-            "{:<18} {:<10} {:>9} {:>8} {:>16} {:>12} {:>10} {:>10}",
-            "scene", "engine", "particles", "steps", "particle-steps/s", "us/step", "contacts/p", "peak MB"
+            "{:<18} {:<10} {:>7} {:>9} {:>8} {:>16} {:>12} {:>10} {:>10}",
+            "scene", "engine", "threads", "particles", "steps", "particle-steps/s", "us/step", "contacts/p", "peak MB"
         );
     }
-    for (name, model) in &scenes {
+    for scene in &scenes {
+        let (name, model) = build_scene(scene);
+        let model = &model;
         for &kind in &engines {
-            let mut e = kind.build(model).unwrap_or_else(|e| fail(&e.to_string()));
+            reset_peak_rss();
+            let k = if kind == EngineKind::Reference { threads } else { 1 };
+            let mut e = build(kind, model, k);
             e.run(100).unwrap_or_else(|e| fail(&e.to_string()));
             let t = Instant::now();
             e.run(steps).unwrap_or_else(|e| fail(&e.to_string()));
@@ -95,12 +184,12 @@ fn main() {
             let rss = peak_rss_mb();
             if json {
                 println!(
-                    "{{\"scene\":\"{name}\",\"engine\":\"{}\",\"threads\":1,\"particles\":{n},\"steps\":{steps},\"particle_steps_per_s\":{pss:.4e},\"us_per_step\":{us:.3},\"contacts_per_particle\":{cpp:.3},\"peak_rss_mb\":{rss:.1}}}",
+                    "{{\"scene\":\"{name}\",\"engine\":\"{}\",\"threads\":{k},\"particles\":{n},\"steps\":{steps},\"particle_steps_per_s\":{pss:.4e},\"us_per_step\":{us:.3},\"contacts_per_particle\":{cpp:.3},\"peak_rss_mb\":{rss:.1}}}",
                     kind.name()
                 );
             } else {
                 println!(
-                    "{name:<18} {:<10} {n:>9} {steps:>8} {pss:>16.3e} {us:>12.1} {cpp:>10.2} {rss:>10.1}",
+                    "{name:<18} {:<10} {k:>7} {n:>9} {steps:>8} {pss:>16.3e} {us:>12.1} {cpp:>10.2} {rss:>10.1}",
                     kind.name()
                 );
             }
