@@ -13,12 +13,12 @@
 use rayon::prelude::*;
 
 use super::World;
-use crate::contact::store::{split_key, ContactStore};
+use crate::contact::store::{pair_key, split_key, ContactStore};
 use crate::contact::{effective_mass, linear_contact, local_damping};
 use crate::error::Result;
-use crate::math::{perp, Vec2};
+use crate::math::{cross, perp, spin_velocity, Vec2};
 
-use super::forces::{apply_pair, relative_velocity, MAX_OVERLAP_FRACTION};
+use super::forces::MAX_OVERLAP_FRACTION;
 
 /// What one slot gives in the parallel loop: the force on `j` (minus that on `i`), the
 /// torques on both disks and the normal force, or nothing when the pair does not touch.
@@ -34,8 +34,11 @@ struct SlotForce {
 /// Candidate pairs held between neighbour-list rebuilds, with their shear history.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct PairSlots {
-    /// Sorted keys `(i << 32) | j` of the candidates, `i < j < n`, bonded pairs left out.
-    keys: Vec<u64>,
+    /// The candidates by first disk: those of disk `i` are the slots
+    /// `start[i]..start[i + 1]`, with the second disks `partner[..]` in increasing order
+    /// (`i < partner < n`, bonded pairs left out): the sorted keys, as rows.
+    start: Vec<u32>,
+    partner: Vec<u32>,
     /// Each slot's shear history: its elastic shear force if it touched at the last step,
     /// else zero (what the contact store would give it).
     hist: Vec<f64>,
@@ -44,10 +47,8 @@ pub(crate) struct PairSlots {
     /// False until prepared, and after a failed step: the history must be taken from the
     /// contact store again.
     valid: bool,
-    /// For the parallel loop: the slots whose first disk is `p` are
-    /// `first_start[p]..first_start[p + 1]`, those whose second disk is `p` are
+    /// For the parallel loop: the slots whose second disk is `p` are
     /// `second_slots[second_start[p]..second_start[p + 1]]`, in increasing order.
-    first_start: Vec<u32>,
     second_start: Vec<u32>,
     second_slots: Vec<u32>,
     /// Disk ranges of the parallel chunks (`chunk_start[c]..chunk_start[c + 1]`).
@@ -72,10 +73,12 @@ impl PairSlots {
     /// store of the last step. With `chunks` > 0, also builds the index of the parallel
     /// loop for that many chunks of disks.
     pub(crate) fn prepare(&mut self, candidates: &[u64], bonded: &[u64], n: usize, prev: &ContactStore, chunks: usize) {
-        self.keys.clear();
+        self.start.clear();
+        self.start.resize(n + 1, 0);
+        self.partner.clear();
         self.hist.clear();
-        let (mut b, mut hist) = (0usize, 0usize);
-        for &key in candidates {
+        let (mut b, mut hist, mut last) = (0usize, 0usize, 0u64);
+        for (k, &key) in candidates.iter().enumerate() {
             while b < bonded.len() && bonded[b] < key {
                 b += 1;
             }
@@ -84,8 +87,14 @@ impl PairSlots {
             }
             let (i, j) = split_key(key);
             assert!(i < j && j < n, "pair ({i}, {j}) out of range");
-            self.keys.push(key);
+            assert!(k == 0 || key > last, "candidate pairs not sorted");
+            last = key;
+            self.start[i + 1] += 1;
+            self.partner.push(j as u32);
             self.hist.push(prev.cursor_take(&mut hist, key));
+        }
+        for i in 0..n {
+            self.start[i + 1] += self.start[i];
         }
         self.n = n;
         self.valid = true;
@@ -96,28 +105,22 @@ impl PairSlots {
 
     fn build_gather_index(&mut self, chunks: usize) {
         let n = self.n;
-        let m = self.keys.len();
-        self.first_start.clear();
-        self.first_start.resize(n + 1, 0);
+        let m = self.partner.len();
         self.second_start.clear();
         self.second_start.resize(n + 1, 0);
-        for &key in &self.keys {
-            let (i, j) = split_key(key);
-            self.first_start[i + 1] += 1;
-            self.second_start[j + 1] += 1;
+        for &j in &self.partner {
+            self.second_start[j as usize + 1] += 1;
         }
         for p in 0..n {
-            self.first_start[p + 1] += self.first_start[p];
             self.second_start[p + 1] += self.second_start[p];
         }
         // Filled in slot order, so each disk's list is increasing.
         self.second_slots.clear();
         self.second_slots.resize(m, 0);
         let mut fill = self.second_start.clone();
-        for (s, &key) in self.keys.iter().enumerate() {
-            let j = split_key(key).1;
-            self.second_slots[fill[j] as usize] = s as u32;
-            fill[j] += 1;
+        for (s, &j) in self.partner.iter().enumerate() {
+            self.second_slots[fill[j as usize] as usize] = s as u32;
+            fill[j as usize] += 1;
         }
         self.chunk_start.clear();
         let chunks = chunks.clamp(1, n.max(1));
@@ -168,7 +171,8 @@ impl World {
         )
     }
 
-    /// The loop of `disk_contacts` over slots.
+    /// The loop of `disk_contacts` over slots, row by row: the first disk's state and its
+    /// force and torque sums stay in registers while its partners are visited.
     fn disk_contacts_serial(&mut self, slots: &mut PairSlots) -> Result<()> {
         let dt = self.dt();
         let mut next = std::mem::take(&mut self.next_contacts);
@@ -178,48 +182,66 @@ impl World {
         let (radius, mass, group) = (&p.radius[..n], &p.mass[..n], &p.group[..n]);
         let (force, torque) = (&mut self.force[..n], &mut self.torque[..n]);
         let table = &self.pairs;
-        let m = slots.keys.len();
+        let m = slots.partner.len();
         if next.len() < m {
             next.keys.resize(m, 0);
             next.fn_.resize(m, 0.0);
             next.fs.resize(m, 0.0);
         }
-        let (keys, hist) = (&slots.keys[..m], &mut slots.hist[..m]);
+        let (start, partner, hist) = (&slots.start[..n + 1], &slots.partner[..m], &mut slots.hist[..m]);
         let (next_keys, next_fn, next_fs) = (&mut next.keys[..m], &mut next.fn_[..m], &mut next.fs[..m]);
         let mut count = 0;
         let mut too_deep = None;
-        for s in 0..m {
-            let key = keys[s];
-            let (i, j) = split_key(key);
-            assert!(i < j && j < n, "pair ({i}, {j}) out of range");
-            let dvec = pos[j] - pos[i];
-            let (ri, rj) = (radius[i], radius[j]);
-            let d2 = dvec.norm_squared();
-            if d2 >= (ri + rj) * (ri + rj) {
-                hist[s] = 0.0;
+        'rows: for i in 0..n {
+            let (s0, s1) = (start[i] as usize, start[i + 1] as usize);
+            if s0 == s1 {
                 continue;
             }
-            let d = d2.sqrt();
-            let overlap = ri + rj - d;
-            if overlap > MAX_OVERLAP_FRACTION * ri.min(rj) {
-                too_deep = Some((i, j, overlap));
-                break;
+            let (xi, ri, vi, wi, mi, gi) = (pos[i], radius[i], vel[i], omega[i], mass[i], group[i]);
+            let (mut fi, mut ti) = (force[i], torque[i]);
+            for s in s0..s1 {
+                let j = partner[s] as usize;
+                let xj = pos[j];
+                let dvec = xj - xi;
+                let rj = radius[j];
+                let d2 = dvec.norm_squared();
+                if d2 >= (ri + rj) * (ri + rj) {
+                    hist[s] = 0.0;
+                    continue;
+                }
+                let d = d2.sqrt();
+                let overlap = ri + rj - d;
+                if overlap > MAX_OVERLAP_FRACTION * ri.min(rj) {
+                    too_deep = Some((i, j, overlap));
+                    force[i] = fi;
+                    torque[i] = ti;
+                    break 'rows;
+                }
+                let nrm = dvec / d;
+                let t = perp(nrm);
+                let xc = xi + (ri - 0.5 * overlap) * nrm;
+                // `relative_velocity`.
+                let vrel = (vel[j] + spin_velocity(omega[j], xc - xj)) - (vi + spin_velocity(wi, xc - xi));
+                let c = table.get(gi, group[j]);
+                // The effective mass only enters the dashpots.
+                let me =
+                    if c.normal_damping > 0.0 || c.shear_damping > 0.0 { effective_mass(mi, mass[j]) } else { 0.0 };
+                let lf = linear_contact(c, overlap, vrel.dot(&t) * dt, hist[s], -vrel.dot(&nrm), vrel.dot(&t), me);
+                hist[s] = lf.fs;
+                next_keys[count] = pair_key(i, j);
+                next_fn[count] = lf.fn_;
+                next_fs[count] = lf.fs;
+                count += 1;
+                // `apply_pair`.
+                let f = lf.fn_ * nrm + lf.fs_total * t;
+                let (tqi, tqj) = (cross(xc - xi, -f), cross(xc - xj, f));
+                fi -= f;
+                force[j] += f;
+                ti += tqi;
+                torque[j] += tqj;
             }
-            let nrm = dvec / d;
-            let t = perp(nrm);
-            let xc = pos[i] + (ri - 0.5 * overlap) * nrm;
-            let vrel = relative_velocity(pos, vel, omega, i, j, xc);
-            let c = table.get(group[i], group[j]);
-            // The effective mass only enters the dashpots.
-            let me =
-                if c.normal_damping > 0.0 || c.shear_damping > 0.0 { effective_mass(mass[i], mass[j]) } else { 0.0 };
-            let lf = linear_contact(c, overlap, vrel.dot(&t) * dt, hist[s], -vrel.dot(&nrm), vrel.dot(&t), me);
-            hist[s] = lf.fs;
-            next_keys[count] = key;
-            next_fn[count] = lf.fn_;
-            next_fs[count] = lf.fs;
-            count += 1;
-            apply_pair(pos, force, torque, i, j, xc, lf.fn_ * nrm + lf.fs_total * t);
+            force[i] = fi;
+            torque[i] = ti;
         }
         next.truncate(count);
         if let Some((i, j, overlap)) = too_deep {
@@ -249,10 +271,10 @@ impl World {
         let (pos, vel, omega) = (&p.pos[..n], &p.vel[..n], &p.omega[..n]);
         let (radius, mass, group) = (&p.radius[..n], &p.mass[..n], &p.group[..n]);
         let table = &self.pairs;
-        let m = slots.keys.len();
-        let PairSlots { keys, hist, first_start, second_start, second_slots, chunk_start, out, chunk_count, .. } =
+        let m = slots.partner.len();
+        let PairSlots { start, partner, hist, second_start, second_slots, chunk_start, out, chunk_count, .. } =
             &mut *slots;
-        let (keys, first_start) = (&keys[..m], &first_start[..]);
+        let (start, partner) = (&start[..n + 1], &partner[..m]);
         // Pass 1, over the chunks' slot ranges: forces, history, and the first pair that is
         // too deep in each chunk.
         let mut outs: Vec<&mut [SlotForce]> = Vec::with_capacity(chunk_count.len());
@@ -260,7 +282,7 @@ impl World {
         {
             let (mut o, mut h) = (&mut out[..m], &mut hist[..m]);
             for c in 0..chunk_count.len() {
-                let len = (first_start[chunk_start[c + 1]] - first_start[chunk_start[c]]) as usize;
+                let len = (start[chunk_start[c + 1]] - start[chunk_start[c]]) as usize;
                 let (a, rest) = std::mem::take(&mut o).split_at_mut(len);
                 outs.push(a);
                 o = rest;
@@ -275,43 +297,46 @@ impl World {
             .zip(chunk_count.par_iter_mut())
             .enumerate()
             .map(|(c, ((out, hist), count))| {
-                let base = first_start[chunk_start[c]] as usize;
+                let base = start[chunk_start[c]] as usize;
                 let mut active = 0;
-                for (k, (o, h)) in out.iter_mut().zip(hist.iter_mut()).enumerate() {
-                    let key = keys[base + k];
-                    let (i, j) = split_key(key);
-                    assert!(i < j && j < n, "pair ({i}, {j}) out of range");
-                    let dvec = pos[j] - pos[i];
-                    let (ri, rj) = (radius[i], radius[j]);
-                    let d2 = dvec.norm_squared();
-                    if d2 >= (ri + rj) * (ri + rj) {
-                        *h = 0.0;
-                        o.active = false;
-                        continue;
+                for i in chunk_start[c]..chunk_start[c + 1] {
+                    let (xi, ri, vi, wi, mi, gi) = (pos[i], radius[i], vel[i], omega[i], mass[i], group[i]);
+                    for s in start[i] as usize..start[i + 1] as usize {
+                        let (o, h) = (&mut out[s - base], &mut hist[s - base]);
+                        let j = partner[s] as usize;
+                        let xj = pos[j];
+                        let dvec = xj - xi;
+                        let rj = radius[j];
+                        let d2 = dvec.norm_squared();
+                        if d2 >= (ri + rj) * (ri + rj) {
+                            *h = 0.0;
+                            o.active = false;
+                            continue;
+                        }
+                        let d = d2.sqrt();
+                        let overlap = ri + rj - d;
+                        if overlap > MAX_OVERLAP_FRACTION * ri.min(rj) {
+                            *count = active;
+                            return Some((i, j, overlap));
+                        }
+                        let nrm = dvec / d;
+                        let t = perp(nrm);
+                        let xc = xi + (ri - 0.5 * overlap) * nrm;
+                        let vrel = (vel[j] + spin_velocity(omega[j], xc - xj)) - (vi + spin_velocity(wi, xc - xi));
+                        let cp = table.get(gi, group[j]);
+                        let me = if cp.normal_damping > 0.0 || cp.shear_damping > 0.0 {
+                            effective_mass(mi, mass[j])
+                        } else {
+                            0.0
+                        };
+                        let lf = linear_contact(cp, overlap, vrel.dot(&t) * dt, *h, -vrel.dot(&nrm), vrel.dot(&t), me);
+                        *h = lf.fs;
+                        let f = lf.fn_ * nrm + lf.fs_total * t;
+                        // The torques of `apply_pair`.
+                        let (ti, tj) = (cross(xc - xi, -f), cross(xc - xj, f));
+                        *o = SlotForce { f, ti, tj, fn_: lf.fn_, active: true };
+                        active += 1;
                     }
-                    let d = d2.sqrt();
-                    let overlap = ri + rj - d;
-                    if overlap > MAX_OVERLAP_FRACTION * ri.min(rj) {
-                        *count = active;
-                        return Some((i, j, overlap));
-                    }
-                    let nrm = dvec / d;
-                    let t = perp(nrm);
-                    let xc = pos[i] + (ri - 0.5 * overlap) * nrm;
-                    let vrel = relative_velocity(pos, vel, omega, i, j, xc);
-                    let cp = table.get(group[i], group[j]);
-                    let me = if cp.normal_damping > 0.0 || cp.shear_damping > 0.0 {
-                        effective_mass(mass[i], mass[j])
-                    } else {
-                        0.0
-                    };
-                    let lf = linear_contact(cp, overlap, vrel.dot(&t) * dt, *h, -vrel.dot(&nrm), vrel.dot(&t), me);
-                    *h = lf.fs;
-                    let f = lf.fn_ * nrm + lf.fs_total * t;
-                    // The torques of `apply_pair`.
-                    let (ti, tj) = (crate::math::cross(xc - pos[i], -f), crate::math::cross(xc - pos[j], f));
-                    *o = SlotForce { f, ti, tj, fn_: lf.fn_, active: true };
-                    active += 1;
                 }
                 *count = active;
                 None
@@ -363,7 +388,7 @@ impl World {
                         t += o.tj;
                     }
                 }
-                for o in &out[first_start[q] as usize..first_start[q + 1] as usize] {
+                for o in &out[start[q] as usize..start[q + 1] as usize] {
                     if o.active {
                         f -= o.f;
                         t += o.ti;
@@ -372,15 +397,16 @@ impl World {
                 *fp = f;
                 *tp = t;
             }
-            let (s0, s1) = (first_start[p0] as usize, first_start[chunk_start[c + 1]] as usize);
             let mut w = 0;
-            for s in s0..s1 {
-                let o = &out[s];
-                if o.active {
-                    nk[w] = keys[s];
-                    nf[w] = o.fn_;
-                    ns[w] = hist[s];
-                    w += 1;
+            for i in p0..chunk_start[c + 1] {
+                for s in start[i] as usize..start[i + 1] as usize {
+                    let o = &out[s];
+                    if o.active {
+                        nk[w] = pair_key(i, partner[s] as usize);
+                        nf[w] = o.fn_;
+                        ns[w] = hist[s];
+                        w += 1;
+                    }
                 }
             }
         });

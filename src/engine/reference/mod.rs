@@ -178,7 +178,7 @@ impl ReferenceEngine {
 /// and whether every disk passed the check.
 #[allow(clippy::type_complexity)]
 #[inline]
-fn integrate_range(
+pub(crate) fn integrate_range(
     dt: f64,
     (lo, hi): (Vec2, Vec2),
     (pos, vel, omega, rot): (&mut [Vec2], &mut [Vec2], &mut [f64], &mut [f64]),
@@ -210,13 +210,18 @@ fn integrate_range(
         let x = pos[i] + v * dt;
         pos[i] = x;
         rot[i] += omega[i] * dt;
-        // The check of `World::check_particle`, without branches; the first failure is
-        // reported by that check.
-        all_ok &= x.x >= lo.x && x.y >= lo.y && x.x <= hi.x && x.y <= hi.y;
-        all_ok &= x.x.is_finite() && x.y.is_finite() && v.x.is_finite() && v.y.is_finite();
-        all_ok &= omega[i].is_finite();
+        // The check of `World::check_particle`, without branches (`|a| <= MAX` is
+        // `a.is_finite()`); the first failure is reported by that check.
+        let fin = |a: f64| a.abs() <= f64::MAX;
+        all_ok &= (x.x >= lo.x) & (x.y >= lo.y) & (x.x <= hi.x) & (x.y <= hi.y);
+        all_ok &= fin(x.x) & fin(x.y) & fin(v.x) & fin(v.y) & fin(omega[i]);
         if track {
-            max_disp2 = max_disp2.max((x - ref_pos[i]).norm_squared());
+            // `f64::max` without its NaN handling: the displacement is never NaN here unless
+            // the check above failed, and a NaN is skipped either way.
+            let d2 = (x - ref_pos[i]).norm_squared();
+            if d2 > max_disp2 {
+                max_disp2 = d2;
+            }
         }
     }
     (max_disp2, all_ok)
