@@ -1,8 +1,9 @@
 //! The reference engine on several threads gives the one-thread result bit for bit, and so
-//! does the Rapier engine (the shared force layer's two loops agree).
+//! does the Rapier engine, lean and stepping Rapier's pipeline (the shared force layer's
+//! loops and the two integrations agree).
 
 use soilbag::scenes::{biaxial_box, dense_box, mixed_scene};
-use soilbag::{vec2, Engine, EngineKind, Model, ReferenceEngine, World};
+use soilbag::{vec2, Engine, EngineKind, Model, RapierEngine, ReferenceEngine, World};
 
 /// Every number of the state that a later step depends on, as bits.
 fn fingerprint(w: &World) -> Vec<u64> {
@@ -52,9 +53,16 @@ fn check(m: &Model, steps: u64, every: u64) {
             assert!(a == b, "{threads} threads differ from one after {} steps", (k as u64 + 1) * every);
         }
     }
-    let rapier = run(EngineKind::Rapier.build(m).unwrap(), steps, every);
-    for (k, (a, b)) in one.iter().zip(&rapier).enumerate() {
-        assert!(a == b, "the Rapier engine differs from the reference after {} steps", (k as u64 + 1) * every);
+    let lean = run(EngineKind::Rapier.build(m).unwrap(), steps, every);
+    let pipeline = run(Box::new(RapierEngine::with_pipeline(m).unwrap()), steps, every);
+    for (name, rapier) in [("lean", lean), ("pipeline", pipeline)] {
+        for (k, (a, b)) in one.iter().zip(&rapier).enumerate() {
+            assert!(
+                a == b,
+                "the {name} Rapier engine differs from the reference after {} steps",
+                (k as u64 + 1) * every
+            );
+        }
     }
 }
 
@@ -99,4 +107,5 @@ fn changes_between_steps_are_taken_up_on_every_thread_count() {
     let one = drive(Box::new(ReferenceEngine::new(&m).unwrap()));
     assert_eq!(one, drive(Box::new(ReferenceEngine::with_threads(&m, 2).unwrap())));
     assert_eq!(one, drive(EngineKind::Rapier.build(&m).unwrap()));
+    assert_eq!(one, drive(Box::new(RapierEngine::with_pipeline(&m).unwrap())));
 }

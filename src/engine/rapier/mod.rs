@@ -1,5 +1,16 @@
-//! The Rapier engine: rapier2d-f64 finds the candidate pairs (BVH broad phase and narrow
-//! phase) and integrates; the shared force layer of [`World`] supplies every force.
+//! The Rapier engine: rapier2d-f64 finds the candidate pairs (its BVH broad phase); the
+//! shared force layer of [`World`] supplies every force.
+//!
+//! Two ways to run it, with the same result bit for bit:
+//!
+//! - [`RapierEngine::new`], the lean engine: Rapier's detection is run only when it is due,
+//!   like a Verlet list: at the current poses, and again once a disk has moved half the
+//!   prediction distance (or a disk and a wall together the whole of it) since. Between
+//!   detections the pairs are kept as slots with their shear history, and the disks are
+//!   integrated by the symplectic Euler step that Rapier's own step performs (the reference
+//!   engine's code, which reproduces Rapier's operation order).
+//! - [`RapierEngine::with_pipeline`]: Rapier steps every time, integrating the disks under
+//!   our forces; what follows describes that mode.
 //!
 //! Each disk is a dynamic rigid body with a ball collider and explicit disk mass properties
 //! (`m`, `m r^2 / 2`, collider density 0); each wall a kinematic velocity-based body with a
@@ -18,8 +29,9 @@
 use rapier2d_f64::math::{Real, Vector};
 use rapier2d_f64::prelude::*;
 
+use super::reference::integrate_range;
 use super::{Engine, EngineKind};
-use crate::dynamics::World;
+use crate::dynamics::{PairSlots, World};
 use crate::error::Result;
 use crate::math::{vec2, Vec2};
 use crate::model::Model;
@@ -105,12 +117,37 @@ pub struct RapierEngine {
     known_mass: Vec<f64>,
     known_inertia: Vec<f64>,
     refreshes: u64,
+    /// The lean engine's state (see the module documentation); `None` when Rapier steps.
+    lean: Option<Lean>,
+}
+
+/// The state of the lean engine between detections.
+#[derive(Default)]
+struct Lean {
+    /// The detected pairs as slots with their shear history.
+    slots: PairSlots,
+    /// The disks' positions and the walls' first ends at the last detection.
+    det_pos: Vec<Vec2>,
+    det_walls: Vec<Vec2>,
+    /// The largest squared displacement of a disk since then.
+    max_disp2: f64,
+    /// A detection is due before the next step whatever the displacements.
+    due: bool,
 }
 
 impl RapierEngine {
-    /// Builds the engine for `model` (validated here): one rigid body per disk and wall,
-    /// then a detection-only step so the first force evaluation has its pairs.
+    /// Builds the lean engine for `model` (validated here): one rigid body per disk and
+    /// wall, Rapier's detection when due, our integration (see the module documentation).
     pub fn new(model: &Model) -> Result<Self> {
+        let mut e = Self::with_pipeline(model)?;
+        e.lean = Some(Lean { due: true, ..Default::default() });
+        Ok(e)
+    }
+
+    /// Builds the engine for `model` (validated here) with Rapier stepping every time: one
+    /// rigid body per disk and wall, then a detection-only step so the first force
+    /// evaluation has its pairs.
+    pub fn with_pipeline(model: &Model) -> Result<Self> {
         let world = World::new(model)?;
         let p = &world.particles;
         let n = p.len();
@@ -224,6 +261,7 @@ impl RapierEngine {
             bucket: Vec::new(),
             dirty: false,
             refreshes: 0,
+            lean: None,
         })
     }
 
@@ -233,8 +271,14 @@ impl RapierEngine {
         self.physics.params.prediction_distance()
     }
 
-    /// How many detection-only steps were needed because a pair moved more than the
-    /// prediction distance in one step (or the disks were changed through `world_mut`).
+    /// True when Rapier integrates the disks ([`RapierEngine::with_pipeline`]).
+    pub fn integrates_with_rapier(&self) -> bool {
+        self.lean.is_none()
+    }
+
+    /// How many detection-only steps were run: in the lean engine, every detection; with the
+    /// pipeline, those needed because a pair moved more than the prediction distance in one
+    /// step (or the disks were changed through `world_mut`).
     pub fn refreshes(&self) -> u64 {
         self.refreshes
     }
@@ -398,6 +442,88 @@ impl RapierEngine {
     }
 }
 
+impl RapierEngine {
+    /// Whether the lean engine's pairs may miss a contact now (the reference engine's test
+    /// with the prediction distance as the skin).
+    fn detection_due(&self, lean: &Lean) -> bool {
+        let w = &self.world;
+        if lean.due || lean.det_pos.len() != w.particles.len() {
+            return true;
+        }
+        let max_wall2 = w.walls.iter().zip(&lean.det_walls).map(|(a, b)| (a.a - b).norm_squared()).fold(0.0, f64::max);
+        let (d, dw) = (lean.max_disp2.sqrt(), max_wall2.sqrt());
+        let skin = self.physics.params.prediction_distance();
+        2.0 * d >= skin || d + dw >= skin
+    }
+
+    /// Rapier's detection at the current poses: its bodies are put where our disks and walls
+    /// are, and a detection-only step lists the pairs.
+    fn detect(&mut self, lean: &mut Lean) {
+        let p = &self.world.particles;
+        for i in 0..p.len() {
+            let rb = &mut self.physics.bodies[self.disk_bodies[i]];
+            rb.set_translation(to_rapier(p.pos[i]), false);
+            if p.radius[i] != self.known_radius[i] {
+                self.physics.colliders[self.disk_colliders[i]].set_shape(SharedShape::ball(p.radius[i]));
+                self.known_radius[i] = p.radius[i];
+            }
+        }
+        self.sync_walls();
+        self.physics.refresh();
+        self.refreshes += 1;
+        self.collect_pairs();
+        lean.det_pos.clone_from(&self.world.particles.pos);
+        lean.det_walls.clear();
+        lean.det_walls.extend(self.world.walls.iter().map(|wall| wall.a));
+        lean.max_disp2 = 0.0;
+        lean.due = false;
+        lean.slots.invalidate();
+    }
+
+    fn step_lean(&mut self, lean: &mut Lean) -> Result<()> {
+        let n = self.world.particles.len();
+        if std::mem::take(&mut self.dirty) {
+            // Disks may have been moved or resized, and the contact store or bonds changed.
+            let p = &self.world.particles;
+            if lean.det_pos.len() == n {
+                lean.max_disp2 =
+                    p.pos.iter().zip(&lean.det_pos).map(|(a, b)| (a - b).norm_squared()).fold(0.0, f64::max);
+            }
+            if p.radius != self.known_radius {
+                lean.due = true;
+            }
+            lean.slots.invalidate();
+        }
+        if self.detection_due(lean) {
+            self.detect(lean);
+        }
+        if lean.slots.needs_prepare(n) {
+            let w = &self.world;
+            lean.slots.prepare(&self.pairs, &w.bonds.sorted_keys, n, &w.contacts, 0);
+        }
+        self.world.compute_forces_slots(&mut lean.slots, &self.wall_pairs, None)?;
+        let dt = self.world.dt();
+        let w = &mut self.world;
+        let p = &mut w.particles;
+        let (max_disp2, all_ok) = integrate_range(
+            dt,
+            w.settings.domain,
+            (&mut p.pos, &mut p.vel, &mut p.omega, &mut p.rot),
+            (&p.mass, &p.inertia, &p.fixity, &w.force, &w.torque),
+            &lean.det_pos,
+            lean.max_disp2,
+        );
+        lean.max_disp2 = max_disp2;
+        if !all_ok {
+            for i in 0..n {
+                self.world.check_particle(i)?;
+            }
+        }
+        self.world.advance_walls_and_clock();
+        Ok(())
+    }
+}
+
 impl Engine for RapierEngine {
     fn kind(&self) -> EngineKind {
         EngineKind::Rapier
@@ -413,6 +539,11 @@ impl Engine for RapierEngine {
     }
 
     fn step(&mut self) -> Result<()> {
+        if let Some(mut lean) = self.lean.take() {
+            let r = self.step_lean(&mut lean);
+            self.lean = Some(lean);
+            return r;
+        }
         if std::mem::take(&mut self.dirty) && self.push_changes() {
             self.sync_walls();
             self.physics.refresh();
