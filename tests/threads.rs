@@ -109,3 +109,20 @@ fn changes_between_steps_are_taken_up_on_every_thread_count() {
     assert_eq!(one, drive(EngineKind::Rapier.build(&m).unwrap()));
     assert_eq!(one, drive(Box::new(RapierEngine::with_pipeline(&m).unwrap())));
 }
+
+#[test]
+fn a_too_deep_overlap_is_reported_alike_on_every_thread_count() {
+    let (mut m, _) = dense_box(6_000, 3).unwrap();
+    // Two pairs pushed into each other, in different chunks: the first in key order is reported.
+    for k in [4_000, 1_500] {
+        let x = m.particles.pos[k + 1];
+        m.particles.pos[k] = x + vec2(0.3 * m.particles.radius[k], 0.0);
+    }
+    let message = |mut e: Box<dyn Engine>| e.run(5).unwrap_err().to_string();
+    let one = message(Box::new(ReferenceEngine::new(&m).unwrap()));
+    assert!(one.contains("particle 1501") || one.contains("particle 1500"), "{one}");
+    for threads in [2, 3] {
+        assert_eq!(one, message(Box::new(ReferenceEngine::with_threads(&m, threads).unwrap())));
+    }
+    assert_eq!(one, message(EngineKind::Rapier.build(&m).unwrap()));
+}

@@ -1,44 +1,49 @@
-//! The disk-contact loop for an engine that keeps its candidate pairs between steps (the
-//! reference engine's Verlet list): each candidate is a *slot* with its own shear history,
-//! so no merge against the previous step's contact store is needed, and bonded pairs are
-//! left out once per rebuild instead of once per step.
+//! The disk-contact loop for an engine that keeps its candidate pairs between steps (a
+//! Verlet list): each candidate is a *slot* with its own shear history, so no merge against
+//! the previous step's contact store is needed, and bonded pairs are left out once per
+//! rebuild instead of once per step.
 //!
 //! The result is the one of [`World::compute_forces`] bit for bit: the same pairs touch
 //! (the test on the gap is the same), the contact law gets the same inputs, and the forces
-//! are added to the disks in the same order. The parallel variant keeps that order too: it
-//! computes every slot's force independently, then each disk sums its own contributions in
-//! the order the serial loop adds them (slots where it is the second disk, by slot, then the
-//! slots where it is the first), so its result does not depend on the number of threads.
+//! are added to the disks in the same order. The parallel variant keeps that order too. The
+//! disks are cut into chunks of consecutive indices, and a chunk owns the slots whose first
+//! disk it holds. Since slots are sorted by first disk, every contribution a disk receives
+//! from an earlier chunk's slot comes, in the serial loop, before any from its own chunk.
+//! So: first the slots that reach into a later chunk ("cross" slots, a few per cent) are
+//! evaluated in parallel; then every chunk, in parallel, adds what its disks receive from
+//! cross slots (in slot order) and runs the serial loop over its own slots, taking the cross
+//! slots' results instead of evaluating them again and adding only their first disk's share.
+//! The result does not depend on the number of threads.
 
 use rayon::prelude::*;
 
 use super::World;
-use crate::contact::store::{pair_key, split_key, ContactStore};
-use crate::contact::{effective_mass, linear_contact, local_damping};
+use crate::contact::store::{split_key, ContactStore};
+use crate::contact::{effective_mass, linear_contact, local_damping, LinearForce};
 use crate::error::Result;
-use crate::math::{cross, perp, spin_velocity, Vec2};
+use crate::math::{cross, perp, Vec2};
+use crate::model::{ContactParams, GroupId, PairTable};
 
-use super::forces::MAX_OVERLAP_FRACTION;
+use super::forces::{apply_pair, relative_velocity, MAX_OVERLAP_FRACTION};
 
-/// What one slot gives in the parallel loop: the force on `j` (minus that on `i`), the
-/// torques on both disks and the normal force, or nothing when the pair does not touch.
+/// What one slot gives this step.
 #[derive(Copy, Clone, Debug, Default)]
-struct SlotForce {
-    f: Vec2,
-    ti: f64,
-    tj: f64,
-    fn_: f64,
-    active: bool,
+enum SlotResult {
+    /// The disks do not touch.
+    #[default]
+    Apart,
+    /// The overlap is too deep: the step fails.
+    TooDeep(f64),
+    /// A contact: the force on `j` (minus that on `i`), the torques of `apply_pair`, and the
+    /// contact law's normal and elastic shear forces.
+    Contact { f: Vec2, ti: f64, tj: f64, fn_: f64, fs: f64 },
 }
 
 /// Candidate pairs held between neighbour-list rebuilds, with their shear history.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct PairSlots {
-    /// The candidates by first disk: those of disk `i` are the slots
-    /// `start[i]..start[i + 1]`, with the second disks `partner[..]` in increasing order
-    /// (`i < partner < n`, bonded pairs left out): the sorted keys, as rows.
-    start: Vec<u32>,
-    partner: Vec<u32>,
+    /// Sorted keys `(i << 32) | j` of the candidates, `i < j < n`, bonded pairs left out.
+    keys: Vec<u64>,
     /// Each slot's shear history: its elastic shear force if it touched at the last step,
     /// else zero (what the contact store would give it).
     hist: Vec<f64>,
@@ -47,14 +52,31 @@ pub(crate) struct PairSlots {
     /// False until prepared, and after a failed step: the history must be taken from the
     /// contact store again.
     valid: bool,
-    /// For the parallel loop: the slots whose second disk is `p` are
-    /// `second_slots[second_start[p]..second_start[p + 1]]`, in increasing order.
-    second_start: Vec<u32>,
-    second_slots: Vec<u32>,
-    /// Disk ranges of the parallel chunks (`chunk_start[c]..chunk_start[c + 1]`).
-    chunk_start: Vec<usize>,
-    out: Vec<SlotForce>,
-    chunk_count: Vec<usize>,
+    /// The parallel loop's plan, if it has one.
+    plan: Option<Plan>,
+}
+
+/// How the parallel loop cuts the work.
+#[derive(Clone, Debug, Default)]
+struct Plan {
+    /// Chunk `c` holds the disks `disk_start[c]..disk_start[c + 1]` and the slots
+    /// `slot_start[c]..slot_start[c + 1]`.
+    disk_start: Vec<usize>,
+    slot_start: Vec<usize>,
+    /// The cross slots in increasing order; chunk `c`'s are `cross[cross_start[c]..cross_start[c + 1]]`.
+    cross: Vec<u32>,
+    cross_start: Vec<usize>,
+    /// What chunk `c`'s disks receive: positions in `cross`, in increasing order, at
+    /// `incoming[incoming_start[c]..incoming_start[c + 1]]`.
+    incoming: Vec<u32>,
+    incoming_start: Vec<usize>,
+    /// The cross slots' results of this step.
+    cross_out: Vec<SlotResult>,
+    /// The new contacts of each chunk, at its slots' positions; and how many it has.
+    scratch_keys: Vec<u64>,
+    scratch_fn: Vec<f64>,
+    scratch_fs: Vec<f64>,
+    count: Vec<usize>,
 }
 
 impl PairSlots {
@@ -70,14 +92,12 @@ impl PairSlots {
 
     /// Makes the slots from the sorted candidate keys, leaving out the bonded pairs
     /// (`bonded`, sorted) and taking each one's shear history from `prev`, the contact
-    /// store of the last step. With `chunks` > 0, also builds the index of the parallel
-    /// loop for that many chunks of disks.
+    /// store of the last step. With `chunks` > 0, also plans the parallel loop for that many
+    /// chunks of disks.
     pub(crate) fn prepare(&mut self, candidates: &[u64], bonded: &[u64], n: usize, prev: &ContactStore, chunks: usize) {
-        self.start.clear();
-        self.start.resize(n + 1, 0);
-        self.partner.clear();
+        self.keys.clear();
         self.hist.clear();
-        let (mut b, mut hist, mut last) = (0usize, 0usize, 0u64);
+        let (mut b, mut hist) = (0usize, 0usize);
         for (k, &key) in candidates.iter().enumerate() {
             while b < bonded.len() && bonded[b] < key {
                 b += 1;
@@ -87,56 +107,120 @@ impl PairSlots {
             }
             let (i, j) = split_key(key);
             assert!(i < j && j < n, "pair ({i}, {j}) out of range");
-            assert!(k == 0 || key > last, "candidate pairs not sorted");
-            last = key;
-            self.start[i + 1] += 1;
-            self.partner.push(j as u32);
+            assert!(k == 0 || key > candidates[k - 1], "candidate pairs not sorted");
+            self.keys.push(key);
             self.hist.push(prev.cursor_take(&mut hist, key));
-        }
-        for i in 0..n {
-            self.start[i + 1] += self.start[i];
         }
         self.n = n;
         self.valid = true;
         if chunks > 0 {
-            self.build_gather_index(chunks);
+            let mut plan = self.plan.take().unwrap_or_default();
+            plan.build(&self.keys, n, chunks);
+            self.plan = Some(plan);
+        } else {
+            self.plan = None;
         }
     }
+}
 
-    fn build_gather_index(&mut self, chunks: usize) {
-        let n = self.n;
-        let m = self.partner.len();
-        self.second_start.clear();
-        self.second_start.resize(n + 1, 0);
-        for &j in &self.partner {
-            self.second_start[j as usize + 1] += 1;
-        }
-        for p in 0..n {
-            self.second_start[p + 1] += self.second_start[p];
-        }
-        // Filled in slot order, so each disk's list is increasing.
-        self.second_slots.clear();
-        self.second_slots.resize(m, 0);
-        let mut fill = self.second_start.clone();
-        for (s, &j) in self.partner.iter().enumerate() {
-            self.second_slots[fill[j as usize] as usize] = s as u32;
-            fill[j as usize] += 1;
-        }
-        self.chunk_start.clear();
+impl Plan {
+    fn build(&mut self, keys: &[u64], n: usize, chunks: usize) {
         let chunks = chunks.clamp(1, n.max(1));
-        for c in 0..=chunks {
-            self.chunk_start.push(n * c / chunks);
+        let m = keys.len();
+        self.disk_start.clear();
+        self.disk_start.extend((0..=chunks).map(|c| n * c / chunks));
+        self.slot_start.clear();
+        self.slot_start.extend(self.disk_start.iter().map(|&p| keys.partition_point(|&k| split_key(k).0 < p)));
+        let chunk_of = |p: usize, starts: &[usize]| starts.partition_point(|&s| s <= p) - 1;
+        self.cross.clear();
+        self.cross_start.clear();
+        for c in 0..chunks {
+            self.cross_start.push(self.cross.len());
+            let end = self.disk_start[c + 1];
+            for s in self.slot_start[c]..self.slot_start[c + 1] {
+                if split_key(keys[s]).1 >= end {
+                    self.cross.push(s as u32);
+                }
+            }
         }
-        self.out.clear();
-        self.out.resize(m, SlotForce::default());
-        self.chunk_count.clear();
-        self.chunk_count.resize(chunks, 0);
+        self.cross_start.push(self.cross.len());
+        // Bucket the cross slots by the chunk of their second disk, keeping their order.
+        let mut per_chunk = vec![0usize; chunks + 1];
+        for &s in &self.cross {
+            per_chunk[chunk_of(split_key(keys[s as usize]).1, &self.disk_start) + 1] += 1;
+        }
+        for c in 0..chunks {
+            per_chunk[c + 1] += per_chunk[c];
+        }
+        self.incoming_start.clone_from(&per_chunk);
+        self.incoming.clear();
+        self.incoming.resize(self.cross.len(), 0);
+        for (k, &s) in self.cross.iter().enumerate() {
+            let c = chunk_of(split_key(keys[s as usize]).1, &self.disk_start);
+            self.incoming[per_chunk[c]] = k as u32;
+            per_chunk[c] += 1;
+        }
+        self.cross_out.clear();
+        self.cross_out.resize(self.cross.len(), SlotResult::Apart);
+        self.scratch_keys.resize(m, 0);
+        self.scratch_fn.resize(m, 0.0);
+        self.scratch_fs.resize(m, 0.0);
+        self.count.clear();
+        self.count.resize(chunks, 0);
+    }
+}
+
+/// The disks' state the contact loop reads.
+struct Kin<'a> {
+    pos: &'a [Vec2],
+    vel: &'a [Vec2],
+    omega: &'a [f64],
+    radius: &'a [f64],
+    mass: &'a [f64],
+    group: &'a [GroupId],
+    table: &'a PairTable,
+    dt: f64,
+}
+
+impl Kin<'_> {
+    /// Slot `(i, j)` with shear history `fs_prev`: the serial loop's arithmetic, in its
+    /// order; the contact point comes back with a contact.
+    #[inline(always)]
+    fn evaluate(&self, i: usize, j: usize, fs_prev: f64) -> (SlotResult, Vec2) {
+        let (pos, radius) = (self.pos, self.radius);
+        let dvec = pos[j] - pos[i];
+        let (ri, rj) = (radius[i], radius[j]);
+        let d2 = dvec.norm_squared();
+        if d2 >= (ri + rj) * (ri + rj) {
+            return (SlotResult::Apart, Vec2::zeros());
+        }
+        let d = d2.sqrt();
+        let overlap = ri + rj - d;
+        if overlap > MAX_OVERLAP_FRACTION * ri.min(rj) {
+            return (SlotResult::TooDeep(overlap), Vec2::zeros());
+        }
+        let nrm = dvec / d;
+        let t = perp(nrm);
+        let xc = pos[i] + (ri - 0.5 * overlap) * nrm;
+        let vrel = relative_velocity(pos, self.vel, self.omega, i, j, xc);
+        let c: &ContactParams = self.table.get(self.group[i], self.group[j]);
+        let me = if c.normal_damping > 0.0 || c.shear_damping > 0.0 {
+            effective_mass(self.mass[i], self.mass[j])
+        } else {
+            0.0
+        };
+        let lf: LinearForce =
+            linear_contact(c, overlap, vrel.dot(&t) * self.dt, fs_prev, -vrel.dot(&nrm), vrel.dot(&t), me);
+        let f = lf.fn_ * nrm + lf.fs_total * t;
+        let (ti, tj) = (cross(xc - pos[i], -f), cross(xc - pos[j], f));
+        (SlotResult::Contact { f, ti, tj, fn_: lf.fn_, fs: lf.fs }, xc)
     }
 }
 
 impl World {
     /// [`World::compute_forces`] with the disk-disk candidates held in `slots` (prepared for
-    /// the current disks, bonds and contact store); in parallel on `pool` when given.
+    /// the current disks, bonds and contact store); in parallel on `pool` when given (the
+    /// slots must then have been prepared with chunks).
     pub(crate) fn compute_forces_slots(
         &mut self,
         slots: &mut PairSlots,
@@ -145,19 +229,19 @@ impl World {
     ) -> Result<()> {
         assert!(!slots.needs_prepare(self.particles.len()), "pair slots not prepared for this world");
         match pool {
-            None => {
-                self.zero_forces();
-                self.bond_forces()?;
-                self.disk_contacts_serial(slots)?;
-                self.wall_contact_forces(wall_pairs)?;
-                self.external_and_damping();
-            }
-            Some(pool) => {
+            Some(pool) if slots.plan.is_some() => {
                 pool.install(|| self.zero_forces_parallel());
                 self.bond_forces()?;
                 pool.install(|| self.disk_contacts_parallel(slots))?;
                 self.wall_contact_forces(wall_pairs)?;
                 pool.install(|| self.external_and_damping_parallel());
+            }
+            _ => {
+                self.zero_forces();
+                self.bond_forces()?;
+                self.disk_contacts_serial(slots)?;
+                self.wall_contact_forces(wall_pairs)?;
+                self.external_and_damping();
             }
         }
         Ok(())
@@ -171,8 +255,8 @@ impl World {
         )
     }
 
-    /// The loop of `disk_contacts` over slots, row by row: the first disk's state and its
-    /// force and torque sums stay in registers while its partners are visited.
+    /// The loop of `disk_contacts` over slots (measured: fewer instructions than a loop by
+    /// rows that keeps the first disk's state in registers).
     fn disk_contacts_serial(&mut self, slots: &mut PairSlots) -> Result<()> {
         let dt = self.dt();
         let mut next = std::mem::take(&mut self.next_contacts);
@@ -182,66 +266,48 @@ impl World {
         let (radius, mass, group) = (&p.radius[..n], &p.mass[..n], &p.group[..n]);
         let (force, torque) = (&mut self.force[..n], &mut self.torque[..n]);
         let table = &self.pairs;
-        let m = slots.partner.len();
+        let m = slots.keys.len();
         if next.len() < m {
             next.keys.resize(m, 0);
             next.fn_.resize(m, 0.0);
             next.fs.resize(m, 0.0);
         }
-        let (start, partner, hist) = (&slots.start[..n + 1], &slots.partner[..m], &mut slots.hist[..m]);
+        let (keys, hist) = (&slots.keys[..m], &mut slots.hist[..m]);
         let (next_keys, next_fn, next_fs) = (&mut next.keys[..m], &mut next.fn_[..m], &mut next.fs[..m]);
         let mut count = 0;
         let mut too_deep = None;
-        'rows: for i in 0..n {
-            let (s0, s1) = (start[i] as usize, start[i + 1] as usize);
-            if s0 == s1 {
+        for s in 0..m {
+            let key = keys[s];
+            let (i, j) = split_key(key);
+            assert!(i < j && j < n, "pair ({i}, {j}) out of range");
+            let dvec = pos[j] - pos[i];
+            let (ri, rj) = (radius[i], radius[j]);
+            let d2 = dvec.norm_squared();
+            if d2 >= (ri + rj) * (ri + rj) {
+                hist[s] = 0.0;
                 continue;
             }
-            let (xi, ri, vi, wi, mi, gi) = (pos[i], radius[i], vel[i], omega[i], mass[i], group[i]);
-            let (mut fi, mut ti) = (force[i], torque[i]);
-            for s in s0..s1 {
-                let j = partner[s] as usize;
-                let xj = pos[j];
-                let dvec = xj - xi;
-                let rj = radius[j];
-                let d2 = dvec.norm_squared();
-                if d2 >= (ri + rj) * (ri + rj) {
-                    hist[s] = 0.0;
-                    continue;
-                }
-                let d = d2.sqrt();
-                let overlap = ri + rj - d;
-                if overlap > MAX_OVERLAP_FRACTION * ri.min(rj) {
-                    too_deep = Some((i, j, overlap));
-                    force[i] = fi;
-                    torque[i] = ti;
-                    break 'rows;
-                }
-                let nrm = dvec / d;
-                let t = perp(nrm);
-                let xc = xi + (ri - 0.5 * overlap) * nrm;
-                // `relative_velocity`.
-                let vrel = (vel[j] + spin_velocity(omega[j], xc - xj)) - (vi + spin_velocity(wi, xc - xi));
-                let c = table.get(gi, group[j]);
-                // The effective mass only enters the dashpots.
-                let me =
-                    if c.normal_damping > 0.0 || c.shear_damping > 0.0 { effective_mass(mi, mass[j]) } else { 0.0 };
-                let lf = linear_contact(c, overlap, vrel.dot(&t) * dt, hist[s], -vrel.dot(&nrm), vrel.dot(&t), me);
-                hist[s] = lf.fs;
-                next_keys[count] = pair_key(i, j);
-                next_fn[count] = lf.fn_;
-                next_fs[count] = lf.fs;
-                count += 1;
-                // `apply_pair`.
-                let f = lf.fn_ * nrm + lf.fs_total * t;
-                let (tqi, tqj) = (cross(xc - xi, -f), cross(xc - xj, f));
-                fi -= f;
-                force[j] += f;
-                ti += tqi;
-                torque[j] += tqj;
+            let d = d2.sqrt();
+            let overlap = ri + rj - d;
+            if overlap > MAX_OVERLAP_FRACTION * ri.min(rj) {
+                too_deep = Some((i, j, overlap));
+                break;
             }
-            force[i] = fi;
-            torque[i] = ti;
+            let nrm = dvec / d;
+            let t = perp(nrm);
+            let xc = pos[i] + (ri - 0.5 * overlap) * nrm;
+            let vrel = relative_velocity(pos, vel, omega, i, j, xc);
+            let c = table.get(group[i], group[j]);
+            // The effective mass only enters the dashpots.
+            let me =
+                if c.normal_damping > 0.0 || c.shear_damping > 0.0 { effective_mass(mass[i], mass[j]) } else { 0.0 };
+            let lf = linear_contact(c, overlap, vrel.dot(&t) * dt, hist[s], -vrel.dot(&nrm), vrel.dot(&t), me);
+            hist[s] = lf.fs;
+            next_keys[count] = key;
+            next_fn[count] = lf.fn_;
+            next_fs[count] = lf.fs;
+            count += 1;
+            apply_pair(pos, force, torque, i, j, xc, lf.fn_ * nrm + lf.fs_total * t);
         }
         next.truncate(count);
         if let Some((i, j, overlap)) = too_deep {
@@ -262,83 +328,156 @@ impl World {
         }
     }
 
-    /// The disk-contact loop in two parallel passes: every slot's force, then every disk's
-    /// sum of its slots in the serial loop's order (and the new contact store).
+    /// The disk-contact loop by chunks of disks (see the module documentation).
     fn disk_contacts_parallel(&mut self, slots: &mut PairSlots) -> Result<()> {
-        let dt = self.dt();
         let p = &self.particles;
         let n = p.len();
-        let (pos, vel, omega) = (&p.pos[..n], &p.vel[..n], &p.omega[..n]);
-        let (radius, mass, group) = (&p.radius[..n], &p.mass[..n], &p.group[..n]);
-        let table = &self.pairs;
-        let m = slots.partner.len();
-        let PairSlots { start, partner, hist, second_start, second_slots, chunk_start, out, chunk_count, .. } =
-            &mut *slots;
-        let (start, partner) = (&start[..n + 1], &partner[..m]);
-        // Pass 1, over the chunks' slot ranges: forces, history, and the first pair that is
-        // too deep in each chunk.
-        let mut outs: Vec<&mut [SlotForce]> = Vec::with_capacity(chunk_count.len());
-        let mut hists: Vec<&mut [f64]> = Vec::with_capacity(chunk_count.len());
+        let kin = Kin {
+            pos: &p.pos[..n],
+            vel: &p.vel[..n],
+            omega: &p.omega[..n],
+            radius: &p.radius[..n],
+            mass: &p.mass[..n],
+            group: &p.group[..n],
+            table: &self.pairs,
+            dt: self.dt(),
+        };
+        let PairSlots { keys, hist, plan, .. } = &mut *slots;
+        let plan = plan.as_mut().expect("parallel loop without a plan");
+        let (keys, hist) = (&keys[..], &mut hist[..]);
+        let chunks = plan.count.len();
+        // The cross slots, from the history of the last step (their owners write it below).
         {
-            let (mut o, mut h) = (&mut out[..m], &mut hist[..m]);
-            for c in 0..chunk_count.len() {
-                let len = (start[chunk_start[c + 1]] - start[chunk_start[c]]) as usize;
-                let (a, rest) = std::mem::take(&mut o).split_at_mut(len);
-                outs.push(a);
-                o = rest;
-                let (a, rest) = std::mem::take(&mut h).split_at_mut(len);
-                hists.push(a);
-                h = rest;
+            let (cross, hist) = (&plan.cross[..], &*hist);
+            plan.cross_out.par_iter_mut().enumerate().with_min_len(256).for_each(|(k, out)| {
+                let s = cross[k] as usize;
+                let (i, j) = split_key(keys[s]);
+                *out = kin.evaluate(i, j, hist[s]).0;
+            });
+        }
+        // Each chunk: what its disks receive from cross slots, then its own slots.
+        let Plan {
+            disk_start,
+            slot_start,
+            cross,
+            cross_start,
+            incoming,
+            incoming_start,
+            cross_out,
+            scratch_keys,
+            scratch_fn,
+            scratch_fs,
+            count,
+        } = plan;
+        let cross_out = &cross_out[..];
+        let mut work = Vec::with_capacity(chunks);
+        {
+            let (mut f, mut t) = (&mut self.force[..n], &mut self.torque[..n]);
+            let (mut h, mut sk, mut sn, mut ss) =
+                (&mut hist[..], &mut scratch_keys[..], &mut scratch_fn[..], &mut scratch_fs[..]);
+            let mut cnt = &mut count[..];
+            for c in 0..chunks {
+                let (disks, slots) = (disk_start[c + 1] - disk_start[c], slot_start[c + 1] - slot_start[c]);
+                let (fa, fr) = std::mem::take(&mut f).split_at_mut(disks);
+                let (ta, tr) = std::mem::take(&mut t).split_at_mut(disks);
+                let (ha, hr) = std::mem::take(&mut h).split_at_mut(slots);
+                let (ka, kr) = std::mem::take(&mut sk).split_at_mut(slots);
+                let (na, nr) = std::mem::take(&mut sn).split_at_mut(slots);
+                let (sa, sr) = std::mem::take(&mut ss).split_at_mut(slots);
+                let (ca, cr) = std::mem::take(&mut cnt).split_at_mut(1);
+                (f, t, h, sk, sn, ss, cnt) = (fr, tr, hr, kr, nr, sr, cr);
+                work.push((c, fa, ta, ha, ka, na, sa, ca));
             }
         }
-        let too_deep = outs
-            .par_iter_mut()
-            .zip(hists.par_iter_mut())
-            .zip(chunk_count.par_iter_mut())
-            .enumerate()
-            .map(|(c, ((out, hist), count))| {
-                let base = start[chunk_start[c]] as usize;
-                let mut active = 0;
-                for i in chunk_start[c]..chunk_start[c + 1] {
-                    let (xi, ri, vi, wi, mi, gi) = (pos[i], radius[i], vel[i], omega[i], mass[i], group[i]);
-                    for s in start[i] as usize..start[i + 1] as usize {
-                        let (o, h) = (&mut out[s - base], &mut hist[s - base]);
-                        let j = partner[s] as usize;
-                        let xj = pos[j];
-                        let dvec = xj - xi;
-                        let rj = radius[j];
-                        let d2 = dvec.norm_squared();
-                        if d2 >= (ri + rj) * (ri + rj) {
-                            *h = 0.0;
-                            o.active = false;
-                            continue;
-                        }
-                        let d = d2.sqrt();
-                        let overlap = ri + rj - d;
-                        if overlap > MAX_OVERLAP_FRACTION * ri.min(rj) {
-                            *count = active;
-                            return Some((i, j, overlap));
-                        }
-                        let nrm = dvec / d;
-                        let t = perp(nrm);
-                        let xc = xi + (ri - 0.5 * overlap) * nrm;
-                        let vrel = (vel[j] + spin_velocity(omega[j], xc - xj)) - (vi + spin_velocity(wi, xc - xi));
-                        let cp = table.get(gi, group[j]);
-                        let me = if cp.normal_damping > 0.0 || cp.shear_damping > 0.0 {
-                            effective_mass(mi, mass[j])
-                        } else {
-                            0.0
-                        };
-                        let lf = linear_contact(cp, overlap, vrel.dot(&t) * dt, *h, -vrel.dot(&nrm), vrel.dot(&t), me);
-                        *h = lf.fs;
-                        let f = lf.fn_ * nrm + lf.fs_total * t;
-                        // The torques of `apply_pair`.
-                        let (ti, tj) = (cross(xc - xi, -f), cross(xc - xj, f));
-                        *o = SlotForce { f, ti, tj, fn_: lf.fn_, active: true };
-                        active += 1;
+        let too_deep = work
+            .into_par_iter()
+            .map(|(c, force, torque, hist, out_keys, out_fn, out_fs, count)| {
+                let (p0, s0) = (disk_start[c], slot_start[c]);
+                for &k in &incoming[incoming_start[c]..incoming_start[c + 1]] {
+                    if let SlotResult::Contact { f, tj, .. } = cross_out[k as usize] {
+                        let j = split_key(keys[cross[k as usize] as usize]).1 - p0;
+                        force[j] += f;
+                        torque[j] += tj;
                     }
                 }
-                *count = active;
+                let (pos, vel, omega) = (&kin.pos[..n], &kin.vel[..n], &kin.omega[..n]);
+                let (radius, mass, group) = (&kin.radius[..n], &kin.mass[..n], &kin.group[..n]);
+                let (table, dt, nd) = (kin.table, kin.dt, force.len());
+                let (mut next_cross, cross_end) = (cross_start[c], cross_start[c + 1]);
+                let mut cross_slot = if next_cross < cross_end { cross[next_cross] as usize } else { usize::MAX };
+                let mut w = 0;
+                // Cut to one length, so that the compiler drops the bounds checks.
+                let own = &keys[s0..slot_start[c + 1]];
+                let ns = own.len();
+                let (hist, out_keys, out_fn, out_fs) =
+                    (&mut hist[..ns], &mut out_keys[..ns], &mut out_fn[..ns], &mut out_fs[..ns]);
+                let (force, torque) = (&mut force[..nd], &mut torque[..nd]);
+                for h in 0..ns {
+                    let key = own[h];
+                    let (i, j) = split_key(key);
+                    if h + s0 == cross_slot {
+                        // Evaluated before: the first disk's share only.
+                        match cross_out[next_cross] {
+                            SlotResult::Apart => hist[h] = 0.0,
+                            SlotResult::TooDeep(overlap) => {
+                                count[0] = w;
+                                return Some((i, j, overlap));
+                            }
+                            SlotResult::Contact { f, ti, fn_, fs, .. } => {
+                                hist[h] = fs;
+                                out_keys[w] = key;
+                                out_fn[w] = fn_;
+                                out_fs[w] = fs;
+                                w += 1;
+                                force[i - p0] -= f;
+                                torque[i - p0] += ti;
+                            }
+                        }
+                        next_cross += 1;
+                        cross_slot = if next_cross < cross_end { cross[next_cross] as usize } else { usize::MAX };
+                        continue;
+                    }
+                    // The serial loop's body, with this chunk's disks and slots.
+                    assert!(i < j && j < n, "pair ({i}, {j}) out of range");
+                    let (li, lj) = (i - p0, j - p0);
+                    assert!(li < lj && lj < nd);
+                    let dvec = pos[j] - pos[i];
+                    let (ri, rj) = (radius[i], radius[j]);
+                    let d2 = dvec.norm_squared();
+                    if d2 >= (ri + rj) * (ri + rj) {
+                        hist[h] = 0.0;
+                        continue;
+                    }
+                    let d = d2.sqrt();
+                    let overlap = ri + rj - d;
+                    if overlap > MAX_OVERLAP_FRACTION * ri.min(rj) {
+                        count[0] = w;
+                        return Some((i, j, overlap));
+                    }
+                    let nrm = dvec / d;
+                    let t = perp(nrm);
+                    let xc = pos[i] + (ri - 0.5 * overlap) * nrm;
+                    let vrel = relative_velocity(pos, vel, omega, i, j, xc);
+                    let cp = table.get(group[i], group[j]);
+                    let me = if cp.normal_damping > 0.0 || cp.shear_damping > 0.0 {
+                        effective_mass(mass[i], mass[j])
+                    } else {
+                        0.0
+                    };
+                    let lf = linear_contact(cp, overlap, vrel.dot(&t) * dt, hist[h], -vrel.dot(&nrm), vrel.dot(&t), me);
+                    hist[h] = lf.fs;
+                    out_keys[w] = key;
+                    out_fn[w] = lf.fn_;
+                    out_fs[w] = lf.fs;
+                    w += 1;
+                    let f = lf.fn_ * nrm + lf.fs_total * t;
+                    let (ti, tj) = (crate::math::cross(xc - pos[i], -f), crate::math::cross(xc - pos[j], f));
+                    force[li] -= f;
+                    force[lj] += f;
+                    torque[li] += ti;
+                    torque[lj] += tj;
+                }
+                count[0] = w;
                 None
             })
             .collect::<Vec<_>>()
@@ -349,66 +488,29 @@ impl World {
             slots.valid = false;
             return Err(self.too_deep_error(i, j, overlap));
         }
-        // Pass 2, over the chunks' disk ranges: each disk's sum, and the chunk's part of
-        // the new store (its slots are those whose first disk is in its range).
+        // The new store: each chunk's contacts after the earlier chunks'.
         let mut next = std::mem::take(&mut self.next_contacts);
-        let total: usize = chunk_count.iter().sum();
+        let total: usize = count.iter().sum();
         next.keys.resize(total, 0);
         next.fn_.resize(total, 0.0);
         next.fs.resize(total, 0.0);
-        let out = &out[..m];
-        let hist = &hist[..m];
-        let (second_start, second_slots) = (&second_start[..], &second_slots[..]);
-        let mut work = Vec::with_capacity(chunk_count.len());
+        let mut segments = Vec::with_capacity(chunks);
         {
-            let (mut f, mut t) = (&mut self.force[..n], &mut self.torque[..n]);
             let (mut k, mut fnv, mut fsv) = (&mut next.keys[..], &mut next.fn_[..], &mut next.fs[..]);
-            for c in 0..chunk_count.len() {
-                let len = chunk_start[c + 1] - chunk_start[c];
-                let (fa, fr) = std::mem::take(&mut f).split_at_mut(len);
-                let (ta, tr) = std::mem::take(&mut t).split_at_mut(len);
-                (f, t) = (fr, tr);
-                let cnt = chunk_count[c];
-                let (ka, kr) = std::mem::take(&mut k).split_at_mut(cnt);
-                let (na, nr) = std::mem::take(&mut fnv).split_at_mut(cnt);
-                let (sa, sr) = std::mem::take(&mut fsv).split_at_mut(cnt);
+            for c in 0..chunks {
+                let (ka, kr) = std::mem::take(&mut k).split_at_mut(count[c]);
+                let (na, nr) = std::mem::take(&mut fnv).split_at_mut(count[c]);
+                let (sa, sr) = std::mem::take(&mut fsv).split_at_mut(count[c]);
                 (k, fnv, fsv) = (kr, nr, sr);
-                work.push((c, fa, ta, ka, na, sa));
+                segments.push((c, ka, na, sa));
             }
         }
-        work.into_par_iter().for_each(|(c, force, torque, nk, nf, ns)| {
-            let p0 = chunk_start[c];
-            for (dp, (fp, tp)) in force.iter_mut().zip(torque.iter_mut()).enumerate() {
-                let q = p0 + dp;
-                let (mut f, mut t) = (*fp, *tp);
-                for &s in &second_slots[second_start[q] as usize..second_start[q + 1] as usize] {
-                    let o = &out[s as usize];
-                    if o.active {
-                        f += o.f;
-                        t += o.tj;
-                    }
-                }
-                for o in &out[start[q] as usize..start[q + 1] as usize] {
-                    if o.active {
-                        f -= o.f;
-                        t += o.ti;
-                    }
-                }
-                *fp = f;
-                *tp = t;
-            }
-            let mut w = 0;
-            for i in p0..chunk_start[c + 1] {
-                for s in start[i] as usize..start[i + 1] as usize {
-                    let o = &out[s];
-                    if o.active {
-                        nk[w] = pair_key(i, partner[s] as usize);
-                        nf[w] = o.fn_;
-                        ns[w] = hist[s];
-                        w += 1;
-                    }
-                }
-            }
+        let (scratch_keys, scratch_fn, scratch_fs) = (&scratch_keys[..], &scratch_fn[..], &scratch_fs[..]);
+        segments.into_par_iter().for_each(|(c, k, f, s)| {
+            let (a, b) = (slot_start[c], slot_start[c] + count[c]);
+            k.copy_from_slice(&scratch_keys[a..b]);
+            f.copy_from_slice(&scratch_fn[a..b]);
+            s.copy_from_slice(&scratch_fs[a..b]);
         });
         self.next_contacts = std::mem::replace(&mut self.contacts, next);
         Ok(())
