@@ -182,9 +182,21 @@ fn main() {
             let us = secs / steps as f64 * 1e6;
             let cpp = (w.contacts.len() + w.wall_contacts.len()) as f64 / n as f64;
             let rss = peak_rss_mb();
+            // A packing's wall stresses at the end (kPa), as the issue asks.
+            let stresses: Vec<(String, f64)> = if name.starts_with("packing") {
+                (0..w.walls.len()).map(|k| (w.walls[k].name.clone(), w.wall_stress(k) / 1e3)).collect()
+            } else {
+                Vec::new()
+            };
             if json {
+                let extra: String = if stresses.is_empty() {
+                    String::new()
+                } else {
+                    let kv: Vec<String> = stresses.iter().map(|(n, s)| format!("\"{n}\":{s:.4e}")).collect();
+                    format!(",\"wall_stress_kpa\":{{{}}}", kv.join(","))
+                };
                 println!(
-                    "{{\"scene\":\"{name}\",\"engine\":\"{}\",\"threads\":{k},\"particles\":{n},\"steps\":{steps},\"particle_steps_per_s\":{pss:.4e},\"us_per_step\":{us:.3},\"contacts_per_particle\":{cpp:.3},\"peak_rss_mb\":{rss:.1}}}",
+                    "{{\"scene\":\"{name}\",\"engine\":\"{}\",\"threads\":{k},\"particles\":{n},\"steps\":{steps},\"particle_steps_per_s\":{pss:.4e},\"us_per_step\":{us:.3},\"contacts_per_particle\":{cpp:.3},\"peak_rss_mb\":{rss:.1}{extra}}}",
                     kind.name()
                 );
             } else {
@@ -192,12 +204,10 @@ fn main() {
                     "{name:<18} {:<10} {k:>7} {n:>9} {steps:>8} {pss:>16.3e} {us:>12.1} {cpp:>10.2} {rss:>10.1}",
                     kind.name()
                 );
-            }
-            if name.starts_with("packing") {
-                let s: Vec<String> = (0..w.walls.len())
-                    .map(|k| format!("{} {:.1} kPa", w.walls[k].name, w.wall_stress(k) / 1e3))
-                    .collect();
-                println!("  wall stresses at the end: {}", s.join(", "));
+                if !stresses.is_empty() {
+                    let s: Vec<String> = stresses.iter().map(|(n, s)| format!("{n} {s:.2} kPa")).collect();
+                    println!("  wall stresses at the end: {}", s.join(", "));
+                }
             }
         }
     }
