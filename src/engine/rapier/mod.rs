@@ -140,7 +140,15 @@ impl RapierEngine {
     /// wall, Rapier's detection when due, our integration (see the module documentation).
     pub fn new(model: &Model) -> Result<Self> {
         let mut e = Self::with_pipeline(model)?;
-        e.lean = Some(Lean { due: true, ..Default::default() });
+        // The constructor's detection-only step is the first detection.
+        e.collect_pairs();
+        let w = &e.world;
+        let lean = Lean {
+            det_pos: w.particles.pos.clone(),
+            det_walls: w.walls.iter().map(|wall| wall.a).collect(),
+            ..Default::default()
+        };
+        e.lean = Some(lean);
         Ok(e)
     }
 
