@@ -126,3 +126,14 @@ fn a_too_deep_overlap_is_reported_alike_on_every_thread_count() {
     }
     assert_eq!(one, message(EngineKind::Rapier.build(&m).unwrap()));
 }
+
+#[test]
+fn dashpots_are_identical_on_every_thread_count() {
+    // The contact loops have a variant for tables without dashpots; this one has them.
+    let mut m = mixed_scene(4).unwrap();
+    let mut c = *m.pairs.get(soilbag::scenes::SOIL, soilbag::scenes::SOIL);
+    c.normal_damping = 0.3;
+    c.shear_damping = 0.2;
+    m.pairs.set(soilbag::scenes::SOIL, soilbag::scenes::SOIL, c);
+    check(&m, 400, 50);
+}

@@ -217,6 +217,22 @@ impl Kin<'_> {
     }
 }
 
+/// [`linear_contact`] for parameters without dashpots: the same operations in the same
+/// order, the dashpots' terms taken as the zeros they are (`fs_trial + 0.0` is kept: it
+/// turns a shear force of -0 into +0, as the full law does).
+#[inline(always)]
+fn linear_contact_no_dashpots(p: &ContactParams, overlap: f64, shear_increment: f64, fs_prev: f64) -> LinearForce {
+    let fn_ = p.kn * overlap;
+    let fs_trial = fs_prev - p.ks * shear_increment;
+    let cap = p.mu * fn_;
+    if fs_trial.abs() > cap {
+        let fs = cap.copysign(fs_trial);
+        LinearForce { fn_, fs, fs_total: fs, sliding: true }
+    } else {
+        LinearForce { fn_, fs: fs_trial, fs_total: fs_trial + 0.0, sliding: false }
+    }
+}
+
 impl World {
     /// [`World::compute_forces`] with the disk-disk candidates held in `slots` (prepared for
     /// the current disks, bonds and contact store); in parallel on `pool` when given (the
@@ -239,7 +255,11 @@ impl World {
             _ => {
                 self.zero_forces();
                 self.bond_forces()?;
-                self.disk_contacts_serial(slots)?;
+                if self.pairs.has_dashpots() {
+                    self.disk_contacts_serial::<true>(slots)?;
+                } else {
+                    self.disk_contacts_serial::<false>(slots)?;
+                }
                 self.wall_contact_forces(wall_pairs)?;
                 self.external_and_damping();
             }
@@ -257,7 +277,9 @@ impl World {
 
     /// The loop of `disk_contacts` over slots (measured: fewer instructions than a loop by
     /// rows that keeps the first disk's state in registers).
-    fn disk_contacts_serial(&mut self, slots: &mut PairSlots) -> Result<()> {
+    /// `DASHPOTS` false: no pair has a dashpot, and the contact law is written without them
+    /// (the same operations on the same values).
+    fn disk_contacts_serial<const DASHPOTS: bool>(&mut self, slots: &mut PairSlots) -> Result<()> {
         let dt = self.dt();
         let mut next = std::mem::take(&mut self.next_contacts);
         let p = &self.particles;
@@ -298,10 +320,17 @@ impl World {
             let xc = pos[i] + (ri - 0.5 * overlap) * nrm;
             let vrel = relative_velocity(pos, vel, omega, i, j, xc);
             let c = table.get(group[i], group[j]);
-            // The effective mass only enters the dashpots.
-            let me =
-                if c.normal_damping > 0.0 || c.shear_damping > 0.0 { effective_mass(mass[i], mass[j]) } else { 0.0 };
-            let lf = linear_contact(c, overlap, vrel.dot(&t) * dt, hist[s], -vrel.dot(&nrm), vrel.dot(&t), me);
+            let lf = if DASHPOTS {
+                // The effective mass only enters the dashpots.
+                let me = if c.normal_damping > 0.0 || c.shear_damping > 0.0 {
+                    effective_mass(mass[i], mass[j])
+                } else {
+                    0.0
+                };
+                linear_contact(c, overlap, vrel.dot(&t) * dt, hist[s], -vrel.dot(&nrm), vrel.dot(&t), me)
+            } else {
+                linear_contact_no_dashpots(c, overlap, vrel.dot(&t) * dt, hist[s])
+            };
             hist[s] = lf.fs;
             next_keys[count] = key;
             next_fn[count] = lf.fn_;

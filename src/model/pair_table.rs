@@ -91,6 +91,11 @@ impl PairTable {
             .fold(0.0, f64::max)
     }
 
+    /// True when some pair has a normal or shear dashpot.
+    pub fn has_dashpots(&self) -> bool {
+        self.entries.iter().flatten().any(|c| c.normal_damping > 0.0 || c.shear_damping > 0.0)
+    }
+
     /// The largest normal stiffness over the pairs that group `a` takes part in.
     pub fn max_kn_of(&self, a: GroupId) -> f64 {
         (0..self.n).filter_map(|b| self.entries[a.index() * self.n + b].as_ref()).map(|p| p.kn).fold(0.0, f64::max)
