@@ -1,5 +1,5 @@
-//! The Rapier engine: rapier2d-f64 finds the candidate pairs (BVH broad phase and narrow
-//! phase) and integrates; the shared force layer of [`World`] supplies every force.
+//! The Rapier engine: rapier2d-f64 finds the candidate pairs (its BVH broad phase); the
+//! shared force layer of [`World`] supplies every force.
 //!
 //! Each disk is a dynamic rigid body with a ball collider and explicit disk mass properties
 //! (`m`, `m r^2 / 2`, collider density 0); each wall a kinematic velocity-based body with a
@@ -238,8 +238,8 @@ impl RapierEngine {
         self.physics.params.prediction_distance()
     }
 
-    /// How many detection-only steps were needed because a pair moved more than the
-    /// prediction distance in one step (or the disks were changed through `world_mut`).
+    /// How many detection-only steps were run: those needed because a pair moved more than the prediction distance in one
+    /// step (or the disks were changed through `world_mut`).
     pub fn refreshes(&self) -> u64 {
         self.refreshes
     }
