@@ -171,6 +171,8 @@ pub fn run_dir(root: &Path, preset: Preset, test: LabTest, engine: EngineKind) -
 /// Runs one test on one engine into `dir` and records `run.json` there.
 pub fn run_one(preset: Preset, test: LabTest, engine: EngineKind, dir: &Path, quiet: bool) -> Result<RunInfo> {
     let clock = Instant::now();
+    // Before the run writes anything: its outputs may be tracked files themselves.
+    let (commit, dirty) = git_state();
     ensure_dir(dir)?;
     let paper = preset == Preset::Paper;
     match test {
@@ -202,7 +204,6 @@ pub fn run_one(preset: Preset, test: LabTest, engine: EngineKind, dir: &Path, qu
             run_soilbag_with_contrast(&cfg, dir, None)?;
         }
     }
-    let (commit, dirty) = git_state();
     let info = RunInfo {
         test: test.name().into(),
         engine: engine.name().into(),
