@@ -3,12 +3,70 @@
 
 use super::{BondBreak, World};
 use crate::contact::store::{split_key, ContactStore};
-use crate::contact::{contact_bond, effective_mass, linear_contact, local_damping, BondForce};
+use crate::contact::{contact_bond, effective_mass, linear_contact, local_damping, BondForce, LinearForce};
 use crate::error::Result;
 use crate::math::{cross, perp, spin_velocity, Vec2};
+use crate::model::{GroupId, PairTable};
 
 /// Overlap beyond this fraction of the smaller radius means the run is unstable.
 pub(super) const MAX_OVERLAP_FRACTION: f64 = 0.5;
+
+/// What a disk-disk contact is computed from: the disks' arrays, cut to one length, the pair
+/// table and the time step.
+pub(super) struct Kin<'a> {
+    pub pos: &'a [Vec2],
+    pub vel: &'a [Vec2],
+    pub omega: &'a [f64],
+    pub radius: &'a [f64],
+    pub mass: &'a [f64],
+    pub group: &'a [GroupId],
+    pub table: &'a PairTable,
+    pub dt: f64,
+}
+
+/// A disk pair evaluated by [`Kin::disk_pair`].
+pub(super) enum DiskPair {
+    /// The disks do not touch.
+    Apart,
+    /// The overlap (m) is too deep: the step fails.
+    TooDeep(f64),
+    /// In contact: the contact law's forces, the contact point, and the force on `j`
+    /// (minus that on `i`).
+    Contact { lf: LinearForce, xc: Vec2, f: Vec2 },
+}
+
+impl Kin<'_> {
+    /// Disks `i < j` with shear history `fs_prev`: the linear contact law at their current
+    /// overlap. Every contact loop of both engines calls this, so all compute the same bits.
+    #[inline(always)]
+    pub(super) fn disk_pair(&self, i: usize, j: usize, fs_prev: f64) -> DiskPair {
+        let (pos, radius) = (self.pos, self.radius);
+        let dvec = pos[j] - pos[i];
+        let (ri, rj) = (radius[i], radius[j]);
+        let d2 = dvec.norm_squared();
+        if d2 >= (ri + rj) * (ri + rj) {
+            return DiskPair::Apart;
+        }
+        let d = d2.sqrt();
+        let overlap = ri + rj - d;
+        if overlap > MAX_OVERLAP_FRACTION * ri.min(rj) {
+            return DiskPair::TooDeep(overlap);
+        }
+        let nrm = dvec / d;
+        let t = perp(nrm);
+        let xc = pos[i] + (ri - 0.5 * overlap) * nrm;
+        let vrel = relative_velocity(pos, self.vel, self.omega, i, j, xc);
+        let c = self.table.get(self.group[i], self.group[j]);
+        // The effective mass only enters the dashpots.
+        let me = if c.normal_damping > 0.0 || c.shear_damping > 0.0 {
+            effective_mass(self.mass[i], self.mass[j])
+        } else {
+            0.0
+        };
+        let lf = linear_contact(c, overlap, vrel.dot(&t) * self.dt, fs_prev, -vrel.dot(&nrm), vrel.dot(&t), me);
+        DiskPair::Contact { lf, xc, f: lf.fn_ * nrm + lf.fs_total * t }
+    }
+}
 
 impl World {
     /// Computes the force and torque on every disk and the load on every wall.
@@ -107,6 +165,7 @@ impl World {
         let (radius, mass, group) = (&p.radius[..n], &p.mass[..n], &p.group[..n]);
         let (force, torque) = (&mut self.force[..n], &mut self.torque[..n]);
         let (table, prev, bonded) = (&self.pairs, &self.contacts, &self.bonds.sorted_keys[..]);
+        let kin = Kin { pos, vel, omega, radius, mass, group, table, dt };
         // Written by index into buffers long enough for every candidate and cut to length
         // after: three `push`es per contact cost more than the contact law itself. Only the
         // growth is initialised (the store is a buffer of two steps ago, no clear needed).
@@ -127,45 +186,38 @@ impl World {
             }
             let (i, j) = split_key(key);
             assert!(i < j && j < n, "pair ({i}, {j}) out of range");
-            let dvec = pos[j] - pos[i];
-            let (ri, rj) = (radius[i], radius[j]);
-            let d2 = dvec.norm_squared();
-            if d2 >= (ri + rj) * (ri + rj) {
-                continue;
-            }
-            let d = d2.sqrt();
-            let overlap = ri + rj - d;
-            if overlap > MAX_OVERLAP_FRACTION * ri.min(rj) {
-                too_deep = Some((i, j, overlap));
-                break;
-            }
-            let nrm = dvec / d;
-            let t = perp(nrm);
-            let xc = pos[i] + (ri - 0.5 * overlap) * nrm;
-            let vrel = relative_velocity(pos, vel, omega, i, j, xc);
-            let c = table.get(group[i], group[j]);
-            // The effective mass only enters the dashpots.
-            let m =
-                if c.normal_damping > 0.0 || c.shear_damping > 0.0 { effective_mass(mass[i], mass[j]) } else { 0.0 };
             let fs_prev = prev.cursor_take(&mut hist, key);
-            let lf = linear_contact(c, overlap, vrel.dot(&t) * dt, fs_prev, -vrel.dot(&nrm), vrel.dot(&t), m);
-            next.keys[count] = key;
-            next.fn_[count] = lf.fn_;
-            next.fs[count] = lf.fs;
-            count += 1;
-            apply_pair(pos, force, torque, i, j, xc, lf.fn_ * nrm + lf.fs_total * t);
+            match kin.disk_pair(i, j, fs_prev) {
+                DiskPair::Apart => {}
+                DiskPair::TooDeep(overlap) => {
+                    too_deep = Some((i, j, overlap));
+                    break;
+                }
+                DiskPair::Contact { lf, xc, f } => {
+                    next.keys[count] = key;
+                    next.fn_[count] = lf.fn_;
+                    next.fs[count] = lf.fs;
+                    count += 1;
+                    apply_pair(pos, force, torque, i, j, xc, f);
+                }
+            }
         }
         next.truncate(count);
         if let Some((i, j, overlap)) = too_deep {
             self.next_contacts = next;
-            return Err(self.unstable(
-                i,
-                &format!("its overlap with particle {j} is {overlap:.3e} m, over half the smaller radius"),
-                "the loading is too fast or the time step too large: lower the wall velocity or servo max_speed, raise damping, or use TimeStep::Auto",
-            ));
+            return Err(self.too_deep_error(i, j, overlap));
         }
         self.next_contacts = std::mem::replace(&mut self.contacts, next);
         Ok(())
+    }
+
+    /// The error of a disk pair overlapping too deeply.
+    pub(super) fn too_deep_error(&self, i: usize, j: usize, overlap: f64) -> crate::Error {
+        self.unstable(
+            i,
+            &format!("its overlap with particle {j} is {overlap:.3e} m, over half the smaller radius"),
+            "the loading is too fast or the time step too large: lower the wall velocity or servo max_speed, raise damping, or use TimeStep::Auto",
+        )
     }
 
     pub(super) fn wall_contact_forces(&mut self, wall_pairs: &[u64]) -> Result<()> {

@@ -18,13 +18,12 @@
 use rayon::prelude::*;
 
 use super::World;
+use crate::contact::local_damping;
 use crate::contact::store::{split_key, ContactStore};
-use crate::contact::{effective_mass, linear_contact, local_damping, LinearForce};
 use crate::error::Result;
-use crate::math::{cross, perp, Vec2};
-use crate::model::{ContactParams, GroupId, PairTable};
+use crate::math::{cross, Vec2};
 
-use super::forces::{apply_pair, relative_velocity, MAX_OVERLAP_FRACTION};
+use super::forces::{apply_pair, DiskPair, Kin};
 
 /// What one slot gives this step.
 #[derive(Copy, Clone, Debug, Default)]
@@ -170,66 +169,20 @@ impl Plan {
     }
 }
 
-/// The disks' state the contact loop reads.
-struct Kin<'a> {
-    pos: &'a [Vec2],
-    vel: &'a [Vec2],
-    omega: &'a [f64],
-    radius: &'a [f64],
-    mass: &'a [f64],
-    group: &'a [GroupId],
-    table: &'a PairTable,
-    dt: f64,
-}
-
 impl Kin<'_> {
     /// Slot `(i, j)` with shear history `fs_prev`: the serial loop's arithmetic, in its
     /// order; the contact point comes back with a contact.
     #[inline(always)]
     fn evaluate(&self, i: usize, j: usize, fs_prev: f64) -> (SlotResult, Vec2) {
-        let (pos, radius) = (self.pos, self.radius);
-        let dvec = pos[j] - pos[i];
-        let (ri, rj) = (radius[i], radius[j]);
-        let d2 = dvec.norm_squared();
-        if d2 >= (ri + rj) * (ri + rj) {
-            return (SlotResult::Apart, Vec2::zeros());
+        match self.disk_pair(i, j, fs_prev) {
+            DiskPair::Apart => (SlotResult::Apart, Vec2::zeros()),
+            DiskPair::TooDeep(overlap) => (SlotResult::TooDeep(overlap), Vec2::zeros()),
+            DiskPair::Contact { lf, xc, f } => {
+                let pos = self.pos;
+                let (ti, tj) = (cross(xc - pos[i], -f), cross(xc - pos[j], f));
+                (SlotResult::Contact { f, ti, tj, fn_: lf.fn_, fs: lf.fs }, xc)
+            }
         }
-        let d = d2.sqrt();
-        let overlap = ri + rj - d;
-        if overlap > MAX_OVERLAP_FRACTION * ri.min(rj) {
-            return (SlotResult::TooDeep(overlap), Vec2::zeros());
-        }
-        let nrm = dvec / d;
-        let t = perp(nrm);
-        let xc = pos[i] + (ri - 0.5 * overlap) * nrm;
-        let vrel = relative_velocity(pos, self.vel, self.omega, i, j, xc);
-        let c: &ContactParams = self.table.get(self.group[i], self.group[j]);
-        let me = if c.normal_damping > 0.0 || c.shear_damping > 0.0 {
-            effective_mass(self.mass[i], self.mass[j])
-        } else {
-            0.0
-        };
-        let lf: LinearForce =
-            linear_contact(c, overlap, vrel.dot(&t) * self.dt, fs_prev, -vrel.dot(&nrm), vrel.dot(&t), me);
-        let f = lf.fn_ * nrm + lf.fs_total * t;
-        let (ti, tj) = (cross(xc - pos[i], -f), cross(xc - pos[j], f));
-        (SlotResult::Contact { f, ti, tj, fn_: lf.fn_, fs: lf.fs }, xc)
-    }
-}
-
-/// [`linear_contact`] for parameters without dashpots: the same operations in the same
-/// order, the dashpots' terms taken as the zeros they are (`fs_trial + 0.0` is kept: it
-/// turns a shear force of -0 into +0, as the full law does).
-#[inline(always)]
-fn linear_contact_no_dashpots(p: &ContactParams, overlap: f64, shear_increment: f64, fs_prev: f64) -> LinearForce {
-    let fn_ = p.kn * overlap;
-    let fs_trial = fs_prev - p.ks * shear_increment;
-    let cap = p.mu * fn_;
-    if fs_trial.abs() > cap {
-        let fs = cap.copysign(fs_trial);
-        LinearForce { fn_, fs, fs_total: fs, sliding: true }
-    } else {
-        LinearForce { fn_, fs: fs_trial, fs_total: fs_trial + 0.0, sliding: false }
     }
 }
 
@@ -255,11 +208,7 @@ impl World {
             _ => {
                 self.zero_forces();
                 self.bond_forces()?;
-                if self.pairs.has_dashpots() {
-                    self.disk_contacts_serial::<true>(slots)?;
-                } else {
-                    self.disk_contacts_serial::<false>(slots)?;
-                }
+                self.disk_contacts_serial(slots)?;
                 self.wall_contact_forces(wall_pairs)?;
                 self.external_and_damping();
             }
@@ -267,19 +216,9 @@ impl World {
         Ok(())
     }
 
-    fn too_deep_error(&self, i: usize, j: usize, overlap: f64) -> crate::Error {
-        self.unstable(
-            i,
-            &format!("its overlap with particle {j} is {overlap:.3e} m, over half the smaller radius"),
-            "the loading is too fast or the time step too large: lower the wall velocity or servo max_speed, raise damping, or use TimeStep::Auto",
-        )
-    }
-
     /// The loop of `disk_contacts` over slots (measured: fewer instructions than a loop by
     /// rows that keeps the first disk's state in registers).
-    /// `DASHPOTS` false: no pair has a dashpot, and the contact law is written without them
-    /// (the same operations on the same values).
-    fn disk_contacts_serial<const DASHPOTS: bool>(&mut self, slots: &mut PairSlots) -> Result<()> {
+    fn disk_contacts_serial(&mut self, slots: &mut PairSlots) -> Result<()> {
         let dt = self.dt();
         let mut next = std::mem::take(&mut self.next_contacts);
         let p = &self.particles;
@@ -288,6 +227,7 @@ impl World {
         let (radius, mass, group) = (&p.radius[..n], &p.mass[..n], &p.group[..n]);
         let (force, torque) = (&mut self.force[..n], &mut self.torque[..n]);
         let table = &self.pairs;
+        let kin = Kin { pos, vel, omega, radius, mass, group, table, dt };
         let m = slots.keys.len();
         if next.len() < m {
             next.keys.resize(m, 0);
@@ -302,41 +242,21 @@ impl World {
             let key = keys[s];
             let (i, j) = split_key(key);
             assert!(i < j && j < n, "pair ({i}, {j}) out of range");
-            let dvec = pos[j] - pos[i];
-            let (ri, rj) = (radius[i], radius[j]);
-            let d2 = dvec.norm_squared();
-            if d2 >= (ri + rj) * (ri + rj) {
-                hist[s] = 0.0;
-                continue;
+            match kin.disk_pair(i, j, hist[s]) {
+                DiskPair::Apart => hist[s] = 0.0,
+                DiskPair::TooDeep(overlap) => {
+                    too_deep = Some((i, j, overlap));
+                    break;
+                }
+                DiskPair::Contact { lf, xc, f } => {
+                    hist[s] = lf.fs;
+                    next_keys[count] = key;
+                    next_fn[count] = lf.fn_;
+                    next_fs[count] = lf.fs;
+                    count += 1;
+                    apply_pair(pos, force, torque, i, j, xc, f);
+                }
             }
-            let d = d2.sqrt();
-            let overlap = ri + rj - d;
-            if overlap > MAX_OVERLAP_FRACTION * ri.min(rj) {
-                too_deep = Some((i, j, overlap));
-                break;
-            }
-            let nrm = dvec / d;
-            let t = perp(nrm);
-            let xc = pos[i] + (ri - 0.5 * overlap) * nrm;
-            let vrel = relative_velocity(pos, vel, omega, i, j, xc);
-            let c = table.get(group[i], group[j]);
-            let lf = if DASHPOTS {
-                // The effective mass only enters the dashpots.
-                let me = if c.normal_damping > 0.0 || c.shear_damping > 0.0 {
-                    effective_mass(mass[i], mass[j])
-                } else {
-                    0.0
-                };
-                linear_contact(c, overlap, vrel.dot(&t) * dt, hist[s], -vrel.dot(&nrm), vrel.dot(&t), me)
-            } else {
-                linear_contact_no_dashpots(c, overlap, vrel.dot(&t) * dt, hist[s])
-            };
-            hist[s] = lf.fs;
-            next_keys[count] = key;
-            next_fn[count] = lf.fn_;
-            next_fs[count] = lf.fs;
-            count += 1;
-            apply_pair(pos, force, torque, i, j, xc, lf.fn_ * nrm + lf.fs_total * t);
         }
         next.truncate(count);
         if let Some((i, j, overlap)) = too_deep {
@@ -429,9 +349,7 @@ impl World {
                         torque[j] += tj;
                     }
                 }
-                let (pos, vel, omega) = (&kin.pos[..n], &kin.vel[..n], &kin.omega[..n]);
-                let (radius, mass, group) = (&kin.radius[..n], &kin.mass[..n], &kin.group[..n]);
-                let (table, dt, nd) = (kin.table, kin.dt, force.len());
+                let (pos, nd) = (&kin.pos[..n], force.len());
                 let (mut next_cross, cross_end) = (cross_start[c], cross_start[c + 1]);
                 let mut cross_slot = if next_cross < cross_end { cross[next_cross] as usize } else { usize::MAX };
                 let mut w = 0;
@@ -470,41 +388,25 @@ impl World {
                     assert!(i < j && j < n, "pair ({i}, {j}) out of range");
                     let (li, lj) = (i - p0, j - p0);
                     assert!(li < lj && lj < nd);
-                    let dvec = pos[j] - pos[i];
-                    let (ri, rj) = (radius[i], radius[j]);
-                    let d2 = dvec.norm_squared();
-                    if d2 >= (ri + rj) * (ri + rj) {
-                        hist[h] = 0.0;
-                        continue;
+                    match kin.disk_pair(i, j, hist[h]) {
+                        DiskPair::Apart => hist[h] = 0.0,
+                        DiskPair::TooDeep(overlap) => {
+                            count[0] = w;
+                            return Some((i, j, overlap));
+                        }
+                        DiskPair::Contact { lf, xc, f } => {
+                            hist[h] = lf.fs;
+                            out_keys[w] = key;
+                            out_fn[w] = lf.fn_;
+                            out_fs[w] = lf.fs;
+                            w += 1;
+                            let (ti, tj) = (crate::math::cross(xc - pos[i], -f), crate::math::cross(xc - pos[j], f));
+                            force[li] -= f;
+                            force[lj] += f;
+                            torque[li] += ti;
+                            torque[lj] += tj;
+                        }
                     }
-                    let d = d2.sqrt();
-                    let overlap = ri + rj - d;
-                    if overlap > MAX_OVERLAP_FRACTION * ri.min(rj) {
-                        count[0] = w;
-                        return Some((i, j, overlap));
-                    }
-                    let nrm = dvec / d;
-                    let t = perp(nrm);
-                    let xc = pos[i] + (ri - 0.5 * overlap) * nrm;
-                    let vrel = relative_velocity(pos, vel, omega, i, j, xc);
-                    let cp = table.get(group[i], group[j]);
-                    let me = if cp.normal_damping > 0.0 || cp.shear_damping > 0.0 {
-                        effective_mass(mass[i], mass[j])
-                    } else {
-                        0.0
-                    };
-                    let lf = linear_contact(cp, overlap, vrel.dot(&t) * dt, hist[h], -vrel.dot(&nrm), vrel.dot(&t), me);
-                    hist[h] = lf.fs;
-                    out_keys[w] = key;
-                    out_fn[w] = lf.fn_;
-                    out_fs[w] = lf.fs;
-                    w += 1;
-                    let f = lf.fn_ * nrm + lf.fs_total * t;
-                    let (ti, tj) = (crate::math::cross(xc - pos[i], -f), crate::math::cross(xc - pos[j], f));
-                    force[li] -= f;
-                    force[lj] += f;
-                    torque[li] += ti;
-                    torque[lj] += tj;
                 }
                 count[0] = w;
                 None
