@@ -146,3 +146,22 @@ fn a_nan_force_is_reported_as_not_a_number() {
         }
     }
 }
+
+#[test]
+fn disks_grown_into_contact_through_world_mut_touch_at_once() {
+    for kind in engines() {
+        // Gap 0.6 mm, beyond the default skin (half the smallest radius, 0.5 mm).
+        let mut m = soil_model(1e8, 1e8, 0.2, 2160.0);
+        m.add_disk(vec2(0.0, 0.0), 1e-3, SOIL);
+        m.add_disk(vec2(2.6e-3, 0.0), 1e-3, SOIL);
+        let mut e = kind.build(&m).unwrap();
+        e.run(3).unwrap();
+        assert_eq!(e.world().contacts.len(), 0, "{kind:?}");
+        // Grown without moving: the disks now overlap by 0.2 mm.
+        e.world_mut().particles.radius.iter_mut().for_each(|r| *r = 1.4e-3);
+        e.step().unwrap();
+        assert_eq!(e.world().contacts.len(), 1, "{kind:?}: the grown pair must be a contact");
+        let f = e.world().force[0].x;
+        assert!((f + 1e8 * 0.2e-3).abs() < 1e-6 * 1e8 * 0.2e-3, "{kind:?}: normal force {f}");
+    }
+}

@@ -22,6 +22,10 @@ struct VerletList {
     wall_pairs: Vec<u64>,
     ref_pos: Vec<Vec2>,
     ref_walls: Vec<Vec2>,
+    ref_radius: Vec<f64>,
+    /// The largest growth of a radius since the rebuild (radii change only through
+    /// `world_mut`, e.g. while a specimen is packed by radius expansion).
+    growth: f64,
     /// The largest squared displacement of a disk from `ref_pos`, kept up to date by the
     /// integration so that no separate pass over the disks is needed.
     max_disp2: f64,
@@ -37,12 +41,15 @@ impl VerletList {
             return true;
         }
         if self.stale {
-            self.max_disp2 =
-                w.particles.pos.iter().zip(&self.ref_pos).map(|(a, b)| (a - b).norm_squared()).fold(0.0, f64::max);
+            let p = &w.particles;
+            self.max_disp2 = p.pos.iter().zip(&self.ref_pos).map(|(a, b)| (a - b).norm_squared()).fold(0.0, f64::max);
+            self.growth = p.radius.iter().zip(&self.ref_radius).map(|(r, r0)| r - r0).fold(0.0, f64::max);
             self.stale = false;
         }
         let max_wall2 = w.walls.iter().zip(&self.ref_walls).map(|(a, b)| (a.a - b).norm_squared()).fold(0.0, f64::max);
-        let (d, dw) = (self.max_disp2.sqrt(), max_wall2.sqrt());
+        // A gap closes by at most both disks' displacements and growths (or one disk's and
+        // the wall's displacement).
+        let (d, dw) = (self.max_disp2.sqrt() + self.growth, max_wall2.sqrt());
         2.0 * d >= self.skin || d + dw >= self.skin
     }
 
@@ -51,6 +58,8 @@ impl VerletList {
         self.grid.pairs_within(&p.pos, &p.radius, self.skin, &mut self.pairs);
         wall_pairs_within(&w.walls, &p.pos, &p.radius, self.skin, &mut self.wall_pairs);
         self.ref_pos.clone_from(&p.pos);
+        self.ref_radius.clone_from(&p.radius);
+        self.growth = 0.0;
         self.ref_walls.clear();
         self.ref_walls.extend(w.walls.iter().map(|wall| wall.a));
         self.max_disp2 = 0.0;
