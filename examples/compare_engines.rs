@@ -207,11 +207,11 @@ fn bench(args: &Args) -> Res<()> {
     let us_rap = time_engine(&mut rapier, args.bench_steps)?;
     let (pairs, wall_pairs) = rapier.candidate_pairs();
     println!(
-        "rapier:    {us_rap:8.1} us/step, {:.3e} particle-steps/s ({pairs} + {wall_pairs} candidate pairs, {} refreshes, \
-         prediction distance {:.3e} m)",
+        "rapier:    {us_rap:8.1} us/step, {:.3e} particle-steps/s ({pairs} + {wall_pairs} candidate pairs, {} detections, \
+         skin {:.3e} m)",
         n as f64 / us_rap * 1e6,
-        rapier.refreshes(),
-        rapier.prediction_distance()
+        rapier.detections(),
+        rapier.skin()
     );
     println!(
         "max position difference after {} steps: {:e} m; dt = {:.4e} s",

@@ -102,7 +102,7 @@ fn a_disk_faster_than_the_prediction_distance_still_collides() {
         assert_eq!(reference.world().contacts.len(), rapier.world().contacts.len());
     }
     assert!(touched > 0, "the disks never touched");
-    assert!(rapier.refreshes() > 0);
+    assert!(rapier.detections() >= 600);
     assert!(reference.world().particles.vel[1].x > 0.0, "the struck disk did not move");
     let diff = max_position_difference(&reference, &rapier);
     assert!(diff < 1e-9, "positions differ by {diff:e} m");

@@ -69,21 +69,6 @@ impl Kin<'_> {
 }
 
 impl World {
-    /// Computes the force and torque on every disk and the load on every wall.
-    ///
-    /// `pairs` are the sorted keys `(i << 32) | j`, `i < j`, of the disk pairs that may touch
-    /// and `wall_pairs` the sorted keys `(wall << 32) | i` of disks that may touch a wall;
-    /// both must include every touching pair (more is fine: they are filtered on the gap).
-    /// Bonded pairs are handled by the bond loop whatever the lists say.
-    pub fn compute_forces(&mut self, pairs: &[u64], wall_pairs: &[u64]) -> Result<()> {
-        self.zero_forces();
-        self.bond_forces()?;
-        self.disk_contacts(pairs)?;
-        self.wall_contact_forces(wall_pairs)?;
-        self.external_and_damping();
-        Ok(())
-    }
-
     pub(super) fn zero_forces(&mut self) {
         for f in self.force.iter_mut() {
             *f = Vec2::zeros();
@@ -151,63 +136,6 @@ impl World {
                 }
             }
         }
-        Ok(())
-    }
-
-    fn disk_contacts(&mut self, pairs: &[u64]) -> Result<()> {
-        let dt = self.dt();
-        let mut next = std::mem::take(&mut self.next_contacts);
-        // The hot loop of the engines: the arrays are borrowed once, split from `self`, and
-        // cut to one length so the compiler can drop most bounds checks after `j < n`.
-        let p = &self.particles;
-        let n = p.len();
-        let (pos, vel, omega) = (&p.pos[..n], &p.vel[..n], &p.omega[..n]);
-        let (radius, mass, group) = (&p.radius[..n], &p.mass[..n], &p.group[..n]);
-        let (force, torque) = (&mut self.force[..n], &mut self.torque[..n]);
-        let (table, prev, bonded) = (&self.pairs, &self.contacts, &self.bonds.sorted_keys[..]);
-        let kin = Kin { pos, vel, omega, radius, mass, group, table, dt };
-        // Written by index into buffers long enough for every candidate and cut to length
-        // after: three `push`es per contact cost more than the contact law itself. Only the
-        // growth is initialised (the store is a buffer of two steps ago, no clear needed).
-        if next.len() < pairs.len() {
-            next.keys.resize(pairs.len(), 0);
-            next.fn_.resize(pairs.len(), 0.0);
-            next.fs.resize(pairs.len(), 0.0);
-        }
-        let mut count = 0;
-        let (mut hist, mut bond_cursor) = (0usize, 0usize);
-        let mut too_deep = None;
-        for &key in pairs {
-            while bond_cursor < bonded.len() && bonded[bond_cursor] < key {
-                bond_cursor += 1;
-            }
-            if bond_cursor < bonded.len() && bonded[bond_cursor] == key {
-                continue;
-            }
-            let (i, j) = split_key(key);
-            assert!(i < j && j < n, "pair ({i}, {j}) out of range");
-            let fs_prev = prev.cursor_take(&mut hist, key);
-            match kin.disk_pair(i, j, fs_prev) {
-                DiskPair::Apart => {}
-                DiskPair::TooDeep(overlap) => {
-                    too_deep = Some((i, j, overlap));
-                    break;
-                }
-                DiskPair::Contact { lf, xc, f } => {
-                    next.keys[count] = key;
-                    next.fn_[count] = lf.fn_;
-                    next.fs[count] = lf.fs;
-                    count += 1;
-                    apply_pair(pos, force, torque, i, j, xc, f);
-                }
-            }
-        }
-        next.truncate(count);
-        if let Some((i, j, overlap)) = too_deep {
-            self.next_contacts = next;
-            return Err(self.too_deep_error(i, j, overlap));
-        }
-        self.next_contacts = std::mem::replace(&mut self.contacts, next);
         Ok(())
     }
 

@@ -1,11 +1,12 @@
-//! The disk-contact loop for an engine that keeps its candidate pairs between steps (a
+//! The disk-contact loop of both engines, which keep their candidate pairs between steps (a
 //! Verlet list): each candidate is a *slot* with its own shear history, so no merge against
 //! the previous step's contact store is needed, and bonded pairs are left out once per
 //! rebuild instead of once per step.
 //!
-//! The result is the one of [`World::compute_forces`] bit for bit: the same pairs touch
-//! (the test on the gap is the same), the contact law gets the same inputs, and the forces
-//! are added to the disks in the same order. The parallel variant keeps that order too. The
+//! Which candidates an engine holds does not change the result, as long as every touching
+//! pair is one: the pairs are filtered on the gap, taken in key order, and their shear
+//! history comes from the contact store when the slots are made. The parallel variant adds
+//! the forces to the disks in the serial loop's order, so its result is the same too. The
 //! disks are cut into chunks of consecutive indices, and a chunk owns the slots whose first
 //! disk it holds. Since slots are sorted by first disk, every contribution a disk receives
 //! from an earlier chunk's slot comes, in the serial loop, before any from its own chunk.
@@ -187,9 +188,11 @@ impl Kin<'_> {
 }
 
 impl World {
-    /// [`World::compute_forces`] with the disk-disk candidates held in `slots` (prepared for
-    /// the current disks, bonds and contact store); in parallel on `pool` when given (the
-    /// slots must then have been prepared with chunks).
+    /// Computes the force and torque on every disk and the load on every wall, with the
+    /// disk-disk candidates held in `slots` (prepared for the current disks, bonds and
+    /// contact store) and `wall_pairs`, the sorted keys `(wall << 32) | i` of the disks that
+    /// may touch a wall; in parallel on `pool` when given (the slots must then have been
+    /// prepared with chunks). Bonded pairs are handled by the bond loop.
     pub(crate) fn compute_forces_slots(
         &mut self,
         slots: &mut PairSlots,

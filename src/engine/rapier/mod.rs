@@ -1,25 +1,24 @@
-//! The Rapier engine: rapier2d-f64 finds the candidate pairs (its BVH broad phase); the
-//! shared force layer of [`World`] supplies every force.
+//! The Rapier engine: rapier2d-f64 holds the disks as rigid bodies and integrates them, and
+//! its BVH broad phase detects the pairs that may touch; the shared force layer of [`World`]
+//! supplies every force.
 //!
-//! Each disk is a dynamic rigid body with a ball collider and explicit disk mass properties
-//! (`m`, `m r^2 / 2`, collider density 0); each wall a kinematic velocity-based body with a
-//! thin cuboid collider over its segment, kept at our wall's pose. Every collider is a
-//! sensor, so Rapier never responds to a contact (sensors are the cheapest way: one boolean
-//! intersection test per pair, no manifolds, no solver contacts). With one substep, zero
-//! gravity, no damping and no velocity caps, Rapier's step is exactly the symplectic Euler
-//! step of the reference engine (`v += f * inv_m * dt`, `x += v * dt`).
-//!
-//! Rapier's pair set after a step describes the poses before it. The prediction distance
-//! (half the smallest radius, or `settings.skin`) covers every pair that touches at the new
-//! poses as long as no pair's relative displacement in a step exceeds it; this is checked
-//! every step, and when it does not hold a detection-only (`dt = 0`) step refreshes the pair
-//! set at the current poses, so no contact is ever missed.
+//! Two Rapier worlds, because a Rapier step always runs its collision detection and the
+//! detection is only needed now and then:
+//! - *dynamics*: each disk a dynamic rigid body with explicit disk mass properties (`m`,
+//!   `m r^2 / 2`) and no collider. With one substep, zero gravity, no damping and no velocity
+//!   caps, its step is exactly the symplectic Euler step of the reference engine
+//!   (`v += f * inv_m * dt`, `x += v * dt`); our walls move themselves.
+//! - *detection*: a sensor collider per disk (ball) and per wall (thin cuboid), with no
+//!   bodies, put at the current poses and stepped with `dt = 0` (detection only). The pairs
+//!   of its intersection graph closer than the skin are the candidate pairs, kept until a
+//!   disk has moved half the skin (or a disk and a wall together the skin): the criterion of
+//!   the reference engine's Verlet list, so no pair touches before it is a candidate.
 
-use rapier2d_f64::math::{Real, Vector};
+use rapier2d_f64::math::{Pose, Real, Vector};
 use rapier2d_f64::prelude::*;
 
 use super::{Engine, EngineKind};
-use crate::dynamics::World;
+use crate::dynamics::{PairSlots, World};
 use crate::error::Result;
 use crate::math::{vec2, Vec2};
 use crate::model::Model;
@@ -39,7 +38,7 @@ fn from_rapier(v: Vector) -> Vec2 {
     vec2(v.x, v.y)
 }
 
-/// Everything Rapier needs to step.
+/// One Rapier world: everything its pipeline needs to step.
 struct Physics {
     params: IntegrationParameters,
     pipeline: PhysicsPipeline,
@@ -55,6 +54,22 @@ struct Physics {
 }
 
 impl Physics {
+    fn new(params: IntegrationParameters) -> Self {
+        Physics {
+            params,
+            pipeline: PhysicsPipeline::new(),
+            islands: IslandManager::new(),
+            broad_phase: BroadPhaseBvh::new(),
+            narrow_phase: NarrowPhase::new(),
+            bodies: RigidBodySet::new(),
+            colliders: ColliderSet::new(),
+            impulse_joints: ImpulseJointSet::new(),
+            multibody_joints: MultibodyJointSet::new(),
+            soft_bodies: SoftBodySet::new(),
+            ccd: CCDSolver::new(),
+        }
+    }
+
     fn step(&mut self) {
         self.pipeline.step(
             Vector::ZERO,
@@ -72,30 +87,36 @@ impl Physics {
             &(),
         );
     }
-
-    /// A detection-only step: fills the pair set for the current poses; nothing moves.
-    fn refresh(&mut self) {
-        let dt = self.params.dt;
-        self.params.dt = 0.0;
-        self.step();
-        self.params.dt = dt;
-    }
 }
 
 /// The Rapier-based engine.
 pub struct RapierEngine {
     world: World,
-    physics: Physics,
+    /// The disks' bodies; Rapier integrates them.
+    dynamics: Physics,
+    /// The disks' and walls' colliders; Rapier detects their pairs.
+    detection: Physics,
     disk_bodies: Vec<RigidBodyHandle>,
     disk_colliders: Vec<ColliderHandle>,
-    wall_bodies: Vec<RigidBodyHandle>,
+    wall_colliders: Vec<ColliderHandle>,
+    /// The walls' lengths as their colliders have them, and the colliders' half thickness.
+    wall_lengths: Vec<f64>,
+    wall_thickness: f64,
     /// Collider arena index -> disk index, or `WALL_TAG | wall`.
     lut: Vec<u32>,
+    skin: f64,
     pairs: Vec<u64>,
     wall_pairs: Vec<u64>,
+    /// The candidates with their shear history, for the force layer.
+    slots: PairSlots,
     /// Scratch of the bucket sort of `pairs`: the unsorted keys and the bucket starts.
     unsorted: Vec<u64>,
     bucket: Vec<u32>,
+    /// The disks' positions and the walls' first end points at the last detection, and the
+    /// largest squared displacement of a disk since (kept by the read-back).
+    ref_pos: Vec<Vec2>,
+    ref_walls: Vec<Vec2>,
+    max_disp2: f64,
     /// Set by `world_mut`: the disks may differ from Rapier's bodies, so the next step
     /// compares them (without it, nothing can have changed and the comparison is skipped).
     dirty: bool,
@@ -104,56 +125,48 @@ pub struct RapierEngine {
     known_radius: Vec<f64>,
     known_mass: Vec<f64>,
     known_inertia: Vec<f64>,
-    refreshes: u64,
+    detections: u64,
 }
 
 impl RapierEngine {
-    /// Builds the engine for `model` (validated here): one rigid body per disk and wall,
-    /// then a detection-only step so the first force evaluation has its pairs.
+    /// Builds the engine for `model` (validated here): one rigid body per disk, one
+    /// collider per disk and wall, and a first detection.
     pub fn new(model: &Model) -> Result<Self> {
         Ok(Self::from_world(World::new(model)?))
     }
 
     /// Continues the simulation `world` (e.g. restored from a checkpoint): Rapier's bodies
-    /// are built at its disks' and walls' current state.
+    /// and colliders are built at its disks' and walls' current state.
     pub fn from_world(world: World) -> Self {
         let p = &world.particles;
         let n = p.len();
         let rmin = p.radius.iter().cloned().fold(f64::INFINITY, f64::min);
         let rmean = if n > 0 { p.radius.iter().sum::<f64>() / n as f64 } else { 1e-3 };
-        let prediction = world.settings.skin.unwrap_or(if rmin.is_finite() { 0.5 * rmin } else { 1e-3 });
-        let params = IntegrationParameters {
+        let skin = world.settings.skin.unwrap_or(if rmin.is_finite() { 0.5 * rmin } else { 1e-3 });
+        let mut dynamics = Physics::new(IntegrationParameters {
             dt: world.dt(),
-            // Scales the BVH's fat margin (0.04 L): it must be the particle scale, or every
-            // disk becomes a candidate of hundreds of others.
-            length_unit: rmean,
-            normalized_prediction_distance: prediction / rmean,
             // The number of substeps: one makes the step exactly symplectic Euler at dt.
             num_solver_iterations: 1,
             num_internal_pgs_iterations: 1,
             max_ccd_substeps: 0,
             // The default caps the speed at 400 L m/s, silently.
             normalized_max_linear_velocity: Real::MAX,
+            length_unit: rmean,
             ..IntegrationParameters::default()
-        };
-
-        let mut physics = Physics {
-            params,
-            pipeline: PhysicsPipeline::new(),
-            islands: IslandManager::new(),
-            broad_phase: BroadPhaseBvh::new(),
-            narrow_phase: NarrowPhase::new(),
-            bodies: RigidBodySet::new(),
-            colliders: ColliderSet::new(),
-            impulse_joints: ImpulseJointSet::new(),
-            multibody_joints: MultibodyJointSet::new(),
-            soft_bodies: SoftBodySet::new(),
-            ccd: CCDSolver::new(),
-        };
+        });
+        let mut detection = Physics::new(IntegrationParameters {
+            dt: 0.0,
+            // Scales the BVH's fat margin (0.04 L): it must be the particle scale, or every
+            // disk becomes a candidate of hundreds of others.
+            length_unit: rmean,
+            // Each collider's box is loosened by half of it: two disks closer than the skin
+            // have overlapping boxes, so their pair is in the graph.
+            normalized_prediction_distance: skin / rmean,
+            ..IntegrationParameters::default()
+        });
         // A BVH leaf is refitted only when its disk leaves the leaf's margin: 12.5 % of the
-        // disk's size instead of 0.04 L refits far fewer leaves as the disks jiggle, for a
-        // few more candidate pairs (measured: about 9 % fewer instructions per step).
-        physics.broad_phase.adaptive_change_detection_margin = true;
+        // disk's size instead of 0.04 L refits fewer leaves, for a few more candidates.
+        detection.broad_phase.adaptive_change_detection_margin = true;
         let mut lut = Vec::new();
         let register = |lut: &mut Vec<u32>, ch: ColliderHandle, tag: u32| {
             let k = ch.into_raw_parts().0 as usize;
@@ -177,74 +190,61 @@ impl RapierEngine {
                 .allow_fast_rotation(true)
                 .user_data(i as u128)
                 .build();
-            let h = physics.bodies.insert(rb);
-            let co = ColliderBuilder::ball(p.radius[i])
-                .density(0.0)
-                .friction(0.0)
-                .restitution(0.0)
-                .sensor(true)
-                .user_data(i as u128)
-                .build();
-            let ch = physics.colliders.insert_with_parent(co, h, &mut physics.bodies);
+            disk_bodies.push(dynamics.bodies.insert(rb));
+            let ch = detection.colliders.insert(sensor(ColliderBuilder::ball(p.radius[i]), i as u32));
             register(&mut lut, ch, i as u32);
-            disk_bodies.push(h);
             disk_colliders.push(ch);
         }
         let thickness = 1e-3 * if rmin.is_finite() { rmin } else { 1e-3 };
-        let mut wall_bodies = Vec::with_capacity(world.walls.len());
+        let mut wall_colliders = Vec::with_capacity(world.walls.len());
         for (k, wall) in world.walls.iter().enumerate() {
-            let d = wall.b - wall.a;
-            let rb = RigidBodyBuilder::kinematic_velocity_based()
-                .translation(to_rapier(wall.midpoint()))
-                .rotation(d.y.atan2(d.x))
-                .linvel(to_rapier(wall.velocity))
-                .can_sleep(false)
-                .user_data(WALL_TAG as u128 | k as u128)
-                .build();
-            let h = physics.bodies.insert(rb);
-            let co = ColliderBuilder::cuboid(0.5 * d.norm(), thickness)
-                .density(0.0)
-                .sensor(true)
-                .user_data(WALL_TAG as u128 | k as u128)
-                .build();
-            let ch = physics.colliders.insert_with_parent(co, h, &mut physics.bodies);
-            register(&mut lut, ch, WALL_TAG | k as u32);
-            wall_bodies.push(h);
+            let tag = WALL_TAG | k as u32;
+            let ch = detection.colliders.insert(sensor(ColliderBuilder::cuboid(0.5 * wall.length(), thickness), tag));
+            register(&mut lut, ch, tag);
+            wall_colliders.push(ch);
         }
-        physics.refresh();
+        let wall_lengths = world.walls.iter().map(|wall| wall.length()).collect();
         let p = &world.particles;
-        RapierEngine {
+        let mut engine = RapierEngine {
             known_radius: p.radius.clone(),
             known_mass: p.mass.clone(),
             known_inertia: p.inertia.clone(),
+            ref_pos: Vec::new(),
+            ref_walls: Vec::new(),
+            max_disp2: 0.0,
             world,
-            physics,
+            dynamics,
+            detection,
             disk_bodies,
             disk_colliders,
-            wall_bodies,
+            wall_lengths,
+            wall_thickness: thickness,
+            wall_colliders,
             lut,
+            skin,
             pairs: Vec::new(),
             wall_pairs: Vec::new(),
+            slots: PairSlots::default(),
             unsorted: Vec::new(),
             bucket: Vec::new(),
             dirty: false,
-            refreshes: 0,
-        }
+            detections: 0,
+        };
+        engine.detect();
+        engine
     }
 
-    /// Rapier's prediction distance (m): pairs closer than this at the poses of the last
-    /// detection are candidates.
-    pub fn prediction_distance(&self) -> f64 {
-        self.physics.params.prediction_distance()
+    /// The skin (m): pairs closer than this at the last detection are candidates.
+    pub fn skin(&self) -> f64 {
+        self.skin
     }
 
-    /// How many detection-only steps were run: those needed because a pair moved more than the prediction distance in one
-    /// step (or the disks were changed through `world_mut`).
-    pub fn refreshes(&self) -> u64 {
-        self.refreshes
+    /// How many times Rapier's collision detection ran.
+    pub fn detections(&self) -> u64 {
+        self.detections
     }
 
-    /// The number of candidate pairs (disk-disk, disk-wall) of the last step.
+    /// The number of candidate pairs (disk-disk, disk-wall) of the last detection.
     pub fn candidate_pairs(&self) -> (usize, usize) {
         (self.pairs.len(), self.wall_pairs.len())
     }
@@ -255,7 +255,7 @@ impl RapierEngine {
         let p = &self.world.particles;
         let mut changed = false;
         for i in 0..p.len() {
-            let rb = &self.physics.bodies[self.disk_bodies[i]];
+            let rb = &self.dynamics.bodies[self.disk_bodies[i]];
             let kinematics = p.pos[i] != from_rapier(rb.translation())
                 || p.vel[i] != from_rapier(rb.linvel())
                 || p.omega[i] != rb.angvel();
@@ -265,7 +265,7 @@ impl RapierEngine {
                 continue;
             }
             changed = true;
-            let rb = &mut self.physics.bodies[self.disk_bodies[i]];
+            let rb = &mut self.dynamics.bodies[self.disk_bodies[i]];
             if kinematics {
                 rb.set_translation(to_rapier(p.pos[i]), false);
                 rb.set_linvel(to_rapier(p.vel[i]), false);
@@ -277,35 +277,78 @@ impl RapierEngine {
                 self.known_inertia[i] = p.inertia[i];
             }
             if radius {
-                self.physics.colliders[self.disk_colliders[i]].set_shape(SharedShape::ball(p.radius[i]));
+                self.detection.colliders[self.disk_colliders[i]].set_shape(SharedShape::ball(p.radius[i]));
                 self.known_radius[i] = p.radius[i];
             }
         }
         changed
     }
 
-    /// The candidate pairs of the last detection, as sorted keys of the force layer.
-    /// Rapier lists them in its graph's order; a bucket sort on the first disk (then a
-    /// sort of each disk's few partners) is linear, where a comparison sort of every key
-    /// cost as much as the force computation.
+    /// Whether a pair outside the candidates could touch now: the reference engine's
+    /// criterion (a disk moved half the skin, or a disk and a wall together the skin).
+    fn needs_detection(&self) -> bool {
+        let max_wall2 =
+            self.world.walls.iter().zip(&self.ref_walls).map(|(a, b)| (a.a - b).norm_squared()).fold(0.0, f64::max);
+        let (d, dw) = (self.max_disp2.sqrt(), max_wall2.sqrt());
+        2.0 * d >= self.skin || d + dw >= self.skin
+    }
+
+    /// Puts the colliders at the current poses, runs Rapier's detection and takes the
+    /// candidate pairs from it.
+    fn detect(&mut self) {
+        let w = &self.world;
+        let colliders = &mut self.detection.colliders;
+        for (&ch, &x) in self.disk_colliders.iter().zip(&w.particles.pos) {
+            colliders[ch].set_translation(to_rapier(x));
+        }
+        for ((&ch, wall), known) in self.wall_colliders.iter().zip(&w.walls).zip(&mut self.wall_lengths) {
+            if wall.length() != *known {
+                *known = wall.length();
+                colliders[ch].set_shape(SharedShape::cuboid(0.5 * *known, self.wall_thickness));
+            }
+            let d = wall.b - wall.a;
+            colliders[ch].set_position(Pose::new(to_rapier(wall.midpoint()), d.y.atan2(d.x)));
+        }
+        self.detection.step();
+        self.collect_pairs();
+        self.ref_pos.clone_from(&self.world.particles.pos);
+        self.ref_walls.clear();
+        self.ref_walls.extend(self.world.walls.iter().map(|wall| wall.a));
+        self.max_disp2 = 0.0;
+        self.detections += 1;
+    }
+
+    /// The pairs of Rapier's intersection graph closer than the skin, as sorted keys of the
+    /// force layer. Rapier lists them in its graph's order; a bucket sort on the first disk
+    /// (then a sort of each disk's few partners) is linear.
     fn collect_pairs(&mut self) {
         self.unsorted.clear();
         self.wall_pairs.clear();
-        let n = self.world.particles.len();
+        let (p, walls, skin) = (&self.world.particles, &self.world.walls, self.skin);
+        let n = p.len();
         self.bucket.clear();
         self.bucket.resize(n + 1, 0);
         let lut = &self.lut;
-        for (c1, c2, _) in self.physics.narrow_phase.intersection_pairs() {
+        for (c1, c2, _) in self.detection.narrow_phase.intersection_pairs() {
             let a = lut[c1.into_raw_parts().0 as usize];
             let b = lut[c2.into_raw_parts().0 as usize];
+            let disk_wall = |disk: u32, wall: u32| {
+                let (x, r) = (p.pos[disk as usize], p.radius[disk as usize]);
+                let reach = r + skin;
+                ((x - walls[wall as usize].closest_point(x)).norm_squared() < reach * reach)
+                    .then_some(((wall as u64) << 32) | disk as u64)
+            };
             match (a & WALL_TAG != 0, b & WALL_TAG != 0) {
                 (false, false) => {
-                    let (i, j) = (a.min(b), a.max(b));
-                    self.bucket[i as usize + 1] += 1;
-                    self.unsorted.push(((i as u64) << 32) | j as u64);
+                    let (i, j) = (a.min(b) as usize, a.max(b) as usize);
+                    let reach = p.radius[i] + p.radius[j] + skin;
+                    if (p.pos[j] - p.pos[i]).norm_squared() < reach * reach {
+                        self.bucket[i + 1] += 1;
+                        self.unsorted.push(((i as u64) << 32) | j as u64);
+                    }
                 }
-                (false, true) => self.wall_pairs.push((((b & !WALL_TAG) as u64) << 32) | a as u64),
-                (true, false) => self.wall_pairs.push((((a & !WALL_TAG) as u64) << 32) | b as u64),
+                (false, true) => self.wall_pairs.extend(disk_wall(a, b & !WALL_TAG)),
+                (true, false) => self.wall_pairs.extend(disk_wall(b, a & !WALL_TAG)),
                 (true, true) => {}
             }
         }
@@ -338,12 +381,8 @@ impl RapierEngine {
     fn write_forces(&mut self) {
         let w = &self.world;
         let p = &w.particles;
-        for (_, rb) in self.physics.bodies.iter_mut() {
-            let tag = rb.user_data as u32;
-            if tag & WALL_TAG != 0 {
-                continue;
-            }
-            let i = tag as usize;
+        for (_, rb) in self.dynamics.bodies.iter_mut() {
+            let i = rb.user_data as usize;
             let fix = p.fixity[i];
             let mut f = w.force[i];
             if fix.x {
@@ -360,47 +399,45 @@ impl RapierEngine {
         }
     }
 
-    /// Reads the integrated disks back and checks them; returns the largest disk speed.
-    fn read_back(&mut self) -> Result<f64> {
+    /// Reads the integrated disks back, checks them and tracks their displacement since the
+    /// last detection.
+    fn read_back(&mut self) -> Result<()> {
         let dt = self.world.dt();
         let (lo, hi) = self.world.settings.domain;
         let p = &mut self.world.particles;
-        let mut vmax2 = 0.0_f64;
+        let n = p.len();
+        let ref_pos = &self.ref_pos[..n];
+        let mut max_disp2 = self.max_disp2;
         let mut all_ok = true;
-        for i in 0..p.len() {
-            let rb = &self.physics.bodies[self.disk_bodies[i]];
+        for i in 0..n {
+            let rb = &self.dynamics.bodies[self.disk_bodies[i]];
             let (x, v, w) = (from_rapier(rb.translation()), from_rapier(rb.linvel()), rb.angvel());
             p.pos[i] = x;
             p.vel[i] = v;
             p.omega[i] = w;
             p.rot[i] += w * dt;
-            vmax2 = vmax2.max(v.norm_squared());
             // The check of `World::check_particle`, without branches; the first failure is
             // reported by that check below.
             all_ok &= x.x >= lo.x && x.y >= lo.y && x.x <= hi.x && x.y <= hi.y;
             all_ok &= x.x.is_finite() && x.y.is_finite() && v.x.is_finite() && v.y.is_finite();
             all_ok &= w.is_finite();
+            max_disp2 = max_disp2.max((x - ref_pos[i]).norm_squared());
         }
+        self.max_disp2 = max_disp2;
         if !all_ok {
             // Report exactly what the per-disk check says, for the first disk that fails it.
-            for i in 0..self.world.particles.len() {
+            for i in 0..n {
                 self.world.check_particle(i)?;
             }
         }
-        Ok(vmax2.sqrt())
+        Ok(())
     }
+}
 
-    /// Puts Rapier's wall bodies at our walls' poses, moving at their velocities.
-    fn sync_walls(&mut self) -> f64 {
-        let mut vmax = 0.0_f64;
-        for (wall, &h) in self.world.walls.iter().zip(&self.wall_bodies) {
-            let rb = &mut self.physics.bodies[h];
-            rb.set_translation(to_rapier(wall.midpoint()), false);
-            rb.set_linvel(to_rapier(wall.velocity), false);
-            vmax = vmax.max(wall.velocity.norm());
-        }
-        vmax
-    }
+/// A sensor collider of ours with its lookup tag; sensors report pairs without ever
+/// producing a response, and detection between colliders without bodies must be allowed.
+fn sensor(builder: ColliderBuilder, tag: u32) -> Collider {
+    builder.density(0.0).sensor(true).active_collision_types(ActiveCollisionTypes::all()).user_data(tag as u128).build()
 }
 
 impl Engine for RapierEngine {
@@ -414,29 +451,26 @@ impl Engine for RapierEngine {
 
     fn world_mut(&mut self) -> &mut World {
         self.dirty = true;
+        // The contact store, the bonds or the disks may change: take the slots anew.
+        self.slots.invalidate();
         &mut self.world
     }
 
     fn step(&mut self) -> Result<()> {
-        if std::mem::take(&mut self.dirty) && self.push_changes() {
-            self.sync_walls();
-            self.physics.refresh();
-            self.refreshes += 1;
+        let detected = (std::mem::take(&mut self.dirty) && self.push_changes()) || self.needs_detection();
+        if detected {
+            self.detect();
         }
-        self.collect_pairs();
-        self.world.compute_forces(&self.pairs, &self.wall_pairs)?;
+        let w = &self.world;
+        let n = w.particles.len();
+        if detected || self.slots.needs_prepare(n) {
+            self.slots.prepare(&self.pairs, &w.bonds.sorted_keys, n, &w.contacts, 0);
+        }
+        self.world.compute_forces_slots(&mut self.slots, &self.wall_pairs, None)?;
         self.write_forces();
-        self.physics.step();
-        let v_disk = self.read_back()?;
+        self.dynamics.step();
+        self.read_back()?;
         self.world.advance_walls_and_clock();
-        let v_wall = self.sync_walls();
-        // The pair set describes the poses before this step: it holds every pair touching
-        // now only if no pair moved more than the prediction distance relative to each other.
-        let dt = self.world.dt();
-        if (2.0 * v_disk).max(v_disk + v_wall) * dt > self.physics.params.prediction_distance() {
-            self.physics.refresh();
-            self.refreshes += 1;
-        }
         Ok(())
     }
 }
