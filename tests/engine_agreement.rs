@@ -76,12 +76,12 @@ fn biaxial_compression_wall_stresses_agree_within_two_percent() {
     );
 }
 
-/// A disk fast enough to cover more than the prediction distance per step (relative to a
-/// disk at rest) still hits it on the same step as in the reference engine: the Rapier
-/// engine refreshes its pair set when the prediction distance does not cover a step. The
-/// prediction distance (the skin) is made small so that the collision stays gentle.
+/// A disk fast enough to cover more than the skin per step (relative to a disk at rest)
+/// still hits it on the same step as in the reference engine: the Rapier engine runs
+/// Rapier's detection again whenever a disk has moved half the skin, here every step. The
+/// skin is made small so that the collision stays gentle.
 #[test]
-fn a_disk_faster_than_the_prediction_distance_still_collides() {
+fn a_disk_faster_than_the_skin_still_collides() {
     use soilbag::scenes::{soil_model, SOIL};
     use soilbag::{vec2, RapierEngine, ReferenceEngine};
     let r = 1e-3;
@@ -90,7 +90,7 @@ fn a_disk_faster_than_the_prediction_distance_still_collides() {
     m.add_disk(vec2(0.02, 0.0), r, SOIL);
     m.settings.skin = Some(0.02 * r);
     let dt = ReferenceEngine::new(&m).unwrap().world().dt();
-    // 0.05 r per step: more than the prediction distance (and the reference engine's skin).
+    // 0.05 r per step: more than the skin of both engines.
     m.particles.vel[a] = vec2(0.05 * r / dt, 0.0);
     let mut reference = ReferenceEngine::new(&m).unwrap();
     let mut rapier = RapierEngine::new(&m).unwrap();
