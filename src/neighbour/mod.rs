@@ -79,8 +79,7 @@ impl CellGrid {
                         if j <= i {
                             continue;
                         }
-                        let reach = radius[i] + radius[j] + margin;
-                        if (pos[j] - pos[i]).norm_squared() < reach * reach {
+                        if disks_within(pos[i], radius[i], pos[j], radius[j], margin) {
                             out.push(pair_key(i, j));
                         }
                     }
@@ -97,8 +96,7 @@ pub fn wall_pairs_within(walls: &[Wall], pos: &[Vec2], radius: &[f64], margin: f
     out.clear();
     for (w, wall) in walls.iter().enumerate() {
         for (i, (&p, &r)) in pos.iter().zip(radius).enumerate() {
-            let reach = r + margin;
-            if (p - wall.closest_point(p)).norm_squared() < reach * reach {
+            if disk_near_wall(wall, p, r, margin) {
                 out.push(pair_key(w, i));
             }
         }
@@ -110,11 +108,110 @@ pub fn brute_force_pairs(pos: &[Vec2], radius: &[f64], margin: f64) -> Vec<u64> 
     let mut out = Vec::new();
     for i in 0..pos.len() {
         for j in i + 1..pos.len() {
-            let reach = radius[i] + radius[j] + margin;
-            if (pos[j] - pos[i]).norm_squared() < reach * reach {
+            if disks_within(pos[i], radius[i], pos[j], radius[j], margin) {
                 out.push(pair_key(i, j));
             }
         }
     }
     out
+}
+
+/// Whether the surface gap of two disks is below `margin`.
+#[inline]
+pub fn disks_within(xi: Vec2, ri: f64, xj: Vec2, rj: f64, margin: f64) -> bool {
+    let reach = ri + rj + margin;
+    (xj - xi).norm_squared() < reach * reach
+}
+
+/// Whether a disk's surface is closer than `margin` to a wall.
+#[inline]
+pub fn disk_near_wall(wall: &Wall, x: Vec2, r: f64, margin: f64) -> bool {
+    let reach = r + margin;
+    (x - wall.closest_point(x)).norm_squared() < reach * reach
+}
+
+/// What a neighbour list with a skin keeps of the disks and walls as they were when it was
+/// built, to tell when it must be built again: when a pair outside it could touch. A gap
+/// closes by at most both disks' displacements and radius growths, or one disk's and a
+/// wall's displacement. Both engines use it for their candidate pairs.
+#[derive(Clone, Debug, Default)]
+pub struct SkinCheck {
+    skin: f64,
+    ref_pos: Vec<Vec2>,
+    ref_radius: Vec<f64>,
+    ref_walls: Vec<Vec2>,
+    /// The largest growth of a radius since the build (radii change only between steps,
+    /// e.g. while a specimen is packed by radius expansion).
+    growth: f64,
+    /// The largest squared displacement of a disk from the build, kept up to date by the
+    /// integration ([`SkinCheck::record`]) so that no separate pass over the disks is needed.
+    max_disp2: f64,
+    /// Set when the disks may have been changed between steps: displacement and growth are
+    /// then recomputed from the disks.
+    stale: bool,
+}
+
+impl SkinCheck {
+    /// A check for lists of pairs closer than `skin`; it asks for a build at once.
+    pub fn new(skin: f64) -> Self {
+        SkinCheck { skin, ..Default::default() }
+    }
+
+    /// The skin (m).
+    pub fn skin(&self) -> f64 {
+        self.skin
+    }
+
+    /// Marks the disks as possibly changed between steps (moved, resized).
+    pub fn mark_stale(&mut self) {
+        self.stale = true;
+    }
+
+    /// The positions at the build, for the integration to measure displacements from; empty
+    /// when they are missing or stale (a build is due anyway, or a recomputation).
+    pub fn ref_pos(&self, n: usize) -> &[Vec2] {
+        if self.ref_pos.len() == n && !self.stale {
+            &self.ref_pos
+        } else {
+            &[]
+        }
+    }
+
+    /// The largest squared displacement recorded since the build.
+    pub fn max_disp2(&self) -> f64 {
+        self.max_disp2
+    }
+
+    /// Records the largest squared displacement from [`SkinCheck::ref_pos`] since the build.
+    pub fn record(&mut self, max_disp2: f64) {
+        self.max_disp2 = max_disp2;
+    }
+
+    /// Whether a pair outside a list built at the recorded state could touch now.
+    pub fn needs_rebuild(&mut self, pos: &[Vec2], radius: &[f64], walls: &[Wall]) -> bool {
+        if self.ref_pos.len() != pos.len() {
+            return true;
+        }
+        if self.stale {
+            self.max_disp2 = pos.iter().zip(&self.ref_pos).map(|(a, b)| (a - b).norm_squared()).fold(0.0, f64::max);
+            self.growth = radius.iter().zip(&self.ref_radius).map(|(r, r0)| r - r0).fold(0.0, f64::max);
+            self.stale = false;
+        }
+        let max_wall2 = walls.iter().zip(&self.ref_walls).map(|(a, b)| (a.a - b).norm_squared()).fold(0.0, f64::max);
+        let (d, dw) = (self.max_disp2.sqrt() + self.growth, max_wall2.sqrt());
+        2.0 * d >= self.skin || d + dw >= self.skin
+    }
+
+    /// Records the state a list is built at now.
+    pub fn reset(&mut self, pos: &[Vec2], radius: &[f64], walls: &[Wall]) {
+        self.ref_pos.clear();
+        self.ref_pos.extend_from_slice(pos);
+        self.ref_radius.clear();
+        self.ref_radius.extend_from_slice(radius);
+        self.ref_walls.clear();
+        self.ref_walls.extend(walls.iter().map(|wall| wall.a));
+        self.growth = 0.0;
+        self.max_disp2 = 0.0;
+        self.stale = false;
+    }
 }

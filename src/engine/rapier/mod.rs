@@ -22,6 +22,7 @@ use crate::dynamics::{PairSlots, World};
 use crate::error::Result;
 use crate::math::{vec2, Vec2};
 use crate::model::Model;
+use crate::neighbour::{disk_near_wall, disks_within, SkinCheck};
 
 /// Tag bit of a wall in the collider lookup table.
 const WALL_TAG: u32 = 1 << 31;
@@ -104,7 +105,8 @@ pub struct RapierEngine {
     wall_thickness: f64,
     /// Collider arena index -> disk index, or `WALL_TAG | wall`.
     lut: Vec<u32>,
-    skin: f64,
+    /// When the candidates must be detected again: the reference engine's criterion.
+    check: SkinCheck,
     pairs: Vec<u64>,
     wall_pairs: Vec<u64>,
     /// The candidates with their shear history, for the force layer.
@@ -112,11 +114,6 @@ pub struct RapierEngine {
     /// Scratch of the bucket sort of `pairs`: the unsorted keys and the bucket starts.
     unsorted: Vec<u64>,
     bucket: Vec<u32>,
-    /// The disks' positions and the walls' first end points at the last detection, and the
-    /// largest squared displacement of a disk since (kept by the read-back).
-    ref_pos: Vec<Vec2>,
-    ref_walls: Vec<Vec2>,
-    max_disp2: f64,
     /// Set by `world_mut`: the disks may differ from Rapier's bodies, so the next step
     /// compares them (without it, nothing can have changed and the comparison is skipped).
     dirty: bool,
@@ -209,9 +206,6 @@ impl RapierEngine {
             known_radius: p.radius.clone(),
             known_mass: p.mass.clone(),
             known_inertia: p.inertia.clone(),
-            ref_pos: Vec::new(),
-            ref_walls: Vec::new(),
-            max_disp2: 0.0,
             world,
             dynamics,
             detection,
@@ -221,7 +215,7 @@ impl RapierEngine {
             wall_thickness: thickness,
             wall_colliders,
             lut,
-            skin,
+            check: SkinCheck::new(skin),
             pairs: Vec::new(),
             wall_pairs: Vec::new(),
             slots: PairSlots::default(),
@@ -236,7 +230,7 @@ impl RapierEngine {
 
     /// The skin (m): pairs closer than this at the last detection are candidates.
     pub fn skin(&self) -> f64 {
-        self.skin
+        self.check.skin()
     }
 
     /// How many times Rapier's collision detection ran.
@@ -249,11 +243,9 @@ impl RapierEngine {
         (self.pairs.len(), self.wall_pairs.len())
     }
 
-    /// Hands disks changed through `world_mut` (teleported, resized, re-massed) to Rapier;
-    /// returns true if any was.
-    fn push_changes(&mut self) -> bool {
+    /// Hands disks changed through `world_mut` (teleported, resized, re-massed) to Rapier.
+    fn push_changes(&mut self) {
         let p = &self.world.particles;
-        let mut changed = false;
         for i in 0..p.len() {
             let rb = &self.dynamics.bodies[self.disk_bodies[i]];
             let kinematics = p.pos[i] != from_rapier(rb.translation())
@@ -264,7 +256,6 @@ impl RapierEngine {
             if !(kinematics || mass || radius) {
                 continue;
             }
-            changed = true;
             let rb = &mut self.dynamics.bodies[self.disk_bodies[i]];
             if kinematics {
                 rb.set_translation(to_rapier(p.pos[i]), false);
@@ -281,16 +272,6 @@ impl RapierEngine {
                 self.known_radius[i] = p.radius[i];
             }
         }
-        changed
-    }
-
-    /// Whether a pair outside the candidates could touch now: the reference engine's
-    /// criterion (a disk moved half the skin, or a disk and a wall together the skin).
-    fn needs_detection(&self) -> bool {
-        let max_wall2 =
-            self.world.walls.iter().zip(&self.ref_walls).map(|(a, b)| (a.a - b).norm_squared()).fold(0.0, f64::max);
-        let (d, dw) = (self.max_disp2.sqrt(), max_wall2.sqrt());
-        2.0 * d >= self.skin || d + dw >= self.skin
     }
 
     /// Puts the colliders at the current poses, runs Rapier's detection and takes the
@@ -311,10 +292,8 @@ impl RapierEngine {
         }
         self.detection.step();
         self.collect_pairs();
-        self.ref_pos.clone_from(&self.world.particles.pos);
-        self.ref_walls.clear();
-        self.ref_walls.extend(self.world.walls.iter().map(|wall| wall.a));
-        self.max_disp2 = 0.0;
+        let w = &self.world;
+        self.check.reset(&w.particles.pos, &w.particles.radius, &w.walls);
         self.detections += 1;
     }
 
@@ -324,7 +303,7 @@ impl RapierEngine {
     fn collect_pairs(&mut self) {
         self.unsorted.clear();
         self.wall_pairs.clear();
-        let (p, walls, skin) = (&self.world.particles, &self.world.walls, self.skin);
+        let (p, walls, skin) = (&self.world.particles, &self.world.walls, self.check.skin());
         let n = p.len();
         self.bucket.clear();
         self.bucket.resize(n + 1, 0);
@@ -334,15 +313,12 @@ impl RapierEngine {
             let b = lut[c2.into_raw_parts().0 as usize];
             let disk_wall = |disk: u32, wall: u32| {
                 let (x, r) = (p.pos[disk as usize], p.radius[disk as usize]);
-                let reach = r + skin;
-                ((x - walls[wall as usize].closest_point(x)).norm_squared() < reach * reach)
-                    .then_some(((wall as u64) << 32) | disk as u64)
+                disk_near_wall(&walls[wall as usize], x, r, skin).then_some(((wall as u64) << 32) | disk as u64)
             };
             match (a & WALL_TAG != 0, b & WALL_TAG != 0) {
                 (false, false) => {
                     let (i, j) = (a.min(b) as usize, a.max(b) as usize);
-                    let reach = p.radius[i] + p.radius[j] + skin;
-                    if (p.pos[j] - p.pos[i]).norm_squared() < reach * reach {
+                    if disks_within(p.pos[i], p.radius[i], p.pos[j], p.radius[j], skin) {
                         self.bucket[i + 1] += 1;
                         self.unsorted.push(((i as u64) << 32) | j as u64);
                     }
@@ -406,8 +382,9 @@ impl RapierEngine {
         let (lo, hi) = self.world.settings.domain;
         let p = &mut self.world.particles;
         let n = p.len();
-        let ref_pos = &self.ref_pos[..n];
-        let mut max_disp2 = self.max_disp2;
+        // Empty when stale: the displacement is then recomputed before the next step.
+        let ref_pos = self.check.ref_pos(n);
+        let mut max_disp2 = self.check.max_disp2();
         let mut all_ok = true;
         for i in 0..n {
             let rb = &self.dynamics.bodies[self.disk_bodies[i]];
@@ -421,9 +398,11 @@ impl RapierEngine {
             all_ok &= x.x >= lo.x && x.y >= lo.y && x.x <= hi.x && x.y <= hi.y;
             all_ok &= x.x.is_finite() && x.y.is_finite() && v.x.is_finite() && v.y.is_finite();
             all_ok &= w.is_finite();
-            max_disp2 = max_disp2.max((x - ref_pos[i]).norm_squared());
+            if let Some(&x0) = ref_pos.get(i) {
+                max_disp2 = max_disp2.max((x - x0).norm_squared());
+            }
         }
-        self.max_disp2 = max_disp2;
+        self.check.record(max_disp2);
         if !all_ok {
             // Report exactly what the per-disk check says, for the first disk that fails it.
             for i in 0..n {
@@ -451,13 +430,19 @@ impl Engine for RapierEngine {
 
     fn world_mut(&mut self) -> &mut World {
         self.dirty = true;
+        self.check.mark_stale();
         // The contact store, the bonds or the disks may change: take the slots anew.
         self.slots.invalidate();
         &mut self.world
     }
 
     fn step(&mut self) -> Result<()> {
-        let detected = (std::mem::take(&mut self.dirty) && self.push_changes()) || self.needs_detection();
+        if std::mem::take(&mut self.dirty) {
+            self.push_changes();
+        }
+        // Teleported or grown disks count as moved: the check recomputes after `world_mut`.
+        let w = &self.world;
+        let detected = self.check.needs_rebuild(&w.particles.pos, &w.particles.radius, &w.walls);
         if detected {
             self.detect();
         }

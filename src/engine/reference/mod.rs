@@ -10,60 +10,30 @@ use crate::dynamics::{PairSlots, World};
 use crate::error::Result;
 use crate::math::Vec2;
 use crate::model::Model;
-use crate::neighbour::{wall_pairs_within, CellGrid};
+use crate::neighbour::{wall_pairs_within, CellGrid, SkinCheck};
 
-/// Neighbour list with a skin: pairs closer than the skin, rebuilt when a disk or wall has
-/// moved far enough that a pair outside it could have come into contact.
+/// Neighbour list with a skin: pairs closer than the skin, rebuilt when a pair outside it
+/// could have come into contact.
 #[derive(Clone, Debug, Default)]
 struct VerletList {
-    skin: f64,
+    check: SkinCheck,
     grid: CellGrid,
     pairs: Vec<u64>,
     wall_pairs: Vec<u64>,
-    ref_pos: Vec<Vec2>,
-    ref_walls: Vec<Vec2>,
-    ref_radius: Vec<f64>,
-    /// The largest growth of a radius since the rebuild (radii change only through
-    /// `world_mut`, e.g. while a specimen is packed by radius expansion).
-    growth: f64,
-    /// The largest squared displacement of a disk from `ref_pos`, kept up to date by the
-    /// integration so that no separate pass over the disks is needed.
-    max_disp2: f64,
-    /// Set when the disks may have been changed behind the integration's back (through
-    /// `world_mut`): `max_disp2` is then recomputed from the positions.
-    stale: bool,
     rebuilds: u64,
 }
 
 impl VerletList {
     fn needs_rebuild(&mut self, w: &World) -> bool {
-        if self.ref_pos.len() != w.particles.len() {
-            return true;
-        }
-        if self.stale {
-            let p = &w.particles;
-            self.max_disp2 = p.pos.iter().zip(&self.ref_pos).map(|(a, b)| (a - b).norm_squared()).fold(0.0, f64::max);
-            self.growth = p.radius.iter().zip(&self.ref_radius).map(|(r, r0)| r - r0).fold(0.0, f64::max);
-            self.stale = false;
-        }
-        let max_wall2 = w.walls.iter().zip(&self.ref_walls).map(|(a, b)| (a.a - b).norm_squared()).fold(0.0, f64::max);
-        // A gap closes by at most both disks' displacements and growths (or one disk's and
-        // the wall's displacement).
-        let (d, dw) = (self.max_disp2.sqrt() + self.growth, max_wall2.sqrt());
-        2.0 * d >= self.skin || d + dw >= self.skin
+        self.check.needs_rebuild(&w.particles.pos, &w.particles.radius, &w.walls)
     }
 
     fn rebuild(&mut self, w: &World) {
         let p = &w.particles;
-        self.grid.pairs_within(&p.pos, &p.radius, self.skin, &mut self.pairs);
-        wall_pairs_within(&w.walls, &p.pos, &p.radius, self.skin, &mut self.wall_pairs);
-        self.ref_pos.clone_from(&p.pos);
-        self.ref_radius.clone_from(&p.radius);
-        self.growth = 0.0;
-        self.ref_walls.clear();
-        self.ref_walls.extend(w.walls.iter().map(|wall| wall.a));
-        self.max_disp2 = 0.0;
-        self.stale = false;
+        let skin = self.check.skin();
+        self.grid.pairs_within(&p.pos, &p.radius, skin, &mut self.pairs);
+        wall_pairs_within(&w.walls, &p.pos, &p.radius, skin, &mut self.wall_pairs);
+        self.check.reset(&p.pos, &p.radius, &w.walls);
         self.rebuilds += 1;
     }
 }
@@ -114,7 +84,7 @@ impl ReferenceEngine {
         let skin = world.settings.skin.unwrap_or(if rmin.is_finite() { 0.5 * rmin } else { 1e-3 });
         ReferenceEngine {
             world,
-            list: VerletList { skin, ..Default::default() },
+            list: VerletList { check: SkinCheck::new(skin), ..Default::default() },
             slots: PairSlots::default(),
             pool: None,
         }
@@ -143,9 +113,9 @@ impl ReferenceEngine {
         let (mass, inertia, fixity) = (&p.mass[..n], &p.inertia[..n], &p.fixity[..n]);
         let (force, torque) = (&w.force[..n], &w.torque[..n]);
         let domain = w.settings.domain;
-        // A rebuild is due before the next step anyway when the list is missing or stale.
-        let track = self.list.ref_pos.len() == n && !self.list.stale;
-        let ref_pos = if track { &self.list.ref_pos[..n] } else { &[] };
+        // Empty when the list is missing or stale: a rebuild or recomputation is due anyway.
+        let ref_pos = self.list.check.ref_pos(n);
+        let track = !ref_pos.is_empty();
         let (max_disp2, all_ok) = match &self.pool {
             None => integrate_range(
                 dt,
@@ -153,7 +123,7 @@ impl ReferenceEngine {
                 (pos, vel, omega, rot),
                 (mass, inertia, fixity, force, torque),
                 ref_pos,
-                self.list.max_disp2,
+                self.list.check.max_disp2(),
             ),
             Some(pool) => pool.install(|| {
                 (
@@ -171,10 +141,10 @@ impl ReferenceEngine {
                             (&mass[r.clone()], &inertia[r.clone()], &fixity[r.clone()], &force[r.clone()], &torque[r]);
                         integrate_range(dt, domain, state, consts, ref_pos, 0.0)
                     })
-                    .reduce(|| (self.list.max_disp2, true), |a, b| (a.0.max(b.0), a.1 && b.1))
+                    .reduce(|| (self.list.check.max_disp2(), true), |a, b| (a.0.max(b.0), a.1 && b.1))
             }),
         };
-        self.list.max_disp2 = max_disp2;
+        self.list.check.record(max_disp2);
         if !all_ok {
             // Report exactly what the per-disk check says, for the first disk that fails it.
             for i in 0..n {
@@ -249,7 +219,7 @@ impl Engine for ReferenceEngine {
     }
 
     fn world_mut(&mut self) -> &mut World {
-        self.list.stale = true;
+        self.list.check.mark_stale();
         // The contact store, the bonds or the disks may change: take the slots anew.
         self.slots.invalidate();
         &mut self.world
