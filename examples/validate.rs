@@ -2,23 +2,27 @@
 //! the engines side by side.
 //!
 //! `cargo run --release --example validate -- [--quick] [--dir DIR] [--engine reference|rapier|both]
-//!  [--tests soil_biaxial,bag_tensile,bag_friction,soilbag] [--reuse] [--report-only]`
+//!  [--tests soil_biaxial,bag_tensile,bag_friction,soilbag] [--reuse] [--report-only]
+//!  [--merge-soilbag DIR[,DIR...]]`
 //!
 //! Without `--quick` it runs the paper presets into `validation/` (hours on a 2-core
 //! machine); `--quick` runs the reduced presets into `out/validation_quick/` in minutes.
 //! `--reuse` keeps runs that already have a `run.json`; `--report-only` only rebuilds the
-//! report from the runs there.
+//! report from the runs there. `--merge-soilbag DIR[,DIR...]` adds soilbag runs made one or
+//! a few pressures at a time (each folder with its `run.json`) to the campaign's soilbag run
+//! of their engine, then rebuilds the report.
 
 use soilbag::cli::{fail, Args};
 use soilbag::validation::report::{write_report, Status};
-use soilbag::validation::{run_campaign, Campaign, LabTest, Preset};
+use soilbag::validation::{merge_soilbag_runs, run_campaign, Campaign, LabTest, Preset};
 use soilbag::EngineKind;
 
 const USAGE: &str = "validate [--quick] [--dir DIR] [--engine reference|rapier|both] \
-                     [--tests soil_biaxial,bag_tensile,bag_friction,soilbag] [--reuse] [--report-only]";
+                     [--tests soil_biaxial,bag_tensile,bag_friction,soilbag] [--reuse] [--report-only] \
+                     [--merge-soilbag DIR[,DIR...]]";
 
 fn main() {
-    let args = Args::from_env(&["dir", "engine", "tests"], &["quick", "reuse", "report-only"], USAGE);
+    let args = Args::from_env(&["dir", "engine", "tests", "merge-soilbag"], &["quick", "reuse", "report-only"], USAGE);
     let preset = if args.flag("quick") { Preset::Quick } else { Preset::Paper };
     let default_dir = if preset == Preset::Quick { "out/validation_quick" } else { "validation" };
     let mut c = Campaign::full(preset, args.get("dir").unwrap_or(default_dir));
@@ -30,7 +34,16 @@ fn main() {
     if let Some(list) = args.get("tests") {
         c.tests = list.split(',').map(|t| LabTest::parse(t.trim()).unwrap_or_else(|e| fail(&e.to_string()))).collect();
     }
-    let report = if args.flag("report-only") { write_report(&c.root, preset) } else { run_campaign(&c) };
+    if let Some(list) = args.get("merge-soilbag") {
+        let parts: Vec<std::path::PathBuf> = list.split(',').map(|d| d.trim().into()).collect();
+        let info = merge_soilbag_runs(&c.root, &parts).unwrap_or_else(|e| fail(&e.to_string()));
+        eprintln!("[validate] soilbag on {}: {}", info.engine, info.command);
+    }
+    let report = if args.flag("report-only") || args.get("merge-soilbag").is_some() {
+        write_report(&c.root, preset)
+    } else {
+        run_campaign(&c)
+    };
     match report {
         Ok(r) => {
             for c in r.checks.iter().filter(|c| c.status != Status::Pass) {

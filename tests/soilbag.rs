@@ -42,3 +42,62 @@ fn the_bag_breaks_at_its_strength_and_makes_the_soil_stronger() {
     let nobag_peak = nobag.curves[0].records.iter().map(|r| r.sigma1_kpa).fold(0.0, f64::max);
     assert!(c.sigma1_at_break_kpa > nobag_peak, "bagged {} kPa, no bag {} kPa", c.sigma1_at_break_kpa, nobag_peak);
 }
+
+/// A campaign run one pressure at a time and merged gives the summary and the files of the
+/// same campaign run at once; a pressure given twice or another configuration is refused.
+#[test]
+fn pressures_run_apart_merge_into_one_campaign() {
+    use soilbag::lab::soilbag::{merge_soilbag_outputs, read_soilbag_summary, write_soilbag_outputs};
+    let root = std::env::temp_dir().join(format!("soilbag-merge-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let mut cfg = SoilbagConfig::quick(EngineKind::Reference);
+    cfg.quiet = true;
+    // Small and short: the merge is checked, not the breakage.
+    cfg.bag_b = 0.05;
+    cfg.bag_h = 0.025;
+    cfg.soil.porosity = 0.2;
+    cfg.max_strain = 0.01;
+    let run = |pressures: &[f64], name: &str| {
+        let dir = root.join(name);
+        let mut c = cfg.clone();
+        c.confining_kpa = pressures.to_vec();
+        let mut plain = c.clone();
+        plain.with_bag = false;
+        let bagged = run_soilbag(&c, Some(&dir)).unwrap();
+        let nobag = run_soilbag(&plain, Some(&dir)).unwrap();
+        write_soilbag_outputs(&bagged, &dir, None, Some(&nobag)).unwrap();
+        write_soilbag_outputs(&nobag, &dir.join("no_bag"), None, None).unwrap();
+        dir
+    };
+    let (high, low, whole) = (run(&[50.0], "high"), run(&[25.0], "low"), run(&[25.0, 50.0], "whole"));
+    let dest = root.join("merged");
+    let merged = merge_soilbag_outputs(&[&high, &low], &dest, None).unwrap();
+    let without_wall = |dir: &std::path::Path| {
+        let mut v = serde_json::to_value(read_soilbag_summary(dir).unwrap()).unwrap();
+        v.as_object_mut().unwrap().remove("wall_seconds");
+        v
+    };
+    assert_eq!(merged.confining_kpa, vec![25.0, 50.0]);
+    assert_eq!(without_wall(&dest), without_wall(&whole));
+    assert_eq!(without_wall(&dest.join("no_bag")), without_wall(&whole.join("no_bag")));
+    for p in [25, 50] {
+        for f in [format!("soilbag_{p}kpa.csv"), format!("nobag_{p}kpa.csv"), format!("no_bag/soilbag_{p}kpa.csv")] {
+            let read = |d: &std::path::Path| std::fs::read(d.join(&f)).unwrap();
+            assert!(read(&dest) == read(&whole), "{f} differs from the run of both pressures");
+        }
+    }
+    assert!(dest.join("fig9_strength.png").exists() && dest.join("no_bag/fig9_strength.png").exists());
+    // A pressure twice.
+    let e = merge_soilbag_outputs(&[&low, &whole], &root.join("twice"), None).unwrap_err().to_string();
+    assert!(e.contains("confining_kpa") && e.contains("25"), "{e}");
+    // Another bag.
+    let other = root.join("other");
+    std::fs::create_dir_all(&other).unwrap();
+    let mut s = read_soilbag_summary(&low).unwrap();
+    s.confining_kpa = vec![75.0];
+    s.tensile_strength_n_per_m *= 2.0;
+    std::fs::write(other.join("summary.json"), serde_json::to_string(&s).unwrap()).unwrap();
+    let e = merge_soilbag_outputs(&[&high, &other], &root.join("mixed"), None).unwrap_err().to_string();
+    assert!(e.contains("tensile_strength_n_per_m"), "{e}");
+    std::fs::remove_dir_all(&root).unwrap();
+}

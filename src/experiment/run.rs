@@ -24,7 +24,7 @@ use crate::lab::bag_friction::{run_friction, write_friction_outputs};
 use crate::lab::bag_tensile::{run_tensile, write_tensile_outputs};
 use crate::lab::checkpoint::{CheckpointStore, Checkpoints};
 use crate::lab::soil_biaxial::{map_maybe_parallel, run_biaxial, write_biaxial_outputs};
-use crate::lab::soilbag::{run_soilbag, write_soilbag_outputs};
+use crate::lab::soilbag::{run_soilbag, run_soilbag_with_contrast, write_soilbag_outputs};
 use crate::output::write_json;
 
 /// How to run.
@@ -390,18 +390,10 @@ fn run_point(exp: &Experiment, p: &Point, pdir: &Path, every: f64, quiet: bool) 
             c.quiet |= quiet;
             c.checkpoints = store;
             c.observers.push(Arc::new(WallSpeedGuard));
-            let bagged = run_soilbag(&c, Some(pdir)).map_err(fail)?;
-            let nobag = if *contrast && c.with_bag {
-                let mut plain = c.clone();
-                plain.with_bag = false;
-                plain.max_strain = 0.15;
-                Some(run_soilbag(&plain, Some(pdir)).map_err(fail)?)
+            if *contrast && c.with_bag {
+                run_soilbag_with_contrast(&c, pdir, None).map_err(fail)?;
             } else {
-                None
-            };
-            write_soilbag_outputs(&bagged, pdir, None, nobag.as_ref()).map_err(fail)?;
-            if let Some(nb) = &nobag {
-                write_soilbag_outputs(nb, &pdir.join("no_bag"), None, None).map_err(fail)?;
+                write_soilbag_outputs(&run_soilbag(&c, Some(pdir)).map_err(fail)?, pdir, None, None).map_err(fail)?;
             }
         }
         TestConfig::BagTensile(c) => {

@@ -861,22 +861,160 @@ pub fn write_soilbag_outputs(
         outline.save_png(&path, 1000, 600).map_err(|e| Error::io(&path, e))?;
     }
     if r.curves.len() > 1 {
-        let smax = r.curves.iter().map(|c| c.confining_kpa).fold(0.0, f64::max) * 1.1;
-        let line = |phi: f64| (0..=20).map(move |k| k as f64 * smax / 20.0).map(move |s| (s, r.theory_kpa(phi, s)));
-        let mut fig9 = LinePlot::new(
-            format!("Fig. 9: soilbag strength against theory ({eng})"),
-            "sigma2 (kPa)",
-            "sigma1 at failure (kPa)",
-        )
-        .markers("DEM (sigma1 at bag breakage)", r.curves.iter().map(|c| (c.confining_kpa, c.sigma1_at_break_kpa)))
-        .line(format!("Matsuoka-Liu, paper phi = {} deg", paper::PHI_DEG), line(paper::PHI_DEG));
-        if let Some((phi, label)) = extra_phi {
-            fig9 = fig9.dashed(format!("Matsuoka-Liu, {label} phi = {phi:.2} deg"), line(phi));
-        }
-        fig9 = fig9.legend(LegendPosition::LowerRight);
-        png(&fig9, "fig9_strength.png")?;
+        draw_fig9(&r.summary(), dir, extra_phi)?;
     }
     Ok(())
+}
+
+/// Fig. 9 from a summary: the DEM strength at each pressure and the theory line with the
+/// paper's friction angle (and `extra_phi`'s), as `dir/fig9_strength.png`.
+fn draw_fig9(s: &SoilbagSummary, dir: &Path, extra_phi: Option<(f64, &str)>) -> Result<()> {
+    let t = if s.with_bag { s.tensile_strength_n_per_m } else { 0.0 };
+    let smax = s.confining_kpa.iter().copied().fold(0.0, f64::max) * 1.1;
+    let line = |phi: f64| {
+        (0..=20)
+            .map(move |k| k as f64 * smax / 20.0)
+            .map(move |p| (p, theory::sigma1_at_failure(phi, p * 1e3, t, s.bag_b_m, s.bag_h_m) / 1e3))
+    };
+    let mut fig9 = LinePlot::new(
+        format!("Fig. 9: soilbag strength against theory ({})", s.engine),
+        "sigma2 (kPa)",
+        "sigma1 at failure (kPa)",
+    )
+    .markers("DEM (sigma1 at bag breakage)", s.confining_kpa.iter().copied().zip(s.sigma1_at_break_kpa.iter().copied()))
+    .line(format!("Matsuoka-Liu, paper phi = {} deg", paper::PHI_DEG), line(paper::PHI_DEG));
+    if let Some((phi, label)) = extra_phi {
+        fig9 = fig9.dashed(format!("Matsuoka-Liu, {label} phi = {phi:.2} deg"), line(phi));
+    }
+    let path = dir.join("fig9_strength.png");
+    fig9.legend(LegendPosition::LowerRight).save_png(&path, 900, 650).map_err(|e| Error::io(&path, e))
+}
+
+/// The files of one pressure in a soilbag output folder.
+fn pressure_files(p: f64) -> [String; 6] {
+    [
+        format!("soilbag_{p}kpa.csv"),
+        format!("nobag_{p}kpa.csv"),
+        format!("tension_{p}kpa.csv"),
+        format!("fig8_soilbag_{p}kpa.png"),
+        format!("fig10_tension_{p}kpa.png"),
+        format!("fig10_outline_{p}kpa.png"),
+    ]
+}
+
+/// Reads `dir/summary.json`.
+pub fn read_soilbag_summary(dir: &Path) -> Result<SoilbagSummary> {
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+    serde_json::from_str(&text).map_err(|e| Error::io(&path, e))
+}
+
+impl SoilbagSummary {
+    /// One summary of the pressures of all `parts` (named for the messages), in ascending
+    /// order; they must be runs of one configuration at different pressures. The scalars
+    /// that depend on the built specimen (disk counts, time step) are the lowest pressure's,
+    /// as in a run of all the pressures listed in ascending order; the wall time is the sum.
+    pub fn merge(parts: &[(String, SoilbagSummary)]) -> Result<SoilbagSummary> {
+        let Some((first_name, first)) = parts.first() else {
+            return Err(Error::invalid("soilbag runs to merge", "none", "at least one output folder"));
+        };
+        for (name, s) in &parts[1..] {
+            let fields = [
+                ("engine", first.engine.clone(), s.engine.clone()),
+                ("preset", first.preset.clone(), s.preset.clone()),
+                ("with_bag", first.with_bag.to_string(), s.with_bag.to_string()),
+                ("phi_deg_used", first.phi_deg_used.to_string(), s.phi_deg_used.to_string()),
+                ("bag_b_m", first.bag_b_m.to_string(), s.bag_b_m.to_string()),
+                ("bag_h_m", first.bag_h_m.to_string(), s.bag_h_m.to_string()),
+                (
+                    "tensile_strength_n_per_m",
+                    first.tensile_strength_n_per_m.to_string(),
+                    s.tensile_strength_n_per_m.to_string(),
+                ),
+                ("density_scaling", first.density_scaling.to_string(), s.density_scaling.to_string()),
+            ];
+            for (field, a, b) in fields {
+                if a != b {
+                    return Err(Error::invalid(
+                        format!("{name}/summary.json: {field}"),
+                        b,
+                        format!("{a}, as in {first_name}: only runs of one configuration merge"),
+                    ));
+                }
+            }
+        }
+        let mut rows: Vec<(f64, usize, usize)> = parts
+            .iter()
+            .enumerate()
+            .flat_map(|(i, (_, s))| s.confining_kpa.iter().enumerate().map(move |(k, &p)| (p, i, k)))
+            .collect();
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some(w) = rows.windows(2).find(|w| w[0].0 == w[1].0) {
+            return Err(Error::invalid(
+                format!("{}/summary.json: confining_kpa", parts[w[1].1].0),
+                w[1].0,
+                format!("a pressure not already in {}", parts[w[0].1].0),
+            ));
+        }
+        let col = |f: fn(&SoilbagSummary) -> &Vec<f64>| -> Vec<f64> {
+            rows.iter().map(|&(_, i, k)| f(&parts[i].1)[k]).collect()
+        };
+        let lowest = &parts[rows.first().map(|r| r.1).unwrap_or(0)].1;
+        Ok(SoilbagSummary {
+            confining_kpa: col(|s| &s.confining_kpa),
+            sigma1_at_break_kpa: col(|s| &s.sigma1_at_break_kpa),
+            deviator_at_break_kpa: col(|s| &s.deviator_at_break_kpa),
+            axial_strain_at_break: col(|s| &s.axial_strain_at_break),
+            broke: rows.iter().map(|&(_, i, k)| parts[i].1.broke[k]).collect(),
+            theory_sigma1_kpa: col(|s| &s.theory_sigma1_kpa),
+            sigma2_at_break_kpa: col(|s| &s.sigma2_at_break_kpa),
+            theory_sigma1_at_measured_sigma2_kpa: col(|s| &s.theory_sigma1_at_measured_sigma2_kpa),
+            max_tension_n_per_m: col(|s| &s.max_tension_n_per_m),
+            porosity: col(|s| &s.porosity),
+            inertial_number: col(|s| &s.inertial_number),
+            wall_seconds: parts.iter().map(|(_, s)| s.wall_seconds).sum(),
+            ..lowest.clone()
+        })
+    }
+}
+
+/// Merges soilbag output folders of one configuration at different pressures (e.g. a
+/// campaign run one pressure at a time) into `dest`, which may be one of them: the files of
+/// each pressure are copied, `summary.json` and Fig. 9 are made for all the pressures, and
+/// the unbagged contrasts in `no_bag/` are merged the same way when every part has them.
+pub fn merge_soilbag_outputs(parts: &[&Path], dest: &Path, extra_phi: Option<(f64, &str)>) -> Result<SoilbagSummary> {
+    let named =
+        parts.iter().map(|d| Ok((d.display().to_string(), read_soilbag_summary(d)?))).collect::<Result<Vec<_>>>()?;
+    let merged = SoilbagSummary::merge(&named)?;
+    ensure_dir(dest)?;
+    let dest_canon = dest.canonicalize().map_err(|e| Error::io(dest, e))?;
+    for (dir, (_, s)) in parts.iter().zip(&named) {
+        if dir.canonicalize().map_err(|e| Error::io(dir, e))? == dest_canon {
+            continue;
+        }
+        for p in &s.confining_kpa {
+            for f in pressure_files(*p) {
+                let src = dir.join(&f);
+                if src.exists() {
+                    std::fs::copy(&src, dest.join(&f)).map_err(|e| Error::io(&src, e))?;
+                }
+            }
+        }
+    }
+    // Fig. 9 of fewer pressures than before would be stale: drawn again, or removed.
+    let fig9 = dest.join("fig9_strength.png");
+    if merged.confining_kpa.len() > 1 {
+        draw_fig9(&merged, dest, extra_phi)?;
+    } else if fig9.exists() {
+        std::fs::remove_file(&fig9).map_err(|e| Error::io(&fig9, e))?;
+    }
+    write_json(dest.join("summary.json"), &merged)?;
+    let contrasts: Vec<std::path::PathBuf> = parts.iter().map(|d| d.join("no_bag")).collect();
+    if contrasts.iter().all(|d| d.join("summary.json").exists()) {
+        let refs: Vec<&Path> = contrasts.iter().map(|d| d.as_path()).collect();
+        merge_soilbag_outputs(&refs, &dest.join("no_bag"), None)?;
+    }
+    Ok(merged)
 }
 
 /// Runs the soilbag campaign of `cfg` and the same soil without a bag (to 15% strain, for

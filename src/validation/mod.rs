@@ -18,7 +18,7 @@ use crate::error::{Error, Result};
 use crate::lab::bag_friction::{run_friction, write_friction_outputs, FrictionConfig};
 use crate::lab::bag_tensile::{run_tensile, write_tensile_outputs, TensileConfig};
 use crate::lab::soil_biaxial::{map_maybe_parallel, run_biaxial, write_biaxial_outputs, BiaxialConfig};
-use crate::lab::soilbag::{run_soilbag_with_contrast, SoilbagConfig};
+use crate::lab::soilbag::{merge_soilbag_outputs, read_soilbag_summary, run_soilbag_with_contrast, SoilbagConfig};
 use crate::output::{ensure_dir, write_json};
 
 /// Which size of the tests the campaign runs.
@@ -38,6 +38,14 @@ impl Preset {
             Preset::Paper => "paper",
             Preset::Quick => "quick",
         }
+    }
+
+    /// From its name.
+    pub fn parse(s: &str) -> Result<Preset> {
+        [Preset::Paper, Preset::Quick]
+            .into_iter()
+            .find(|p| p.name() == s)
+            .ok_or_else(|| Error::invalid("preset", s, "paper or quick"))
     }
 }
 
@@ -268,6 +276,73 @@ pub fn run_campaign(c: &Campaign) -> Result<report::Report> {
         eprintln!("[validate] {} runs made in {:.0} s", made.len(), clock.elapsed().as_secs_f64());
     }
     report::write_report(&c.root, c.preset)
+}
+
+/// Adds soilbag runs made elsewhere, one or a few pressures each (so a long campaign can be
+/// split over machines or sessions), to the soilbag run folder of `root` for their engine and
+/// preset, keeping the pressures already there. Each part needs its own `run.json`; the
+/// merged `run.json` names every part's commit and command and sums their wall times.
+/// Fig. 9 gets the theory line with the friction angle that engine's soil biaxial run in
+/// `root` measured, if there is one.
+pub fn merge_soilbag_runs(root: &Path, parts: &[PathBuf]) -> Result<RunInfo> {
+    let Some(first) = parts.first() else {
+        return Err(Error::invalid("soilbag runs to merge", "none", "at least one output folder"));
+    };
+    let s = read_soilbag_summary(first)?;
+    let engine = EngineKind::parse(&s.engine)?;
+    let preset = Preset::parse(&s.preset)?;
+    let dest = run_dir(root, preset, LabTest::Soilbag, engine);
+    let mut dirs: Vec<PathBuf> = Vec::new();
+    if RunInfo::read(&dest).is_some() && dest.join("summary.json").exists() {
+        dirs.push(dest.clone());
+    }
+    for d in parts {
+        let same = |a: &Path| a.canonicalize().ok() == d.canonicalize().ok();
+        if !dirs.iter().any(|x| same(x)) {
+            dirs.push(d.clone());
+        }
+    }
+    let infos = dirs
+        .iter()
+        .map(|d| {
+            RunInfo::read(d).ok_or_else(|| {
+                Error::invalid(
+                    format!("{}/run.json", d.display()),
+                    "missing or unreadable",
+                    "a record of the commit, date, wall time and command of that run",
+                )
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let phi = std::fs::read_to_string(run_dir(root, preset, LabTest::SoilBiaxial, engine).join("summary.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| v.get("phi_deg").and_then(|p| p.as_f64()));
+    let refs: Vec<&Path> = dirs.iter().map(|d| d.as_path()).collect();
+    let merged = merge_soilbag_outputs(&refs, &dest, phi.map(|p| (p, "measured")))?;
+    let mut commits: Vec<&str> = Vec::new();
+    for i in &infos {
+        if !commits.contains(&i.commit.as_str()) {
+            commits.push(&i.commit);
+        }
+    }
+    let info = RunInfo {
+        test: LabTest::Soilbag.name().into(),
+        engine: engine.name().into(),
+        preset: preset.name().into(),
+        commit: commits.join(" + "),
+        dirty: infos.iter().any(|i| i.dirty),
+        finished_utc: infos.iter().map(|i| i.finished_utc.clone()).max().unwrap_or_default(),
+        wall_seconds: infos.iter().map(|i| i.wall_seconds).sum(),
+        command: format!(
+            "{} parts merged (pressures {:?} kPa): {}",
+            infos.len(),
+            merged.confining_kpa,
+            infos.iter().map(|i| format!("[{}] {}", i.commit, i.command)).collect::<Vec<_>>().join(" ; ")
+        ),
+    };
+    write_json(dest.join("run.json"), &info)?;
+    Ok(info)
 }
 
 /// The current commit (short hash) and whether tracked files have uncommitted changes.

@@ -273,8 +273,15 @@ fn agreement(id: &str, test: &str, pair: &Pair, quantities: &[[Option<f64>; 2]])
     };
     c.difference = Some(if both { format!("max {worst:.2e}") } else { "—".into() });
     let note = match identical {
-        Some((n, true)) => format!("the CSV files of the two runs ({n}) are byte-identical"),
-        Some((n, false)) => format!("the CSV files of the two runs ({n}) are not all byte-identical"),
+        Some((n, same, only_one)) => format!(
+            "the CSV files the two runs share ({n}) are {}byte-identical{}",
+            if same { "" } else { "not all " },
+            if only_one > 0 {
+                format!("; {only_one} more are in one run only (not run on the other engine)")
+            } else {
+                String::new()
+            }
+        ),
         None => String::new(),
     };
     (c, note)
@@ -301,8 +308,9 @@ fn finish_checks(
     }
 }
 
-/// Compares every CSV in `a` (and its subfolders) with the same file in `b`.
-fn csv_identical(a: &Path, b: &Path) -> Option<(usize, bool)> {
+/// Compares the CSVs that `a` and `b` (and their subfolders) both have: how many, whether
+/// all are the same bytes, and how many only one of them has.
+fn csv_identical(a: &Path, b: &Path) -> Option<(usize, bool, usize)> {
     fn walk(dir: &Path, rel: &Path, out: &mut Vec<PathBuf>) {
         let Ok(entries) = std::fs::read_dir(dir) else { return };
         let mut entries: Vec<_> = entries.flatten().map(|e| e.path()).collect();
@@ -316,16 +324,18 @@ fn csv_identical(a: &Path, b: &Path) -> Option<(usize, bool)> {
             }
         }
     }
-    let mut files = Vec::new();
-    walk(a, Path::new(""), &mut files);
-    if files.is_empty() {
+    let (mut in_a, mut in_b) = (Vec::new(), Vec::new());
+    walk(a, Path::new(""), &mut in_a);
+    walk(b, Path::new(""), &mut in_b);
+    let shared: Vec<&PathBuf> = in_a.iter().filter(|f| in_b.contains(f)).collect();
+    if shared.is_empty() {
         return None;
     }
-    let same = files.iter().all(|f| match (std::fs::read(a.join(f)), std::fs::read(b.join(f))) {
+    let same = shared.iter().all(|f| match (std::fs::read(a.join(f)), std::fs::read(b.join(f))) {
         (Ok(x), Ok(y)) => x == y,
         _ => false,
     });
-    Some((files.len(), same))
+    Some((shared.len(), same, in_a.len() + in_b.len() - 2 * shared.len()))
 }
 
 /// Reference solid, Rapier dashed, in the same colour.
@@ -683,14 +693,21 @@ pub fn write_report(root: &Path, preset: Preset) -> Result<Report> {
     // Soilbag.
     body.push_str("## Soilbag biaxial compression (paper §4, Figs. 8–10)\n\n");
     if bag.any() {
-        let confining: Vec<f64> = bag.runs().next().map(|(_, r)| r.nums("confining_kpa")).unwrap_or_default();
+        // The pressures of either run (a campaign may have run them apart, and one engine
+        // may not have run them all yet); every value is looked up by its pressure.
+        let mut confining: Vec<f64> = bag.runs().flat_map(|(_, r)| r.nums("confining_kpa")).collect();
+        confining.sort_by(f64::total_cmp);
+        confining.dedup();
+        let at = |r: &Run, key: &str, p: f64| {
+            let k = r.nums("confining_kpa").iter().position(|&x| x == p)?;
+            r.nums(key).get(k).copied()
+        };
         let start = checks.len();
         let mut quantities = Vec::new();
         let phi_used = bag.runs().next().and_then(|(_, r)| r.num(&["phi_deg_used"])).unwrap_or(paper::PHI_DEG);
-        for (k, p) in confining.iter().enumerate() {
-            let s1 = bag.value(|r| r.nums("sigma1_at_break_kpa").get(k).copied());
-            let theory =
-                bag.runs().next().and_then(|(_, r)| r.nums("theory_sigma1_kpa").get(k).copied()).unwrap_or(f64::NAN);
+        for (k, &p) in confining.iter().enumerate() {
+            let s1 = bag.value(|r| at(r, "sigma1_at_break_kpa", p));
+            let theory = bag.runs().find_map(|(_, r)| at(r, "theory_sigma1_kpa", p)).unwrap_or(f64::NAN);
             checks.push(Check::new(
                 &format!("B1.{}", k + 1),
                 format!("sigma1 at bag breakage, sigma2 = {p} kPa (kPa)"),
@@ -701,11 +718,11 @@ pub fn write_report(root: &Path, preset: Preset) -> Result<Report> {
                 |v| (v / theory - 1.0).abs() <= SOILBAG_THEORY_TOLERANCE,
             ));
             quantities.push(s1);
-            quantities.push(bag.value(|r| r.nums("axial_strain_at_break").get(k).copied()));
+            quantities.push(bag.value(|r| at(r, "axial_strain_at_break", p)));
         }
-        for (k, p) in confining.iter().enumerate() {
+        for (k, &p) in confining.iter().enumerate() {
             let gain = bag.value(|r| {
-                let with = r.nums("sigma1_at_break_kpa").get(k).copied()?;
+                let with = at(r, "sigma1_at_break_kpa", p)?;
                 let t = Table::read(&r.dir.join(format!("nobag_{p}kpa.csv"))).ok()?;
                 let without = t.column("sigma1_kpa").into_iter().fold(f64::NAN, f64::max);
                 Some(with - without)
@@ -731,19 +748,18 @@ pub fn write_report(root: &Path, preset: Preset) -> Result<Report> {
             format!("within {:.0}%", 100.0 * BAG_TOLERANCE),
             |v| (v / t0 - 1.0).abs() <= BAG_TOLERANCE,
         ));
-        let broke = bag.value(|r| {
+        let unbroken = bag.value(|r| {
             let b = r.summary.get("broke")?.as_array()?;
-            Some(b.iter().filter(|x| x.as_bool() == Some(true)).count() as f64)
+            Some(b.iter().filter(|x| x.as_bool() != Some(true)).count() as f64)
         });
-        let n = confining.len();
         checks.push(Check::new(
             "B4",
-            "pressures at which the bag broke",
-            format!("{n}"),
-            broke,
+            "pressures of the run at which the bag did not break",
+            "0",
+            unbroken,
             0,
-            format!("= {n}"),
-            |v| v == n as f64,
+            "= 0",
+            |v| v == 0.0,
         ));
         let uniformity = bag.value(|r| {
             let p = confining.iter().min_by(|a, b| (*a - 50.0).abs().total_cmp(&(*b - 50.0).abs()))?;
