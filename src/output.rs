@@ -13,6 +13,13 @@ pub fn ensure_dir(dir: impl AsRef<Path>) -> Result<PathBuf> {
     Ok(dir.to_path_buf())
 }
 
+/// A 64-bit FNV-1a fingerprint of `text`, as 16 hex digits: tells an edited input or
+/// another configuration (not a cryptographic hash).
+pub fn fingerprint(text: &str) -> String {
+    let h = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3));
+    format!("{h:016x}")
+}
+
 /// Writes `value` as pretty JSON to `path`.
 pub fn write_json<T: serde::Serialize>(path: impl AsRef<Path>, value: &T) -> Result<()> {
     let path = path.as_ref();

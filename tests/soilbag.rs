@@ -99,5 +99,15 @@ fn pressures_run_apart_merge_into_one_campaign() {
     std::fs::write(other.join("summary.json"), serde_json::to_string(&s).unwrap()).unwrap();
     let e = merge_soilbag_outputs(&[&high, &other], &root.join("mixed"), None).unwrap_err().to_string();
     assert!(e.contains("tensile_strength_n_per_m"), "{e}");
+    // Another loading, which the summary's fields do not show.
+    let mut faster = cfg.clone();
+    faster.loading.strain_rate *= 2.0;
+    assert_ne!(faster.fingerprint(), cfg.fingerprint());
+    let mut s = read_soilbag_summary(&low).unwrap();
+    s.confining_kpa = vec![75.0];
+    s.config_fingerprint = faster.fingerprint();
+    std::fs::write(other.join("summary.json"), serde_json::to_string(&s).unwrap()).unwrap();
+    let e = merge_soilbag_outputs(&[&high, &other], &root.join("mixed"), None).unwrap_err().to_string();
+    assert!(e.contains("config_fingerprint"), "{e}");
     std::fs::remove_dir_all(&root).unwrap();
 }

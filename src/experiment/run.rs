@@ -134,7 +134,7 @@ pub fn run(exp: &Experiment, opts: &RunOptions) -> Result<RunReport, ExperimentE
     let info = json!({
         "name": exp.name,
         "file": exp.source.file,
-        "text_hash": text_hash(&exp.source.text),
+        "text_hash": crate::output::fingerprint(&exp.source.text),
         "test": exp.test().name(),
         "runs": exp.points.iter().map(|p| p.label.clone()).collect::<Vec<_>>(),
     });
@@ -160,7 +160,7 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunReport, ExperimentErro
         .unwrap_or_else(|| "experiment".into());
     // Checkpoints continue the run they came from: not one of an edited file.
     if let Some(hash) = info.as_ref().and_then(|v| v.get("text_hash")).and_then(|h| h.as_str()) {
-        if hash != text_hash(&text) {
+        if hash != crate::output::fingerprint(&text) {
             return Err(ExperimentError::Refused(format!(
                 "{}: changed since the run started, so its checkpoints belong to another experiment; \
                  run the changed file into a new folder (or with --force)",
@@ -170,12 +170,6 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunReport, ExperimentErro
     }
     let exp = parse(&name, Source { file: file.display().to_string(), text })?;
     execute(&exp, dir, opts, true)
-}
-
-/// A fingerprint of the experiment's text (64-bit FNV-1a), to tell an edited file.
-fn text_hash(text: &str) -> String {
-    let h = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3));
-    format!("{h:016x}")
 }
 
 /// The folder of one run of a sweep: `points/NN_key=value`, with a safe name.

@@ -17,7 +17,7 @@ use crate::lab::checkpoint::Checkpoints;
 use crate::lab::observe::{Frame, Observers};
 use crate::math::{vec2, Vec2};
 use crate::model::{BondParams, ContactParams, Group, GroupId, Model, PairTable, Servo, TimeStep, WallControl};
-use crate::output::{ensure_dir, write_csv, write_json, CsvLog, Progress};
+use crate::output::{ensure_dir, fingerprint, write_csv, write_json, CsvLog, Progress};
 use crate::paper;
 use crate::plot::{LegendPosition, LinePlot, SegmentPlot};
 
@@ -131,6 +131,17 @@ impl SoilbagConfig {
         c.loading.record_strain = 0.005;
         c.snapshot_strain = 0.02;
         c
+    }
+
+    /// A fingerprint of everything that shapes the results but the pressures (64-bit FNV-1a
+    /// of the configuration as JSON), so runs of one configuration at other pressures can be
+    /// told from runs of another one.
+    pub fn fingerprint(&self) -> String {
+        let mut c = self.clone();
+        c.confining_kpa.clear();
+        c.parallel = true;
+        c.quiet = false;
+        fingerprint(&serde_json::to_string(&c).unwrap_or_default())
     }
 
     /// Checks the fields.
@@ -693,6 +704,9 @@ pub struct SoilbagSummary {
     pub inertial_number: Vec<f64>,
     /// Wall-clock time (s).
     pub wall_seconds: f64,
+    /// [`SoilbagConfig::fingerprint`] of the run (empty in summaries written before it).
+    #[serde(default)]
+    pub config_fingerprint: String,
 }
 
 impl SoilbagResult {
@@ -740,6 +754,7 @@ impl SoilbagResult {
             density_scaling: cs.iter().any(|x| x.density_scaling.is_some()),
             inertial_number: cs.iter().map(|x| x.inertial_number).collect(),
             wall_seconds: self.wall_seconds,
+            config_fingerprint: c.fingerprint(),
         }
     }
 }
@@ -933,7 +948,13 @@ impl SoilbagSummary {
                 ),
                 ("density_scaling", first.density_scaling.to_string(), s.density_scaling.to_string()),
             ];
-            for (field, a, b) in fields {
+            // Older summaries have no fingerprint: their fields above are all there is to compare.
+            let fingerprints = if first.config_fingerprint.is_empty() || s.config_fingerprint.is_empty() {
+                None
+            } else {
+                Some(("config_fingerprint", first.config_fingerprint.clone(), s.config_fingerprint.clone()))
+            };
+            for (field, a, b) in fields.into_iter().chain(fingerprints) {
                 if a != b {
                     return Err(Error::invalid(
                         format!("{name}/summary.json: {field}"),
