@@ -165,3 +165,21 @@ fn disks_grown_into_contact_through_world_mut_touch_at_once() {
         assert!((f + 1e8 * 0.2e-3).abs() < 1e-6 * 1e8 * 0.2e-3, "{kind:?}: normal force {f}");
     }
 }
+
+#[test]
+fn a_wall_lengthened_through_world_mut_touches_at_once() {
+    for kind in engines() {
+        // The disk sits beyond the wall's far end, 4 mm from it: no candidate.
+        let mut m = soil_model(1e8, 1e8, 0.2, 2160.0);
+        m.add_disk(vec2(0.01, 0.8e-3), 1e-3, SOIL);
+        let w = m.add_wall(Wall::new("floor", vec2(-0.01, 0.0), vec2(0.005, 0.0), vec2(0.0, 1.0), WALL));
+        let mut e = kind.build(&m).unwrap();
+        e.run(3).unwrap();
+        assert_eq!(e.world().force[0].y, 0.0, "{kind:?}");
+        // Only the far end moves: the wall now runs under the disk, 0.2 mm into it.
+        e.world_mut().walls[w].b = vec2(0.02, 0.0);
+        e.step().unwrap();
+        let f = e.world().force[0].y;
+        assert!((f - 1e8 * 0.2e-3).abs() < 1e-6 * 1e8 * 0.2e-3, "{kind:?}: normal force {f}");
+    }
+}

@@ -86,6 +86,15 @@ fn pressures_run_apart_merge_into_one_campaign() {
             assert!(read(&dest) == read(&whole), "{f} differs from the run of both pressures");
         }
     }
+    // The same files as the run of both pressures: every curve, table and figure.
+    let names = |d: &std::path::Path| {
+        let mut v: Vec<String> =
+            std::fs::read_dir(d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        v.sort();
+        v
+    };
+    assert_eq!(names(&dest), names(&whole));
+    assert_eq!(names(&dest.join("no_bag")), names(&whole.join("no_bag")));
     assert!(dest.join("fig9_strength.png").exists() && dest.join("no_bag/fig9_strength.png").exists());
     // A pressure twice.
     let e = merge_soilbag_outputs(&[&low, &whole], &root.join("twice"), None).unwrap_err().to_string();

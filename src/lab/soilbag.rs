@@ -905,16 +905,11 @@ fn draw_fig9(s: &SoilbagSummary, dir: &Path, extra_phi: Option<(f64, &str)>) -> 
     fig9.legend(LegendPosition::LowerRight).save_png(&path, 900, 650).map_err(|e| Error::io(&path, e))
 }
 
-/// The files of one pressure in a soilbag output folder.
-fn pressure_files(p: f64) -> [String; 6] {
-    [
-        format!("soilbag_{p}kpa.csv"),
-        format!("nobag_{p}kpa.csv"),
-        format!("tension_{p}kpa.csv"),
-        format!("fig8_soilbag_{p}kpa.png"),
-        format!("fig10_tension_{p}kpa.png"),
-        format!("fig10_outline_{p}kpa.png"),
-    ]
+/// Whether `name` is a file of pressure `p` (kPa) in a soilbag output folder: every curve,
+/// tension table and figure of one pressure is named `..._<p>kpa.csv` or `..._<p>kpa.png`.
+fn of_pressure(name: &str, p: f64) -> bool {
+    let tag = format!("_{p}kpa");
+    [".csv", ".png"].iter().any(|ext| name.strip_suffix(ext).is_some_and(|stem| stem.ends_with(&tag)))
 }
 
 /// Reads `dir/summary.json`.
@@ -1013,21 +1008,16 @@ pub fn merge_soilbag_outputs(parts: &[&Path], dest: &Path, extra_phi: Option<(f6
         if dir.canonicalize().map_err(|e| Error::io(dir, e))? == dest_canon {
             continue;
         }
-        for p in &s.confining_kpa {
-            for f in pressure_files(*p) {
-                let src = dir.join(&f);
-                if src.exists() {
-                    std::fs::copy(&src, dest.join(&f)).map_err(|e| Error::io(&src, e))?;
-                }
+        for entry in std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))? {
+            let src = entry.map_err(|e| Error::io(dir, e))?.path();
+            let name = src.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+            if src.is_file() && s.confining_kpa.iter().any(|&p| of_pressure(name, p)) {
+                std::fs::copy(&src, dest.join(name)).map_err(|e| Error::io(&src, e))?;
             }
         }
     }
-    // Fig. 9 of fewer pressures than before would be stale: drawn again, or removed.
-    let fig9 = dest.join("fig9_strength.png");
     if merged.confining_kpa.len() > 1 {
         draw_fig9(&merged, dest, extra_phi)?;
-    } else if fig9.exists() {
-        std::fs::remove_file(&fig9).map_err(|e| Error::io(&fig9, e))?;
     }
     write_json(dest.join("summary.json"), &merged)?;
     let contrasts: Vec<std::path::PathBuf> = parts.iter().map(|d| d.join("no_bag")).collect();

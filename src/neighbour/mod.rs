@@ -133,13 +133,15 @@ pub fn disk_near_wall(wall: &Wall, x: Vec2, r: f64, margin: f64) -> bool {
 /// What a neighbour list with a skin keeps of the disks and walls as they were when it was
 /// built, to tell when it must be built again: when a pair outside it could touch. A gap
 /// closes by at most both disks' displacements and radius growths, or one disk's and a
-/// wall's displacement. Both engines use it for their candidate pairs.
+/// wall's displacement (every point of a segment moves by at most the larger of its ends'
+/// displacements, so a wall lengthened or turned counts too). Both engines use it for their
+/// candidate pairs.
 #[derive(Clone, Debug, Default)]
 pub struct SkinCheck {
     skin: f64,
     ref_pos: Vec<Vec2>,
     ref_radius: Vec<f64>,
-    ref_walls: Vec<Vec2>,
+    ref_walls: Vec<[Vec2; 2]>,
     /// The largest growth of a radius since the build (radii change only between steps,
     /// e.g. while a specimen is packed by radius expansion).
     growth: f64,
@@ -189,7 +191,7 @@ impl SkinCheck {
 
     /// Whether a pair outside a list built at the recorded state could touch now.
     pub fn needs_rebuild(&mut self, pos: &[Vec2], radius: &[f64], walls: &[Wall]) -> bool {
-        if self.ref_pos.len() != pos.len() {
+        if self.ref_pos.len() != pos.len() || self.ref_walls.len() != walls.len() {
             return true;
         }
         if self.stale {
@@ -197,7 +199,11 @@ impl SkinCheck {
             self.growth = radius.iter().zip(&self.ref_radius).map(|(r, r0)| r - r0).fold(0.0, f64::max);
             self.stale = false;
         }
-        let max_wall2 = walls.iter().zip(&self.ref_walls).map(|(a, b)| (a.a - b).norm_squared()).fold(0.0, f64::max);
+        let max_wall2 = walls
+            .iter()
+            .zip(&self.ref_walls)
+            .map(|(w, [a, b])| (w.a - a).norm_squared().max((w.b - b).norm_squared()))
+            .fold(0.0, f64::max);
         let (d, dw) = (self.max_disp2.sqrt() + self.growth, max_wall2.sqrt());
         2.0 * d >= self.skin || d + dw >= self.skin
     }
@@ -209,7 +215,7 @@ impl SkinCheck {
         self.ref_radius.clear();
         self.ref_radius.extend_from_slice(radius);
         self.ref_walls.clear();
-        self.ref_walls.extend(walls.iter().map(|wall| wall.a));
+        self.ref_walls.extend(walls.iter().map(|wall| [wall.a, wall.b]));
         self.growth = 0.0;
         self.max_disp2 = 0.0;
         self.stale = false;
