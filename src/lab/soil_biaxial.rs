@@ -209,7 +209,7 @@ pub struct BiaxialCurve {
     pub consolidation_steps: u64,
     /// Steps of compression.
     pub compression_steps: u64,
-    /// Wall-clock time (s).
+    /// Wall-clock time of this run (s); a run resumed from a checkpoint counts from the resume.
     pub wall_seconds: f64,
 }
 
@@ -238,7 +238,8 @@ pub struct BiaxialResult {
     pub fit_r2: f64,
     /// Grading of the specimen: diameter (m), fraction larger by number, the law's fraction.
     pub grading: Vec<(f64, f64, f64)>,
-    /// Wall-clock time of the whole campaign (s).
+    /// Wall-clock time of the whole campaign in this run (s); a run resumed from a checkpoint
+    /// counts from the resume.
     pub wall_seconds: f64,
 }
 
@@ -531,7 +532,7 @@ pub struct BiaxialSummary {
     pub side_stress_error: Vec<f64>,
     /// Time step (s).
     pub dt: f64,
-    /// Wall-clock time (s).
+    /// Wall-clock time of this run (s); a run resumed from a checkpoint counts from the resume.
     pub wall_seconds: f64,
 }
 

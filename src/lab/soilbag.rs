@@ -366,7 +366,7 @@ pub struct SoilbagCurve {
     pub inertial_number: f64,
     /// Steps of compression.
     pub steps: u64,
-    /// Wall-clock time (s).
+    /// Wall-clock time of this run (s); a run resumed from a checkpoint counts from the resume.
     pub wall_seconds: f64,
 }
 
@@ -631,7 +631,7 @@ pub struct SoilbagResult {
     pub config: SoilbagConfig,
     /// One curve per pressure.
     pub curves: Vec<SoilbagCurve>,
-    /// Wall-clock time (s).
+    /// Wall-clock time of this run (s); a run resumed from a checkpoint counts from the resume.
     pub wall_seconds: f64,
 }
 
@@ -702,7 +702,7 @@ pub struct SoilbagSummary {
     pub density_scaling: bool,
     /// Inertial number per pressure.
     pub inertial_number: Vec<f64>,
-    /// Wall-clock time (s).
+    /// Wall-clock time of this run (s); a run resumed from a checkpoint counts from the resume.
     pub wall_seconds: f64,
     /// [`SoilbagConfig::fingerprint`] of the run (empty in summaries written before it).
     #[serde(default)]

@@ -345,7 +345,8 @@ pub fn merge_soilbag_runs(root: &Path, parts: &[PathBuf]) -> Result<RunInfo> {
     Ok(info)
 }
 
-/// The current commit (short hash) and whether tracked files have uncommitted changes.
+/// The current commit (short hash) and whether tracked files outside `validation/` have
+/// uncommitted changes (the campaign writes its outputs there, so those are not the code's).
 pub(crate) fn git_state() -> (String, bool) {
     let run = |args: &[&str]| {
         std::process::Command::new("git")
@@ -357,7 +358,9 @@ pub(crate) fn git_state() -> (String, bool) {
     };
     match run(&["rev-parse", "--short", "HEAD"]) {
         Some(commit) => {
-            let dirty = run(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty());
+            let dirty =
+                run(&["status", "--porcelain", "--untracked-files=no", "--", ":(top)", ":(top,exclude)validation"])
+                    .is_some_and(|s| !s.is_empty());
             (commit, dirty)
         }
         None => ("unknown".into(), false),

@@ -737,11 +737,17 @@ pub fn write_report(root: &Path, preset: Preset) -> Result<Report> {
                 |v| v > 0.0,
             ));
         }
-        let tmax = bag.value(|r| r.nums("max_tension_n_per_m").into_iter().reduce(f64::max));
+        // Over the pressures every run has, so that the engines are compared on the same set.
+        let shared: Vec<f64> = confining
+            .iter()
+            .copied()
+            .filter(|p| bag.runs().all(|(_, r)| r.nums("confining_kpa").contains(p)))
+            .collect();
+        let tmax = bag.value(|r| shared.iter().filter_map(|&p| at(r, "max_tension_n_per_m", p)).reduce(f64::max));
         let t0 = bag.runs().next().and_then(|(_, r)| r.num(&["tensile_strength_n_per_m"])).unwrap_or(f64::NAN);
         checks.push(Check::new(
             "B3",
-            "largest bond tension at breakage (N/m)",
+            format!("largest bond tension at breakage, sigma2 = {} kPa (N/m)", fmt_list(&shared, 0)),
             format!("{t0}"),
             tmax,
             2,
