@@ -979,3 +979,58 @@ pub const FIGURES: [&str; 8] = [
     "fig9_strength.png",
     "fig10_tension.png",
 ];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Writes a soilbag run of `engine` with only the summary fields B3 reads.
+    fn fake_soilbag_run(root: &Path, engine: EngineKind, confining: &[f64], tension: &[f64]) {
+        let dir = run_dir(root, Preset::Paper, LabTest::Soilbag, engine);
+        std::fs::create_dir_all(&dir).unwrap();
+        let info = RunInfo {
+            test: "soilbag".into(),
+            engine: engine.name().into(),
+            preset: "paper".into(),
+            commit: "test".into(),
+            dirty: false,
+            finished_utc: String::new(),
+            wall_seconds: 0.0,
+            command: String::new(),
+        };
+        std::fs::write(dir.join("run.json"), serde_json::to_string(&info).unwrap()).unwrap();
+        let summary = serde_json::json!({
+            "confining_kpa": confining,
+            "max_tension_n_per_m": tension,
+            "tensile_strength_n_per_m": 400.0,
+            "sigma1_at_break_kpa": confining.iter().map(|p| 2.0 * p + 30.0).collect::<Vec<_>>(),
+            "theory_sigma1_kpa": confining.iter().map(|p| 2.0 * p + 20.0).collect::<Vec<_>>(),
+            "axial_strain_at_break": vec![0.1; confining.len()],
+            "broke": vec![true; confining.len()],
+            "phi_deg_used": 15.84,
+        });
+        std::fs::write(dir.join("summary.json"), summary.to_string()).unwrap();
+        // The curves the figures draw.
+        for p in confining {
+            let csv = "axial_strain,sigma1_kpa,sigma2_kpa,deviator_kpa,max_tension_n_per_m,broken_bonds\n\
+                       0,50,50,0,0,0\n0.1,90,50,20,400,1\n";
+            std::fs::write(dir.join(format!("soilbag_{p}kpa.csv")), csv).unwrap();
+            let tension = "position_m,tension_n_per_m_at_strain_0.100\n0,300\n0.01,400\n";
+            std::fs::write(dir.join(format!("tension_{p}kpa.csv")), tension).unwrap();
+        }
+    }
+
+    #[test]
+    fn bond_tension_is_compared_over_the_pressures_both_engines_ran() {
+        let root = std::env::temp_dir().join(format!("soilbag_report_b3_{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        // The reference engine's extra pressure carries a larger tension that must not enter.
+        fake_soilbag_run(&root, EngineKind::Reference, &[25.0, 50.0], &[420.0, 400.0]);
+        fake_soilbag_run(&root, EngineKind::Rapier, &[50.0], &[400.0]);
+        let report = write_report(&root, Preset::Paper).unwrap();
+        let b3 = report.checks.iter().find(|c| c.id == "B3").unwrap();
+        assert_eq!(b3.values, [Some(400.0), Some(400.0)]);
+        assert!(b3.what.contains("sigma2 = 50 kPa"), "{}", b3.what);
+        let _ = std::fs::remove_dir_all(&root);
+    }
+}
