@@ -320,17 +320,11 @@ pub fn merge_soilbag_runs(root: &Path, parts: &[PathBuf]) -> Result<RunInfo> {
         .and_then(|v| v.get("phi_deg").and_then(|p| p.as_f64()));
     let refs: Vec<&Path> = dirs.iter().map(|d| d.as_path()).collect();
     let merged = merge_soilbag_outputs(&refs, &dest, phi.map(|p| (p, "measured")))?;
-    let mut commits: Vec<&str> = Vec::new();
-    for i in &infos {
-        if !commits.contains(&i.commit.as_str()) {
-            commits.push(&i.commit);
-        }
-    }
     let info = RunInfo {
         test: LabTest::Soilbag.name().into(),
         engine: engine.name().into(),
         preset: preset.name().into(),
-        commit: commits.join(" + "),
+        commit: merged_commits(infos.iter().map(|i| i.commit.as_str())),
         dirty: infos.iter().any(|i| i.dirty),
         finished_utc: infos.iter().map(|i| i.finished_utc.clone()).max().unwrap_or_default(),
         wall_seconds: infos.iter().map(|i| i.wall_seconds).sum(),
@@ -343,6 +337,19 @@ pub fn merge_soilbag_runs(root: &Path, parts: &[PathBuf]) -> Result<RunInfo> {
     };
     write_json(dest.join("run.json"), &info)?;
     Ok(info)
+}
+
+/// The commits of merged parts, each once, in order of first appearance. A part that is
+/// itself a merge records a `" + "` list, which is split so that a commit it shares with
+/// another part is not repeated.
+fn merged_commits<'a>(parts: impl Iterator<Item = &'a str>) -> String {
+    let mut commits: Vec<&str> = Vec::new();
+    for c in parts.flat_map(|c| c.split(" + ")) {
+        if !commits.contains(&c) {
+            commits.push(c);
+        }
+    }
+    commits.join(" + ")
 }
 
 /// The current commit (short hash) and whether tracked files outside `validation/` have
@@ -394,6 +401,13 @@ mod tests {
             assert_eq!(LabTest::parse(t.name()).unwrap(), t);
         }
         assert!(LabTest::parse("triaxial").is_err());
+    }
+
+    #[test]
+    fn merged_commits_are_listed_once_each() {
+        let parts = ["6fee27a + b91f4db", "b91f4db", "b91f4db + 104ae16"];
+        assert_eq!(merged_commits(parts.into_iter()), "6fee27a + b91f4db + 104ae16");
+        assert_eq!(merged_commits(["e78588a"].into_iter()), "e78588a");
     }
 
     #[test]
