@@ -75,7 +75,7 @@ fn packing_scene(path: &str) -> Model {
 
 /// Loads a specimen as the biaxial tests do: ends moving in at the standard strain rate,
 /// sides on the servo at 50 kPa (`servo_stiffness`: the soilbag test's gain override).
-fn load_biaxial(m: &mut Model, servo_stiffness: Option<f64>) {
+fn load_biaxial(m: &mut Model, servo_stiffness_per_length: Option<f64>) {
     let l = Loading::standard();
     m.settings.local_damping = l.local_damping;
     let h = m.walls[TOP].a.y - m.walls[BOTTOM].a.y;
@@ -84,7 +84,7 @@ fn load_biaxial(m: &mut Model, servo_stiffness: Option<f64>) {
     m.walls[BOTTOM].control = WallControl::Velocity(vec2(0.0, v));
     for w in [LEFT, RIGHT] {
         let mut s = Servo::new(50e3, l.servo_alpha, l.servo_max_speed);
-        s.stiffness = servo_stiffness;
+        s.stiffness_per_length = servo_stiffness_per_length;
         m.walls[w].control = WallControl::Servo(s);
     }
 }
@@ -101,8 +101,7 @@ fn soilbag_scene() -> Model {
     let cfg = SoilbagConfig::paper(EngineKind::Reference);
     let built = build_soilbag(&cfg, 50e3).unwrap_or_else(|e| fail(&e.to_string()));
     let mut m = built.model;
-    let span = m.walls[TOP].a.y - m.walls[BOTTOM].a.y;
-    load_biaxial(&mut m, Some(cfg.soil.wall.kn * span / built.mean_diameter));
+    load_biaxial(&mut m, Some(cfg.soil.wall.kn / built.mean_diameter));
     m
 }
 

@@ -22,7 +22,7 @@ use soilbag::cli::{fail, Args};
 use soilbag::lab::soil_biaxial::consolidate;
 use soilbag::lab::soilbag::{build_soilbag, SoilbagConfig};
 use soilbag::lab::theory;
-use soilbag::model::{Servo, WallControl};
+use soilbag::model::WallControl;
 use soilbag::plot::LinePlot;
 use soilbag::render::{self, Anchor, Prim, Scene, Style, View};
 use soilbag::{vec2, Engine, EngineKind};
@@ -59,20 +59,12 @@ fn config(p: &Params) -> SoilbagConfig {
     c
 }
 
-/// The side walls' servo, as the lab test sets it: with a bag, the gain uses the soil's
-/// stiffness behind it (about one grain contact per grain diameter of wall).
-fn servo(cfg: &SoilbagConfig, stiffness_per_length: Option<f64>, span: f64, target: f64) -> WallControl {
-    let mut s = Servo::new(target, cfg.loading.servo_alpha, cfg.loading.servo_max_speed);
-    s.stiffness = stiffness_per_length.map(|k| k * span);
-    WallControl::Servo(s)
-}
-
 /// A built specimen under load.
 struct Sim {
     engine: Box<dyn Engine>,
     cfg: SoilbagConfig,
     h0: f64,
-    servo_stiffness: Option<f64>,
+    mean_diameter: f64,
     curve: Vec<(f64, f64)>,
     first_break: Option<(f64, f64)>,
     view: View,
@@ -86,15 +78,14 @@ impl Sim {
         let sigma2 = p.confining_kpa * 1e3;
         let built = build_soilbag(&cfg, sigma2)?;
         let mut engine = cfg.engine.build(&built.model)?;
-        let servo_stiffness = cfg.with_bag.then(|| cfg.soil.wall.kn / built.mean_diameter);
-        let servos =
-            [BOTTOM, TOP, LEFT, RIGHT].map(|w| (w, servo(&cfg, servo_stiffness, engine.world().wall_span(w), sigma2)));
+        let mean_diameter = built.mean_diameter;
+        let servos = [BOTTOM, TOP, LEFT, RIGHT].map(|w| (w, cfg.servo(sigma2, mean_diameter)));
         consolidate(engine.as_mut(), &cfg.loading, sigma2, &servos)?;
         let h0 = engine.world().wall_span(LEFT);
         let extent = Scene::from_world(engine.world(), "").extent();
         let view = extent.map(|e| e.padded(0.3, 0.1)).unwrap_or(View { lo: vec2(0.0, 0.0), hi: vec2(1.0, 1.0) });
         let mut sim =
-            Sim { engine, cfg, h0, servo_stiffness, curve: Vec::new(), first_break: None, view, sigma: (0.0, 0.0) };
+            Sim { engine, cfg, h0, mean_diameter, curve: Vec::new(), first_break: None, view, sigma: (0.0, 0.0) };
         sim.sigma = sim.stresses();
         sim.curve.push((0.0, sim.sigma.0));
         Ok(sim)
@@ -117,9 +108,14 @@ impl Sim {
     fn load(&mut self, p: &Params, steps: u64) -> soilbag::Result<()> {
         let v = 0.5 * self.cfg.loading.strain_rate * self.h0;
         let sigma2 = p.confining_kpa * 1e3;
+        // A new target only when the slider moved: setting a servo starts its integral anew.
+        let servo = self.cfg.servo(sigma2, self.mean_diameter);
         for w in [LEFT, RIGHT] {
-            let c = servo(&self.cfg, self.servo_stiffness, self.engine.world().wall_span(w), sigma2);
-            self.engine.world_mut().set_wall_control(w, c);
+            let same =
+                matches!(self.engine.world().walls[w].control, WallControl::Servo(s) if s.target_stress == sigma2);
+            if !same {
+                self.engine.world_mut().set_wall_control(w, servo);
+            }
         }
         let world = self.engine.world_mut();
         world.set_wall_control(TOP, WallControl::Velocity(vec2(0.0, -v)));

@@ -39,10 +39,27 @@ impl CsvLog {
     /// Creates `path` with the header `columns`.
     pub fn create(path: impl AsRef<Path>, columns: &[&str]) -> Result<CsvLog> {
         let path = path.as_ref().to_path_buf();
-        let mut writer = csv::Writer::from_path(&path).map_err(|e| Error::io(&path, e))?;
+        // The header is written here, so csv must not write one of its own on `serialize`.
+        let mut writer =
+            csv::WriterBuilder::new().has_headers(false).from_path(&path).map_err(|e| Error::io(&path, e))?;
         writer.write_record(columns).map_err(|e| Error::io(&path, e))?;
         writer.flush().map_err(|e| Error::io(&path, e))?;
         Ok(CsvLog { path, writer, columns: columns.len() })
+    }
+
+    /// Creates `path` for rows of `T`, with `T`'s field names as the header; write them with
+    /// [`CsvLog::serialize`], which keeps every float's shortest exact form and writes
+    /// counts as integers.
+    pub fn for_rows<T: serde::Serialize + Default>(path: impl AsRef<Path>) -> Result<CsvLog> {
+        let header = csv_header::<T>(path.as_ref())?;
+        let refs: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
+        CsvLog::create(path, &refs)
+    }
+
+    /// Appends one row of a type with named fields and flushes it.
+    pub fn serialize<T: serde::Serialize>(&mut self, row: &T) -> Result<()> {
+        self.writer.serialize(row).map_err(|e| Error::io(&self.path, e))?;
+        self.writer.flush().map_err(|e| Error::io(&self.path, e))
     }
 
     /// Appends one row of numbers and flushes it.
@@ -51,6 +68,26 @@ impl CsvLog {
         self.writer.write_record(values.iter().map(|v| format!("{v:e}"))).map_err(|e| Error::io(&self.path, e))?;
         self.writer.flush().map_err(|e| Error::io(&self.path, e))
     }
+}
+
+/// The field names of `T` as csv's serde support writes them (`path` names the file for a
+/// message).
+fn csv_header<T: serde::Serialize + Default>(path: &Path) -> Result<Vec<String>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.serialize(T::default()).map_err(|e| Error::io(path, e))?;
+    let bytes = w.into_inner().map_err(|e| Error::io(path, e.into_error()))?;
+    let mut r = csv::Reader::from_reader(bytes.as_slice());
+    let header = r.headers().map_err(|e| Error::io(path, e))?;
+    Ok(header.iter().map(|s| s.to_string()).collect())
+}
+
+/// Writes a whole table of rows of `T` at once, `T`'s field names as the header.
+pub fn write_rows<T: serde::Serialize + Default>(path: impl AsRef<Path>, rows: &[T]) -> Result<()> {
+    let mut log = CsvLog::for_rows::<T>(path)?;
+    for r in rows {
+        log.serialize(r)?;
+    }
+    Ok(())
 }
 
 /// Writes a whole table at once.

@@ -1,4 +1,4 @@
-//! The soilbag biaxial test at the quick preset (SPEC §4.4).
+//! The soilbag biaxial test at the quick preset (docs/MODEL.md §4.4).
 
 use soilbag::lab::soilbag::{run_soilbag, SoilbagConfig};
 use soilbag::EngineKind;
@@ -7,9 +7,7 @@ use soilbag::EngineKind;
 fn the_bag_breaks_at_its_strength_and_makes_the_soil_stronger() {
     let mut cfg = SoilbagConfig::quick(EngineKind::Reference);
     cfg.quiet = true;
-    let mut plain = cfg.clone();
-    plain.with_bag = false;
-    plain.max_strain = 0.15;
+    let plain = soilbag::lab::soilbag::run::contrast_of(&cfg);
     let (bagged, nobag) = std::thread::scope(|s| {
         let a = s.spawn(|| run_soilbag(&cfg, None).unwrap());
         let b = s.spawn(|| run_soilbag(&plain, None).unwrap());
@@ -18,6 +16,16 @@ fn the_bag_breaks_at_its_strength_and_makes_the_soil_stronger() {
     let c = &bagged.curves[0];
     let strength = cfg.bond.tensile_strength;
     assert!(c.broke, "the bag did not break by strain {}", cfg.max_strain);
+    // The filling: only grains at the four rounded corners are left out, the soil in the bag
+    // is at the preset's porosity when compression starts, and the unbagged contrast has the
+    // very same grains.
+    assert!(c.n_left_out <= 8, "{} grains left out", c.n_left_out);
+    let in_bag = c.start().porosity;
+    assert!((in_bag - cfg.soil.porosity).abs() < 0.005, "porosity in the bag {in_bag}, meant {}", cfg.soil.porosity);
+    assert_eq!(nobag.curves[0].n_soil, c.n_soil);
+    assert_eq!(nobag.curves[0].n_left_out, c.n_left_out);
+    // The servo holds the side stress within 2% from the start of compression to the break.
+    assert!(c.sigma2_max_deviation < 0.02, "sigma2 off its target by {}", c.sigma2_max_deviation);
     // No bond breaks before the tension reaches the strength.
     for r in c.records.iter().filter(|r| r.broken_bonds == 0) {
         assert!(r.max_tension_n_per_m <= strength, "tension {} before any break", r.max_tension_n_per_m);
@@ -30,17 +38,32 @@ fn the_bag_breaks_at_its_strength_and_makes_the_soil_stronger() {
     let mean = at_break.tension.iter().sum::<f64>() / at_break.tension.len() as f64;
     let min = at_break.tension.iter().cloned().fold(f64::INFINITY, f64::min);
     assert!(mean < 0.95 * max && min < 0.7 * max, "tension nearly uniform: min {min}, mean {mean}, max {max}");
+    // The record at the break has the same mean tension as the snapshot (but for the bond
+    // that broke, counted at its breaking force in the snapshot).
+    assert!((c.at_break.mean_tension_n_per_m - mean).abs() < 0.01 * mean);
+    // The bag flattens: wider and lower than built at the break.
+    assert!(c.at_break.bag_b_m > 1.1 * cfg.bag_b && c.at_break.bag_h_m < 0.9 * cfg.bag_h, "{:?}", c.at_break);
+    // The strength is the mean over the window before the break: below the peak, above
+    // the soil's own strength.
+    assert!(c.sigma1_at_break_kpa <= c.sigma1_peak_kpa);
     // sigma1 drops after the break.
     let after = c.records.last().unwrap();
     assert!(
-        after.broken_bonds > 0 && after.sigma1_kpa < 0.95 * c.sigma1_at_break_kpa,
-        "sigma1 {} after, {} at break",
+        after.broken_bonds > 0 && after.sigma1_kpa < 0.95 * c.sigma1_peak_kpa,
+        "sigma1 {} after, {} at the peak",
         after.sigma1_kpa,
-        c.sigma1_at_break_kpa
+        c.sigma1_peak_kpa
     );
     // The bag adds strength: sigma1 at breakage beats the same soil's peak without a bag.
-    let nobag_peak = nobag.curves[0].records.iter().map(|r| r.sigma1_kpa).fold(0.0, f64::max);
+    let nobag_peak = nobag.curves[0].sigma1_peak_kpa;
     assert!(c.sigma1_at_break_kpa > nobag_peak, "bagged {} kPa, no bag {} kPa", c.sigma1_at_break_kpa, nobag_peak);
+    // Equilibrium of the halves cut at the middle: with the bag's tension added, the soil
+    // inside mobilises a stress ratio of a frictional soil (Kp of 10-35 degrees), not the
+    // far larger sigma1/sigma2 of the bagged specimen seen from outside.
+    let k = c.at_break.mobilised_k;
+    let outside = c.at_break.sigma1_kpa / c.at_break.sigma2_kpa;
+    let kp = |phi: f64| soilbag::lab::theory::kp(phi);
+    assert!(k > kp(10.0) && k < kp(35.0) && k < outside, "mobilised K {k}, sigma1/sigma2 {outside}");
 }
 
 /// A campaign run one pressure at a time and merged gives the summary and the files of the
@@ -57,6 +80,7 @@ fn pressures_run_apart_merge_into_one_campaign() {
     cfg.bag_h = 0.025;
     cfg.soil.porosity = 0.2;
     cfg.max_strain = 0.01;
+    cfg.strength_window = 0.005;
     let run = |pressures: &[f64], name: &str| {
         let dir = root.join(name);
         let mut c = cfg.clone();

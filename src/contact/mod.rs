@@ -118,6 +118,19 @@ pub fn local_damping(alpha: f64, f: f64, v: f64) -> f64 {
     }
 }
 
+/// The force `f` that [`local_damping`] turned into `damped` for velocity sign `v`: damping
+/// changes a force's size, never its sign (`alpha < 1`), so it can be undone.
+#[inline]
+pub fn undamped(alpha: f64, damped: f64, v: f64) -> f64 {
+    if v > 0.0 {
+        damped / (1.0 - alpha * damped.signum())
+    } else if v < 0.0 {
+        damped / (1.0 + alpha * damped.signum())
+    } else {
+        damped
+    }
+}
+
 /// The effective mass `m1 m2 / (m1 + m2)` of a pair.
 #[inline]
 pub fn effective_mass(m1: f64, m2: f64) -> f64 {
@@ -127,6 +140,16 @@ pub fn effective_mass(m1: f64, m2: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn damping_is_undone_exactly_enough() {
+        for f in [-3.0, -1e-9, 0.0, 2.5, 7e4] {
+            for v in [-1.0, 0.0, 1e-12, 4.0] {
+                let back = undamped(0.7, local_damping(0.7, f, v), v);
+                assert!((back - f).abs() <= 1e-15 * f.abs(), "f {f}, v {v}: {back}");
+            }
+        }
+    }
 
     const P: ContactParams = ContactParams { kn: 1e8, ks: 5e7, mu: 0.2, normal_damping: 0.0, shear_damping: 0.0 };
 

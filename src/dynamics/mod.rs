@@ -185,9 +185,10 @@ impl World {
         -self.wall_loads[w].force.dot(&self.walls[w].inward) / self.wall_span(w)
     }
 
-    /// Sets wall `w`'s control.
+    /// Sets wall `w`'s control; a servo starts with no integral.
     pub fn set_wall_control(&mut self, w: usize, control: WallControl) {
         self.walls[w].control = control;
+        self.walls[w].servo_integral = 0.0;
     }
 
     /// Applies the wall controls to the loads of this step and moves the walls by one step;
@@ -199,12 +200,24 @@ impl World {
                 WallControl::Fixed => Vec2::zeros(),
                 WallControl::Velocity(v) => v,
                 WallControl::Servo(s) => {
-                    let load = self.wall_loads[w];
-                    let kn_sum =
-                        if load.contacts > 0 { load.kn_sum } else { self.pairs.max_kn_of(self.walls[w].group) };
                     let area = self.wall_span(w);
-                    let gain = s.alpha * area / (kn_sum * dt);
-                    let speed = (gain * (self.wall_stress(w) - s.target_stress)).clamp(-s.max_speed, s.max_speed);
+                    let load = self.wall_loads[w];
+                    let k = match s.stiffness_per_length {
+                        Some(k) => k * area,
+                        None if load.contacts > 0 => load.kn_sum,
+                        None => self.pairs.max_kn_of(self.walls[w].group),
+                    };
+                    let gain = s.alpha * area / (k * dt);
+                    let error = self.wall_stress(w) - s.target_stress;
+                    let wanted = match s.integral_time {
+                        Some(ti) => gain * (error + self.walls[w].servo_integral / ti),
+                        None => gain * error,
+                    };
+                    let speed = wanted.clamp(-s.max_speed, s.max_speed);
+                    // The integral stops while the speed is capped, so it cannot wind up.
+                    if s.integral_time.is_some() && speed == wanted {
+                        self.walls[w].servo_integral += error * dt;
+                    }
                     // Too much stress: move out, along -inward.
                     -speed * self.walls[w].inward
                 }
@@ -294,6 +307,32 @@ impl World {
             }
         }
         e
+    }
+
+    /// The unbalanced-force ratio: the mean size of the disks' net force without damping
+    /// over the mean size of the contact forces (disk-disk and disk-wall), after a step; zero
+    /// without contacts. Near zero at equilibrium, it tells a quasi-static state. The net
+    /// force is the stored damped force with the damping undone, at the velocity the damping
+    /// saw (`v - f dt / m`); prescribed degrees of freedom carry reactions and are left out.
+    pub fn unbalanced_force_ratio(&self) -> f64 {
+        let p = &self.particles;
+        let (alpha, dt) = (self.settings.local_damping, self.dt());
+        let net: f64 = (0..p.len())
+            .map(|i| {
+                let (f, fix) = (self.force[i], p.fixity[i]);
+                let before = p.vel[i] - f * (dt / p.mass[i]);
+                let fx = if fix.x { 0.0 } else { crate::contact::undamped(alpha, f.x, before.x) };
+                let fy = if fix.y { 0.0 } else { crate::contact::undamped(alpha, f.y, before.y) };
+                fx.hypot(fy)
+            })
+            .sum();
+        let stores = [&self.contacts, &self.wall_contacts];
+        let contacts: usize = stores.iter().map(|s| s.len()).sum();
+        let force: f64 = stores.iter().flat_map(|s| s.fn_.iter().zip(&s.fs)).map(|(n, t)| n.hypot(*t)).sum();
+        if contacts == 0 || force == 0.0 {
+            return 0.0;
+        }
+        (net / p.len() as f64) / (force / contacts as f64)
     }
 
     /// Total linear momentum (kg m/s per metre).

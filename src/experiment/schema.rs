@@ -9,7 +9,7 @@ use crate::lab::bag::BagSpacing;
 use crate::lab::bag_friction::FrictionConfig;
 use crate::lab::bag_tensile::TensileConfig;
 use crate::lab::soil_biaxial::{BiaxialConfig, Loading};
-use crate::lab::soilbag::SoilbagConfig;
+use crate::lab::soilbag::{SoilPhi, SoilbagConfig};
 use crate::lab::specimen::{FractalGrading, SpecimenConfig};
 use crate::model::{BondParams, ContactParams};
 
@@ -147,6 +147,8 @@ pub struct LoadingSection {
     pub strain_rate: Option<f64>,
     pub servo_alpha: Option<f64>,
     pub servo_max_speed: Option<f64>,
+    /// Integral time of the servo (s); 0: proportional only.
+    pub servo_integral_time: Option<f64>,
     pub local_damping: Option<f64>,
     pub consolidation_tolerance: Option<f64>,
     pub max_consolidation_steps: Option<u64>,
@@ -214,9 +216,14 @@ pub struct SoilbagSection {
     pub loading: Option<LoadingSection>,
     pub max_strain: Option<f64>,
     pub post_break_strain: Option<f64>,
+    pub strength_window: Option<f64>,
     pub snapshot_strain: Option<f64>,
     pub density_scaling: Option<bool>,
+    /// Critical damping ratio of dashpots on every contact (0: none).
+    pub contact_damping: Option<f64>,
     pub phi_deg: Option<f64>,
+    /// The soil's friction angle per pressure, for the theory lines (b)-(d).
+    pub soil_phi: Option<Vec<SoilPhi>>,
     /// Also run the same soil without a bag, to 15% strain, for Fig. 8's contrast.
     pub contrast: Option<bool>,
 }
@@ -280,6 +287,9 @@ impl LoadingSection {
         set!(l.strain_rate, self.strain_rate);
         set!(l.servo_alpha, self.servo_alpha);
         set!(l.servo_max_speed, self.servo_max_speed);
+        if let Some(ti) = self.servo_integral_time {
+            l.servo_integral_time = (ti != 0.0).then_some(ti);
+        }
         set!(l.local_damping, self.local_damping);
         set!(l.consolidation_tolerance, self.consolidation_tolerance);
         set!(l.max_consolidation_steps, self.max_consolidation_steps);
@@ -360,8 +370,11 @@ impl SoilbagSection {
         }
         set!(c.max_strain, self.max_strain);
         set!(c.post_break_strain, self.post_break_strain);
+        set!(c.strength_window, self.strength_window);
         set!(c.snapshot_strain, self.snapshot_strain);
         set!(c.density_scaling, self.density_scaling);
+        set!(c.contact_damping, self.contact_damping);
         set!(c.phi_deg, self.phi_deg);
+        set!(c.soil_phi, self.soil_phi);
     }
 }

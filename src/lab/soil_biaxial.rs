@@ -33,6 +33,10 @@ pub struct Loading {
     pub servo_alpha: f64,
     /// Largest servo wall speed (m/s).
     pub servo_max_speed: f64,
+    /// Integral time of the servo (s), which removes a proportional servo's lag behind a
+    /// wall that must keep moving; `None`: proportional only, as in PFC.
+    #[serde(default)]
+    pub servo_integral_time: Option<f64>,
     /// Local damping coefficient.
     pub local_damping: f64,
     /// Consolidation ends when every wall stress is within this fraction of the target.
@@ -53,6 +57,7 @@ impl Loading {
             strain_rate: 0.1,
             servo_alpha: 0.9,
             servo_max_speed: 0.05,
+            servo_integral_time: None,
             local_damping: paper::LOCAL_DAMPING,
             consolidation_tolerance: 0.01,
             max_consolidation_steps: 400_000,
@@ -67,6 +72,9 @@ impl Loading {
             return Err(Error::invalid("loading.servo_alpha", self.servo_alpha, "0 < alpha <= 1"));
         }
         check_positive("loading.servo_max_speed", self.servo_max_speed)?;
+        if let Some(ti) = self.servo_integral_time {
+            check_positive("loading.servo_integral_time", ti)?;
+        }
         if !(self.local_damping >= 0.0 && self.local_damping < 1.0) {
             return Err(Error::invalid("loading.local_damping", self.local_damping, "0 <= alpha < 1"));
         }
@@ -76,7 +84,9 @@ impl Loading {
 
     /// Servo control holding `target` (Pa).
     pub fn servo(&self, target: f64) -> WallControl {
-        WallControl::Servo(Servo::new(target, self.servo_alpha, self.servo_max_speed))
+        let mut s = Servo::new(target, self.servo_alpha, self.servo_max_speed);
+        s.integral_time = self.servo_integral_time;
+        WallControl::Servo(s)
     }
 }
 

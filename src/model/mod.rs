@@ -264,8 +264,11 @@ impl Model {
                     return Err(Error::invalid(format!("walls[{k}].servo.alpha"), s.alpha, "0 < alpha <= 1"));
                 }
                 check_positive(format!("walls[{k}].servo.max_speed"), s.max_speed)?;
-                if let Some(k_s) = s.stiffness {
-                    check_positive(format!("walls[{k}].servo.stiffness"), k_s)?;
+                if let Some(k_s) = s.stiffness_per_length {
+                    check_positive(format!("walls[{k}].servo.stiffness_per_length"), k_s)?;
+                }
+                if let Some(ti) = s.integral_time {
+                    check_positive(format!("walls[{k}].servo.integral_time"), ti)?;
                 }
             }
         }

@@ -97,6 +97,11 @@ impl ParticleSet {
 
     /// Total area of the disks (m^2 per metre of thickness).
     pub fn area(&self) -> f64 {
-        self.radius.iter().map(|r| std::f64::consts::PI * r * r).sum()
+        self.area_of(0..self.len())
+    }
+
+    /// Total area of disks `range` (m², per metre of thickness).
+    pub fn area_of(&self, range: std::ops::Range<usize>) -> f64 {
+        self.radius[range].iter().map(|r| std::f64::consts::PI * r * r).sum()
     }
 }

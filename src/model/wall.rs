@@ -16,9 +16,11 @@ pub enum WallControl {
     Servo(Servo),
 }
 
-/// Servo control: `v = G (sigma_measured - sigma_target)` away from the specimen, with
-/// `G = alpha A / (k dt)` and the speed capped (SPEC 4.1). `k` is the sum of the normal
-/// stiffnesses of the wall's contacts (`kn Nc`) unless `stiffness` overrides it.
+/// Servo control: `v = G (e + I / Ti)` away from the specimen, with the stress error
+/// `e = sigma_measured - sigma_target`, its time integral `I` (only with an integral time
+/// `Ti`) and PFC's gain `G = alpha A / (k dt)` (docs/MODEL.md §4.1), the speed capped.
+/// `k` is the sum of the normal stiffnesses of the wall's contacts (`kn Nc`) unless
+/// `stiffness_per_length` gives the stiffness the wall really meets.
 #[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Servo {
     /// Target compressive stress (Pa).
@@ -27,15 +29,20 @@ pub struct Servo {
     pub alpha: f64,
     /// Largest wall speed (m/s).
     pub max_speed: f64,
-    /// The stiffness the wall meets (N/m per metre), when the wall's own contacts overstate
-    /// it: a bag of many tiny disks on a wall sums to far more than the soil behind it offers.
-    pub stiffness: Option<f64>,
+    /// The stiffness the wall meets per metre of its span (N/m per metre of thickness and of
+    /// span), when the wall's own contacts overstate it: a bag of many tiny stiff disks on a
+    /// wall sums to far more than the soil behind it offers. `k` is this times the span.
+    pub stiffness_per_length: Option<f64>,
+    /// Integral time `Ti` (s) of a proportional-integral servo: a proportional servo whose
+    /// wall must keep moving (a dilating specimen, a widening bag) lags its target by
+    /// `v / G`; the integral removes that lag. `None`: proportional only, as in PFC.
+    pub integral_time: Option<f64>,
 }
 
 impl Servo {
-    /// A servo with the gain from the wall's contacts.
+    /// A proportional servo with the gain from the wall's contacts.
     pub fn new(target_stress: f64, alpha: f64, max_speed: f64) -> Self {
-        Servo { target_stress, alpha, max_speed, stiffness: None }
+        Servo { target_stress, alpha, max_speed, stiffness_per_length: None, integral_time: None }
     }
 }
 
@@ -71,6 +78,9 @@ pub struct Wall {
     pub span: Span,
     /// Its current velocity (m/s), set by the control each step.
     pub velocity: Vec2,
+    /// A servo's integral of its stress error over time (Pa s); zero for other controls.
+    #[serde(default)]
+    pub servo_integral: f64,
 }
 
 impl Wall {
@@ -85,6 +95,7 @@ impl Wall {
             control: WallControl::Fixed,
             span: Span::Own,
             velocity: Vec2::zeros(),
+            servo_integral: 0.0,
         }
     }
 

@@ -22,8 +22,9 @@ pub const ENGINE_TOLERANCE: f64 = 0.02;
 pub const PHI_TOLERANCE_DEG: f64 = 2.0;
 /// Allowed relative error of the strip's stiffness and strength.
 pub const BAG_TOLERANCE: f64 = 0.01;
-/// Allowed relative difference between the soilbag's DEM strength and the theory.
-pub const SOILBAG_THEORY_TOLERANCE: f64 = 0.10;
+/// Allowed relative difference between the soilbag's DEM strength at the first break and
+/// the theory's line (c): the soil test's phi at that pressure, B and H at the break.
+pub const SOILBAG_THEORY_TOLERANCE: f64 = 0.05;
 
 const ENGINES: [EngineKind; 2] = [EngineKind::Reference, EngineKind::Rapier];
 
@@ -704,17 +705,16 @@ pub fn write_report(root: &Path, preset: Preset) -> Result<Report> {
         };
         let start = checks.len();
         let mut quantities = Vec::new();
-        let phi_used = bag.runs().next().and_then(|(_, r)| r.num(&["phi_deg_used"])).unwrap_or(paper::PHI_DEG);
         for (k, &p) in confining.iter().enumerate() {
             let s1 = bag.value(|r| at(r, "sigma1_at_break_kpa", p));
-            let theory = bag.runs().find_map(|(_, r)| at(r, "theory_sigma1_kpa", p)).unwrap_or(f64::NAN);
+            let theory = bag.runs().find_map(|(_, r)| at(r, "theory_failure_geometry_kpa", p)).unwrap_or(f64::NAN);
             checks.push(Check::new(
                 &format!("B1.{}", k + 1),
-                format!("sigma1 at bag breakage, sigma2 = {p} kPa (kPa)"),
-                format!("theory {theory:.1} (phi {phi_used}°)"),
+                format!("sigma1 just before the first bond break, sigma2 = {p} kPa (kPa)"),
+                format!("theory (c) {theory:.1}: soil phi there, B x H at the break"),
                 s1,
                 1,
-                format!("within {:.0}% of theory", 100.0 * SOILBAG_THEORY_TOLERANCE),
+                format!("within {:.0}% of theory (c)", 100.0 * SOILBAG_THEORY_TOLERANCE),
                 |v| (v / theory - 1.0).abs() <= SOILBAG_THEORY_TOLERANCE,
             ));
             quantities.push(s1);

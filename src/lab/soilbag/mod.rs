@@ -1,0 +1,327 @@
+//! Biaxial compression of a soilbag (docs/MODEL.md §4.4, paper §4, Figs. 8-10): a closed bag
+//! of overlapping bonded disks filled with soil, between four frictionless walls; servo side
+//! walls hold the confining pressure while the top and bottom walls compress the bag at a
+//! constant rate until the bag breaks.
+//!
+//! The test in files of one job each: the configuration and presets here, the filling in
+//! [`build`], the compression and its records in [`run`], the summary, the theory lines and
+//! the merge of campaign folders in [`summary`], the CSV files and figures in [`figures`].
+
+pub mod build;
+pub mod figures;
+pub mod run;
+pub mod summary;
+
+pub use build::{build_soilbag, SoilbagModel};
+pub use figures::{merge_soilbag_outputs, write_soilbag_outputs};
+pub use run::{
+    run_soilbag, run_soilbag_pressure, run_soilbag_with_contrast, SoilbagCurve, SoilbagRecord, SoilbagResult,
+    TensionSnapshot,
+};
+pub use summary::{read_soilbag_summary, SoilbagSummary};
+
+use serde::{Deserialize, Serialize};
+
+use super::bag::{paper_bond, BagSpacing};
+use super::soil_biaxial::{BiaxialSummary, Loading};
+use super::specimen::SpecimenConfig;
+use crate::engine::EngineKind;
+use crate::error::{check_positive, Error, Result};
+use crate::lab::checkpoint::Checkpoints;
+use crate::lab::observe::Observers;
+use crate::model::{BondParams, ContactParams, GroupId, PairTable, Servo, WallControl};
+use crate::output::fingerprint;
+use crate::paper;
+
+/// Groups of a soilbag model.
+pub const SOIL: GroupId = GroupId(0);
+/// The bag's disks.
+pub const BAG: GroupId = GroupId(1);
+/// The walls.
+pub const WALL: GroupId = GroupId(2);
+
+/// The walls of a soilbag model, in the order [`crate::model::Model::add_box_walls`] makes them.
+pub(crate) const BOTTOM: usize = 0;
+pub(crate) const TOP: usize = 1;
+pub(crate) const LEFT: usize = 2;
+pub(crate) const RIGHT: usize = 3;
+
+/// The soil's friction angle at one confining pressure, from the soil biaxial test: what
+/// the theory lines (b)-(d) of Fig. 9 take at that pressure.
+#[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SoilPhi {
+    /// Confining pressure of the soil test (kPa).
+    pub confining_kpa: f64,
+    /// `asin(t/s)` of the residual state (degrees), as the paper takes the soil's strength.
+    pub residual_phi_deg: f64,
+    /// `asin(t/s)` at the peak of `t` (degrees), with `s = sigma2 + t` there.
+    pub peak_phi_deg: f64,
+}
+
+impl SoilPhi {
+    /// The friction angles per pressure of a soil biaxial test's summary.
+    pub fn from_biaxial(s: &BiaxialSummary) -> Vec<SoilPhi> {
+        (0..s.confining_kpa.len())
+            .map(|k| {
+                let (p, t_peak) = (s.confining_kpa[k], s.peak_deviator_kpa[k]);
+                SoilPhi {
+                    confining_kpa: p,
+                    residual_phi_deg: (s.final_deviator_kpa[k] / s.final_mean_kpa[k]).asin().to_degrees(),
+                    peak_phi_deg: (t_peak / (p + t_peak)).asin().to_degrees(),
+                }
+            })
+            .collect()
+    }
+
+    /// The angle (residual, or peak) at pressure `p` (kPa) from a table sorted by pressure:
+    /// linear between the tested pressures, the nearest one's outside them.
+    pub fn interpolate(table: &[SoilPhi], p: f64, peak: bool) -> Option<f64> {
+        let angle = |s: &SoilPhi| if peak { s.peak_phi_deg } else { s.residual_phi_deg };
+        let (first, last) = (table.first()?, table.last()?);
+        if p <= first.confining_kpa {
+            return Some(angle(first));
+        }
+        if p >= last.confining_kpa {
+            return Some(angle(last));
+        }
+        let k = table.windows(2).position(|w| p <= w[1].confining_kpa)?;
+        let (a, b) = (&table[k], &table[k + 1]);
+        let f = (p - a.confining_kpa) / (b.confining_kpa - a.confining_kpa);
+        Some(angle(a) + f * (angle(b) - angle(a)))
+    }
+}
+
+/// A soilbag campaign.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SoilbagConfig {
+    /// Preset name, for outputs.
+    pub preset: String,
+    /// Bag width B (m), outside to outside.
+    pub bag_b: f64,
+    /// Bag height H (m).
+    pub bag_h: f64,
+    /// Radius of the bag's rounded corners (m), at the disks' centre line.
+    pub corner_radius: f64,
+    /// Radius of the bag disks (m).
+    pub bag_disk_radius: f64,
+    /// Spacing of the bag disks.
+    pub bag_spacing: BagSpacing,
+    /// The bag's bonds.
+    pub bond: BondParams,
+    /// False runs the same soil without a bag, for contrast.
+    pub with_bag: bool,
+    /// The soil (its width and height are set from the bag).
+    pub soil: SpecimenConfig,
+    /// Confining pressures (kPa).
+    pub confining_kpa: Vec<f64>,
+    /// Loading settings.
+    pub loading: Loading,
+    /// Give up if the bag has not broken by this axial strain (also the end without a bag).
+    pub max_strain: f64,
+    /// After the first break, compress until sigma1 has dropped by
+    /// [`run::POST_BREAK_DROP`], or at most this much more strain (the release travels
+    /// round the bag at the bag's wave speed).
+    pub post_break_strain: f64,
+    /// The strength is sigma1 averaged over this much axial strain just before the first
+    /// bond breaks (one record alone is too noisy).
+    #[serde(default = "default_strength_window")]
+    pub strength_window: f64,
+    /// Tension around the bag is saved every this much axial strain.
+    pub snapshot_strain: f64,
+    /// Scale the bag disks' masses so that the soil's time step is stable.
+    pub density_scaling: bool,
+    /// Critical damping ratio of viscous dashpots on every contact, normal and shear (0:
+    /// none, the paper's model; with local damping off, the setting other codes share).
+    #[serde(default)]
+    pub contact_damping: f64,
+    /// Friction angle of the paper's theory line (degrees): line (a).
+    pub phi_deg: f64,
+    /// The soil's friction angle per pressure from this project's soil test, for the theory
+    /// lines (b)-(d); empty: `phi_deg` at every pressure.
+    #[serde(default)]
+    pub soil_phi: Vec<SoilPhi>,
+    /// Engine.
+    pub engine: EngineKind,
+    /// Run the pressures in parallel threads.
+    pub parallel: bool,
+    /// No progress lines.
+    pub quiet: bool,
+    /// Observers of the running test (pictures, VTK, checkpoints); not serialized.
+    #[serde(skip)]
+    pub observers: Observers,
+    /// Where the compressions checkpoint to and resume from; not serialized.
+    #[serde(skip)]
+    pub checkpoints: Checkpoints,
+}
+
+fn default_strength_window() -> f64 {
+    0.01
+}
+
+/// Integral time of the paper soilbag's servo (s), 0.0005 of axial strain at its rate:
+/// long against the hundreds of steps the wall stress needs to answer a wall move (so the
+/// servo does not oscillate: 2,900 steps here), short against a record (0.0025 of strain),
+/// so the lag of a proportional servo is gone within one.
+pub const SERVO_INTEGRAL_TIME: f64 = 5e-3;
+
+impl SoilbagConfig {
+    /// The paper's soilbag: B = 0.2 m, H = 0.1 m, 0.2 mm overlapping bag disks, 400 N/m,
+    /// the soil of the soil biaxial test at porosity 0.16, at 50 kPa.
+    pub fn paper(engine: EngineKind) -> Self {
+        let mut loading = Loading::standard();
+        // The bag widens fast as it flattens: the side walls must be free to follow.
+        loading.servo_max_speed = 1.0;
+        loading.servo_integral_time = Some(SERVO_INTEGRAL_TIME);
+        loading.record_strain = 0.0025;
+        SoilbagConfig {
+            preset: "paper".into(),
+            bag_b: 0.2,
+            bag_h: 0.1,
+            corner_radius: 3e-3,
+            bag_disk_radius: 0.5 * paper::BAG_DIAMETER,
+            bag_spacing: BagSpacing::Overlapping,
+            bond: paper_bond(),
+            with_bag: true,
+            soil: SpecimenConfig::paper(),
+            confining_kpa: vec![50.0],
+            loading,
+            max_strain: 0.6,
+            post_break_strain: 0.1,
+            strength_window: default_strength_window(),
+            snapshot_strain: 0.01,
+            density_scaling: true,
+            contact_damping: 0.0,
+            phi_deg: paper::PHI_DEG,
+            soil_phi: Vec::new(),
+            engine,
+            parallel: true,
+            quiet: false,
+            observers: Observers::none(),
+            checkpoints: Checkpoints::none(),
+        }
+    }
+
+    /// A small, fast version for tests and demonstrations, not for numbers (it is loaded ten
+    /// times faster than the paper preset): B = 0.1 m, H = 0.05 m, bag disks of 0.5 mm (so a
+    /// stiffer strip, kn x spacing = 2500 N/m, that breaks at 16% stretch), porosity 0.17.
+    pub fn quick(engine: EngineKind) -> Self {
+        let mut c = Self::paper(engine);
+        c.preset = "quick".into();
+        c.bag_b = 0.1;
+        c.bag_h = 0.05;
+        c.bag_disk_radius = 0.25e-3;
+        c.soil.porosity = 0.17;
+        c.loading.strain_rate = 1.0;
+        // The same 0.0005 of axial strain as the paper preset's, at ten times the rate.
+        c.loading.servo_integral_time = Some(0.1 * SERVO_INTEGRAL_TIME);
+        c.loading.record_strain = 0.005;
+        c.strength_window = 0.02;
+        c.snapshot_strain = 0.02;
+        c
+    }
+
+    /// A fingerprint of everything that shapes the results but the pressures (64-bit FNV-1a
+    /// of the configuration as JSON), so runs of one configuration at other pressures can be
+    /// told from runs of another one.
+    pub fn fingerprint(&self) -> String {
+        let mut c = self.clone();
+        c.confining_kpa.clear();
+        c.parallel = true;
+        c.quiet = false;
+        fingerprint(&serde_json::to_string(&c).unwrap_or_default())
+    }
+
+    /// Checks the fields.
+    pub fn validate(&self) -> Result<()> {
+        check_positive("bag_b", self.bag_b)?;
+        check_positive("bag_h", self.bag_h)?;
+        check_positive("bag_disk_radius", self.bag_disk_radius)?;
+        check_positive("corner_radius", self.corner_radius)?;
+        if !(self.corner_radius < 0.5 * self.bag_h.min(self.bag_b)) {
+            return Err(Error::invalid("corner_radius", self.corner_radius, "less than half the bag's smaller side"));
+        }
+        if !(self.corner_radius > self.bag_disk_radius) {
+            return Err(Error::invalid(
+                "corner_radius",
+                self.corner_radius,
+                format!(
+                    "more than bag_disk_radius = {} (the bag's inner surface is rounded too)",
+                    self.bag_disk_radius
+                ),
+            ));
+        }
+        self.bond.validate("bond")?;
+        self.loading.validate()?;
+        if self.confining_kpa.is_empty() {
+            return Err(Error::invalid("confining_kpa", "[]", "at least one pressure"));
+        }
+        for (k, p) in self.confining_kpa.iter().enumerate() {
+            check_positive(format!("confining_kpa[{k}]"), *p)?;
+        }
+        if !(self.max_strain > 0.0 && self.max_strain < 0.9) {
+            return Err(Error::invalid("max_strain", self.max_strain, "0 < strain < 0.9"));
+        }
+        if !(self.strength_window > 0.0 && self.strength_window < self.max_strain) {
+            return Err(Error::invalid("strength_window", self.strength_window, "0 < window < max_strain"));
+        }
+        if !(self.contact_damping >= 0.0 && self.contact_damping < 1.0) {
+            return Err(Error::invalid("contact_damping", self.contact_damping, "0 <= ratio < 1"));
+        }
+        check_positive("snapshot_strain", self.snapshot_strain)?;
+        check_positive("phi_deg", self.phi_deg)?;
+        for (k, s) in self.soil_phi.iter().enumerate() {
+            check_positive(format!("soil_phi[{k}].confining_kpa"), s.confining_kpa)?;
+            check_positive(format!("soil_phi[{k}].residual_phi_deg"), s.residual_phi_deg)?;
+            check_positive(format!("soil_phi[{k}].peak_phi_deg"), s.peak_phi_deg)?;
+            if k > 0 && !(s.confining_kpa > self.soil_phi[k - 1].confining_kpa) {
+                return Err(Error::invalid(
+                    format!("soil_phi[{k}].confining_kpa"),
+                    s.confining_kpa,
+                    "pressures in ascending order, each once",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The pair table of Table 1 (soil, bag, wall).
+    pub fn pairs(&self) -> PairTable {
+        let mut t = PairTable::new(3);
+        let lin = |kn: f64, mu: f64| ContactParams::linear(kn, kn / paper::KN_OVER_KS, mu);
+        t.set(SOIL, SOIL, self.soil.soil);
+        t.set(BAG, BAG, lin(paper::BAG_KN, paper::BAG_MU));
+        t.set(BAG, SOIL, lin(paper::BAG_SOIL_KN, paper::BAG_MU));
+        t.set(BAG, WALL, lin(paper::BAG_WALL_KN, 0.0));
+        t.set(SOIL, WALL, self.soil.wall);
+        t.set(WALL, WALL, self.soil.wall);
+        if self.contact_damping > 0.0 {
+            for (a, b) in [(SOIL, SOIL), (BAG, BAG), (BAG, SOIL), (BAG, WALL), (SOIL, WALL), (WALL, WALL)] {
+                let mut c = *t.get(a, b);
+                (c.normal_damping, c.shear_damping) = (self.contact_damping, self.contact_damping);
+                t.set(a, b, c);
+            }
+        }
+        t
+    }
+
+    /// The servo of a wall holding `target` (Pa) on a specimen of mean grain diameter
+    /// `mean_diameter` (m). Behind a bag, the wall meets hundreds of stiff bag disks in series
+    /// with the softer soil: the gain takes the soil's stiffness, one soil-wall contact per
+    /// grain diameter of span, not the bag disks' `kn Nc`. Without a bag the wall's own
+    /// contacts are the soil's, as in the soil test.
+    pub fn servo(&self, target: f64, mean_diameter: f64) -> WallControl {
+        let l = &self.loading;
+        let mut s = Servo::new(target, l.servo_alpha, l.servo_max_speed);
+        if self.with_bag {
+            s.stiffness_per_length = Some(self.soil.wall.kn / mean_diameter);
+        }
+        s.integral_time = l.servo_integral_time;
+        WallControl::Servo(s)
+    }
+
+    /// The soil's friction angle at `p` (kPa) for the theory lines (b)-(d): from
+    /// `soil_phi` (residual, or `peak`), else `phi_deg`.
+    pub fn soil_phi_at(&self, p: f64, peak: bool) -> f64 {
+        SoilPhi::interpolate(&self.soil_phi, p, peak).unwrap_or(self.phi_deg)
+    }
+}

@@ -1,0 +1,550 @@
+//! The compression of a soilbag and what it records (docs/MODEL.md §4.4): consolidation of
+//! the bag to the confining pressure, then compression at a constant axial strain rate
+//! until the bag breaks, with records of everything the theory needs.
+
+use std::ops::Range;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::build::{build_soilbag, inner_area};
+use super::figures::write_soilbag_outputs;
+use super::{SoilbagConfig, BOTTOM, LEFT, RIGHT, TOP};
+use crate::dynamics::World;
+use crate::error::Result;
+use crate::lab::bag::Chain;
+use crate::lab::observe::Frame;
+use crate::lab::soil_biaxial::{consolidate, map_maybe_parallel};
+use crate::math::vec2;
+use crate::model::WallControl;
+use crate::output::{ensure_dir, CsvLog, Progress};
+
+/// After the first break the compression goes on until sigma1 has fallen this fraction
+/// below its peak (or `post_break_strain` more).
+pub const POST_BREAK_DROP: f64 = 0.1;
+
+/// The unbagged contrast is compressed to this axial strain.
+pub const CONTRAST_STRAIN: f64 = 0.15;
+
+/// One recorded point. The stresses are averaged over the steps since the previous record
+/// (the first record is the consolidated state at the start of compression); the geometry,
+/// the tensions, the porosity and the unbalanced force are those of the record's own step.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SoilbagRecord {
+    /// Compression step of the record.
+    pub step: u64,
+    /// Time since the start of compression (s).
+    pub time_s: f64,
+    /// Axial strain (compression positive) since the start of compression.
+    pub axial_strain: f64,
+    /// Major principal stress, the mean of the top and bottom walls (kPa).
+    pub sigma1_kpa: f64,
+    /// Minor principal stress, the mean of the side walls (kPa).
+    pub sigma2_kpa: f64,
+    /// `(sigma1 - sigma2) / 2` (kPa), the deviatoric stress as in the soil test.
+    pub deviator_kpa: f64,
+    /// Width of the specimen: the distance between the side walls (m), the bag's B.
+    pub bag_b_m: f64,
+    /// Height: the distance between the top and bottom walls (m), the bag's H.
+    pub bag_h_m: f64,
+    /// Porosity of the soil: grain area over the area inside the bag's inner surface
+    /// (without a bag, between the walls).
+    pub porosity: f64,
+    /// Mean tension of the intact bonds (N/m).
+    pub mean_tension_n_per_m: f64,
+    /// Smallest tension of an intact bond (N/m; negative in compression).
+    pub min_tension_n_per_m: f64,
+    /// Largest bond tension (N/m).
+    pub max_tension_n_per_m: f64,
+    /// Tension of the bond at the middle of the bottom side (N/m).
+    pub tension_bottom_n_per_m: f64,
+    /// ... of the right side (N/m).
+    pub tension_right_n_per_m: f64,
+    /// ... of the top side (N/m).
+    pub tension_top_n_per_m: f64,
+    /// ... of the left side (N/m).
+    pub tension_left_n_per_m: f64,
+    /// The stress ratio the soil inside mobilises, from the equilibrium of the two halves
+    /// cut at the bag's middle: `(sigma1 + (T_left + T_right)/B) / (sigma2 + (T_top +
+    /// T_bottom)/H)`; at failure the theory sets it to Kp.
+    pub mobilised_k: f64,
+    /// [`World::unbalanced_force_ratio`] at the record.
+    pub unbalanced_force_ratio: f64,
+    /// Bonds broken so far.
+    pub broken_bonds: usize,
+}
+
+impl SoilbagRecord {
+    /// The friction angle (degrees) of the mobilised K: `sin phi = (K - 1)/(K + 1)`.
+    pub fn mobilised_phi_deg(&self) -> f64 {
+        ((self.mobilised_k - 1.0) / (self.mobilised_k + 1.0)).asin().to_degrees()
+    }
+}
+
+/// The tension in every bond of the bag at one moment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TensionSnapshot {
+    /// Axial strain at the snapshot.
+    pub axial_strain: f64,
+    /// Tension of each bond (N/m; 0 if broken), in chain order.
+    pub tension: Vec<f64>,
+    /// Midpoint of each bond (m).
+    pub midpoints: Vec<(f64, f64)>,
+}
+
+/// The compression at one confining pressure.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SoilbagCurve {
+    /// Confining pressure (kPa).
+    pub confining_kpa: f64,
+    /// The curve.
+    pub records: Vec<SoilbagRecord>,
+    /// True if a bond broke.
+    pub broke: bool,
+    /// Axial strain at the first break (at the end if none broke).
+    pub axial_strain_at_break: f64,
+    /// The record at the step of the first break (the last record if none broke).
+    pub at_break: SoilbagRecord,
+    /// The strength: sigma1 averaged over `strength_window` of strain just before the first
+    /// break (kPa).
+    pub sigma1_at_break_kpa: f64,
+    /// sigma2 averaged over the same window (kPa).
+    pub sigma2_at_break_kpa: f64,
+    /// The peak of record-averaged sigma1 (kPa), at or after the first break.
+    pub sigma1_peak_kpa: f64,
+    /// Axial strain at the peak of sigma1.
+    pub axial_strain_at_peak: f64,
+    /// Largest relative deviation of record-averaged sigma2 from its target, from the start
+    /// of compression to the first break.
+    pub sigma2_max_deviation: f64,
+    /// Largest tension carried by a bond at a record or at the first break (N/m).
+    pub max_tension_n_per_m: f64,
+    /// Tension around the bag, every `snapshot_strain` and at the first break (last).
+    pub snapshots: Vec<TensionSnapshot>,
+    /// Position of the first break (m).
+    pub break_position: Option<(f64, f64)>,
+    /// Porosity of the soil as built, before the bag's consolidation.
+    pub porosity: f64,
+    /// Grains left out at the bag's rounded corners.
+    pub n_left_out: usize,
+    /// Number of soil disks.
+    pub n_soil: usize,
+    /// Number of bag disks.
+    pub n_bag: usize,
+    /// Time step (s).
+    pub dt: f64,
+    /// Disks made heavier by density scaling, and the largest factor.
+    pub density_scaling: Option<(usize, f64)>,
+    /// Inertial number of the compression.
+    pub inertial_number: f64,
+    /// Steps of compression.
+    pub steps: u64,
+    /// Wall-clock time of this run (s); a run resumed from a checkpoint counts from the resume.
+    pub wall_seconds: f64,
+}
+
+impl SoilbagCurve {
+    /// The consolidated state at the start of compression.
+    pub fn start(&self) -> SoilbagRecord {
+        self.records.first().copied().unwrap_or_default()
+    }
+}
+
+/// Where the bag is in a model, and what the records measure it with.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Built {
+    chain: Option<Chain>,
+    n_soil: usize,
+    n_left_out: usize,
+    porosity: f64,
+    mean_diameter: f64,
+    /// Area of the soil grains (m²).
+    soil_area: f64,
+    /// Radius of the bag disks (m).
+    bag_disk_radius: f64,
+}
+
+impl Built {
+    fn bonds(&self) -> Range<usize> {
+        self.chain.map(|c| c.bond_range()).unwrap_or(0..0)
+    }
+
+    /// The record of `w`'s present state with the stresses `sigma` (Pa) given.
+    fn record(&self, w: &World, step: u64, strain: f64, sigma1: f64, sigma2: f64) -> SoilbagRecord {
+        let (b, h) = (w.wall_span(TOP), w.wall_span(LEFT));
+        let mut r = SoilbagRecord {
+            step,
+            time_s: step as f64 * w.dt(),
+            axial_strain: strain,
+            sigma1_kpa: sigma1 / 1e3,
+            sigma2_kpa: sigma2 / 1e3,
+            deviator_kpa: 0.5 * (sigma1 - sigma2) / 1e3,
+            bag_b_m: b,
+            bag_h_m: h,
+            porosity: 1.0 - self.soil_area / (b * h),
+            mobilised_k: sigma1 / sigma2,
+            unbalanced_force_ratio: w.unbalanced_force_ratio(),
+            broken_bonds: w.bonds.breaks.len(),
+            ..SoilbagRecord::default()
+        };
+        let Some(chain) = self.chain else { return r };
+        let p = &w.particles;
+        r.porosity = 1.0 - self.soil_area / inner_area(&p.pos[chain.disks()], self.bag_disk_radius);
+        let centre = p.pos[chain.disks()].iter().fold(vec2(0.0, 0.0), |a, x| a + x) / chain.count as f64;
+        let (mut sum, mut intact) = (0.0, 0usize);
+        let (mut min, mut max) = (f64::INFINITY, 0.0f64);
+        // The bond nearest the vertical (bottom, top) or horizontal (right, left) line through
+        // the centre on each side: (distance off the line, tension).
+        let mut mid = [(f64::INFINITY, 0.0); 4];
+        for bond in self.bonds() {
+            let t = w.bonds.tension(bond);
+            max = max.max(t);
+            if !w.bonds.broken[bond] {
+                sum += t;
+                intact += 1;
+                min = min.min(t);
+            }
+            let m = 0.5 * (p.pos[w.bonds.i[bond] as usize] + p.pos[w.bonds.j[bond] as usize]) - centre;
+            let (side, off) = if m.y.abs() * r.bag_b_m > m.x.abs() * r.bag_h_m {
+                (if m.y < 0.0 { 0 } else { 2 }, m.x.abs())
+            } else {
+                (if m.x > 0.0 { 1 } else { 3 }, m.y.abs())
+            };
+            if off < mid[side].0 {
+                mid[side] = (off, t);
+            }
+        }
+        r.mean_tension_n_per_m = if intact > 0 { sum / intact as f64 } else { 0.0 };
+        r.min_tension_n_per_m = if intact > 0 { min } else { 0.0 };
+        r.max_tension_n_per_m = max;
+        [r.tension_bottom_n_per_m, r.tension_right_n_per_m, r.tension_top_n_per_m, r.tension_left_n_per_m] =
+            mid.map(|m| m.1);
+        let soil_yy = sigma1 + (r.tension_left_n_per_m + r.tension_right_n_per_m) / b;
+        let soil_xx = sigma2 + (r.tension_top_n_per_m + r.tension_bottom_n_per_m) / h;
+        r.mobilised_k = soil_yy / soil_xx;
+        r
+    }
+
+    fn snapshot(&self, w: &World, strain: f64) -> TensionSnapshot {
+        let p = &w.particles;
+        TensionSnapshot {
+            axial_strain: strain,
+            tension: self.bonds().map(|b| w.bonds.tension(b)).collect(),
+            midpoints: self
+                .bonds()
+                .map(|b| {
+                    let m = 0.5 * (p.pos[w.bonds.i[b] as usize] + p.pos[w.bonds.j[b] as usize]);
+                    (m.x, m.y)
+                })
+                .collect(),
+        }
+    }
+}
+
+/// The driver state of a compression at a record point, with which a checkpointed
+/// compression continues.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct CompressionState {
+    built: Built,
+    h0: f64,
+    records: Vec<SoilbagRecord>,
+    snapshots: Vec<TensionSnapshot>,
+    break_step: Option<u64>,
+    stop_step: u64,
+    peak_sigma1: f64,
+    /// Compression steps done.
+    k: u64,
+}
+
+/// sigma1 and sigma2 (kPa) averaged over the strain window `(end - window, end]` of the
+/// records, each record standing for the strain since the one before it.
+fn window_mean(records: &[SoilbagRecord], end: f64, window: f64) -> (f64, f64) {
+    let (mut s1, mut s2, mut weight) = (0.0, 0.0, 0.0);
+    for pair in records.windows(2) {
+        let (from, to) = (pair[0].axial_strain.max(end - window), pair[1].axial_strain.min(end));
+        if to > from {
+            s1 += pair[1].sigma1_kpa * (to - from);
+            s2 += pair[1].sigma2_kpa * (to - from);
+            weight += to - from;
+        }
+    }
+    if weight > 0.0 {
+        (s1 / weight, s2 / weight)
+    } else {
+        let r = records.last().copied().unwrap_or_default();
+        (r.sigma1_kpa, r.sigma2_kpa)
+    }
+}
+
+/// Runs one confining pressure; with `log`, the curve is written there as it goes. With
+/// checkpoints in `cfg`, it starts from the last checkpoint of this pressure if there is one.
+pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option<&Path>) -> Result<SoilbagCurve> {
+    let clock = std::time::Instant::now();
+    let sigma2 = confining_kpa * 1e3;
+    let case = format!("{}{confining_kpa}kpa", if cfg.with_bag { "" } else { "nobag_" });
+    let resumed = cfg.checkpoints.load::<CompressionState>("soilbag", &case)?;
+    let fresh = resumed.is_none();
+    let (mut e, st) = match resumed {
+        Some((world, st)) => (cfg.engine.resume(world), st),
+        None => {
+            let built = build_soilbag(cfg, sigma2)?;
+            let mut e = cfg.engine.build(&built.model)?;
+            let servos = [BOTTOM, TOP, LEFT, RIGHT].map(|w| (w, cfg.servo(sigma2, built.mean_diameter)));
+            consolidate(e.as_mut(), &cfg.loading, sigma2, &servos)?;
+            let w = e.world();
+            let h0 = w.wall_span(LEFT);
+            let info = Built {
+                chain: built.chain,
+                n_soil: built.n_soil,
+                n_left_out: built.n_left_out,
+                porosity: built.porosity,
+                mean_diameter: built.mean_diameter,
+                soil_area: w.particles.area_of(0..built.n_soil),
+                bag_disk_radius: cfg.bag_disk_radius,
+            };
+            let sigma = |a: usize, b: usize| 0.5 * (w.wall_stress(a) + w.wall_stress(b));
+            let start = info.record(w, 0, 0.0, sigma(TOP, BOTTOM), sigma(LEFT, RIGHT));
+            let st = CompressionState {
+                records: vec![start],
+                snapshots: vec![info.snapshot(w, 0.0)],
+                built: info,
+                h0,
+                break_step: None,
+                stop_step: 0,
+                peak_sigma1: 0.0,
+                k: 0,
+            };
+            let v = 0.5 * cfg.loading.strain_rate * h0;
+            e.world_mut().set_wall_control(TOP, WallControl::Velocity(vec2(0.0, -v)));
+            e.world_mut().set_wall_control(BOTTOM, WallControl::Velocity(vec2(0.0, v)));
+            (e, st)
+        }
+    };
+    let CompressionState {
+        built,
+        h0,
+        mut records,
+        mut snapshots,
+        mut break_step,
+        mut stop_step,
+        mut peak_sigma1,
+        k: done,
+    } = st;
+    let v = 0.5 * cfg.loading.strain_rate * h0;
+    let dt = e.world().dt();
+    let strain_per_step = 2.0 * v * dt / h0;
+    let record_steps = ((cfg.loading.record_strain / strain_per_step).round() as u64).max(1);
+    let snapshot_steps = ((cfg.snapshot_strain / strain_per_step).round() as u64).max(1);
+    let max_steps = (cfg.max_strain / strain_per_step).ceil() as u64;
+    if fresh {
+        stop_step = max_steps;
+    }
+    let mut csv = match log {
+        Some(p) => Some(CsvLog::for_rows::<SoilbagRecord>(p)?),
+        None => None,
+    };
+    if let Some(c) = csv.as_mut() {
+        for r in &records {
+            c.serialize(r)?;
+        }
+    }
+    let label =
+        format!("{} soilbag {confining_kpa} kPa{}", cfg.engine.name(), if cfg.with_bag { "" } else { " (no bag)" });
+    let mut progress = Progress::new(label, cfg.quiet);
+    progress.starting_at(records.last().map(|r| r.axial_strain / cfg.max_strain).unwrap_or(0.0));
+    if fresh {
+        let r = records[0];
+        cfg.observers.observe(&Frame {
+            test: "soilbag",
+            case: &case,
+            world: e.world(),
+            strain: 0.0,
+            sigma1_kpa: r.sigma1_kpa,
+            sigma2_kpa: r.sigma2_kpa,
+        })?;
+    }
+    let (mut s1, mut s2, mut n) = (0.0, 0.0, 0u64);
+    for k in done + 1..=max_steps {
+        e.step()?;
+        let w = e.world();
+        s1 += 0.5 * (w.wall_stress(TOP) + w.wall_stress(BOTTOM));
+        s2 += 0.5 * (w.wall_stress(LEFT) + w.wall_stress(RIGHT));
+        n += 1;
+        let strain = (h0 - w.wall_span(LEFT)) / h0;
+        let first_break = break_step.is_none() && !w.bonds.breaks.is_empty();
+        if first_break {
+            break_step = Some(k);
+            stop_step = (k + (cfg.post_break_strain / strain_per_step).ceil() as u64).min(max_steps);
+            // The tension at breakage: this step's forces, with the bonds that just broke at
+            // the force that broke them.
+            let mut at_break = built.snapshot(w, strain);
+            for b in &w.bonds.breaks {
+                if let Some(k) = built.bonds().position(|x| x == b.bond) {
+                    at_break.tension[k] = -b.normal_force;
+                }
+            }
+            snapshots.push(at_break);
+        }
+        // A record at the first break too, so the strength's window ends on it.
+        let recorded = k % record_steps == 0 || k == stop_step || first_break;
+        if recorded {
+            let rec = built.record(w, k, strain, s1 / n as f64, s2 / n as f64);
+            if let Some(c) = csv.as_mut() {
+                c.serialize(&rec)?;
+            }
+            records.push(rec);
+            (s1, s2, n) = (0.0, 0.0, 0);
+            cfg.observers.observe(&Frame {
+                test: "soilbag",
+                case: &case,
+                world: w,
+                strain,
+                sigma1_kpa: rec.sigma1_kpa,
+                sigma2_kpa: rec.sigma2_kpa,
+            })?;
+            peak_sigma1 = peak_sigma1.max(rec.sigma1_kpa);
+            if break_step.is_some() && rec.sigma1_kpa < (1.0 - POST_BREAK_DROP) * peak_sigma1 {
+                stop_step = k;
+            }
+            progress.update(strain / cfg.max_strain, || {
+                format!(
+                    "strain {:.3}, sigma1 = {:.1} kPa, sigma2 = {:.1} kPa, max T = {:.0} N/m",
+                    strain, rec.sigma1_kpa, rec.sigma2_kpa, rec.max_tension_n_per_m
+                )
+            });
+        }
+        if k % snapshot_steps == 0 && break_step.is_none() && built.chain.is_some() {
+            snapshots.push(built.snapshot(w, strain));
+        }
+        if k >= stop_step {
+            break;
+        }
+        if recorded && cfg.checkpoints.due("soilbag", &case) {
+            let st = CompressionState {
+                built: built.clone(),
+                h0,
+                records: records.clone(),
+                snapshots: snapshots.clone(),
+                break_step,
+                stop_step,
+                peak_sigma1,
+                k,
+            };
+            cfg.checkpoints.save("soilbag", &case, w, &st)?;
+        }
+    }
+    let w = e.world();
+    let first = w.bonds.breaks.first().copied();
+    let until_break: &[SoilbagRecord] = match break_step {
+        Some(kb) => &records[..records.iter().position(|r| r.step == kb).map_or(records.len(), |i| i + 1)],
+        None => &records,
+    };
+    let at_break = until_break.last().copied().unwrap_or_default();
+    let (sigma1_at_break, sigma2_at_break) = window_mean(until_break, at_break.axial_strain, cfg.strength_window);
+    let sigma2_max_deviation =
+        until_break[1..].iter().map(|r| (r.sigma2_kpa - confining_kpa).abs() / confining_kpa).fold(0.0, f64::max);
+    let peak = records.iter().max_by(|a, b| a.sigma1_kpa.total_cmp(&b.sigma1_kpa)).copied().unwrap_or_default();
+    let max_tension = records
+        .iter()
+        .map(|r| r.max_tension_n_per_m)
+        .chain(break_step.and(snapshots.last()).map(|s| s.tension.iter().copied().fold(0.0, f64::max)))
+        .fold(0.0, f64::max);
+    Ok(SoilbagCurve {
+        confining_kpa,
+        broke: break_step.is_some(),
+        axial_strain_at_break: at_break.axial_strain,
+        at_break,
+        sigma1_at_break_kpa: sigma1_at_break,
+        sigma2_at_break_kpa: sigma2_at_break,
+        sigma1_peak_kpa: peak.sigma1_kpa,
+        axial_strain_at_peak: peak.axial_strain,
+        sigma2_max_deviation,
+        max_tension_n_per_m: max_tension,
+        snapshots,
+        break_position: first.map(|b| (b.position.x, b.position.y)),
+        porosity: built.porosity,
+        n_left_out: built.n_left_out,
+        n_soil: built.n_soil,
+        n_bag: built.chain.map(|c| c.count).unwrap_or(0),
+        dt,
+        density_scaling: w.step_info.density_scaling.map(|d| (d.scaled_particles, d.max_factor)),
+        inertial_number: cfg.loading.strain_rate * built.mean_diameter * (cfg.soil.density / sigma2).sqrt(),
+        steps: w.step,
+        wall_seconds: clock.elapsed().as_secs_f64(),
+        records,
+    })
+}
+
+/// The result of a soilbag campaign.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SoilbagResult {
+    /// The configuration.
+    pub config: SoilbagConfig,
+    /// One curve per pressure.
+    pub curves: Vec<SoilbagCurve>,
+    /// Wall-clock time of this run (s); a run resumed from a checkpoint counts from the resume.
+    pub wall_seconds: f64,
+}
+
+/// Runs every pressure of `cfg`; with `out_dir`, each curve is logged there as it goes.
+pub fn run_soilbag(cfg: &SoilbagConfig, out_dir: Option<&Path>) -> Result<SoilbagResult> {
+    cfg.validate()?;
+    let clock = std::time::Instant::now();
+    if let Some(d) = out_dir {
+        ensure_dir(d)?;
+    }
+    let tag = if cfg.with_bag { "soilbag" } else { "nobag" };
+    let curves = map_maybe_parallel(&cfg.confining_kpa, cfg.parallel, |p| {
+        let log = out_dir.map(|d| d.join(format!("{tag}_{p}kpa.csv")));
+        run_soilbag_pressure(cfg, *p, log.as_deref())
+    });
+    let curves = curves.into_iter().collect::<Result<Vec<_>>>()?;
+    Ok(SoilbagResult { config: cfg.clone(), curves, wall_seconds: clock.elapsed().as_secs_f64() })
+}
+
+/// The unbagged contrast of `cfg`: the very same grains without the bag, compressed to
+/// [`CONTRAST_STRAIN`].
+pub fn contrast_of(cfg: &SoilbagConfig) -> SoilbagConfig {
+    let mut plain = cfg.clone();
+    plain.with_bag = false;
+    plain.max_strain = CONTRAST_STRAIN;
+    plain
+}
+
+/// Runs the soilbag campaign of `cfg` and its unbagged contrast, and writes both: the
+/// bagged outputs into `dir`, the unbagged into `dir/no_bag` (their curves are logged as
+/// `nobag_*.csv` in `dir` while they run). `extra_phi` adds a theory line with another
+/// friction angle to Fig. 9.
+pub fn run_soilbag_with_contrast(
+    cfg: &SoilbagConfig,
+    dir: &Path,
+    extra_phi: Option<(f64, &str)>,
+) -> Result<(SoilbagResult, SoilbagResult)> {
+    let bagged = run_soilbag(cfg, Some(dir))?;
+    let nobag = run_soilbag(&contrast_of(cfg), Some(dir))?;
+    write_soilbag_outputs(&bagged, dir, extra_phi, Some(&nobag))?;
+    write_soilbag_outputs(&nobag, &dir.join("no_bag"), None, None)?;
+    Ok((bagged, nobag))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rec(strain: f64, s1: f64) -> SoilbagRecord {
+        SoilbagRecord { axial_strain: strain, sigma1_kpa: s1, sigma2_kpa: 0.5 * s1, ..Default::default() }
+    }
+
+    #[test]
+    fn the_strength_window_weights_each_record_by_its_strain() {
+        // Records every 0.01 of strain, the break record 0.004 after the last regular one.
+        let r = [rec(0.0, 0.0), rec(0.01, 10.0), rec(0.02, 20.0), rec(0.03, 30.0), rec(0.034, 40.0)];
+        // A window of 0.01 ends at 0.034: 0.004 of the break record, 0.006 of the one before.
+        let (s1, s2) = window_mean(&r, 0.034, 0.01);
+        assert!((s1 - (0.004 * 40.0 + 0.006 * 30.0) / 0.01).abs() < 1e-9, "{s1}");
+        assert!((s2 - 0.5 * s1).abs() < 1e-9);
+        // A window longer than the curve takes all of it.
+        let (s1, _) = window_mean(&r, 0.034, 1.0);
+        assert!((s1 - (0.01 * 10.0 + 0.01 * 20.0 + 0.01 * 30.0 + 0.004 * 40.0) / 0.034).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,254 @@
+//! The soilbag test's summary (`summary.json`), its theory lines, and the merge of runs made
+//! a few pressures at a time.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::run::SoilbagResult;
+use crate::error::{Error, Result};
+use crate::lab::theory;
+
+/// The summary written as `summary.json`. Every list holds one value per pressure, in the
+/// order of `confining_kpa`. The theory lines of Fig. 9 are the Matsuoka-Liu strength
+/// `sigma1 = Kp sigma2 + (2T/B)(Kp B/H - 1)` taken four ways: (a) the paper's phi with B and
+/// H as built, (b) phi of this project's soil test at that pressure, (c) as (b) with B and H
+/// at the first break, (d) as (c) with the bag's measured mean tension in place of T; lines
+/// (b)-(d) and the peak-phi line take the side stress measured over the strength window.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SoilbagSummary {
+    /// Engine name.
+    pub engine: String,
+    /// Preset.
+    pub preset: String,
+    /// With a bag?
+    pub with_bag: bool,
+    /// Confining pressures (kPa).
+    pub confining_kpa: Vec<f64>,
+    /// Strength: sigma1 averaged over `strength_window` of axial strain just before the first
+    /// bond break (kPa); without a bag, over the window before the end.
+    pub sigma1_at_break_kpa: Vec<f64>,
+    /// The peak of record-averaged sigma1 (kPa).
+    pub sigma1_peak_kpa: Vec<f64>,
+    /// `(sigma1 - sigma2)/2` over the strength window (kPa).
+    pub deviator_at_break_kpa: Vec<f64>,
+    /// Axial strain at the first break.
+    pub axial_strain_at_break: Vec<f64>,
+    /// Whether the bag broke at each pressure.
+    pub broke: Vec<bool>,
+    /// Line (a): the paper's phi (`phi_deg_used`), B and H as built, at the target sigma2 (kPa).
+    pub theory_sigma1_kpa: Vec<f64>,
+    /// Side stress averaged over the strength window (kPa).
+    pub sigma2_at_break_kpa: Vec<f64>,
+    /// Line (a) at the measured side stress (kPa).
+    pub theory_sigma1_at_measured_sigma2_kpa: Vec<f64>,
+    /// Line (b): phi of the soil test at that pressure, B and H as built (kPa).
+    pub theory_soil_phi_kpa: Vec<f64>,
+    /// Line (c): as (b) with B and H at the first break (kPa).
+    pub theory_failure_geometry_kpa: Vec<f64>,
+    /// Line (d): as (c) with the measured mean tension at the first break for T (kPa).
+    pub theory_measured_tension_kpa: Vec<f64>,
+    /// The soil's peak phi at that pressure, B and H as built (kPa): the stiff bag's line.
+    pub theory_peak_phi_kpa: Vec<f64>,
+    /// The soil's residual friction angle at each pressure, of lines (b)-(d) (degrees).
+    pub phi_deg_per_pressure: Vec<f64>,
+    /// The soil's peak friction angle at each pressure (degrees).
+    pub peak_phi_deg_per_pressure: Vec<f64>,
+    /// Where the per-pressure angles come from: "soil test", or "phi_deg" when no soil test
+    /// was given (then they all equal `phi_deg_used`).
+    pub phi_source: String,
+    /// Largest relative deviation of sigma2 from its target up to the first break.
+    pub sigma2_max_deviation: Vec<f64>,
+    /// B: the distance between the side walls at the first break (m).
+    pub bag_b_at_break_m: Vec<f64>,
+    /// H: the distance between the top and bottom walls at the first break (m).
+    pub bag_h_at_break_m: Vec<f64>,
+    /// Mean tension of the bag at the first break (N/m).
+    pub mean_tension_at_break_n_per_m: Vec<f64>,
+    /// The mobilised K of the two mid-cuts at the first break.
+    pub mobilised_k_at_break: Vec<f64>,
+    /// The unbalanced-force ratio at the first break.
+    pub unbalanced_force_ratio_at_break: Vec<f64>,
+    /// Porosity in the bag after its consolidation, at the start of compression.
+    pub porosity_in_bag: Vec<f64>,
+    /// Mean tension of the bag after its consolidation (N/m).
+    pub mean_tension_after_consolidation_n_per_m: Vec<f64>,
+    /// Grains left out at the bag's rounded corners.
+    pub grains_left_out: Vec<usize>,
+    /// The strength's window of axial strain before the first break.
+    pub strength_window: f64,
+    /// Friction angle of line (a) (degrees).
+    pub phi_deg_used: f64,
+    /// Its Kp.
+    pub kp: f64,
+    /// Apparent cohesion of line (a) (kPa).
+    pub apparent_cohesion_kpa: f64,
+    /// Bag width as built (m).
+    pub bag_b_m: f64,
+    /// Bag height as built (m).
+    pub bag_h_m: f64,
+    /// Bag tensile strength (N/m).
+    pub tensile_strength_n_per_m: f64,
+    /// Largest tension carried per pressure (N/m).
+    pub max_tension_n_per_m: Vec<f64>,
+    /// Bag disks.
+    pub n_bag_particles: usize,
+    /// Soil disks.
+    pub n_soil_particles: usize,
+    /// Soil porosity as built, before the bag's consolidation.
+    pub porosity: Vec<f64>,
+    /// Time step (s).
+    pub dt: f64,
+    /// Density scaling used.
+    pub density_scaling: bool,
+    /// Inertial number per pressure.
+    pub inertial_number: Vec<f64>,
+    /// Wall-clock time of this run (s); a run resumed from a checkpoint counts from the resume.
+    pub wall_seconds: f64,
+    /// [`super::SoilbagConfig::fingerprint`] of the run.
+    pub config_fingerprint: String,
+}
+
+impl SoilbagResult {
+    /// The theory's sigma1 at failure (kPa) for `sigma2` (kPa), friction angle `phi`, bag
+    /// tension `t` (N/m) and size `b` x `h` (m); without a bag, no tension.
+    fn theory_kpa(&self, phi_deg: f64, sigma2_kpa: f64, t: f64, b: f64, h: f64) -> f64 {
+        let t = if self.config.with_bag { t } else { 0.0 };
+        theory::sigma1_at_failure(phi_deg, sigma2_kpa * 1e3, t, b, h) / 1e3
+    }
+
+    /// The summary of this result.
+    pub fn summary(&self) -> SoilbagSummary {
+        let c = &self.config;
+        let cs = &self.curves;
+        let (t, b, h) = (c.bond.tensile_strength, c.bag_b, c.bag_h);
+        let each = |f: &dyn Fn(&super::SoilbagCurve) -> f64| cs.iter().map(f).collect::<Vec<f64>>();
+        let phi = |x: &super::SoilbagCurve| c.soil_phi_at(x.confining_kpa, false);
+        let peak_phi = |x: &super::SoilbagCurve| c.soil_phi_at(x.confining_kpa, true);
+        let geometry = |x: &super::SoilbagCurve| (x.at_break.bag_b_m, x.at_break.bag_h_m);
+        SoilbagSummary {
+            engine: c.engine.name().into(),
+            preset: c.preset.clone(),
+            with_bag: c.with_bag,
+            confining_kpa: each(&|x| x.confining_kpa),
+            sigma1_at_break_kpa: each(&|x| x.sigma1_at_break_kpa),
+            sigma1_peak_kpa: each(&|x| x.sigma1_peak_kpa),
+            deviator_at_break_kpa: each(&|x| 0.5 * (x.sigma1_at_break_kpa - x.sigma2_at_break_kpa)),
+            axial_strain_at_break: each(&|x| x.axial_strain_at_break),
+            broke: cs.iter().map(|x| x.broke).collect(),
+            theory_sigma1_kpa: each(&|x| self.theory_kpa(c.phi_deg, x.confining_kpa, t, b, h)),
+            sigma2_at_break_kpa: each(&|x| x.sigma2_at_break_kpa),
+            theory_sigma1_at_measured_sigma2_kpa: each(&|x| self.theory_kpa(c.phi_deg, x.sigma2_at_break_kpa, t, b, h)),
+            theory_soil_phi_kpa: each(&|x| self.theory_kpa(phi(x), x.sigma2_at_break_kpa, t, b, h)),
+            theory_failure_geometry_kpa: each(&|x| {
+                let (bb, hb) = geometry(x);
+                self.theory_kpa(phi(x), x.sigma2_at_break_kpa, t, bb, hb)
+            }),
+            theory_measured_tension_kpa: each(&|x| {
+                let (bb, hb) = geometry(x);
+                self.theory_kpa(phi(x), x.sigma2_at_break_kpa, x.at_break.mean_tension_n_per_m, bb, hb)
+            }),
+            theory_peak_phi_kpa: each(&|x| self.theory_kpa(peak_phi(x), x.sigma2_at_break_kpa, t, b, h)),
+            phi_deg_per_pressure: each(&phi),
+            peak_phi_deg_per_pressure: each(&peak_phi),
+            phi_source: if c.soil_phi.is_empty() { "phi_deg" } else { "soil test" }.into(),
+            sigma2_max_deviation: each(&|x| x.sigma2_max_deviation),
+            bag_b_at_break_m: each(&|x| x.at_break.bag_b_m),
+            bag_h_at_break_m: each(&|x| x.at_break.bag_h_m),
+            mean_tension_at_break_n_per_m: each(&|x| x.at_break.mean_tension_n_per_m),
+            mobilised_k_at_break: each(&|x| x.at_break.mobilised_k),
+            unbalanced_force_ratio_at_break: each(&|x| x.at_break.unbalanced_force_ratio),
+            porosity_in_bag: each(&|x| x.start().porosity),
+            mean_tension_after_consolidation_n_per_m: each(&|x| x.start().mean_tension_n_per_m),
+            grains_left_out: cs.iter().map(|x| x.n_left_out).collect(),
+            strength_window: c.strength_window,
+            phi_deg_used: c.phi_deg,
+            kp: theory::kp(c.phi_deg),
+            apparent_cohesion_kpa: if c.with_bag { theory::apparent_cohesion(c.phi_deg, t, b, h) / 1e3 } else { 0.0 },
+            bag_b_m: b,
+            bag_h_m: h,
+            tensile_strength_n_per_m: t,
+            max_tension_n_per_m: each(&|x| x.max_tension_n_per_m),
+            n_bag_particles: cs.first().map(|x| x.n_bag).unwrap_or(0),
+            n_soil_particles: cs.first().map(|x| x.n_soil).unwrap_or(0),
+            porosity: each(&|x| x.porosity),
+            dt: cs.first().map(|x| x.dt).unwrap_or(0.0),
+            density_scaling: cs.iter().any(|x| x.density_scaling.is_some()),
+            inertial_number: each(&|x| x.inertial_number),
+            wall_seconds: self.wall_seconds,
+            config_fingerprint: c.fingerprint(),
+        }
+    }
+}
+
+/// Reads `dir/summary.json`; a summary without one of the fields is refused, naming it.
+pub fn read_soilbag_summary(dir: &Path) -> Result<SoilbagSummary> {
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+    serde_json::from_str(&text).map_err(|e| Error::io(&path, e))
+}
+
+impl SoilbagSummary {
+    /// One summary of the pressures of all `parts` (named for the messages), in ascending
+    /// order; they must be runs of one configuration at different pressures. Every list is
+    /// taken per pressure; the scalars are the lowest pressure's run's, as in a run of all
+    /// the pressures listed in ascending order; the wall time is the sum.
+    pub fn merge(parts: &[(String, SoilbagSummary)]) -> Result<SoilbagSummary> {
+        let Some((first_name, first)) = parts.first() else {
+            return Err(Error::invalid("soilbag runs to merge", "none", "at least one output folder"));
+        };
+        for (name, s) in &parts[1..] {
+            let fields = [
+                ("engine", first.engine.clone(), s.engine.clone()),
+                ("preset", first.preset.clone(), s.preset.clone()),
+                ("with_bag", first.with_bag.to_string(), s.with_bag.to_string()),
+                ("phi_deg_used", first.phi_deg_used.to_string(), s.phi_deg_used.to_string()),
+                ("bag_b_m", first.bag_b_m.to_string(), s.bag_b_m.to_string()),
+                ("bag_h_m", first.bag_h_m.to_string(), s.bag_h_m.to_string()),
+                (
+                    "tensile_strength_n_per_m",
+                    first.tensile_strength_n_per_m.to_string(),
+                    s.tensile_strength_n_per_m.to_string(),
+                ),
+                ("density_scaling", first.density_scaling.to_string(), s.density_scaling.to_string()),
+                ("config_fingerprint", first.config_fingerprint.clone(), s.config_fingerprint.clone()),
+            ];
+            for (field, a, b) in fields {
+                if a != b {
+                    return Err(Error::invalid(
+                        format!("{name}/summary.json: {field}"),
+                        b,
+                        format!("{a}, as in {first_name}: only runs of one configuration merge"),
+                    ));
+                }
+            }
+        }
+        // (pressure, part, index in the part), in ascending pressure.
+        let mut rows: Vec<(f64, usize, usize)> = parts
+            .iter()
+            .enumerate()
+            .flat_map(|(i, (_, s))| s.confining_kpa.iter().enumerate().map(move |(k, &p)| (p, i, k)))
+            .collect();
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some(w) = rows.windows(2).find(|w| w[0].0 == w[1].0) {
+            return Err(Error::invalid(
+                format!("{}/summary.json: confining_kpa", parts[w[1].1].0),
+                w[1].0,
+                format!("a pressure not already in {}", parts[w[0].1].0),
+            ));
+        }
+        let as_json = |s: &SoilbagSummary| serde_json::to_value(s).map_err(|e| Error::io("summary.json", e));
+        let values = parts.iter().map(|(_, s)| as_json(s)).collect::<Result<Vec<_>>>()?;
+        let mut merged = values[rows.first().map(|r| r.1).unwrap_or(0)].clone();
+        if let Some(fields) = merged.as_object_mut() {
+            for (key, value) in fields.iter_mut() {
+                if value.is_array() {
+                    *value = rows.iter().map(|&(_, i, k)| values[i][key.as_str()][k].clone()).collect();
+                }
+            }
+        }
+        let mut out: SoilbagSummary = serde_json::from_value(merged).map_err(|e| Error::io("summary.json", e))?;
+        out.wall_seconds = parts.iter().map(|(_, s)| s.wall_seconds).sum();
+        Ok(out)
+    }
+}
