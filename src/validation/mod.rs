@@ -6,6 +6,7 @@
 //! own `summary.json`, CSVs and PNGs, plus `run.json`: commit, date, wall time, command);
 //! `REPORT.md` and `figures/` are built from whatever runs are there.
 
+pub mod convergence;
 pub mod report;
 
 use std::path::{Path, PathBuf};

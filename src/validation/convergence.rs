@@ -1,0 +1,330 @@
+//! The soilbag's convergence study (docs/MODEL.md §4.4): is the paper soilbag's loading
+//! quasi-static? Each run is the soilbag test (or its unbagged contrast) at one pressure
+//! with one setting changed: the strain rate halved, the damping, the density scaling of a
+//! half-size bag, the packing's seed, or a stiff bag. Runs checkpoint and resume, so the
+//! study can go on over several sessions; `summary.json` lists every finished run.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+use super::{git_state, utc_now};
+use crate::engine::EngineKind;
+use crate::error::{Error, Result};
+use crate::experiment::run::FileStore;
+use crate::lab::checkpoint::Checkpoints;
+use crate::lab::soilbag::run::{contrast_of, CONTRAST_STRAIN};
+use crate::lab::soilbag::{read_soilbag_summary, run_soilbag, write_soilbag_outputs, SoilbagConfig};
+use crate::output::{ensure_dir, write_json};
+use crate::plot::{LegendPosition, LinePlot};
+
+/// Halving the rate must change sigma1 at the first break by less than this.
+pub const RATE_TOLERANCE: f64 = 0.03;
+
+/// One run of the study: what it changes from the paper preset.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StudyCase {
+    /// A name for its folder, e.g. `bagged_paper_25kpa_rate0.05`.
+    pub name: String,
+    /// The part of the study it belongs to: `rate`, `damping`, `scaling`, `seed`, `stiff_bag`.
+    pub group: String,
+    /// `bagged` or `unbagged` (the very same grains without the bag).
+    pub specimen: String,
+    /// `paper` (B x H = 0.2 x 0.1 m) or `half` (0.1 x 0.05 m, the paper's 0.2 mm bag disks).
+    pub size: String,
+    /// Confining pressure (kPa).
+    pub confining_kpa: f64,
+    /// Axial strain rate (1/s).
+    pub strain_rate: f64,
+    /// Local damping coefficient.
+    pub local_damping: f64,
+    /// Critical damping ratio of contact dashpots (0: none).
+    pub contact_damping: f64,
+    /// Density scaling of the bag disks.
+    pub density_scaling: bool,
+    /// Seed of the packing.
+    pub seed: u64,
+    /// Normal and shear stiffness of the bag's bonds (N/m/m).
+    pub bond_kn: f64,
+}
+
+impl StudyCase {
+    /// The paper preset's case at `confining_kpa`, bagged.
+    fn base(group: &str, confining_kpa: f64) -> StudyCase {
+        let c = SoilbagConfig::paper(EngineKind::Reference);
+        StudyCase {
+            name: String::new(),
+            group: group.into(),
+            specimen: "bagged".into(),
+            size: "paper".into(),
+            confining_kpa,
+            strain_rate: c.loading.strain_rate,
+            local_damping: c.loading.local_damping,
+            contact_damping: 0.0,
+            density_scaling: c.density_scaling,
+            seed: c.soil.seed,
+            bond_kn: c.bond.kn,
+        }
+        .named()
+    }
+
+    /// Names the case by what it changes from the paper preset.
+    fn named(mut self) -> StudyCase {
+        let p = SoilbagConfig::paper(EngineKind::Reference);
+        let mut name = format!("{}_{}_{}kpa_rate{}", self.specimen, self.size, self.confining_kpa, self.strain_rate);
+        if self.local_damping != p.loading.local_damping {
+            name += &format!("_local{}", self.local_damping);
+        }
+        if self.contact_damping > 0.0 {
+            name += &format!("_dashpot{}", self.contact_damping);
+        }
+        if self.density_scaling != p.density_scaling {
+            name += if self.density_scaling { "_scaled" } else { "_unscaled" };
+        }
+        if self.seed != p.soil.seed {
+            name += &format!("_seed{}", self.seed);
+        }
+        if self.bond_kn != p.bond.kn {
+            name += &format!("_bondkn{:e}", self.bond_kn);
+        }
+        self.name = name;
+        self
+    }
+
+    /// The soilbag configuration of this case on `engine`.
+    pub fn config(&self, engine: EngineKind) -> SoilbagConfig {
+        let mut c = SoilbagConfig::paper(engine);
+        c.confining_kpa = vec![self.confining_kpa];
+        c.loading.strain_rate = self.strain_rate;
+        c.loading.local_damping = self.local_damping;
+        c.contact_damping = self.contact_damping;
+        c.density_scaling = self.density_scaling;
+        c.soil.seed = self.seed;
+        c.bond.kn = self.bond_kn;
+        c.bond.ks = self.bond_kn;
+        if self.size == "half" {
+            c.bag_b *= 0.5;
+            c.bag_h *= 0.5;
+        }
+        c.quiet = false;
+        c.parallel = false;
+        if self.specimen == "unbagged" {
+            contrast_of(&c)
+        } else {
+            c
+        }
+    }
+}
+
+/// Every run of the study, in the order they are worth running.
+pub fn plan() -> Vec<StudyCase> {
+    let mut out = Vec::new();
+    // Rate: the paper soilbag and its unbagged flat specimen at 25 and 100 kPa, each halving.
+    for rate in [0.1, 0.05, 0.025] {
+        for p in [25.0, 100.0] {
+            for specimen in ["bagged", "unbagged"] {
+                let mut c = StudyCase::base("rate", p);
+                c.strain_rate = rate;
+                c.specimen = specimen.into();
+                out.push(c.named());
+            }
+        }
+    }
+    // Damping at 50 kPa: PFC's local 0.7 (the preset), 0.1, and none with contact dashpots.
+    out.push(StudyCase::base("damping", 50.0));
+    let mut low = StudyCase::base("damping", 50.0);
+    low.local_damping = 0.1;
+    out.push(low.named());
+    let mut dashpots = StudyCase::base("damping", 50.0);
+    dashpots.local_damping = 0.0;
+    dashpots.contact_damping = 0.3;
+    out.push(dashpots.named());
+    // Density scaling: a half-size bag with the paper's disks, scaled and not.
+    for scaled in [true, false] {
+        let mut c = StudyCase::base("scaling", 50.0);
+        c.size = "half".into();
+        c.density_scaling = scaled;
+        out.push(c.named());
+    }
+    // Seeds at 50 kPa (seed 1 is the damping group's preset run).
+    for seed in [2, 3] {
+        let mut c = StudyCase::base("seed", 50.0);
+        c.seed = seed;
+        out.push(c.named());
+    }
+    // The stiff-bag control: bonds ten times stiffer, 4% stretch at 400 N/m.
+    for p in [25.0, 50.0, 75.0, 100.0] {
+        let mut c = StudyCase::base("stiff_bag", p);
+        c.bond_kn = 1e8;
+        out.push(c.named());
+    }
+    out
+}
+
+/// One finished run, as `summary.json` lists it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StudyRun {
+    /// The case.
+    #[serde(flatten)]
+    pub case: StudyCase,
+    /// Bagged: sigma1 averaged over the strength window before the first break; unbagged:
+    /// over the same window before `unbagged_strain` (kPa).
+    pub sigma1_at_first_break_kpa: f64,
+    /// The peak of sigma1 (kPa).
+    pub sigma1_peak_kpa: f64,
+    /// sigma2 over the same window (kPa).
+    pub sigma2_at_break_kpa: f64,
+    /// Axial strain of the first break (unbagged: the end).
+    pub axial_strain_at_break: f64,
+    /// Largest deviation of sigma2 from the target up to the first break.
+    pub sigma2_max_deviation: f64,
+    /// The unbalanced-force ratio at the first break.
+    pub unbalanced_force_ratio_at_break: f64,
+    /// Porosity in the bag at the start of compression.
+    pub porosity_in_bag: f64,
+    /// B and H at the first break (m).
+    pub bag_b_at_break_m: f64,
+    /// See above.
+    pub bag_h_at_break_m: f64,
+    /// Line (c) of the theory (kPa).
+    pub theory_failure_geometry_kpa: f64,
+    /// Time step (s).
+    pub dt: f64,
+    /// Wall-clock time of the run's last part (s): a run resumed from a checkpoint counts
+    /// from the resume.
+    pub wall_seconds: f64,
+    /// Engine.
+    pub engine: String,
+    /// Commit of the code, and whether it had uncommitted changes.
+    pub commit: String,
+    /// See above.
+    pub dirty: bool,
+    /// When it finished (UTC).
+    pub finished_utc: String,
+}
+
+/// The study's summary file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct StudySummary {
+    /// The unbagged specimens' strength is taken at this axial strain.
+    pub unbagged_strain: f64,
+    /// Halving the rate must change sigma1 by less than this fraction.
+    pub rate_tolerance: f64,
+    /// Every finished run.
+    pub runs: Vec<StudyRun>,
+}
+
+/// Where a case's outputs go under the study's folder `root`.
+pub fn run_dir(root: &Path, case: &StudyCase) -> PathBuf {
+    root.join("runs").join(&case.name)
+}
+
+/// Runs `case` on `engine` into `root/runs/NAME/` with checkpoints in `checkpoints/NAME/`
+/// every `checkpoint_seconds`; a case with checkpoints there resumes; a finished one (its
+/// `study_run.json` written) is skipped. Returns its line of the summary.
+pub fn run_case(
+    case: &StudyCase,
+    engine: EngineKind,
+    root: &Path,
+    checkpoints: &Path,
+    checkpoint_seconds: f64,
+) -> Result<StudyRun> {
+    let dir = run_dir(root, case);
+    if let Ok(text) = std::fs::read_to_string(dir.join("study_run.json")) {
+        return serde_json::from_str(&text).map_err(|e| Error::io(dir.join("study_run.json"), e));
+    }
+    let (commit, dirty) = git_state();
+    ensure_dir(&dir)?;
+    let mut cfg = case.config(engine);
+    let store = checkpoints.join(&case.name);
+    cfg.checkpoints = Checkpoints::new(Arc::new(FileStore::new(store.clone(), checkpoint_seconds)));
+    let r = run_soilbag(&cfg, Some(&dir))?;
+    write_soilbag_outputs(&r, &dir, None, None)?;
+    let s = read_soilbag_summary(&dir)?;
+    let run = StudyRun {
+        case: case.clone(),
+        sigma1_at_first_break_kpa: s.sigma1_at_break_kpa[0],
+        sigma1_peak_kpa: s.sigma1_peak_kpa[0],
+        sigma2_at_break_kpa: s.sigma2_at_break_kpa[0],
+        axial_strain_at_break: s.axial_strain_at_break[0],
+        sigma2_max_deviation: s.sigma2_max_deviation[0],
+        unbalanced_force_ratio_at_break: s.unbalanced_force_ratio_at_break[0],
+        porosity_in_bag: s.porosity_in_bag[0],
+        bag_b_at_break_m: s.bag_b_at_break_m[0],
+        bag_h_at_break_m: s.bag_h_at_break_m[0],
+        theory_failure_geometry_kpa: s.theory_failure_geometry_kpa[0],
+        dt: s.dt,
+        wall_seconds: s.wall_seconds,
+        engine: engine.name().into(),
+        commit,
+        dirty,
+        finished_utc: utc_now(),
+    };
+    write_json(dir.join("study_run.json"), &run)?;
+    if store.exists() {
+        std::fs::remove_dir_all(&store).map_err(|e| Error::io(&store, e))?;
+    }
+    Ok(run)
+}
+
+/// Rewrites `root/summary.json` and the rate figure from every finished run under `root`.
+pub fn write_study_summary(root: &Path) -> Result<StudySummary> {
+    let mut runs: Vec<StudyRun> = plan()
+        .iter()
+        .filter_map(|c| std::fs::read_to_string(run_dir(root, c).join("study_run.json")).ok())
+        .map(|t| serde_json::from_str(&t).map_err(|e| Error::io(root.join("runs"), e)))
+        .collect::<Result<_>>()?;
+    runs.sort_by(|a, b| a.case.name.cmp(&b.case.name));
+    let s = StudySummary { unbagged_strain: CONTRAST_STRAIN, rate_tolerance: RATE_TOLERANCE, runs };
+    ensure_dir(root)?;
+    write_json(root.join("summary.json"), &s)?;
+    let mut fig = LinePlot::new(
+        "Soilbag convergence: sigma1 at the first break (unbagged: at 0.15 strain) against strain rate",
+        "axial strain rate (1/s)",
+        "sigma1 (kPa)",
+    );
+    for specimen in ["bagged", "unbagged"] {
+        for p in [25.0, 100.0] {
+            let mut pts: Vec<(f64, f64)> = s
+                .runs
+                .iter()
+                .filter(|r| r.case.group == "rate" && r.case.specimen == specimen && r.case.confining_kpa == p)
+                .map(|r| (r.case.strain_rate, r.sigma1_at_first_break_kpa))
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            if !pts.is_empty() {
+                fig = fig.line(format!("{specimen}, {p} kPa"), pts);
+            }
+        }
+    }
+    let path = root.join("fig_rate.png");
+    fig.legend(LegendPosition::UpperLeft).save_png(&path, 900, 650).map_err(|e| Error::io(&path, e))?;
+    Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_plan_names_each_run_once_and_changes_one_thing() {
+        let p = plan();
+        let mut names: Vec<&str> = p.iter().map(|c| c.name.as_str()).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), p.len(), "two runs share a name");
+        let paper = SoilbagConfig::paper(EngineKind::Reference);
+        // The damping group's first run is the paper preset itself.
+        let base = &p.iter().find(|c| c.group == "damping").unwrap();
+        assert_eq!(base.config(EngineKind::Reference).fingerprint(), {
+            let mut c = paper.clone();
+            c.parallel = false;
+            c.fingerprint()
+        });
+        let half = p.iter().find(|c| c.size == "half").unwrap().config(EngineKind::Reference);
+        assert_eq!((half.bag_b, half.bag_h, half.bag_disk_radius), (0.1, 0.05, paper.bag_disk_radius));
+        let unbagged = p.iter().find(|c| c.specimen == "unbagged").unwrap().config(EngineKind::Reference);
+        assert!(!unbagged.with_bag && unbagged.max_strain == CONTRAST_STRAIN);
+    }
+}
