@@ -1,4 +1,4 @@
-//! The micro-parameters of the paper (Table 1, SPEC §3) in one place.
+//! The micro-parameters of the paper (Table 1, docs/MODEL.md §1.3) in one place.
 
 /// Soil-soil normal stiffness (N/m/m).
 pub const SOIL_KN: f64 = 1e8;

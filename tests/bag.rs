@@ -1,5 +1,5 @@
-//! The bag tests of the paper (SPEC §4.2, §4.3) on their quick presets, run on every
-//! engine.
+//! The bag tests of the paper (docs/MODEL.md §4.2, §4.3) on their quick presets, run on
+//! every engine.
 
 mod common;
 

@@ -1,5 +1,5 @@
-//! Density scaling (SPEC §2): making the small disks heavier so that a larger time step is
-//! stable leaves a quasi-static result unchanged.
+//! Density scaling (docs/MODEL.md §3.3): making the small disks heavier so that a larger
+//! time step is stable leaves a quasi-static result unchanged.
 
 use soilbag::model::TimeStep;
 use soilbag::scenes::biaxial_box;

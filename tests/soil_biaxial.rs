@@ -1,4 +1,4 @@
-//! The soil specimen and the biaxial test at reduced size (SPEC §4.1).
+//! The soil specimen and the biaxial test at reduced size (docs/MODEL.md §4.1).
 
 use soilbag::lab::soil_biaxial::{run_biaxial, BiaxialConfig};
 use soilbag::lab::specimen::{draw_diameters, pack, FractalGrading, SpecimenConfig};

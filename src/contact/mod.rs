@@ -1,5 +1,5 @@
-//! The contact laws of SPEC §2 as small pure functions shared by both engines, and the
-//! store of per-contact history.
+//! The contact laws of docs/MODEL.md §2 as small pure functions shared by both engines, and
+//! the store of per-contact history.
 //!
 //! Conventions: for a pair `(i, j)` the unit normal `n` points from `i` to `j` (from the
 //! wall to the disk for a wall contact), the tangent is `t = perp(n)`, the normal force

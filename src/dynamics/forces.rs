@@ -1,5 +1,6 @@
-//! The force layer: every interaction of SPEC §2 evaluated from the current positions, in a
-//! fixed order, so both engines compute bit-identical forces from identical states.
+//! The force layer: every interaction of docs/MODEL.md §2 evaluated from the current
+//! positions, in a fixed order, so both engines compute bit-identical forces from identical
+//! states.
 
 use super::{BondBreak, World};
 use crate::contact::store::{split_key, ContactStore};

@@ -1,4 +1,4 @@
-//! The critical time step estimate and density scaling (SPEC §2, time step).
+//! The critical time step estimate and density scaling (docs/MODEL.md §3.2, §3.3).
 
 use crate::contact::store::split_key;
 use crate::model::{PairTable, ParticleSet};

@@ -1,4 +1,4 @@
-//! The interface friction test between two bag layers (SPEC §4.3, paper §3, Figs. 5-6).
+//! The interface friction test of two bag layers (docs/MODEL.md §4.3, paper §3, Figs. 5-6).
 //!
 //! Two straight bonded strips, one resting on the other: the lower one (group
 //! `bag_lower`) is clamped, the upper one (group `bag_upper`, shorter, its disks in the

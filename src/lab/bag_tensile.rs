@@ -1,5 +1,5 @@
-//! The bag tensile test (SPEC §4.2, paper §2.2 and Fig. 4): a straight bonded strip pulled
-//! apart at its two end disks at a slow constant rate until a bond breaks.
+//! The bag tensile test (docs/MODEL.md §4.2, paper §2.2 and Fig. 4): a straight bonded
+//! strip pulled apart at its two end disks at a slow constant rate until a bond breaks.
 //!
 //! The tension T (N per metre of thickness) is measured as the reaction on the pulled end
 //! disks and checked against the bond forces; strain is the elongation over the initial

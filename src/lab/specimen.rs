@@ -1,5 +1,5 @@
-//! Soil specimens: the fractal grading of SPEC §4.1 and packing to a porosity by radius
-//! expansion with friction off.
+//! Soil specimens: the fractal grading of docs/MODEL.md §4.1 and packing to a porosity by
+//! radius expansion with friction off.
 
 use serde::{Deserialize, Serialize};
 
