@@ -1,7 +1,7 @@
-//! The soil biaxial test (SPEC §4.1, paper §2.1, Figs. 1-3): isotropic consolidation to the
-//! confining pressure by servo-controlled walls, then compression at a constant axial strain
-//! rate with the side walls held at the confining pressure; the s-t fit of the strengths at
-//! several pressures gives the friction angle.
+//! The soil biaxial test (docs/MODEL.md §4.1, paper §2.1, Figs. 1-3): isotropic
+//! consolidation to the confining pressure by servo-controlled walls, then compression at a
+//! constant axial strain rate with the side walls held at the confining pressure; the s-t
+//! fit of the strengths at several pressures gives the friction angle.
 
 use std::path::{Path, PathBuf};
 

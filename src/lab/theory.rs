@@ -1,4 +1,5 @@
-//! The Matsuoka-Liu (2003) strength of a soilbag in two dimensions (paper §4.1, SPEC §4.4).
+//! The Matsuoka-Liu (2003) strength of a soilbag in two dimensions (paper §4.1,
+//! docs/MODEL.md §5).
 //!
 //! At failure `sigma1 + 2T/B = Kp (sigma2 + 2T/H)`, so
 //! `sigma1 = Kp sigma2 + (2T/B)(Kp B/H - 1)`, and the bag acts as an apparent cohesion
@@ -6,7 +7,7 @@
 //!
 //! The paper prints `Kp = (1 + tan phi) / (1 - tan phi)`: a typo. The passive coefficient
 //! of the Mohr-Coulomb form it compares with is `Kp = (1 + sin phi)/(1 - sin phi) =
-//! tan^2(45 deg + phi/2)`, which is what is implemented here.
+//! tan^2(45 deg + phi/2)`, which is what is implemented here (docs/MODEL.md §6.1).
 
 /// `Kp = (1 + sin phi) / (1 - sin phi)` for `phi` in degrees.
 pub fn kp(phi_deg: f64) -> f64 {
