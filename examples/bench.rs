@@ -1,7 +1,8 @@
 //! Throughput of the engines on standard scenes.
 //!
 //! `cargo run --release --example bench -- [--engine reference|rapier|both] [--threads K]
-//!  [--scenes 1000,5000,20000,100000,soil,soilbag] [--packing FILE.csv] [--steps N] [--json]`
+//!  [--scenes 1000,5000,20000,100000,soil,soilbag] [--packing FILE.csv] [--steps N] [--json]
+//!  [--cache DIR]`
 //!
 //! Scenes: a number is a dense box of that many soil disks (top wall moving in at
 //! 0.01 m/s); `soil` is the paper's soil biaxial specimen (packed, then loaded as in the
@@ -9,7 +10,12 @@
 //! soilbag specimen at 50 kPa, loaded the same way. Building the paper specimens packs them
 //! first (tens of seconds); only the steps are timed. `--threads` is for the reference
 //! engine (the Rapier engine runs on one). Timings are wall-clock: on a shared machine,
-//! read them with its load in mind.
+//! read them with its load in mind. With `--cache DIR`, each built scene is kept in
+//! `DIR/<scene>.json` and read from there next time (the model round-trips exactly), so that
+//! a run under callgrind need not pack the specimen: instructions per particle-step are the
+//! difference of two runs with N and 2N steps over N times the particles. `--digest` prints,
+//! after each run, a hash of the disks' state and forces, to tell whether a change of the
+//! code changed any bit of the results.
 
 use std::time::Instant;
 
@@ -116,10 +122,10 @@ fn build(kind: EngineKind, model: &Model, threads: usize) -> Box<dyn Engine> {
 
 fn main() {
     let args = Args::from_env(
-        &["engine", "scenes", "packing", "steps", "threads"],
-        &["json"],
+        &["engine", "scenes", "packing", "steps", "threads", "cache"],
+        &["json", "digest"],
         "bench [--engine reference|rapier|both] [--threads K] [--scenes 1000,5000,20000,100000,soil,soilbag] \
-         [--packing FILE.csv] [--steps N] [--json]",
+         [--packing FILE.csv] [--steps N] [--json] [--cache DIR] [--digest]",
     );
     let engines = match args.get("engine").unwrap_or("both") {
         "both" => vec![EngineKind::Reference, EngineKind::Rapier],
@@ -158,6 +164,21 @@ fn main() {
             }
         }
     };
+    let cache = args.get("cache").map(std::path::PathBuf::from);
+    let build_scene = |s: &str| -> (String, Model) {
+        let Some(dir) = &cache else { return build_scene(s) };
+        let file = dir.join(format!("{}.json", s.replace(['/', ':', '.'], "_")));
+        if let Ok(text) = std::fs::read_to_string(&file) {
+            if let Ok((name, m)) = serde_json::from_str::<(String, Model)>(&text) {
+                return (name, m);
+            }
+        }
+        let built = build_scene(s);
+        let _ = std::fs::create_dir_all(dir);
+        let text = serde_json::to_string(&built).unwrap_or_else(|e| fail(&format!("--cache: {e}")));
+        std::fs::write(&file, text).unwrap_or_else(|e| fail(&format!("--cache {}: {e}", file.display())));
+        built
+    };
     let json = args.flag("json");
     if !json {
         println!(
@@ -182,6 +203,23 @@ fn main() {
             let us = secs / steps as f64 * 1e6;
             let cpp = (w.contacts.len() + w.wall_contacts.len()) as f64 / n as f64;
             let rss = peak_rss_mb();
+            if args.flag("digest") {
+                let p = &w.particles;
+                let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+                let mut eat = |x: f64| {
+                    h ^= x.to_bits();
+                    h = h.wrapping_mul(0x0100_0000_01b3);
+                };
+                for i in 0..n {
+                    for x in [p.pos[i].x, p.pos[i].y, p.vel[i].x, p.vel[i].y, p.omega[i], p.rot[i]] {
+                        eat(x);
+                    }
+                    for x in [w.force[i].x, w.force[i].y, w.torque[i]] {
+                        eat(x);
+                    }
+                }
+                eprintln!("digest {name} {}: {h:016x}", kind.name());
+            }
             // A packing's wall stresses at the end (kPa), as the issue asks.
             let stresses: Vec<(String, f64)> = if name.starts_with("packing") {
                 (0..w.walls.len()).map(|k| (w.walls[k].name.clone(), w.wall_stress(k) / 1e3)).collect()
