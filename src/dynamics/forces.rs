@@ -1,7 +1,7 @@
 //! The force layer: every interaction of SPEC §2 evaluated from the current positions, in a
 //! fixed order, so both engines compute bit-identical forces from identical states.
 
-use super::{BondBreak, World};
+use super::{BondBreak, BondSet, World};
 use crate::contact::store::{split_key, ContactStore};
 use crate::contact::{contact_bond, effective_mass, linear_contact, local_damping, BondForce, LinearForce};
 use crate::error::Result;
@@ -81,33 +81,45 @@ impl World {
         }
     }
 
+    /// The bonds, in their order. Every array is cut to one length first, so that the loop
+    /// reads contiguous data without reloading the vectors or checking their bounds more than
+    /// once per disk; the arithmetic is that of the contact law, in its order.
     pub(super) fn bond_forces(&mut self) -> Result<()> {
-        let dt = self.dt();
-        for b in 0..self.bonds.len() {
-            let (i, j) = (self.bonds.i[b] as usize, self.bonds.j[b] as usize);
-            let p = &self.particles;
-            let dvec = p.pos[j] - p.pos[i];
+        let (dt, time, step) = (self.dt(), self.time, self.step);
+        let p = &self.particles;
+        let n = p.len();
+        let (pos, vel, omega, radius, mass, group) =
+            (&p.pos[..n], &p.vel[..n], &p.omega[..n], &p.radius[..n], &p.mass[..n], &p.group[..n]);
+        let (force, torque) = (&mut self.force[..n], &mut self.torque[..n]);
+        let table = &self.pairs;
+        let BondSet { i: bi, j: bj, d0, fn_: bfn, fs: bfs, broken, params, breaks, .. } = &mut self.bonds;
+        let m = bi.len();
+        let (bi, bj, d0, params) = (&bi[..m], &bj[..m], &d0[..m], &params[..m]);
+        let (bfn, bfs, broken) = (&mut bfn[..m], &mut bfs[..m], &mut broken[..m]);
+        for b in 0..m {
+            let (i, j) = (bi[b] as usize, bj[b] as usize);
+            let dvec = pos[j] - pos[i];
             let d = dvec.norm();
             let n = dvec / d;
             let t = perp(n);
-            let overlap = p.radius[i] + p.radius[j] - d;
-            let xc = p.pos[i] + (p.radius[i] - 0.5 * overlap) * n;
-            let vrel = relative_velocity(&p.pos, &p.vel, &p.omega, i, j, xc);
+            let overlap = radius[i] + radius[j] - d;
+            let xc = pos[i] + (radius[i] - 0.5 * overlap) * n;
+            let vrel = relative_velocity(pos, vel, omega, i, j, xc);
             let ds = vrel.dot(&t) * dt;
-            if !self.bonds.broken[b] {
-                match contact_bond(&self.bonds.params[b], d, self.bonds.d0[b], ds, self.bonds.fs[b]) {
+            if !broken[b] {
+                match contact_bond(&params[b], d, d0[b], ds, bfs[b]) {
                     BondForce::Intact { fn_, fs } => {
-                        self.bonds.fn_[b] = fn_;
-                        self.bonds.fs[b] = fs;
-                        apply_pair(&p.pos, &mut self.force, &mut self.torque, i, j, xc, fn_ * n + fs * t);
+                        bfn[b] = fn_;
+                        bfs[b] = fs;
+                        apply_pair(pos, force, torque, i, j, xc, fn_ * n + fs * t);
                     }
                     BondForce::Broken { cause, fn_, fs } => {
-                        self.bonds.broken[b] = true;
-                        self.bonds.fn_[b] = 0.0;
-                        self.bonds.fs[b] = 0.0;
-                        self.bonds.breaks.push(BondBreak {
-                            time: self.time,
-                            step: self.step,
+                        broken[b] = true;
+                        bfn[b] = 0.0;
+                        bfs[b] = 0.0;
+                        breaks.push(BondBreak {
+                            time,
+                            step,
                             bond: b,
                             pair: (i, j),
                             position: xc,
@@ -121,18 +133,18 @@ impl World {
                 // A broken bond is an ordinary linear contact whose touching point is the
                 // bonded reference distance (PFC's reference gap), so an overlapping chain
                 // that tore apart does not spring open.
-                let gap_overlap = self.bonds.d0[b] - d;
+                let gap_overlap = d0[b] - d;
                 if gap_overlap > 0.0 {
-                    let c = *self.pairs.get(p.group[i], p.group[j]);
+                    let c = *table.get(group[i], group[j]);
                     let (vn, vt) = (-vrel.dot(&n), vrel.dot(&t));
-                    let m = effective_mass(p.mass[i], p.mass[j]);
-                    let lf = linear_contact(&c, gap_overlap, ds, self.bonds.fs[b], vn, vt, m);
-                    self.bonds.fn_[b] = lf.fn_;
-                    self.bonds.fs[b] = lf.fs;
-                    apply_pair(&p.pos, &mut self.force, &mut self.torque, i, j, xc, lf.fn_ * n + lf.fs_total * t);
+                    let me = effective_mass(mass[i], mass[j]);
+                    let lf = linear_contact(&c, gap_overlap, ds, bfs[b], vn, vt, me);
+                    bfn[b] = lf.fn_;
+                    bfs[b] = lf.fs;
+                    apply_pair(pos, force, torque, i, j, xc, lf.fn_ * n + lf.fs_total * t);
                 } else {
-                    self.bonds.fn_[b] = 0.0;
-                    self.bonds.fs[b] = 0.0;
+                    bfn[b] = 0.0;
+                    bfs[b] = 0.0;
                 }
             }
         }

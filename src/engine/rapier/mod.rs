@@ -451,7 +451,7 @@ impl Engine for RapierEngine {
         if detected || self.slots.needs_prepare(n) {
             self.slots.prepare(&self.pairs, &w.bonds.sorted_keys, n, &w.contacts, 0);
         }
-        self.world.compute_forces_slots(&mut self.slots, &self.wall_pairs, None)?;
+        self.world.compute_forces_slots(&mut self.slots, &self.wall_pairs, None, true)?;
         self.write_forces();
         self.dynamics.step();
         self.read_back()?;

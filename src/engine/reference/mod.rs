@@ -9,7 +9,7 @@ use super::{Engine, EngineKind};
 use crate::dynamics::{PairSlots, World};
 use crate::error::Result;
 use crate::math::Vec2;
-use crate::model::Model;
+use crate::model::{Fixity, Model};
 use crate::neighbour::{wall_pairs_within, CellGrid, SkinCheck};
 
 /// Neighbour list with a skin: pairs closer than the skin, rebuilt when a pair outside it
@@ -50,6 +50,9 @@ pub struct ReferenceEngine {
     slots: PairSlots,
     /// The threads of the parallel force loop and integration; `None` for one thread.
     pool: Option<Arc<rayon::ThreadPool>>,
+    /// Whether every disk is free (no prescribed degree of freedom); `None` when unknown,
+    /// i.e. after the disks may have changed.
+    all_free: Option<bool>,
 }
 
 impl std::fmt::Debug for ReferenceEngine {
@@ -87,6 +90,7 @@ impl ReferenceEngine {
             list: VerletList { check: SkinCheck::new(skin), ..Default::default() },
             slots: PairSlots::default(),
             pool: None,
+            all_free: None,
         }
     }
 
@@ -103,25 +107,32 @@ impl ReferenceEngine {
     /// Symplectic Euler with Rapier's exact operation order (its staged solver computes
     /// `force * inv_mass * dt` and `inv_inertia * torque * dt`, adds them to the velocities,
     /// then `x += v * dt`), so both engines produce the same bits from the same forces.
-    /// The same pass checks the disks and tracks their displacement for the neighbour list.
+    /// The same pass adds the external forces and the local damping to the contact forces
+    /// (what `World::compute_forces_slots` leaves out for this engine, and leaves in
+    /// `World::force` as it would), checks the disks and tracks their displacement for the
+    /// neighbour list.
     fn integrate(&mut self) -> Result<()> {
         let dt = self.world.dt();
         let w = &mut self.world;
+        let alpha = w.settings.local_damping;
         let p = &mut w.particles;
         let n = p.len();
         let (pos, vel, omega, rot) = (&mut p.pos[..n], &mut p.vel[..n], &mut p.omega[..n], &mut p.rot[..n]);
-        let (mass, inertia, fixity) = (&p.mass[..n], &p.inertia[..n], &p.fixity[..n]);
-        let (force, torque) = (&w.force[..n], &w.torque[..n]);
+        let (mass, inertia, external) = (&p.mass[..n], &p.inertia[..n], &p.external_force[..n]);
+        let fixity = &p.fixity[..n];
+        // Whether some degree of freedom is prescribed: known until the disks may change.
+        let all_free = *self.all_free.get_or_insert_with(|| fixity.iter().all(Fixity::is_free));
+        let fixity = if all_free { None } else { Some(fixity) };
+        let (force, torque) = (&mut w.force[..n], &mut w.torque[..n]);
         let domain = w.settings.domain;
         // Empty when the list is missing or stale: a rebuild or recomputation is due anyway.
         let ref_pos = self.list.check.ref_pos(n);
         let track = !ref_pos.is_empty();
         let (max_disp2, all_ok) = match &self.pool {
             None => integrate_range(
-                dt,
-                domain,
-                (pos, vel, omega, rot),
-                (mass, inertia, fixity, force, torque),
+                (dt, alpha, domain),
+                (pos, vel, omega, rot, force, torque),
+                (mass, inertia, fixity, external),
                 ref_pos,
                 self.list.check.max_disp2(),
             ),
@@ -131,15 +142,17 @@ impl ReferenceEngine {
                     vel.par_chunks_mut(CHUNK),
                     omega.par_chunks_mut(CHUNK),
                     rot.par_chunks_mut(CHUNK),
+                    force.par_chunks_mut(CHUNK),
+                    torque.par_chunks_mut(CHUNK),
                 )
                     .into_par_iter()
                     .enumerate()
                     .map(|(c, state)| {
                         let r = c * CHUNK..(c * CHUNK + state.0.len());
                         let ref_pos = if track { &ref_pos[r.clone()] } else { &[] };
-                        let consts =
-                            (&mass[r.clone()], &inertia[r.clone()], &fixity[r.clone()], &force[r.clone()], &torque[r]);
-                        integrate_range(dt, domain, state, consts, ref_pos, 0.0)
+                        let fixity = fixity.map(|f| &f[r.clone()]);
+                        let consts = (&mass[r.clone()], &inertia[r.clone()], fixity, &external[r]);
+                        integrate_range((dt, alpha, domain), state, consts, ref_pos, 0.0)
                     })
                     .reduce(|| (self.list.check.max_disp2(), true), |a, b| (a.0.max(b.0), a.1 && b.1))
             }),
@@ -155,58 +168,118 @@ impl ReferenceEngine {
     }
 }
 
-/// The integration of [`ReferenceEngine::integrate`] over a range of disks: returns the
-/// largest squared displacement from `ref_pos` (if tracked, i.e. not empty) with `max_disp2`,
-/// and whether every disk passed the check.
-#[allow(clippy::type_complexity)]
+/// The disks' state an integration pass changes: positions, velocities, angular
+/// velocities, rotations, and forces and torques (damped in place).
+type State<'a> = (&'a mut [Vec2], &'a mut [Vec2], &'a mut [f64], &'a mut [f64], &'a mut [Vec2], &'a mut [f64]);
+
+/// What it reads: masses, inertias, fixities (`None` when every disk is free) and external
+/// forces.
+type Consts<'a> = (&'a [f64], &'a [f64], Option<&'a [Fixity]>, &'a [Vec2]);
+
+/// The integration of [`ReferenceEngine::integrate`] over a range of disks, with the
+/// external forces and local damping `alpha`: returns the largest squared displacement
+/// from `ref_pos` (if tracked, i.e. not empty) with `max_disp2`, and whether every disk
+/// passed the check.
 #[inline]
 pub(crate) fn integrate_range(
-    dt: f64,
-    (lo, hi): (Vec2, Vec2),
-    (pos, vel, omega, rot): (&mut [Vec2], &mut [Vec2], &mut [f64], &mut [f64]),
-    (mass, inertia, fixity, force, torque): (&[f64], &[f64], &[crate::model::Fixity], &[Vec2], &[f64]),
+    params: (f64, f64, (Vec2, Vec2)),
+    state: State<'_>,
+    consts: Consts<'_>,
+    ref_pos: &[Vec2],
+    max_disp2: f64,
+) -> (f64, bool) {
+    let n = state.0.len();
+    let tracked = !ref_pos.is_empty();
+    // One loop per case, so that none tests anything loop-invariant.
+    match (consts.2, tracked) {
+        (None, true) => integrate_loop::<false, true>(params, state, consts, &[], ref_pos, max_disp2),
+        (None, false) => integrate_loop::<false, false>(params, state, consts, &[], &[], max_disp2),
+        (Some(fix), true) => integrate_loop::<true, true>(params, state, consts, &fix[..n], ref_pos, max_disp2),
+        (Some(fix), false) => integrate_loop::<true, false>(params, state, consts, &fix[..n], &[], max_disp2),
+    }
+}
+
+/// Local damping as [`crate::contact::local_damping`] computes it, bit for bit, with one
+/// select instead of its branches: `f - copysign(alpha |f|, v)` is `f - alpha |f|` for
+/// `v > 0` and `f + alpha |f|` for `v < 0` (IEEE `a - (-b)` is `a + b`), and `f` is kept
+/// when `v` is zero or NaN.
+#[inline(always)]
+fn damp(alpha: f64, f: f64, v: f64) -> f64 {
+    let g = f - (alpha * f.abs()).copysign(v);
+    if v.abs() > 0.0 {
+        g
+    } else {
+        f
+    }
+}
+
+/// The loop of [`integrate_range`]: `FIXED` when some degree of freedom may be prescribed
+/// (`fixity` then holds every disk's), `TRACK` when displacements are tracked.
+// `x - x` is meant: zero exactly when `x` is finite.
+#[allow(clippy::eq_op)]
+#[inline(always)]
+fn integrate_loop<const FIXED: bool, const TRACK: bool>(
+    (dt, alpha, (lo, hi)): (f64, f64, (Vec2, Vec2)),
+    (pos, vel, omega, rot, force, torque): State<'_>,
+    (mass, inertia, _, external): Consts<'_>,
+    fixity: &[Fixity],
     ref_pos: &[Vec2],
     mut max_disp2: f64,
 ) -> (f64, bool) {
     let n = pos.len();
-    let (vel, omega, rot) = (&mut vel[..n], &mut omega[..n], &mut rot[..n]);
-    let (mass, inertia, fixity, force, torque) = (&mass[..n], &inertia[..n], &fixity[..n], &force[..n], &torque[..n]);
-    let track = !ref_pos.is_empty();
-    let ref_pos = if track { &ref_pos[..n] } else { &[] };
-    let mut all_ok = true;
+    let (vel, omega, rot, force, torque) =
+        (&mut vel[..n], &mut omega[..n], &mut rot[..n], &mut force[..n], &mut torque[..n]);
+    let (mass, inertia, external) = (&mass[..n], &inertia[..n], &external[..n]);
+    let ref_pos = if TRACK { &ref_pos[..n] } else { &[] };
+    let fixity = if FIXED { &fixity[..n] } else { &[] };
+    let damped = alpha > 0.0;
+    // The check of `World::check_particle` without branches: `x - x` is zero for a finite
+    // `x` and NaN otherwise, so `probe` stays zero while every value is finite; the
+    // positions' bounds are compared with the domain at the end. The first failure is
+    // reported by that check.
+    let (mut probe, mut probe_w) = (Vec2::zeros(), 0.0);
+    let (mut xmin, mut xmax) = (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY));
     for i in 0..n {
-        let fix = fixity[i];
-        let f = force[i];
+        let fix = if FIXED { fixity[i] } else { Fixity::FREE };
+        let (v0, w0) = (vel[i], omega[i]);
+        // External force, then local damping of every free degree of freedom: a prescribed
+        // one is not damped, its force is the reaction.
+        let f = force[i] + external[i];
+        let f = Vec2::new(
+            if damped && !fix.x { damp(alpha, f.x, v0.x) } else { f.x },
+            if damped && !fix.y { damp(alpha, f.y, v0.y) } else { f.y },
+        );
+        let t = if damped && !fix.rotation { damp(alpha, torque[i], w0) } else { torque[i] };
+        force[i] = f;
+        torque[i] = t;
         let inv_m = 1.0 / mass[i];
-        if !fix.x {
-            vel[i].x += f.x * inv_m * dt;
-        }
-        if !fix.y {
-            vel[i].y += f.y * inv_m * dt;
-        }
-        if !fix.rotation {
-            let inv_i = 1.0 / inertia[i];
-            omega[i] += inv_i * torque[i] * dt;
-        }
-        let v = vel[i];
+        let inv_i = 1.0 / inertia[i];
+        let vx = v0.x + f.x * inv_m * dt;
+        let vy = v0.y + f.y * inv_m * dt;
+        let w1 = w0 + inv_i * t * dt;
+        let v = Vec2::new(if fix.x { v0.x } else { vx }, if fix.y { v0.y } else { vy });
+        let w = if fix.rotation { w0 } else { w1 };
+        vel[i] = v;
+        omega[i] = w;
         let x = pos[i] + v * dt;
         pos[i] = x;
-        rot[i] += omega[i] * dt;
-        // The check of `World::check_particle`, without branches (`|a| <= MAX` is
-        // `a.is_finite()`); the first failure is reported by that check.
-        let fin = |a: f64| a.abs() <= f64::MAX;
-        all_ok &= (x.x >= lo.x) & (x.y >= lo.y) & (x.x <= hi.x) & (x.y <= hi.y);
-        all_ok &= fin(x.x) & fin(x.y) & fin(v.x) & fin(v.y) & fin(omega[i]);
-        if track {
+        rot[i] += w * dt;
+        probe += (x - x) + (v - v);
+        probe_w += w - w;
+        xmin = Vec2::new(if x.x < xmin.x { x.x } else { xmin.x }, if x.y < xmin.y { x.y } else { xmin.y });
+        xmax = Vec2::new(if x.x > xmax.x { x.x } else { xmax.x }, if x.y > xmax.y { x.y } else { xmax.y });
+        if TRACK {
             // `f64::max` without its NaN handling: the displacement is never NaN here unless
-            // the check above failed, and a NaN is skipped either way.
+            // the check failed, and a NaN is skipped either way.
             let d2 = (x - ref_pos[i]).norm_squared();
             if d2 > max_disp2 {
                 max_disp2 = d2;
             }
         }
     }
-    (max_disp2, all_ok)
+    let finite = probe.x == 0.0 && probe.y == 0.0 && probe_w == 0.0;
+    let inside = xmin.x >= lo.x && xmin.y >= lo.y && xmax.x <= hi.x && xmax.y <= hi.y;
+    (max_disp2, finite && inside)
 }
 
 impl Engine for ReferenceEngine {
@@ -222,6 +295,7 @@ impl Engine for ReferenceEngine {
         self.list.check.mark_stale();
         // The contact store, the bonds or the disks may change: take the slots anew.
         self.slots.invalidate();
+        self.all_free = None;
         &mut self.world
     }
 
@@ -237,7 +311,7 @@ impl Engine for ReferenceEngine {
             self.slots.prepare(&self.list.pairs, &w.bonds.sorted_keys, n, &w.contacts, chunks);
         }
         let pool = self.pool.as_deref();
-        self.world.compute_forces_slots(&mut self.slots, &self.list.wall_pairs, pool)?;
+        self.world.compute_forces_slots(&mut self.slots, &self.list.wall_pairs, pool, false)?;
         self.integrate()?;
         self.world.advance_walls_and_clock();
         Ok(())
