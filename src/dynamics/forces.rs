@@ -160,55 +160,74 @@ impl World {
         )
     }
 
+    /// The disk-wall contacts of the candidates `wall_pairs` (sorted, so grouped by wall):
+    /// one run per wall with the wall's segment, velocity and load held in registers, and
+    /// the disks' arrays cut to one length. The arithmetic is that of `Wall::closest_point`
+    /// and the contact law, in their order; a wall's load sums its contacts in key order
+    /// from zero, as before.
     pub(super) fn wall_contact_forces(&mut self, wall_pairs: &[u64]) -> Result<()> {
         let dt = self.dt();
         let mut next: ContactStore = std::mem::take(&mut self.next_wall_contacts);
         next.clear();
+        let p = &self.particles;
+        let n = p.len();
+        let (pos, vel, omega, radius, mass, group) =
+            (&p.pos[..n], &p.vel[..n], &p.omega[..n], &p.radius[..n], &p.mass[..n], &p.group[..n]);
+        let (force, torque) = (&mut self.force[..n], &mut self.torque[..n]);
+        let (prev, table) = (&self.wall_contacts, &self.pairs);
         let mut hist = 0usize;
-        for &key in wall_pairs {
-            let (w, i) = split_key(key);
-            let p = &self.particles;
+        let mut too_deep = None;
+        let mut rest = wall_pairs;
+        'walls: while let Some(&first) = rest.first() {
+            let w = split_key(first).0;
+            let run = rest.partition_point(|&k| split_key(k).0 == w);
+            let (keys, tail) = rest.split_at(run);
+            rest = tail;
             let wall = &self.walls[w];
-            let (x, r) = (p.pos[i], p.radius[i]);
-            let q = wall.closest_point(x);
-            let dvec = x - q;
-            let d2 = dvec.norm_squared();
-            if d2 >= r * r {
-                continue;
+            let (a, ab, wv, wg) = (wall.a, wall.b - wall.a, wall.velocity, wall.group);
+            let ab2 = ab.norm_squared();
+            let mut load = self.wall_loads[w];
+            for &key in keys {
+                let i = split_key(key).1;
+                let (x, r) = (pos[i], radius[i]);
+                // `Wall::closest_point`.
+                let q = a + ((x - a).dot(&ab) / ab2).clamp(0.0, 1.0) * ab;
+                let dvec = x - q;
+                let d2 = dvec.norm_squared();
+                if d2 >= r * r {
+                    continue;
+                }
+                let d = d2.sqrt();
+                let overlap = r - d;
+                if overlap > MAX_OVERLAP_FRACTION * r {
+                    self.wall_loads[w] = load;
+                    too_deep = Some((i, w, overlap));
+                    break 'walls;
+                }
+                let nrm = dvec / d;
+                let t = perp(nrm);
+                let xc = x - (r - 0.5 * overlap) * nrm;
+                let vrel = vel[i] + spin_velocity(omega[i], xc - x) - wv;
+                let c = table.get(wg, group[i]);
+                let fs_prev = prev.cursor_take(&mut hist, key);
+                let lf = linear_contact(c, overlap, vrel.dot(&t) * dt, fs_prev, -vrel.dot(&nrm), vrel.dot(&t), mass[i]);
+                let f = lf.fn_ * nrm + lf.fs_total * t;
+                next.push(key, lf.fn_, lf.fs);
+                force[i] += f;
+                torque[i] += cross(xc - x, f);
+                load.force -= f;
+                load.contacts += 1;
+                load.kn_sum += c.kn;
             }
-            let d = d2.sqrt();
-            let overlap = r - d;
-            if overlap > MAX_OVERLAP_FRACTION * r {
-                self.next_wall_contacts = next;
-                return Err(self.unstable(
-                    i,
-                    &format!("its overlap with wall '{}' is {overlap:.3e} m, over half its radius", wall.name),
-                    "the wall moves too fast or the time step is too large: lower the wall velocity or servo max_speed, or use TimeStep::Auto",
-                ));
-            }
-            let n = dvec / d;
-            let t = perp(n);
-            let xc = x - (r - 0.5 * overlap) * n;
-            let vrel = p.vel[i] + spin_velocity(p.omega[i], xc - x) - wall.velocity;
-            let c = self.pairs.get(wall.group, p.group[i]);
-            let lf = linear_contact(
-                c,
-                overlap,
-                vrel.dot(&t) * dt,
-                self.wall_contacts.cursor_take(&mut hist, key),
-                -vrel.dot(&n),
-                vrel.dot(&t),
-                p.mass[i],
-            );
-            let f = lf.fn_ * n + lf.fs_total * t;
-            let kn = c.kn;
-            next.push(key, lf.fn_, lf.fs);
-            self.force[i] += f;
-            self.torque[i] += cross(xc - x, f);
-            let load = &mut self.wall_loads[w];
-            load.force -= f;
-            load.contacts += 1;
-            load.kn_sum += kn;
+            self.wall_loads[w] = load;
+        }
+        if let Some((i, w, overlap)) = too_deep {
+            self.next_wall_contacts = next;
+            return Err(self.unstable(
+                i,
+                &format!("its overlap with wall '{}' is {overlap:.3e} m, over half its radius", self.walls[w].name),
+                "the wall moves too fast or the time step is too large: lower the wall velocity or servo max_speed, or use TimeStep::Auto",
+            ));
         }
         self.next_wall_contacts = std::mem::replace(&mut self.wall_contacts, next);
         Ok(())
