@@ -251,8 +251,8 @@ impl World {
         let mut too_deep = None;
         for s in 0..m {
             let key = keys[s];
+            // `prepare` checked `i < j < n`; the indexing checks `j < n` again.
             let (i, j) = split_key(key);
-            assert!(i < j && j < n, "pair ({i}, {j}) out of range");
             match kin.disk_pair(i, j, hist[s]) {
                 DiskPair::Apart => hist[s] = 0.0,
                 DiskPair::TooDeep(overlap) => {

@@ -191,11 +191,22 @@ pub(crate) fn integrate_range(
     let n = state.0.len();
     let tracked = !ref_pos.is_empty();
     // One loop per case, so that none tests anything loop-invariant.
-    match (consts.2, tracked) {
-        (None, true) => integrate_loop::<false, true>(params, state, consts, &[], ref_pos, max_disp2),
-        (None, false) => integrate_loop::<false, false>(params, state, consts, &[], &[], max_disp2),
-        (Some(fix), true) => integrate_loop::<true, true>(params, state, consts, &fix[..n], ref_pos, max_disp2),
-        (Some(fix), false) => integrate_loop::<true, false>(params, state, consts, &fix[..n], &[], max_disp2),
+    let damped = params.1 > 0.0;
+    let fix = consts.2.map_or(&[][..], |f| &f[..n]);
+    macro_rules! run {
+        ($fixed:literal, $damped:literal, $track:literal) => {
+            integrate_loop::<$fixed, $damped, $track>(params, state, consts, fix, ref_pos, max_disp2)
+        };
+    }
+    match (consts.2.is_some(), damped, tracked) {
+        (false, false, false) => run!(false, false, false),
+        (false, false, true) => run!(false, false, true),
+        (false, true, false) => run!(false, true, false),
+        (false, true, true) => run!(false, true, true),
+        (true, false, false) => run!(true, false, false),
+        (true, false, true) => run!(true, false, true),
+        (true, true, false) => run!(true, true, false),
+        (true, true, true) => run!(true, true, true),
     }
 }
 
@@ -214,11 +225,12 @@ fn damp(alpha: f64, f: f64, v: f64) -> f64 {
 }
 
 /// The loop of [`integrate_range`]: `FIXED` when some degree of freedom may be prescribed
-/// (`fixity` then holds every disk's), `TRACK` when displacements are tracked.
+/// (`fixity` then holds every disk's), `DAMPED` when the local damping is on, `TRACK` when
+/// displacements are tracked.
 // `x - x` is meant: zero exactly when `x` is finite.
 #[allow(clippy::eq_op)]
 #[inline(always)]
-fn integrate_loop<const FIXED: bool, const TRACK: bool>(
+fn integrate_loop<const FIXED: bool, const DAMPED: bool, const TRACK: bool>(
     (dt, alpha, (lo, hi)): (f64, f64, (Vec2, Vec2)),
     (pos, vel, omega, rot, force, torque): State<'_>,
     (mass, inertia, _, external): Consts<'_>,
@@ -232,7 +244,6 @@ fn integrate_loop<const FIXED: bool, const TRACK: bool>(
     let (mass, inertia, external) = (&mass[..n], &inertia[..n], &external[..n]);
     let ref_pos = if TRACK { &ref_pos[..n] } else { &[] };
     let fixity = if FIXED { &fixity[..n] } else { &[] };
-    let damped = alpha > 0.0;
     // The check of `World::check_particle` without branches: `x - x` is zero for a finite
     // `x` and NaN otherwise, so `probe` stays zero while every value is finite; the
     // positions' bounds are compared with the domain at the end. The first failure is
@@ -246,10 +257,10 @@ fn integrate_loop<const FIXED: bool, const TRACK: bool>(
         // one is not damped, its force is the reaction.
         let f = force[i] + external[i];
         let f = Vec2::new(
-            if damped && !fix.x { damp(alpha, f.x, v0.x) } else { f.x },
-            if damped && !fix.y { damp(alpha, f.y, v0.y) } else { f.y },
+            if DAMPED && !fix.x { damp(alpha, f.x, v0.x) } else { f.x },
+            if DAMPED && !fix.y { damp(alpha, f.y, v0.y) } else { f.y },
         );
-        let t = if damped && !fix.rotation { damp(alpha, torque[i], w0) } else { torque[i] };
+        let t = if DAMPED && !fix.rotation { damp(alpha, torque[i], w0) } else { torque[i] };
         force[i] = f;
         torque[i] = t;
         let inv_m = 1.0 / mass[i];
@@ -267,7 +278,7 @@ fn integrate_loop<const FIXED: bool, const TRACK: bool>(
         probe += (x - x) + (v - v);
         probe_w += w - w;
         xmin = Vec2::new(if x.x < xmin.x { x.x } else { xmin.x }, if x.y < xmin.y { x.y } else { xmin.y });
-        xmax = Vec2::new(if x.x > xmax.x { x.x } else { xmax.x }, if x.y > xmax.y { x.y } else { xmax.y });
+        xmax = Vec2::new(if xmax.x < x.x { x.x } else { xmax.x }, if xmax.y < x.y { x.y } else { xmax.y });
         if TRACK {
             // `f64::max` without its NaN handling: the displacement is never NaN here unless
             // the check failed, and a NaN is skipped either way.
