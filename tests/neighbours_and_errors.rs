@@ -28,6 +28,39 @@ fn cell_grid_finds_exactly_the_brute_force_pairs() {
     }
 }
 
+#[test]
+fn cell_grid_with_two_sizes_finds_exactly_the_brute_force_pairs() {
+    // A closed chain of bag disks among grains ten to twenty times their size, numbered in
+    // a shuffled order: the grid then searches with one grid per size.
+    let mut grid = CellGrid::default();
+    let mut out = Vec::new();
+    for seed in 0..12u64 {
+        let mut rng = Rng::new(seed);
+        let side = 0.03;
+        let (mut pos, mut radius) = (Vec::new(), Vec::new());
+        for _ in 0..100 + (rng.next_u64() % 200) as usize {
+            pos.push(vec2(rng.range(0.0, side), rng.range(0.0, side)));
+            radius.push(rng.range(1e-3, 2e-3));
+        }
+        let nbag = 300 + (rng.next_u64() % 600) as usize;
+        for k in 0..nbag {
+            let a = std::f64::consts::TAU * k as f64 / nbag as f64;
+            let jitter = vec2(rng.range(-5e-5, 5e-5), rng.range(-5e-5, 5e-5));
+            pos.push(vec2(0.5 * side, 0.5 * side) + 0.4 * side * vec2(a.cos(), a.sin()) + jitter);
+            radius.push(1e-4);
+        }
+        for k in (1..pos.len()).rev() {
+            let m = (rng.next_u64() % (k as u64 + 1)) as usize;
+            pos.swap(k, m);
+            radius.swap(k, m);
+        }
+        for margin in [0.0, 5e-5, 1e-3] {
+            grid.pairs_within(&pos, &radius, margin, &mut out);
+            assert_eq!(out, brute_force_pairs(&pos, &radius, margin), "seed {seed}, margin {margin}");
+        }
+    }
+}
+
 fn two_disks() -> Model {
     let mut m = soil_model(1e8, 1e8, 0.2, 2160.0);
     m.add_disk(vec2(0.0, 0.0), 1e-3, SOIL);

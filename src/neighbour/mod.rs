@@ -6,12 +6,104 @@ use crate::math::Vec2;
 use crate::model::Wall;
 
 /// A uniform cell grid over the disks, reused between rebuilds to avoid allocation.
+///
+/// When the radii fall in two classes far apart (a soilbag: bag disks a tenth of the grains'
+/// size), one grid sized for the largest disks puts dozens of small disks in every cell, and
+/// each small disk is checked against all of them. The grid then uses two: one of small
+/// cells over the small disks, for small-small pairs, and one of large cells over the large
+/// disks, for the pairs with a large disk (a small disk looks for its large partners in it).
+/// The pairs found are the same; they are sorted at the end.
 #[derive(Clone, Debug, Default)]
 pub struct CellGrid {
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
     cell_of: Vec<u32>,
     fill: Vec<u32>,
+    small: Cells,
+    large: Cells,
+    members: Vec<u32>,
+    unsorted: Vec<u64>,
+    bucket: Vec<u32>,
+}
+
+/// A cell grid over some of the disks.
+#[derive(Clone, Debug, Default)]
+struct Cells {
+    lo: Vec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    start: Vec<u32>,
+    items: Vec<u32>,
+    fill: Vec<u32>,
+}
+
+impl Cells {
+    /// Builds the grid over the disks `members` (not empty) with cells of at least `cell`.
+    fn build(&mut self, pos: &[Vec2], members: &[u32], cell: f64) {
+        let (mut lo, mut hi) = (pos[members[0] as usize], pos[members[0] as usize]);
+        for &i in members {
+            lo = lo.inf(&pos[i as usize]);
+            hi = hi.sup(&pos[i as usize]);
+        }
+        // Cap the cell count so that a few far-flung disks cannot exhaust memory, and at 16
+        // cells a member: small disks strung along a bag's outline leave most of a fine grid
+        // empty, and clearing and summing those cells would cost more than the search.
+        let (span, ext) = ((hi - lo).max(), hi - lo);
+        let sparse = (ext.x * ext.y / (16.0 * members.len() as f64)).sqrt();
+        self.cell = cell.max(span / 4096.0).max(sparse);
+        self.lo = lo;
+        self.nx = ((hi.x - lo.x) / self.cell) as usize + 1;
+        self.ny = ((hi.y - lo.y) / self.cell) as usize + 1;
+        let ncell = self.nx * self.ny;
+        self.start.clear();
+        self.start.resize(ncell + 1, 0);
+        for &i in members {
+            let c = self.cell_index(pos[i as usize]);
+            self.start[c + 1] += 1;
+        }
+        for c in 0..ncell {
+            self.start[c + 1] += self.start[c];
+        }
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.start[..ncell]);
+        self.items.clear();
+        self.items.resize(members.len(), 0);
+        for &i in members {
+            let c = self.cell_index(pos[i as usize]);
+            self.items[self.fill[c] as usize] = i;
+            self.fill[c] += 1;
+        }
+    }
+
+    /// The cell of `p`, clamped to the grid (a point outside it is given the nearest cell,
+    /// whose neighbours hold every member closer than a cell to it).
+    #[inline]
+    fn coords(&self, p: Vec2) -> (usize, usize) {
+        let cx = (((p.x - self.lo.x) / self.cell) as usize).min(self.nx - 1);
+        let cy = (((p.y - self.lo.y) / self.cell) as usize).min(self.ny - 1);
+        (cx, cy)
+    }
+
+    #[inline]
+    fn cell_index(&self, p: Vec2) -> usize {
+        let (cx, cy) = self.coords(p);
+        cy * self.nx + cx
+    }
+
+    /// Calls `f` with every member in the 3 x 3 cells around `p`'s.
+    #[inline]
+    fn near(&self, p: Vec2, mut f: impl FnMut(usize)) {
+        let (cx, cy) = self.coords(p);
+        let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(self.nx - 1));
+        for y in cy.saturating_sub(1)..=(cy + 1).min(self.ny - 1) {
+            let row = y * self.nx;
+            let (a, b) = (self.start[row + x0] as usize, self.start[row + x1 + 1] as usize);
+            for &j in &self.items[a..b] {
+                f(j as usize);
+            }
+        }
+    }
 }
 
 impl CellGrid {
@@ -24,6 +116,15 @@ impl CellGrid {
             return;
         }
         let rmax = radius.iter().cloned().fold(0.0, f64::max);
+        let rmin = radius.iter().cloned().fold(f64::INFINITY, f64::min);
+        // Two classes, split at the geometric mean of the extreme radii, when the small
+        // disks are at most a third of the largest.
+        let split = (rmin * rmax).sqrt();
+        let small_max = radius.iter().cloned().filter(|&r| r <= split).fold(0.0, f64::max);
+        if small_max > 0.0 && 3.0 * small_max < rmax {
+            self.pairs_two_grids(pos, radius, margin, split, (small_max, rmax), out);
+            return;
+        }
         let cell = 2.0 * rmax + margin;
         let (mut lo, mut hi) = (pos[0], pos[0]);
         for p in pos {
@@ -86,6 +187,75 @@ impl CellGrid {
                 }
             }
             out[first..].sort_unstable();
+        }
+    }
+
+    /// [`CellGrid::pairs_within`] with a grid for the disks of radius up to `split` (the
+    /// largest of them `small_max`) and one for the others (up to `rmax`).
+    fn pairs_two_grids(
+        &mut self,
+        pos: &[Vec2],
+        radius: &[f64],
+        margin: f64,
+        split: f64,
+        (small_max, rmax): (f64, f64),
+        out: &mut Vec<u64>,
+    ) {
+        let n = pos.len();
+        self.members.clear();
+        self.members.extend((0..n as u32).filter(|&i| radius[i as usize] <= split));
+        self.small.build(pos, &self.members, 2.0 * small_max + margin);
+        self.members.clear();
+        self.members.extend((0..n as u32).filter(|&i| radius[i as usize] > split));
+        // A cell of the large grid spans any pair with a large disk in it.
+        self.large.build(pos, &self.members, 2.0 * rmax + margin);
+        let (small, large, unsorted) = (&self.small, &self.large, &mut self.unsorted);
+        unsorted.clear();
+        for i in 0..n {
+            let (xi, ri) = (pos[i], radius[i]);
+            if ri <= split {
+                small.near(xi, |j| {
+                    if j > i && disks_within(xi, ri, pos[j], radius[j], margin) {
+                        unsorted.push(pair_key(i, j));
+                    }
+                });
+                // Every pair of a small and a large disk is found here, from the small one.
+                large.near(xi, |j| {
+                    if disks_within(xi, ri, pos[j], radius[j], margin) {
+                        unsorted.push(pair_key(i.min(j), i.max(j)));
+                    }
+                });
+            } else {
+                large.near(xi, |j| {
+                    if j > i && disks_within(xi, ri, pos[j], radius[j], margin) {
+                        unsorted.push(pair_key(i, j));
+                    }
+                });
+            }
+        }
+        // Sort: a bucket per first disk (linear), then each disk's few partners.
+        self.bucket.clear();
+        self.bucket.resize(n + 1, 0);
+        for &key in unsorted.iter() {
+            self.bucket[(key >> 32) as usize + 1] += 1;
+        }
+        for i in 0..n {
+            self.bucket[i + 1] += self.bucket[i];
+        }
+        out.resize(unsorted.len(), 0);
+        for &key in unsorted.iter() {
+            let slot = &mut self.bucket[(key >> 32) as usize];
+            out[*slot as usize] = key;
+            *slot += 1;
+        }
+        // `bucket[i]` is now the end of disk i's partners.
+        let mut start = 0;
+        for i in 0..n {
+            let end = self.bucket[i] as usize;
+            if end - start > 1 {
+                out[start..end].sort_unstable();
+            }
+            start = end;
         }
     }
 }
