@@ -106,13 +106,18 @@ pub fn contact_bond(p: &BondParams, d: f64, d0: f64, shear_increment: f64, fs_pr
     }
 }
 
-/// Local (Cundall) damping of one degree of freedom: `f - alpha |f| sign(v)`.
+/// Local (Cundall) damping of one degree of freedom: `f - alpha |f| sign(v)`, and `f`
+/// itself when `v` is zero.
+///
+/// Computed as `f - copysign(alpha |f|, v)` with one select, which is bit for bit
+/// `f - alpha |f|` for `v > 0` and `f + alpha |f|` for `v < 0` (IEEE `a - (-b)` is `a + b`):
+/// the sign of a disk's velocity is as good as random, so branches on it are mispredicted
+/// half the time.
 #[inline]
 pub fn local_damping(alpha: f64, f: f64, v: f64) -> f64 {
-    if v > 0.0 {
-        f - alpha * f.abs()
-    } else if v < 0.0 {
-        f + alpha * f.abs()
+    let g = f - (alpha * f.abs()).copysign(v);
+    if v.abs() > 0.0 {
+        g
     } else {
         f
     }
