@@ -18,15 +18,9 @@ use soilbag::engine::Engine;
 use soilbag::lab::soil_biaxial::Loading;
 use soilbag::lab::soilbag::{build_soilbag, SoilbagConfig};
 use soilbag::lab::specimen::{pack, SpecimenConfig};
-use soilbag::model::{ContactParams, Servo, TimeStep, WallControl};
+use soilbag::model::{BoxWalls, ContactParams, Servo, TimeStep, WallControl};
 use soilbag::scenes::{dense_box, soil_model, SOIL, WALL};
 use soilbag::{vec2, EngineKind, Model, ReferenceEngine};
-
-/// Walls of the paper specimens: bottom, top, left, right.
-const BOTTOM: usize = 0;
-const TOP: usize = 1;
-const LEFT: usize = 2;
-const RIGHT: usize = 3;
 
 /// Peak resident memory of this process (MB), from /proc.
 fn peak_rss_mb() -> f64 {
@@ -67,22 +61,23 @@ fn packing_scene(path: &str) -> Model {
     }
     let ext = 0.1 * (hi - lo).max();
     let w = m.add_box_walls(lo.x, hi.x, lo.y, hi.y, ext, WALL).unwrap_or_else(|e| fail(&e.to_string()));
-    m.walls[w[0]].control = WallControl::Velocity(vec2(0.0, 0.05));
-    m.walls[w[1]].control = WallControl::Velocity(vec2(0.0, -0.05));
+    m.walls[w.bottom].control = WallControl::Velocity(vec2(0.0, 0.05));
+    m.walls[w.top].control = WallControl::Velocity(vec2(0.0, -0.05));
     m.settings.time_step = TimeStep::Fixed(1e-6);
     m
 }
 
 /// Loads a specimen as the biaxial tests do: ends moving in at the standard strain rate,
 /// sides on the servo at 50 kPa (`servo_stiffness`: the soilbag test's gain override).
-fn load_biaxial(m: &mut Model, servo_stiffness_per_length: Option<f64>) {
+fn load_biaxial(m: &mut Model, walls: BoxWalls, servo_stiffness_per_length: Option<f64>) {
+    let BoxWalls { bottom, top, left, right } = walls;
     let l = Loading::standard();
     m.settings.local_damping = l.local_damping;
-    let h = m.walls[TOP].a.y - m.walls[BOTTOM].a.y;
+    let h = m.walls[top].a.y - m.walls[bottom].a.y;
     let v = 0.5 * l.strain_rate * h;
-    m.walls[TOP].control = WallControl::Velocity(vec2(0.0, -v));
-    m.walls[BOTTOM].control = WallControl::Velocity(vec2(0.0, v));
-    for w in [LEFT, RIGHT] {
+    m.walls[top].control = WallControl::Velocity(vec2(0.0, -v));
+    m.walls[bottom].control = WallControl::Velocity(vec2(0.0, v));
+    for w in [left, right] {
         let mut s = Servo::new(50e3, l.servo_alpha, l.servo_max_speed);
         s.stiffness_per_length = servo_stiffness_per_length;
         m.walls[w].control = WallControl::Servo(s);
@@ -91,8 +86,9 @@ fn load_biaxial(m: &mut Model, servo_stiffness_per_length: Option<f64>) {
 
 /// The paper's soil biaxial specimen, loaded.
 fn soil_scene() -> Model {
-    let mut m = pack(&SpecimenConfig::paper()).unwrap_or_else(|e| fail(&e.to_string())).model;
-    load_biaxial(&mut m, None);
+    let specimen = pack(&SpecimenConfig::paper()).unwrap_or_else(|e| fail(&e.to_string()));
+    let mut m = specimen.model;
+    load_biaxial(&mut m, specimen.walls, None);
     m
 }
 
@@ -101,7 +97,7 @@ fn soilbag_scene() -> Model {
     let cfg = SoilbagConfig::paper(EngineKind::Reference);
     let built = build_soilbag(&cfg, 50e3).unwrap_or_else(|e| fail(&e.to_string()));
     let mut m = built.model;
-    load_biaxial(&mut m, Some(cfg.soil.wall.kn / built.mean_diameter));
+    load_biaxial(&mut m, built.walls, Some(cfg.soil.wall.kn / built.mean_diameter));
     m
 }
 

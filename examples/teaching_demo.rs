@@ -22,17 +22,13 @@ use soilbag::cli::{fail, Args};
 use soilbag::lab::soil_biaxial::consolidate;
 use soilbag::lab::soilbag::{build_soilbag, SoilbagConfig};
 use soilbag::lab::theory;
-use soilbag::model::WallControl;
+use soilbag::model::{BoxWalls, WallControl};
 use soilbag::plot::LinePlot;
 use soilbag::render::{self, Anchor, Prim, Scene, Style, View};
 use soilbag::{vec2, Engine, EngineKind};
 
 const USAGE: &str = "teaching_demo [--screenshot FILE.png | --offscreen FILE.png] [--frames N] [--steps N]";
 const FONT_BYTES: &[u8] = include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/DejaVuSans.ttf"));
-const BOTTOM: usize = 0;
-const TOP: usize = 1;
-const LEFT: usize = 2;
-const RIGHT: usize = 3;
 const WIN: (f32, f32) = (1200.0, 760.0);
 /// The specimen's panel (left, top, width, height); the curve goes under it.
 const SCENE: (f32, f32, f32, f32) = (10.0, 10.0, 780.0, 470.0);
@@ -63,6 +59,7 @@ fn config(p: &Params) -> SoilbagConfig {
 struct Sim {
     engine: Box<dyn Engine>,
     cfg: SoilbagConfig,
+    walls: BoxWalls,
     h0: f64,
     mean_diameter: f64,
     curve: Vec<(f64, f64)>,
@@ -79,13 +76,23 @@ impl Sim {
         let built = build_soilbag(&cfg, sigma2)?;
         let mut engine = cfg.engine.build(&built.model)?;
         let mean_diameter = built.mean_diameter;
-        let servos = [BOTTOM, TOP, LEFT, RIGHT].map(|w| (w, cfg.servo(sigma2, mean_diameter)));
+        let servos = built.walls.all().map(|w| (w, cfg.servo(sigma2, mean_diameter)));
         consolidate(engine.as_mut(), &cfg.loading, sigma2, &servos)?;
-        let h0 = engine.world().wall_span(LEFT);
+        let walls = built.walls;
+        let h0 = engine.world().wall_span(walls.left);
         let extent = Scene::from_world(engine.world(), "").extent();
         let view = extent.map(|e| e.padded(0.3, 0.1)).unwrap_or(View { lo: vec2(0.0, 0.0), hi: vec2(1.0, 1.0) });
-        let mut sim =
-            Sim { engine, cfg, h0, mean_diameter, curve: Vec::new(), first_break: None, view, sigma: (0.0, 0.0) };
+        let mut sim = Sim {
+            engine,
+            cfg,
+            walls,
+            h0,
+            mean_diameter,
+            curve: Vec::new(),
+            first_break: None,
+            view,
+            sigma: (0.0, 0.0),
+        };
         sim.sigma = sim.stresses();
         sim.curve.push((0.0, sim.sigma.0));
         Ok(sim)
@@ -94,13 +101,13 @@ impl Sim {
     fn stresses(&self) -> (f64, f64) {
         let w = self.engine.world();
         (
-            0.5 * (w.wall_stress(TOP) + w.wall_stress(BOTTOM)) / 1e3,
-            0.5 * (w.wall_stress(LEFT) + w.wall_stress(RIGHT)) / 1e3,
+            0.5 * (w.wall_stress(self.walls.top) + w.wall_stress(self.walls.bottom)) / 1e3,
+            0.5 * (w.wall_stress(self.walls.left) + w.wall_stress(self.walls.right)) / 1e3,
         )
     }
 
     fn strain(&self) -> f64 {
-        (self.h0 - self.engine.world().wall_span(LEFT)) / self.h0
+        (self.h0 - self.engine.world().wall_span(self.walls.left)) / self.h0
     }
 
     /// Compresses for `steps` steps at the preset's strain rate, the sides held at `p`'s
@@ -110,7 +117,7 @@ impl Sim {
         let sigma2 = p.confining_kpa * 1e3;
         // A new target only when the slider moved: setting a servo starts its integral anew.
         let servo = self.cfg.servo(sigma2, self.mean_diameter);
-        for w in [LEFT, RIGHT] {
+        for w in [self.walls.left, self.walls.right] {
             let same =
                 matches!(self.engine.world().walls[w].control, WallControl::Servo(s) if s.target_stress == sigma2);
             if !same {
@@ -118,8 +125,8 @@ impl Sim {
             }
         }
         let world = self.engine.world_mut();
-        world.set_wall_control(TOP, WallControl::Velocity(vec2(0.0, -v)));
-        world.set_wall_control(BOTTOM, WallControl::Velocity(vec2(0.0, v)));
+        world.set_wall_control(self.walls.top, WallControl::Velocity(vec2(0.0, -v)));
+        world.set_wall_control(self.walls.bottom, WallControl::Velocity(vec2(0.0, v)));
         for b in world.bonds.params.iter_mut() {
             b.tensile_strength = p.strength;
         }

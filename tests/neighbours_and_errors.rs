@@ -3,7 +3,7 @@
 mod common;
 
 use common::engines;
-use soilbag::model::{BondParams, BondSpec, ContactParams, TimeStep, Wall, WallControl};
+use soilbag::model::{BondParams, BondSpec, ContactParams, Span, TimeStep, Wall, WallControl};
 use soilbag::neighbour::{brute_force_pairs, CellGrid};
 use soilbag::rng::Rng;
 use soilbag::scenes::{soil_model, SOIL, WALL};
@@ -182,4 +182,18 @@ fn a_wall_lengthened_through_world_mut_touches_at_once() {
         let f = e.world().force[0].y;
         assert!((f - 1e8 * 0.2e-3).abs() < 1e-6 * 1e8 * 0.2e-3, "{kind:?}: normal force {f}");
     }
+}
+
+#[test]
+fn box_walls_are_named_by_their_side() {
+    let mut m = two_disks();
+    let before = m.walls.len();
+    let b = m.add_box_walls(0.0, 2.0, 0.0, 1.0, 0.1, WALL).unwrap();
+    assert_eq!(b.all(), [before, before + 1, before + 2, before + 3]);
+    for (k, name) in [(b.bottom, "bottom"), (b.top, "top"), (b.left, "left"), (b.right, "right")] {
+        assert_eq!(m.walls[k].name, name);
+    }
+    // The ends' stress is spread over the distance between the sides, and the reverse.
+    assert_eq!(m.walls[b.bottom].span, Span::Between(b.left, b.right));
+    assert_eq!(m.walls[b.left].span, Span::Between(b.bottom, b.top));
 }

@@ -13,16 +13,10 @@ use crate::error::{check_positive, Error, Result};
 use crate::lab::checkpoint::Checkpoints;
 use crate::lab::observe::{Frame, Observers};
 use crate::math::vec2;
-use crate::model::{Model, Servo, WallControl};
+use crate::model::{BoxWalls, Servo, WallControl};
 use crate::output::{ensure_dir, fit_through_origin, write_csv, write_json, CsvLog, Progress};
 use crate::paper;
 use crate::plot::{LegendPosition, LinePlot};
-
-/// Walls of a specimen, in the order [`Model::add_box_walls`] creates them.
-const BOTTOM: usize = 0;
-const TOP: usize = 1;
-const LEFT: usize = 2;
-const RIGHT: usize = 3;
 
 /// How to load a specimen in the biaxial apparatus (shared by the soil and soilbag tests).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -315,35 +309,36 @@ struct CompressionState {
 /// last checkpoint of this pressure if there is one.
 pub fn run_pressure(
     cfg: &BiaxialConfig,
-    specimen: &Model,
+    specimen: &Specimen,
     confining_kpa: f64,
     log: Option<&Path>,
 ) -> Result<BiaxialCurve> {
     let clock = std::time::Instant::now();
     let sigma_c = confining_kpa * 1e3;
+    let BoxWalls { bottom, top, left, right } = specimen.walls;
     let case = format!("{confining_kpa}kpa");
     let resumed = cfg.checkpoints.load::<CompressionState>("soil_biaxial", &case)?;
     let fresh = resumed.is_none();
     let (mut e, st) = match resumed {
         Some((world, st)) => (cfg.engine.resume(world), st),
         None => {
-            let mut model = specimen.clone();
+            let mut model = specimen.model.clone();
             model.settings.local_damping = cfg.loading.local_damping;
             let mut e = cfg.engine.build(&model)?;
-            let servos = [BOTTOM, TOP, LEFT, RIGHT].map(|w| (w, cfg.loading.servo(sigma_c)));
+            let servos = specimen.walls.all().map(|w| (w, cfg.loading.servo(sigma_c)));
             let consolidation_steps = consolidate(e.as_mut(), &cfg.loading, sigma_c, &servos)?;
-            let (h0, w0) = (e.world().wall_span(LEFT), e.world().wall_span(TOP));
+            let (h0, w0) = (e.world().wall_span(left), e.world().wall_span(top));
             let area_disks = e.world().particles.area();
             let consolidated_porosity = 1.0 - area_disks / (h0 * w0);
             let v = 0.5 * cfg.loading.strain_rate * h0;
-            e.world_mut().set_wall_control(TOP, WallControl::Velocity(vec2(0.0, -v)));
-            e.world_mut().set_wall_control(BOTTOM, WallControl::Velocity(vec2(0.0, v)));
+            e.world_mut().set_wall_control(top, WallControl::Velocity(vec2(0.0, -v)));
+            e.world_mut().set_wall_control(bottom, WallControl::Velocity(vec2(0.0, v)));
             // The consolidated state starts the curve.
             let start = BiaxialRecord {
                 axial_strain: 0.0,
                 volumetric_strain: 0.0,
-                sigma1_kpa: 0.5 * (e.world().wall_stress(TOP) + e.world().wall_stress(BOTTOM)) / 1e3,
-                sigma2_kpa: 0.5 * (e.world().wall_stress(LEFT) + e.world().wall_stress(RIGHT)) / 1e3,
+                sigma1_kpa: 0.5 * (e.world().wall_stress(top) + e.world().wall_stress(bottom)) / 1e3,
+                sigma2_kpa: 0.5 * (e.world().wall_stress(left) + e.world().wall_stress(right)) / 1e3,
             };
             let st = CompressionState {
                 h0,
@@ -392,11 +387,11 @@ pub fn run_pressure(
     for k in done + 1..=total_steps {
         e.step()?;
         let w = e.world();
-        s1 += 0.5 * (w.wall_stress(TOP) + w.wall_stress(BOTTOM));
-        s2 += 0.5 * (w.wall_stress(LEFT) + w.wall_stress(RIGHT));
+        s1 += 0.5 * (w.wall_stress(top) + w.wall_stress(bottom));
+        s2 += 0.5 * (w.wall_stress(left) + w.wall_stress(right));
         n += 1;
         if k % record_steps == 0 {
-            let (h, width) = (w.wall_span(LEFT), w.wall_span(TOP));
+            let (h, width) = (w.wall_span(left), w.wall_span(top));
             let rec = BiaxialRecord {
                 axial_strain: (h0 - h) / h0,
                 volumetric_strain: 1.0 - (h * width) / (h0 * w0),
@@ -478,8 +473,7 @@ pub fn run_biaxial(cfg: &BiaxialConfig, out_dir: Option<&Path>) -> Result<Biaxia
     let logs: Vec<Option<PathBuf>> =
         cfg.confining_kpa.iter().map(|p| dir.as_ref().map(|d| d.join(format!("biaxial_{p}kpa.csv")))).collect();
     let jobs: Vec<(f64, Option<PathBuf>)> = cfg.confining_kpa.iter().cloned().zip(logs).collect();
-    let curves =
-        map_maybe_parallel(&jobs, cfg.parallel, |(p, log)| run_pressure(cfg, &specimen.model, *p, log.as_deref()));
+    let curves = map_maybe_parallel(&jobs, cfg.parallel, |(p, log)| run_pressure(cfg, &specimen, *p, log.as_deref()));
     let curves: Vec<BiaxialCurve> = curves.into_iter().collect::<Result<_>>()?;
     let points: Vec<(f64, f64)> = curves.iter().map(|c| (c.final_mean_kpa, c.final_deviator_kpa)).collect();
     let (sin_phi, fit_r2) = fit_through_origin(&points);

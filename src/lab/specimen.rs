@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::engine::{Engine, ReferenceEngine};
 use crate::error::{check_positive, Error, Result};
 use crate::math::vec2;
-use crate::model::{ContactParams, Group, GroupId, Model, PairTable};
+use crate::model::{BoxWalls, ContactParams, Group, GroupId, Model, PairTable};
 use crate::paper;
 use crate::rng::Rng;
 
@@ -137,6 +137,8 @@ impl SpecimenConfig {
 pub struct Specimen {
     /// The model: soil disks at rest in four walls (bottom, top, left, right), friction on.
     pub model: Model,
+    /// The model's four walls.
+    pub walls: BoxWalls,
     /// Porosity reached (area based, with the walls' box).
     pub porosity: f64,
     /// Mean overlap of the contacts over the mean radius after packing.
@@ -216,7 +218,7 @@ pub fn pack(cfg: &SpecimenConfig) -> Result<Specimen> {
         m.add_disk(vec2(x, y), 0.5 * d, SOIL);
     }
     // Walls long enough to keep touching each other while the specimen dilates.
-    m.add_box_walls(0.0, cfg.width, 0.0, cfg.height, 0.3 * cfg.width.max(cfg.height), WALL)?;
+    let walls = m.add_box_walls(0.0, cfg.width, 0.0, cfg.height, 0.3 * cfg.width.max(cfg.height), WALL)?;
     m.settings.local_damping = paper::LOCAL_DAMPING;
     let full: Vec<f64> = m.particles.radius.clone();
     let mut e = ReferenceEngine::new(&m)?;
@@ -271,5 +273,5 @@ pub fn pack(cfg: &SpecimenConfig) -> Result<Specimen> {
         *v = vec2(0.0, 0.0);
     }
     model.particles.omega.iter_mut().for_each(|o| *o = 0.0);
-    Ok(Specimen { model, porosity, mean_overlap_ratio, diameters, steps: w.step })
+    Ok(Specimen { model, walls, porosity, mean_overlap_ratio, diameters, steps: w.step })
 }

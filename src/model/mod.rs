@@ -16,6 +16,29 @@ use serde::{Deserialize, Serialize};
 use crate::error::{check_finite, check_non_negative, check_positive, Error, Result};
 use crate::math::Vec2;
 
+/// The four walls of a box made by [`Model::add_box_walls`]: their indices in
+/// [`Model::walls`] (and in a `World`'s walls). The bottom and top walls are the platens of
+/// a biaxial test, the left and right ones its sides.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct BoxWalls {
+    /// The wall along the bottom, its normal pointing up (+y).
+    pub bottom: usize,
+    /// The wall along the top, its normal pointing down (-y).
+    pub top: usize,
+    /// The wall along the left side, its normal pointing right (+x).
+    pub left: usize,
+    /// The wall along the right side, its normal pointing left (-x).
+    pub right: usize,
+}
+
+impl BoxWalls {
+    /// The four indices in the order [`Model::add_box_walls`] makes them: bottom, top,
+    /// left, right.
+    pub fn all(self) -> [usize; 4] {
+        [self.bottom, self.top, self.left, self.right]
+    }
+}
+
 /// The index of a particle or wall group in the pair table.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub struct GroupId(pub u16);
@@ -120,10 +143,10 @@ impl Model {
     }
 
     /// Adds four walls around the box `[x0, x1] x [y0, y1]`, each `extend` longer at both
-    /// ends, in the order bottom, top, left, right; returns their indices. Each side wall's
-    /// stress is spread over the distance between bottom and top, and each end wall's over
-    /// the distance between left and right.
-    pub fn add_box_walls(&mut self, x0: f64, x1: f64, y0: f64, y1: f64, extend: f64, g: GroupId) -> Result<[usize; 4]> {
+    /// ends, in the order bottom, top, left, right; returns their indices by name. Each side
+    /// wall's stress is spread over the distance between bottom and top, and each end wall's
+    /// over the distance between left and right.
+    pub fn add_box_walls(&mut self, x0: f64, x1: f64, y0: f64, y1: f64, extend: f64, g: GroupId) -> Result<BoxWalls> {
         if !(x1 > x0) {
             return Err(Error::invalid("box.x1", x1, format!("> x0 = {x0} (the walls must enclose an area)")));
         }
@@ -141,7 +164,7 @@ impl Model {
         self.walls[n + 1].span = Span::Between(n + 2, n + 3);
         self.walls[n + 2].span = Span::Between(n, n + 1);
         self.walls[n + 3].span = Span::Between(n, n + 1);
-        Ok([n, n + 1, n + 2, n + 3])
+        Ok(BoxWalls { bottom: n, top: n + 1, left: n + 2, right: n + 3 })
     }
 
     /// Looks a group up by name.

@@ -4,14 +4,14 @@
 
 use std::f64::consts::PI;
 
-use super::{SoilbagConfig, BAG, BOTTOM, LEFT, RIGHT, SOIL, TOP, WALL};
+use super::{SoilbagConfig, BAG, SOIL, WALL};
 use crate::engine::{Engine, ReferenceEngine};
 use crate::error::Result;
 use crate::lab::bag::{add_chain, rounded_rectangle, Chain, ChainSpec};
 use crate::lab::soil_biaxial::consolidate;
 use crate::lab::specimen::pack;
 use crate::math::{vec2, Vec2};
-use crate::model::{Group, Model, ParticleSet, TimeStep};
+use crate::model::{BoxWalls, Group, Model, ParticleSet, TimeStep};
 
 /// The walls outside the bag reach this many bag widths beyond it on each side: the bag
 /// may double its width before it breaks.
@@ -33,6 +33,8 @@ fn crosses_a_corner(p: Vec2, r: f64, c: Vec2, half: Vec2, rc: f64) -> bool {
 pub struct SoilbagModel {
     /// The model: soil disks, then the bag's disks, then walls bottom, top, left, right.
     pub model: Model,
+    /// The model's four walls.
+    pub walls: BoxWalls,
     /// The bag, if any.
     pub chain: Option<Chain>,
     /// Number of soil disks.
@@ -79,11 +81,12 @@ pub fn build_soilbag(cfg: &SoilbagConfig, sigma2: f64) -> Result<SoilbagModel> {
     let mut m = specimen.model.clone();
     m.settings.local_damping = cfg.loading.local_damping;
     let mut e = ReferenceEngine::new(&m)?;
-    let servos = [BOTTOM, TOP, LEFT, RIGHT].map(|w| (w, cfg.loading.servo(sigma2)));
+    let servos = specimen.walls.all().map(|w| (w, cfg.loading.servo(sigma2)));
     consolidate(&mut e, &cfg.loading, sigma2, &servos)?;
     let w = e.world();
-    let (x0, x1) = (w.walls[LEFT].a.x, w.walls[RIGHT].a.x);
-    let (y0, y1) = (w.walls[BOTTOM].a.y, w.walls[TOP].a.y);
+    let BoxWalls { bottom, top, left, right } = specimen.walls;
+    let (x0, x1) = (w.walls[left].a.x, w.walls[right].a.x);
+    let (y0, y1) = (w.walls[bottom].a.y, w.walls[top].a.y);
     let centre = vec2(0.5 * (x0 + x1), 0.5 * (y0 + y1));
     let inside = vec2(0.5 * (x1 - x0), 0.5 * (y1 - y0));
     let groups = vec![
@@ -127,7 +130,7 @@ pub fn build_soilbag(cfg: &SoilbagConfig, sigma2: f64) -> Result<SoilbagModel> {
     };
     let extend = WALL_EXTENSION_IN_BAG_WIDTHS * cfg.bag_b;
     let (h, c) = (walls_half, centre);
-    out.add_box_walls(c.x - h.x, c.x + h.x, c.y - h.y, c.y + h.y, extend, WALL)?;
+    let walls = out.add_box_walls(c.x - h.x, c.x + h.x, c.y - h.y, c.y + h.y, extend, WALL)?;
     if cfg.density_scaling {
         // The step the soil alone allows; the bag's light disks are made heavy enough for it.
         let mut soil_only = out.clone();
@@ -142,6 +145,7 @@ pub fn build_soilbag(cfg: &SoilbagConfig, sigma2: f64) -> Result<SoilbagModel> {
     }
     Ok(SoilbagModel {
         model: out,
+        walls,
         chain,
         n_soil,
         n_left_out: left_out,

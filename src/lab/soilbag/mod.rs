@@ -40,12 +40,6 @@ pub const BAG: GroupId = GroupId(1);
 /// The walls.
 pub const WALL: GroupId = GroupId(2);
 
-/// The walls of a soilbag model, in the order [`crate::model::Model::add_box_walls`] makes them.
-pub(crate) const BOTTOM: usize = 0;
-pub(crate) const TOP: usize = 1;
-pub(crate) const LEFT: usize = 2;
-pub(crate) const RIGHT: usize = 3;
-
 /// The soil's friction angle at one confining pressure, from the soil biaxial test: what
 /// the theory lines (b)-(d) of Fig. 9 take at that pressure.
 #[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -9,14 +9,14 @@ use serde::{Deserialize, Serialize};
 
 use super::build::{build_soilbag, inner_area};
 use super::figures::write_soilbag_outputs;
-use super::{SoilbagConfig, BOTTOM, LEFT, RIGHT, TOP};
+use super::SoilbagConfig;
 use crate::dynamics::World;
 use crate::error::Result;
 use crate::lab::bag::Chain;
 use crate::lab::observe::Frame;
 use crate::lab::soil_biaxial::{consolidate, map_maybe_parallel};
 use crate::math::vec2;
-use crate::model::WallControl;
+use crate::model::{BoxWalls, WallControl};
 use crate::output::{ensure_dir, CsvLog, Progress};
 
 /// After the first break the compression goes on until sigma1 has fallen this fraction
@@ -153,6 +153,7 @@ impl SoilbagCurve {
 /// Where the bag is in a model, and what the records measure it with.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct Built {
+    walls: BoxWalls,
     chain: Option<Chain>,
     n_soil: usize,
     n_left_out: usize,
@@ -171,7 +172,7 @@ impl Built {
 
     /// The record of `w`'s present state with the stresses `sigma` (Pa) given.
     fn record(&self, w: &World, step: u64, strain: f64, sigma1: f64, sigma2: f64) -> SoilbagRecord {
-        let (b, h) = (w.wall_span(TOP), w.wall_span(LEFT));
+        let (b, h) = (w.wall_span(self.walls.top), w.wall_span(self.walls.left));
         let mut r = SoilbagRecord {
             step,
             time_s: step as f64 * w.dt(),
@@ -289,11 +290,13 @@ pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option
         None => {
             let built = build_soilbag(cfg, sigma2)?;
             let mut e = cfg.engine.build(&built.model)?;
-            let servos = [BOTTOM, TOP, LEFT, RIGHT].map(|w| (w, cfg.servo(sigma2, built.mean_diameter)));
+            let BoxWalls { bottom, top, left, right } = built.walls;
+            let servos = built.walls.all().map(|w| (w, cfg.servo(sigma2, built.mean_diameter)));
             consolidate(e.as_mut(), &cfg.loading, sigma2, &servos)?;
             let w = e.world();
-            let h0 = w.wall_span(LEFT);
+            let h0 = w.wall_span(left);
             let info = Built {
+                walls: built.walls,
                 chain: built.chain,
                 n_soil: built.n_soil,
                 n_left_out: built.n_left_out,
@@ -303,7 +306,7 @@ pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option
                 bag_disk_radius: cfg.bag_disk_radius,
             };
             let sigma = |a: usize, b: usize| 0.5 * (w.wall_stress(a) + w.wall_stress(b));
-            let start = info.record(w, 0, 0.0, sigma(TOP, BOTTOM), sigma(LEFT, RIGHT));
+            let start = info.record(w, 0, 0.0, sigma(top, bottom), sigma(left, right));
             let st = CompressionState {
                 records: vec![start],
                 snapshots: vec![info.snapshot(w, 0.0)],
@@ -315,8 +318,8 @@ pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option
                 k: 0,
             };
             let v = 0.5 * cfg.loading.strain_rate * h0;
-            e.world_mut().set_wall_control(TOP, WallControl::Velocity(vec2(0.0, -v)));
-            e.world_mut().set_wall_control(BOTTOM, WallControl::Velocity(vec2(0.0, v)));
+            e.world_mut().set_wall_control(top, WallControl::Velocity(vec2(0.0, -v)));
+            e.world_mut().set_wall_control(bottom, WallControl::Velocity(vec2(0.0, v)));
             (e, st)
         }
     };
@@ -330,6 +333,7 @@ pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option
         mut peak_sigma1,
         k: done,
     } = st;
+    let BoxWalls { bottom, top, left, right } = built.walls;
     let v = 0.5 * cfg.loading.strain_rate * h0;
     let dt = e.world().dt();
     let strain_per_step = 2.0 * v * dt / h0;
@@ -367,10 +371,10 @@ pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option
     for k in done + 1..=max_steps {
         e.step()?;
         let w = e.world();
-        s1 += 0.5 * (w.wall_stress(TOP) + w.wall_stress(BOTTOM));
-        s2 += 0.5 * (w.wall_stress(LEFT) + w.wall_stress(RIGHT));
+        s1 += 0.5 * (w.wall_stress(top) + w.wall_stress(bottom));
+        s2 += 0.5 * (w.wall_stress(left) + w.wall_stress(right));
         n += 1;
-        let strain = (h0 - w.wall_span(LEFT)) / h0;
+        let strain = (h0 - w.wall_span(left)) / h0;
         let first_break = break_step.is_none() && !w.bonds.breaks.is_empty();
         if first_break {
             break_step = Some(k);
