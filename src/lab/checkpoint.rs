@@ -15,8 +15,9 @@ use serde::{Deserialize, Serialize};
 use crate::dynamics::World;
 use crate::error::{Error, Result};
 
-/// The version of the checkpoint format.
-pub const FORMAT: u32 = 1;
+/// The version of the checkpoint format. 2: the biaxial tests' driver state is the shared
+/// compression driver's (`lab::compression`), with the box walls named.
+pub const FORMAT: u32 = 2;
 
 /// Where checkpoints go and come from.
 pub trait CheckpointStore: Send + Sync {

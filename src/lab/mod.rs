@@ -4,6 +4,7 @@ pub mod bag;
 pub mod bag_friction;
 pub mod bag_tensile;
 pub mod checkpoint;
+pub mod compression;
 pub mod observe;
 pub mod soil_biaxial;
 pub mod soilbag;

@@ -7,14 +7,15 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::compression::{self, compress, CompressionTest, Drive, Point, Schedule};
 use super::specimen::{grading_curve, pack, FractalGrading, Specimen, SpecimenConfig};
-use crate::engine::{Engine, EngineKind};
+use crate::dynamics::World;
+use crate::engine::EngineKind;
 use crate::error::{check_positive, Error, Result};
 use crate::lab::checkpoint::Checkpoints;
-use crate::lab::observe::{Frame, Observers};
-use crate::math::vec2;
+use crate::lab::observe::Observers;
 use crate::model::{BoxWalls, Servo, WallControl};
-use crate::output::{ensure_dir, fit_through_origin, write_csv, write_json, CsvLog, Progress};
+use crate::output::{ensure_dir, fit_through_origin, write_csv, write_json, write_rows};
 use crate::paper;
 use crate::plot::{LegendPosition, LinePlot};
 
@@ -247,62 +248,126 @@ pub struct BiaxialResult {
     pub wall_seconds: f64,
 }
 
-/// Consolidates `engine`'s specimen isotropically to `target` (Pa): gives each wall its
-/// servo control and runs until every wall's stress is settled at the target.
-pub fn consolidate(
-    engine: &mut dyn Engine,
-    loading: &Loading,
-    target: f64,
-    servos: &[(usize, WallControl)],
-) -> Result<u64> {
-    for &(w, control) in servos {
-        engine.world_mut().set_wall_control(w, control);
-    }
-    let walls: Vec<usize> = servos.iter().map(|s| s.0).collect();
-    let start = engine.world().step;
-    // Settled: every wall within tolerance at several checks in a row, and the disks
-    // moving slower than 1 mm/s on average.
-    let mut settled_checks = 0;
-    loop {
-        engine.run(200)?;
-        let w = engine.world();
-        let worst = walls.iter().map(|&k| (w.wall_stress(k) - target).abs() / target).fold(0.0, f64::max);
-        let rms_speed = w.rms_speed();
-        if worst <= loading.consolidation_tolerance && rms_speed < 1e-3 {
-            settled_checks += 1;
-            if settled_checks >= 5 {
-                return Ok(w.step - start);
-            }
-        } else {
-            settled_checks = 0;
-        }
-        if w.step - start > loading.max_consolidation_steps {
-            return Err(Error::NotReached {
-                what: format!("isotropic consolidation to {:.1} kPa", target / 1e3),
-                detail: format!(
-                    "after {} steps the worst wall is {:.2}% off the target and the disks move at {:.2e} m/s (rms); \
-                     raise loading.max_consolidation_steps or loading.servo_max_speed",
-                    loading.max_consolidation_steps,
-                    100.0 * worst,
-                    rms_speed
-                ),
-            });
+/// One row of a soil test's CSV log: a [`BiaxialRecord`] with its deviator, every number
+/// in the exponent form (`5.0e-3`) the soil test's tables have always had.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Serialize)]
+pub struct BiaxialRow {
+    /// Axial strain.
+    #[serde(serialize_with = "exponent_form")]
+    pub axial_strain: f64,
+    /// Volumetric strain, compression positive.
+    #[serde(serialize_with = "exponent_form")]
+    pub volumetric_strain: f64,
+    /// sigma1 (kPa).
+    #[serde(serialize_with = "exponent_form")]
+    pub sigma1_kpa: f64,
+    /// sigma2 (kPa).
+    #[serde(serialize_with = "exponent_form")]
+    pub sigma2_kpa: f64,
+    /// `(sigma1 - sigma2) / 2` (kPa).
+    #[serde(serialize_with = "exponent_form")]
+    pub deviator_kpa: f64,
+}
+
+impl From<&BiaxialRecord> for BiaxialRow {
+    fn from(r: &BiaxialRecord) -> Self {
+        BiaxialRow {
+            axial_strain: r.axial_strain,
+            volumetric_strain: r.volumetric_strain,
+            sigma1_kpa: r.sigma1_kpa,
+            sigma2_kpa: r.sigma2_kpa,
+            deviator_kpa: r.deviator_kpa(),
         }
     }
 }
 
-/// The driver state of a compression at a record point, with which a checkpointed
-/// compression continues.
+/// Writes `v` as `format!("{v:e}")` does.
+fn exponent_form<S: serde::Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.collect_str(&format_args!("{v:e}"))
+}
+
+/// The soil test's own driver state: what the consolidation left.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-struct CompressionState {
-    h0: f64,
+struct SoilState {
     w0: f64,
     consolidated_porosity: f64,
     consolidation_steps: u64,
-    records: Vec<BiaxialRecord>,
-    side_error: f64,
-    /// Compression steps done.
-    k: u64,
+}
+
+/// The compression of a packed specimen at one pressure, as the driver runs it.
+struct SoilCompression<'a> {
+    cfg: &'a BiaxialConfig,
+    specimen: &'a Specimen,
+    sigma_c: f64,
+}
+
+impl CompressionTest for SoilCompression<'_> {
+    type Built = ();
+    type State = SoilState;
+    type Record = BiaxialRecord;
+    type Row = BiaxialRow;
+
+    fn build(&self) -> Result<compression::Specimen<()>> {
+        let mut model = self.specimen.model.clone();
+        model.settings.local_damping = self.cfg.loading.local_damping;
+        Ok(compression::Specimen {
+            model,
+            walls: self.specimen.walls,
+            servo: self.cfg.loading.servo(self.sigma_c),
+            target: self.sigma_c,
+            built: (),
+        })
+    }
+
+    fn start(
+        &self,
+        _: (),
+        w: &World,
+        walls: BoxWalls,
+        at: &Point,
+        consolidation_steps: u64,
+    ) -> (SoilState, BiaxialRecord) {
+        let (h0, w0) = (at.h0, w.wall_span(walls.top));
+        let consolidated_porosity = 1.0 - w.particles.area() / (h0 * w0);
+        // The consolidated state starts the curve.
+        let start = BiaxialRecord {
+            axial_strain: 0.0,
+            volumetric_strain: 0.0,
+            sigma1_kpa: at.sigma1 / 1e3,
+            sigma2_kpa: at.sigma2 / 1e3,
+        };
+        (SoilState { w0, consolidated_porosity, consolidation_steps }, start)
+    }
+
+    fn schedule(&self, h0: f64, v: f64, dt: f64) -> Schedule {
+        let record_steps = ((self.cfg.loading.record_strain * h0 / (2.0 * v * dt)).round() as u64).max(1);
+        // A whole number of records, so the last one averages as many steps as the others.
+        let max_steps =
+            (self.cfg.final_strain * h0 / (2.0 * v * dt) / record_steps as f64).ceil() as u64 * record_steps;
+        Schedule { record_steps, max_steps }
+    }
+
+    fn record(&self, st: &SoilState, w: &World, walls: BoxWalls, at: &Point) -> BiaxialRecord {
+        let (h, width) = (w.wall_span(walls.left), w.wall_span(walls.top));
+        BiaxialRecord {
+            axial_strain: at.strain,
+            volumetric_strain: 1.0 - (h * width) / (at.h0 * st.w0),
+            sigma1_kpa: at.sigma1 / 1e3,
+            sigma2_kpa: at.sigma2 / 1e3,
+        }
+    }
+
+    fn row(&self, r: &BiaxialRecord) -> BiaxialRow {
+        r.into()
+    }
+
+    fn stresses_kpa(&self, r: &BiaxialRecord) -> (f64, f64) {
+        (r.sigma1_kpa, r.sigma2_kpa)
+    }
+
+    fn status(&self, r: &BiaxialRecord, _strain: f64) -> String {
+        format!("strain {:.3}, t = {:.1} kPa", r.axial_strain, r.deviator_kpa())
+    }
 }
 
 /// Runs one pressure on a packed specimen; with checkpoints in `cfg`, it starts from the
@@ -315,126 +380,28 @@ pub fn run_pressure(
 ) -> Result<BiaxialCurve> {
     let clock = std::time::Instant::now();
     let sigma_c = confining_kpa * 1e3;
-    let BoxWalls { bottom, top, left, right } = specimen.walls;
-    let case = format!("{confining_kpa}kpa");
-    let resumed = cfg.checkpoints.load::<CompressionState>("soil_biaxial", &case)?;
-    let fresh = resumed.is_none();
-    let (mut e, st) = match resumed {
-        Some((world, st)) => (cfg.engine.resume(world), st),
-        None => {
-            let mut model = specimen.model.clone();
-            model.settings.local_damping = cfg.loading.local_damping;
-            let mut e = cfg.engine.build(&model)?;
-            let servos = specimen.walls.all().map(|w| (w, cfg.loading.servo(sigma_c)));
-            let consolidation_steps = consolidate(e.as_mut(), &cfg.loading, sigma_c, &servos)?;
-            let (h0, w0) = (e.world().wall_span(left), e.world().wall_span(top));
-            let area_disks = e.world().particles.area();
-            let consolidated_porosity = 1.0 - area_disks / (h0 * w0);
-            let v = 0.5 * cfg.loading.strain_rate * h0;
-            e.world_mut().set_wall_control(top, WallControl::Velocity(vec2(0.0, -v)));
-            e.world_mut().set_wall_control(bottom, WallControl::Velocity(vec2(0.0, v)));
-            // The consolidated state starts the curve.
-            let start = BiaxialRecord {
-                axial_strain: 0.0,
-                volumetric_strain: 0.0,
-                sigma1_kpa: 0.5 * (e.world().wall_stress(top) + e.world().wall_stress(bottom)) / 1e3,
-                sigma2_kpa: 0.5 * (e.world().wall_stress(left) + e.world().wall_stress(right)) / 1e3,
-            };
-            let st = CompressionState {
-                h0,
-                w0,
-                consolidated_porosity,
-                consolidation_steps,
-                records: vec![start],
-                side_error: 0.0,
-                k: 0,
-            };
-            (e, st)
-        }
+    let drive = Drive {
+        test: "soil_biaxial",
+        case: format!("{confining_kpa}kpa"),
+        label: format!("{} biaxial {confining_kpa} kPa", cfg.engine.name()),
+        engine: cfg.engine,
+        loading: &cfg.loading,
+        log,
+        quiet: cfg.quiet,
+        observers: &cfg.observers,
+        checkpoints: &cfg.checkpoints,
     };
-    let CompressionState { h0, w0, consolidated_porosity, consolidation_steps, mut records, mut side_error, k: done } =
-        st;
-    let v = 0.5 * cfg.loading.strain_rate * h0;
-    let dt = e.world().dt();
-    let record_steps = ((cfg.loading.record_strain * h0 / (2.0 * v * dt)).round() as u64).max(1);
-    // A whole number of records, so the last one averages as many steps as the others.
-    let total_steps = (cfg.final_strain * h0 / (2.0 * v * dt) / record_steps as f64).ceil() as u64 * record_steps;
-    let mut csv = match log {
-        Some(p) => {
-            Some(CsvLog::create(p, &["axial_strain", "volumetric_strain", "sigma1_kpa", "sigma2_kpa", "deviator_kpa"])?)
-        }
-        None => None,
-    };
-    let mut progress = Progress::new(format!("{} biaxial {confining_kpa} kPa", cfg.engine.name()), cfg.quiet);
-    progress.starting_at(done as f64 / total_steps as f64);
-    if fresh {
-        let start = records[0];
-        cfg.observers.observe(&Frame {
-            test: "soil_biaxial",
-            case: &case,
-            world: e.world(),
-            strain: 0.0,
-            sigma1_kpa: start.sigma1_kpa,
-            sigma2_kpa: start.sigma2_kpa,
-        })?;
-    }
-    if let Some(c) = csv.as_mut() {
-        for r in &records {
-            c.row(&[r.axial_strain, r.volumetric_strain, r.sigma1_kpa, r.sigma2_kpa, r.deviator_kpa()])?;
-        }
-    }
-    let (mut s1, mut s2, mut n) = (0.0, 0.0, 0u64);
-    for k in done + 1..=total_steps {
-        e.step()?;
-        let w = e.world();
-        s1 += 0.5 * (w.wall_stress(top) + w.wall_stress(bottom));
-        s2 += 0.5 * (w.wall_stress(left) + w.wall_stress(right));
-        n += 1;
-        if k % record_steps == 0 {
-            let (h, width) = (w.wall_span(left), w.wall_span(top));
-            let rec = BiaxialRecord {
-                axial_strain: (h0 - h) / h0,
-                volumetric_strain: 1.0 - (h * width) / (h0 * w0),
-                sigma1_kpa: s1 / n as f64 / 1e3,
-                sigma2_kpa: s2 / n as f64 / 1e3,
-            };
-            side_error = side_error.max((rec.sigma2_kpa - confining_kpa).abs() / confining_kpa);
-            if let Some(c) = csv.as_mut() {
-                c.row(&[rec.axial_strain, rec.volumetric_strain, rec.sigma1_kpa, rec.sigma2_kpa, rec.deviator_kpa()])?;
-            }
-            records.push(rec);
-            (s1, s2, n) = (0.0, 0.0, 0);
-            cfg.observers.observe(&Frame {
-                test: "soil_biaxial",
-                case: &case,
-                world: w,
-                strain: rec.axial_strain,
-                sigma1_kpa: rec.sigma1_kpa,
-                sigma2_kpa: rec.sigma2_kpa,
-            })?;
-            progress.update(k as f64 / total_steps as f64, || {
-                format!("strain {:.3}, t = {:.1} kPa", rec.axial_strain, rec.deviator_kpa())
-            });
-            if k < total_steps && cfg.checkpoints.due("soil_biaxial", &case) {
-                let st = CompressionState {
-                    h0,
-                    w0,
-                    consolidated_porosity,
-                    consolidation_steps,
-                    records: records.clone(),
-                    side_error,
-                    k,
-                };
-                cfg.checkpoints.save("soil_biaxial", &case, w, &st)?;
-            }
-        }
-    }
+    let done = compress(&SoilCompression { cfg, specimen, sigma_c }, &drive)?;
+    let SoilState { consolidated_porosity, consolidation_steps, .. } = done.state;
+    let records = done.records;
+    let side_error =
+        records[1..].iter().fold(0.0, |m: f64, r| m.max((r.sigma2_kpa - confining_kpa).abs() / confining_kpa));
     let peak = records.iter().map(|r| r.deviator_kpa()).fold(f64::MIN, f64::max);
     let last = records.last().map(|r| r.axial_strain).unwrap_or(0.0);
     let tail: Vec<&BiaxialRecord> = records.iter().filter(|r| r.axial_strain >= last - cfg.residual_window).collect();
     let final_deviator = tail.iter().map(|r| r.deviator_kpa()).sum::<f64>() / tail.len() as f64;
     let final_mean = tail.iter().map(|r| r.mean_kpa()).sum::<f64>() / tail.len() as f64;
-    let p = &e.world().particles;
+    let p = &done.engine.world().particles;
     let d_mean = 2.0 * p.radius.iter().sum::<f64>() / p.len() as f64;
     let inertial_number = cfg.loading.strain_rate * d_mean * (cfg.specimen.density / sigma_c).sqrt();
     Ok(BiaxialCurve {
@@ -447,7 +414,7 @@ pub fn run_pressure(
         side_stress_error: side_error,
         inertial_number,
         consolidation_steps,
-        compression_steps: total_steps,
+        compression_steps: done.schedule.max_steps,
         wall_seconds: clock.elapsed().as_secs_f64(),
     })
 }
@@ -573,16 +540,8 @@ pub fn write_biaxial_outputs(r: &BiaxialResult, dir: &Path) -> Result<()> {
     ensure_dir(dir)?;
     write_json(dir.join("summary.json"), &r.summary())?;
     for c in &r.curves {
-        let rows: Vec<Vec<f64>> = c
-            .records
-            .iter()
-            .map(|x| vec![x.axial_strain, x.volumetric_strain, x.sigma1_kpa, x.sigma2_kpa, x.deviator_kpa()])
-            .collect();
-        write_csv(
-            dir.join(format!("biaxial_{}kpa.csv", c.confining_kpa)),
-            &["axial_strain", "volumetric_strain", "sigma1_kpa", "sigma2_kpa", "deviator_kpa"],
-            &rows,
-        )?;
+        let rows: Vec<BiaxialRow> = c.records.iter().map(BiaxialRow::from).collect();
+        write_rows(dir.join(format!("biaxial_{}kpa.csv", c.confining_kpa)), &rows)?;
     }
     let rows: Vec<Vec<f64>> = r.grading.iter().map(|g| vec![g.0 * 1e3, g.1, g.2]).collect();
     write_csv(dir.join("grading.csv"), &["diameter_mm", "fraction_larger", "fractal_law"], &rows)?;

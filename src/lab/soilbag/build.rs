@@ -8,7 +8,7 @@ use super::{SoilbagConfig, BAG, SOIL, WALL};
 use crate::engine::{Engine, ReferenceEngine};
 use crate::error::Result;
 use crate::lab::bag::{add_chain, rounded_rectangle, Chain, ChainSpec};
-use crate::lab::soil_biaxial::consolidate;
+use crate::lab::compression::consolidate;
 use crate::lab::specimen::pack;
 use crate::math::{vec2, Vec2};
 use crate::model::{BoxWalls, Group, Model, ParticleSet, TimeStep};

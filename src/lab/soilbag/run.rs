@@ -7,17 +7,17 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::build::{build_soilbag, inner_area};
+use super::build::{build_soilbag, inner_area, SoilbagModel};
 use super::figures::write_soilbag_outputs;
 use super::SoilbagConfig;
 use crate::dynamics::World;
 use crate::error::Result;
 use crate::lab::bag::Chain;
-use crate::lab::observe::Frame;
-use crate::lab::soil_biaxial::{consolidate, map_maybe_parallel};
+use crate::lab::compression::{compress, CompressionTest, Drive, Point, Schedule, Specimen};
+use crate::lab::soil_biaxial::map_maybe_parallel;
 use crate::math::vec2;
-use crate::model::{BoxWalls, WallControl};
-use crate::output::{ensure_dir, CsvLog, Progress};
+use crate::model::BoxWalls;
+use crate::output::ensure_dir;
 
 /// After the first break the compression goes on until sigma1 has fallen this fraction
 /// below its peak (or `post_break_strain` more).
@@ -153,7 +153,6 @@ impl SoilbagCurve {
 /// Where the bag is in a model, and what the records measure it with.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct Built {
-    walls: BoxWalls,
     chain: Option<Chain>,
     n_soil: usize,
     n_left_out: usize,
@@ -171,8 +170,8 @@ impl Built {
     }
 
     /// The record of `w`'s present state with the stresses `sigma` (Pa) given.
-    fn record(&self, w: &World, step: u64, strain: f64, sigma1: f64, sigma2: f64) -> SoilbagRecord {
-        let (b, h) = (w.wall_span(self.walls.top), w.wall_span(self.walls.left));
+    fn record(&self, w: &World, walls: BoxWalls, step: u64, strain: f64, sigma1: f64, sigma2: f64) -> SoilbagRecord {
+        let (b, h) = (w.wall_span(walls.top), w.wall_span(walls.left));
         let mut r = SoilbagRecord {
             step,
             time_s: step as f64 * w.dt(),
@@ -242,21 +241,6 @@ impl Built {
     }
 }
 
-/// The driver state of a compression at a record point, with which a checkpointed
-/// compression continues.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-struct CompressionState {
-    built: Built,
-    h0: f64,
-    records: Vec<SoilbagRecord>,
-    snapshots: Vec<TensionSnapshot>,
-    break_step: Option<u64>,
-    stop_step: u64,
-    peak_sigma1: f64,
-    /// Compression steps done.
-    k: u64,
-}
-
 /// sigma1 and sigma2 (kPa) averaged over the strain window `(end - window, end]` of the
 /// records, each record standing for the strain since the one before it.
 fn window_mean(records: &[SoilbagRecord], end: f64, window: f64) -> (f64, f64) {
@@ -277,167 +261,155 @@ fn window_mean(records: &[SoilbagRecord], end: f64, window: f64) -> (f64, f64) {
     }
 }
 
+/// The soilbag test's own driver state.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct BagState {
+    built: Built,
+    snapshots: Vec<TensionSnapshot>,
+    break_step: Option<u64>,
+    peak_sigma1: f64,
+}
+
+/// The compression of a soilbag at one pressure, as the driver runs it.
+struct BagCompression<'a> {
+    cfg: &'a SoilbagConfig,
+    sigma2: f64,
+}
+
+impl BagCompression<'_> {
+    /// Axial strain per step at the platen speed `v` of a specimen `h0` high.
+    fn strain_per_step(h0: f64, v: f64, dt: f64) -> f64 {
+        2.0 * v * dt / h0
+    }
+
+    /// Axial strain per step of the compression of a specimen `h0` high.
+    fn strain_per_step_of(&self, h0: f64, dt: f64) -> f64 {
+        Self::strain_per_step(h0, 0.5 * self.cfg.loading.strain_rate * h0, dt)
+    }
+}
+
+impl CompressionTest for BagCompression<'_> {
+    type Built = SoilbagModel;
+    type State = BagState;
+    type Record = SoilbagRecord;
+    type Row = SoilbagRecord;
+
+    fn build(&self) -> Result<Specimen<SoilbagModel>> {
+        let built = build_soilbag(self.cfg, self.sigma2)?;
+        Ok(Specimen {
+            model: built.model.clone(),
+            walls: built.walls,
+            servo: self.cfg.servo(self.sigma2, built.mean_diameter),
+            target: self.sigma2,
+            built,
+        })
+    }
+
+    fn start(&self, built: SoilbagModel, w: &World, walls: BoxWalls, at: &Point, _: u64) -> (BagState, SoilbagRecord) {
+        let info = Built {
+            chain: built.chain,
+            n_soil: built.n_soil,
+            n_left_out: built.n_left_out,
+            porosity: built.porosity,
+            mean_diameter: built.mean_diameter,
+            soil_area: w.particles.area_of(0..built.n_soil),
+            bag_disk_radius: self.cfg.bag_disk_radius,
+        };
+        let start = info.record(w, walls, 0, 0.0, at.sigma1, at.sigma2);
+        let snapshots = vec![info.snapshot(w, 0.0)];
+        (BagState { built: info, snapshots, break_step: None, peak_sigma1: 0.0 }, start)
+    }
+
+    fn schedule(&self, h0: f64, v: f64, dt: f64) -> Schedule {
+        let strain_per_step = Self::strain_per_step(h0, v, dt);
+        Schedule {
+            record_steps: ((self.cfg.loading.record_strain / strain_per_step).round() as u64).max(1),
+            max_steps: (self.cfg.max_strain / strain_per_step).ceil() as u64,
+        }
+    }
+
+    /// The first break: a record there (so the strength's window ends on it), the tension
+    /// at breakage, and the end [`SoilbagConfig::post_break_strain`] later; before it, the
+    /// tension every [`SoilbagConfig::snapshot_strain`].
+    fn after_step(&self, st: &mut BagState, w: &World, at: &Point, stop: &mut u64) -> bool {
+        let (k, strain) = (at.step, at.strain);
+        let strain_per_step = self.strain_per_step_of(at.h0, w.dt());
+        let first_break = st.break_step.is_none() && !w.bonds.breaks.is_empty();
+        if first_break {
+            st.break_step = Some(k);
+            // Until the first break the last step is the schedule's.
+            *stop = (k + (self.cfg.post_break_strain / strain_per_step).ceil() as u64).min(*stop);
+            // The tension at breakage: this step's forces, with the bonds that just broke at
+            // the force that broke them.
+            let mut at_break = st.built.snapshot(w, strain);
+            for b in &w.bonds.breaks {
+                if let Some(k) = st.built.bonds().position(|x| x == b.bond) {
+                    at_break.tension[k] = -b.normal_force;
+                }
+            }
+            st.snapshots.push(at_break);
+        }
+        let snapshot_steps = ((self.cfg.snapshot_strain / strain_per_step).round() as u64).max(1);
+        if k % snapshot_steps == 0 && st.break_step.is_none() && st.built.chain.is_some() {
+            st.snapshots.push(st.built.snapshot(w, strain));
+        }
+        first_break
+    }
+
+    fn record(&self, st: &BagState, w: &World, walls: BoxWalls, at: &Point) -> SoilbagRecord {
+        st.built.record(w, walls, at.step, at.strain, at.sigma1, at.sigma2)
+    }
+
+    /// After the first break, the end once sigma1 has fallen [`POST_BREAK_DROP`] below its
+    /// peak.
+    fn recorded(&self, st: &mut BagState, rec: &SoilbagRecord, k: u64, stop: &mut u64) {
+        st.peak_sigma1 = st.peak_sigma1.max(rec.sigma1_kpa);
+        if st.break_step.is_some() && rec.sigma1_kpa < (1.0 - POST_BREAK_DROP) * st.peak_sigma1 {
+            *stop = k;
+        }
+    }
+
+    fn row(&self, r: &SoilbagRecord) -> SoilbagRecord {
+        *r
+    }
+
+    fn stresses_kpa(&self, r: &SoilbagRecord) -> (f64, f64) {
+        (r.sigma1_kpa, r.sigma2_kpa)
+    }
+
+    fn status(&self, r: &SoilbagRecord, strain: f64) -> String {
+        format!(
+            "strain {:.3}, sigma1 = {:.1} kPa, sigma2 = {:.1} kPa, max T = {:.0} N/m",
+            strain, r.sigma1_kpa, r.sigma2_kpa, r.max_tension_n_per_m
+        )
+    }
+}
+
 /// Runs one confining pressure; with `log`, the curve is written there as it goes. With
 /// checkpoints in `cfg`, it starts from the last checkpoint of this pressure if there is one.
 pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option<&Path>) -> Result<SoilbagCurve> {
     let clock = std::time::Instant::now();
     let sigma2 = confining_kpa * 1e3;
-    let case = format!("{}{confining_kpa}kpa", if cfg.with_bag { "" } else { "nobag_" });
-    let resumed = cfg.checkpoints.load::<CompressionState>("soilbag", &case)?;
-    let fresh = resumed.is_none();
-    let (mut e, st) = match resumed {
-        Some((world, st)) => (cfg.engine.resume(world), st),
-        None => {
-            let built = build_soilbag(cfg, sigma2)?;
-            let mut e = cfg.engine.build(&built.model)?;
-            let BoxWalls { bottom, top, left, right } = built.walls;
-            let servos = built.walls.all().map(|w| (w, cfg.servo(sigma2, built.mean_diameter)));
-            consolidate(e.as_mut(), &cfg.loading, sigma2, &servos)?;
-            let w = e.world();
-            let h0 = w.wall_span(left);
-            let info = Built {
-                walls: built.walls,
-                chain: built.chain,
-                n_soil: built.n_soil,
-                n_left_out: built.n_left_out,
-                porosity: built.porosity,
-                mean_diameter: built.mean_diameter,
-                soil_area: w.particles.area_of(0..built.n_soil),
-                bag_disk_radius: cfg.bag_disk_radius,
-            };
-            let sigma = |a: usize, b: usize| 0.5 * (w.wall_stress(a) + w.wall_stress(b));
-            let start = info.record(w, 0, 0.0, sigma(top, bottom), sigma(left, right));
-            let st = CompressionState {
-                records: vec![start],
-                snapshots: vec![info.snapshot(w, 0.0)],
-                built: info,
-                h0,
-                break_step: None,
-                stop_step: 0,
-                peak_sigma1: 0.0,
-                k: 0,
-            };
-            let v = 0.5 * cfg.loading.strain_rate * h0;
-            e.world_mut().set_wall_control(top, WallControl::Velocity(vec2(0.0, -v)));
-            e.world_mut().set_wall_control(bottom, WallControl::Velocity(vec2(0.0, v)));
-            (e, st)
-        }
+    let drive = Drive {
+        test: "soilbag",
+        case: format!("{}{confining_kpa}kpa", if cfg.with_bag { "" } else { "nobag_" }),
+        label: format!(
+            "{} soilbag {confining_kpa} kPa{}",
+            cfg.engine.name(),
+            if cfg.with_bag { "" } else { " (no bag)" }
+        ),
+        engine: cfg.engine,
+        loading: &cfg.loading,
+        log,
+        quiet: cfg.quiet,
+        observers: &cfg.observers,
+        checkpoints: &cfg.checkpoints,
     };
-    let CompressionState {
-        built,
-        h0,
-        mut records,
-        mut snapshots,
-        mut break_step,
-        mut stop_step,
-        mut peak_sigma1,
-        k: done,
-    } = st;
-    let BoxWalls { bottom, top, left, right } = built.walls;
-    let v = 0.5 * cfg.loading.strain_rate * h0;
-    let dt = e.world().dt();
-    let strain_per_step = 2.0 * v * dt / h0;
-    let record_steps = ((cfg.loading.record_strain / strain_per_step).round() as u64).max(1);
-    let snapshot_steps = ((cfg.snapshot_strain / strain_per_step).round() as u64).max(1);
-    let max_steps = (cfg.max_strain / strain_per_step).ceil() as u64;
-    if fresh {
-        stop_step = max_steps;
-    }
-    let mut csv = match log {
-        Some(p) => Some(CsvLog::for_rows::<SoilbagRecord>(p)?),
-        None => None,
-    };
-    if let Some(c) = csv.as_mut() {
-        for r in &records {
-            c.serialize(r)?;
-        }
-    }
-    let label =
-        format!("{} soilbag {confining_kpa} kPa{}", cfg.engine.name(), if cfg.with_bag { "" } else { " (no bag)" });
-    let mut progress = Progress::new(label, cfg.quiet);
-    progress.starting_at(records.last().map(|r| r.axial_strain / cfg.max_strain).unwrap_or(0.0));
-    if fresh {
-        let r = records[0];
-        cfg.observers.observe(&Frame {
-            test: "soilbag",
-            case: &case,
-            world: e.world(),
-            strain: 0.0,
-            sigma1_kpa: r.sigma1_kpa,
-            sigma2_kpa: r.sigma2_kpa,
-        })?;
-    }
-    let (mut s1, mut s2, mut n) = (0.0, 0.0, 0u64);
-    for k in done + 1..=max_steps {
-        e.step()?;
-        let w = e.world();
-        s1 += 0.5 * (w.wall_stress(top) + w.wall_stress(bottom));
-        s2 += 0.5 * (w.wall_stress(left) + w.wall_stress(right));
-        n += 1;
-        let strain = (h0 - w.wall_span(left)) / h0;
-        let first_break = break_step.is_none() && !w.bonds.breaks.is_empty();
-        if first_break {
-            break_step = Some(k);
-            stop_step = (k + (cfg.post_break_strain / strain_per_step).ceil() as u64).min(max_steps);
-            // The tension at breakage: this step's forces, with the bonds that just broke at
-            // the force that broke them.
-            let mut at_break = built.snapshot(w, strain);
-            for b in &w.bonds.breaks {
-                if let Some(k) = built.bonds().position(|x| x == b.bond) {
-                    at_break.tension[k] = -b.normal_force;
-                }
-            }
-            snapshots.push(at_break);
-        }
-        // A record at the first break too, so the strength's window ends on it.
-        let recorded = k % record_steps == 0 || k == stop_step || first_break;
-        if recorded {
-            let rec = built.record(w, k, strain, s1 / n as f64, s2 / n as f64);
-            if let Some(c) = csv.as_mut() {
-                c.serialize(&rec)?;
-            }
-            records.push(rec);
-            (s1, s2, n) = (0.0, 0.0, 0);
-            cfg.observers.observe(&Frame {
-                test: "soilbag",
-                case: &case,
-                world: w,
-                strain,
-                sigma1_kpa: rec.sigma1_kpa,
-                sigma2_kpa: rec.sigma2_kpa,
-            })?;
-            peak_sigma1 = peak_sigma1.max(rec.sigma1_kpa);
-            if break_step.is_some() && rec.sigma1_kpa < (1.0 - POST_BREAK_DROP) * peak_sigma1 {
-                stop_step = k;
-            }
-            progress.update(strain / cfg.max_strain, || {
-                format!(
-                    "strain {:.3}, sigma1 = {:.1} kPa, sigma2 = {:.1} kPa, max T = {:.0} N/m",
-                    strain, rec.sigma1_kpa, rec.sigma2_kpa, rec.max_tension_n_per_m
-                )
-            });
-        }
-        if k % snapshot_steps == 0 && break_step.is_none() && built.chain.is_some() {
-            snapshots.push(built.snapshot(w, strain));
-        }
-        if k >= stop_step {
-            break;
-        }
-        if recorded && cfg.checkpoints.due("soilbag", &case) {
-            let st = CompressionState {
-                built: built.clone(),
-                h0,
-                records: records.clone(),
-                snapshots: snapshots.clone(),
-                break_step,
-                stop_step,
-                peak_sigma1,
-                k,
-            };
-            cfg.checkpoints.save("soilbag", &case, w, &st)?;
-        }
-    }
-    let w = e.world();
+    let done = compress(&BagCompression { cfg, sigma2 }, &drive)?;
+    let BagState { built, snapshots, break_step, .. } = done.state;
+    let records = done.records;
+    let w = done.engine.world();
+    let dt = w.dt();
     let first = w.bonds.breaks.first().copied();
     let until_break: &[SoilbagRecord] = match break_step {
         Some(kb) => &records[..records.iter().position(|r| r.step == kb).map_or(records.len(), |i| i + 1)],

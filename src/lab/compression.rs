@@ -1,0 +1,298 @@
+//! The compression driver of the biaxial tests (docs/MODEL.md §4.1, §4.4): build a specimen
+//! in four walls, consolidate it isotropically by servo-controlled walls, then move the
+//! platens (top and bottom walls) together at a constant axial strain rate while the side
+//! walls keep their servo, averaging the wall stresses between record points. It writes the
+//! CSV log as it goes, shows every record to the observers, reports progress, saves
+//! checkpoints at record points and resumes from them.
+//!
+//! A test plugs in through [`CompressionTest`]: what it builds, what a record holds, when it
+//! records besides the regular strain interval and when it stops.
+
+use std::path::Path;
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use super::checkpoint::Checkpoints;
+use super::observe::{Frame, Observers};
+use super::soil_biaxial::Loading;
+use crate::dynamics::World;
+use crate::engine::{Engine, EngineKind};
+use crate::error::{Error, Result};
+use crate::math::vec2;
+use crate::model::{BoxWalls, Model, WallControl};
+use crate::output::{CsvLog, Progress};
+
+/// Consolidation checks the walls every this many steps.
+pub const CONSOLIDATION_CHECK_STEPS: u64 = 200;
+
+/// Consolidation is settled only while the disks' rms speed is below this (m/s).
+pub const SETTLED_RMS_SPEED: f64 = 1e-3;
+
+/// Consolidation ends after this many settled checks in a row.
+pub const SETTLED_CHECKS: u32 = 5;
+
+/// Consolidates `engine`'s specimen isotropically to `target` (Pa): gives each wall its
+/// servo control and runs until every wall's stress is settled at the target: every wall
+/// within `loading.consolidation_tolerance` and the disks slower than
+/// [`SETTLED_RMS_SPEED`] on average, at [`SETTLED_CHECKS`] checks in a row, one every
+/// [`CONSOLIDATION_CHECK_STEPS`] steps. Returns the steps it took.
+pub fn consolidate(
+    engine: &mut dyn Engine,
+    loading: &Loading,
+    target: f64,
+    servos: &[(usize, WallControl)],
+) -> Result<u64> {
+    for &(w, control) in servos {
+        engine.world_mut().set_wall_control(w, control);
+    }
+    let walls: Vec<usize> = servos.iter().map(|s| s.0).collect();
+    let start = engine.world().step;
+    let mut settled_checks = 0;
+    loop {
+        engine.run(CONSOLIDATION_CHECK_STEPS)?;
+        let w = engine.world();
+        let worst = walls.iter().map(|&k| (w.wall_stress(k) - target).abs() / target).fold(0.0, f64::max);
+        let rms_speed = w.rms_speed();
+        if worst <= loading.consolidation_tolerance && rms_speed < SETTLED_RMS_SPEED {
+            settled_checks += 1;
+            if settled_checks >= SETTLED_CHECKS {
+                return Ok(w.step - start);
+            }
+        } else {
+            settled_checks = 0;
+        }
+        if w.step - start > loading.max_consolidation_steps {
+            return Err(Error::NotReached {
+                what: format!("isotropic consolidation to {:.1} kPa", target / 1e3),
+                detail: format!(
+                    "after {} steps the worst wall is {:.2}% off the target and the disks move at {:.2e} m/s (rms); \
+                     raise loading.max_consolidation_steps or loading.servo_max_speed",
+                    loading.max_consolidation_steps,
+                    100.0 * worst,
+                    rms_speed
+                ),
+            });
+        }
+    }
+}
+
+/// A specimen ready for consolidation, as a test builds it.
+pub struct Specimen<B> {
+    /// The model, with its run settings (local damping, time step).
+    pub model: Model,
+    /// Its four walls.
+    pub walls: BoxWalls,
+    /// The servo control every wall gets for the consolidation (the side walls keep it).
+    pub servo: WallControl,
+    /// The consolidation's target stress (Pa).
+    pub target: f64,
+    /// What else the test keeps of its build, for [`CompressionTest::start`].
+    pub built: B,
+}
+
+/// The state of a compression at one step: what a record is made of.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Point {
+    /// Compression step (0 at the consolidated state).
+    pub step: u64,
+    /// Axial strain since the start of compression, `(h0 - h) / h0`.
+    pub strain: f64,
+    /// Height at the start of compression (m): the distance between the platens.
+    pub h0: f64,
+    /// Mean of the platens' stresses (Pa), averaged over the steps since the last record
+    /// (this step's at the consolidated state).
+    pub sigma1: f64,
+    /// Mean of the side walls' stresses (Pa), averaged the same way.
+    pub sigma2: f64,
+}
+
+/// How many steps the compression takes and how often it records.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub struct Schedule {
+    /// A record every this many steps.
+    pub record_steps: u64,
+    /// The compression ends after this many steps at the latest.
+    pub max_steps: u64,
+}
+
+/// A biaxial test as the driver runs it.
+pub trait CompressionTest {
+    /// What the test keeps of its build until the consolidated state.
+    type Built;
+    /// The test's own driver state, checkpointed with the records.
+    type State: Serialize + DeserializeOwned + Clone;
+    /// One record.
+    type Record: Serialize + DeserializeOwned + Copy;
+    /// One row of the CSV log, its field names the columns.
+    type Row: Serialize + Default;
+
+    /// Builds the specimen (not yet consolidated).
+    fn build(&self) -> Result<Specimen<Self::Built>>;
+    /// The test's state and first record at the consolidated state (`at.step` 0), reached
+    /// after `consolidation_steps`.
+    fn start(
+        &self,
+        built: Self::Built,
+        w: &World,
+        walls: BoxWalls,
+        at: &Point,
+        consolidation_steps: u64,
+    ) -> (Self::State, Self::Record);
+    /// The schedule for a platen speed `v` (m/s each) and time step `dt` (s).
+    fn schedule(&self, h0: f64, v: f64, dt: f64) -> Schedule;
+    /// Called after every compression step, before the record decision (`at`'s stresses
+    /// are not set); may move the last step `stop`. True asks for a record at this step.
+    fn after_step(&self, _state: &mut Self::State, _w: &World, _at: &Point, _stop: &mut u64) -> bool {
+        false
+    }
+    /// The record at `at`.
+    fn record(&self, state: &Self::State, w: &World, walls: BoxWalls, at: &Point) -> Self::Record;
+    /// Called after each record of the compression; may move the last step `stop`.
+    fn recorded(&self, _state: &mut Self::State, _record: &Self::Record, _step: u64, _stop: &mut u64) {}
+    /// The CSV row of a record.
+    fn row(&self, record: &Self::Record) -> Self::Row;
+    /// sigma1 and sigma2 (kPa) of a record, for the observers.
+    fn stresses_kpa(&self, record: &Self::Record) -> (f64, f64);
+    /// The status text of a progress line.
+    fn status(&self, record: &Self::Record, strain: f64) -> String;
+}
+
+/// What a compression runs with, beside the test.
+pub struct Drive<'a> {
+    /// Test name, for observers and checkpoints (`soil_biaxial`, `soilbag`).
+    pub test: &'static str,
+    /// The case within the test (`50kpa`), for observers and checkpoints.
+    pub case: String,
+    /// The label of progress lines.
+    pub label: String,
+    /// The engine.
+    pub engine: EngineKind,
+    /// The loading: servo, strain rate, consolidation.
+    pub loading: &'a Loading,
+    /// Where the CSV log goes, if anywhere.
+    pub log: Option<&'a Path>,
+    /// No progress lines.
+    pub quiet: bool,
+    /// Who watches the records.
+    pub observers: &'a Observers,
+    /// Where checkpoints go and come from.
+    pub checkpoints: &'a Checkpoints,
+}
+
+/// The driver's state at a record point: what a checkpoint keeps beside the `World`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct DriverState<S, R> {
+    walls: BoxWalls,
+    h0: f64,
+    records: Vec<R>,
+    /// The last step, as the test has moved it.
+    stop_step: u64,
+    /// Compression steps done.
+    k: u64,
+    test: S,
+}
+
+/// A finished compression.
+pub struct Compressed<T: CompressionTest> {
+    /// The engine, at the last step.
+    pub engine: Box<dyn Engine>,
+    /// The specimen's walls.
+    pub walls: BoxWalls,
+    /// Height at the start of compression (m).
+    pub h0: f64,
+    /// The records, the consolidated state first.
+    pub records: Vec<T::Record>,
+    /// The test's state at the end.
+    pub state: T::State,
+    /// The schedule the compression ran on.
+    pub schedule: Schedule,
+}
+
+/// Runs `test`'s compression: from `drive`'s last checkpoint of this case if there is
+/// one, else built and consolidated anew; records every `record_steps`, at the test's
+/// extra points and at the last step.
+pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compressed<T>> {
+    let resumed = drive.checkpoints.load::<DriverState<T::State, T::Record>>(drive.test, &drive.case)?;
+    let fresh = resumed.is_none();
+    let (mut e, st) = match resumed {
+        Some((world, st)) => (drive.engine.resume(world), st),
+        None => {
+            let Specimen { model, walls, servo, target, built } = test.build()?;
+            let mut e = drive.engine.build(&model)?;
+            let servos = walls.all().map(|w| (w, servo));
+            let consolidation_steps = consolidate(e.as_mut(), drive.loading, target, &servos)?;
+            let w = e.world();
+            let h0 = w.wall_span(walls.left);
+            let at = Point {
+                step: 0,
+                strain: 0.0,
+                h0,
+                sigma1: 0.5 * (w.wall_stress(walls.top) + w.wall_stress(walls.bottom)),
+                sigma2: 0.5 * (w.wall_stress(walls.left) + w.wall_stress(walls.right)),
+            };
+            let (state, start) = test.start(built, w, walls, &at, consolidation_steps);
+            let v = 0.5 * drive.loading.strain_rate * h0;
+            e.world_mut().set_wall_control(walls.top, WallControl::Velocity(vec2(0.0, -v)));
+            e.world_mut().set_wall_control(walls.bottom, WallControl::Velocity(vec2(0.0, v)));
+            (e, DriverState { walls, h0, records: vec![start], stop_step: 0, k: 0, test: state })
+        }
+    };
+    let DriverState { walls, h0, mut records, mut stop_step, k: done, test: mut state } = st;
+    let v = 0.5 * drive.loading.strain_rate * h0;
+    let schedule = test.schedule(h0, v, e.world().dt());
+    let Schedule { record_steps, max_steps } = schedule;
+    if fresh {
+        stop_step = max_steps;
+    }
+    let mut csv = match drive.log {
+        Some(p) => Some(CsvLog::for_rows::<T::Row>(p)?),
+        None => None,
+    };
+    if let Some(c) = csv.as_mut() {
+        for r in &records {
+            c.serialize(&test.row(r))?;
+        }
+    }
+    let mut progress = Progress::new(drive.label.clone(), drive.quiet);
+    progress.starting_at(done as f64 / max_steps as f64);
+    let frame = |world: &World, strain: f64, r: &T::Record| {
+        let (sigma1_kpa, sigma2_kpa) = test.stresses_kpa(r);
+        drive.observers.observe(&Frame { test: drive.test, case: &drive.case, world, strain, sigma1_kpa, sigma2_kpa })
+    };
+    if fresh {
+        frame(e.world(), 0.0, &records[0])?;
+    }
+    let (mut s1, mut s2, mut n) = (0.0, 0.0, 0u64);
+    for k in done + 1..=max_steps {
+        e.step()?;
+        let w = e.world();
+        s1 += 0.5 * (w.wall_stress(walls.top) + w.wall_stress(walls.bottom));
+        s2 += 0.5 * (w.wall_stress(walls.left) + w.wall_stress(walls.right));
+        n += 1;
+        let strain = (h0 - w.wall_span(walls.left)) / h0;
+        let mut at = Point { step: k, strain, h0, sigma1: 0.0, sigma2: 0.0 };
+        let extra = test.after_step(&mut state, w, &at, &mut stop_step);
+        let recorded = k % record_steps == 0 || k == stop_step || extra;
+        if recorded {
+            (at.sigma1, at.sigma2) = (s1 / n as f64, s2 / n as f64);
+            let rec = test.record(&state, w, walls, &at);
+            if let Some(c) = csv.as_mut() {
+                c.serialize(&test.row(&rec))?;
+            }
+            records.push(rec);
+            (s1, s2, n) = (0.0, 0.0, 0);
+            frame(w, strain, &rec)?;
+            test.recorded(&mut state, &rec, k, &mut stop_step);
+            progress.update(k as f64 / max_steps as f64, || test.status(&rec, strain));
+        }
+        if k >= stop_step {
+            break;
+        }
+        if recorded && drive.checkpoints.due(drive.test, &drive.case) {
+            let st = DriverState { walls, h0, records: records.clone(), stop_step, k, test: state.clone() };
+            drive.checkpoints.save(drive.test, &drive.case, w, &st)?;
+        }
+    }
+    Ok(Compressed { engine: e, walls, h0, records, state, schedule })
+}
