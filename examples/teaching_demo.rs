@@ -19,7 +19,7 @@ use std::thread::JoinHandle;
 use macroquad::prelude::*;
 
 use soilbag::cli::{fail, Args};
-use soilbag::lab::soil_biaxial::consolidate;
+use soilbag::lab::compression::consolidate;
 use soilbag::lab::soilbag::{build_soilbag, SoilbagConfig};
 use soilbag::lab::theory;
 use soilbag::model::{BoxWalls, WallControl};
