@@ -6,6 +6,7 @@
 
 use soilbag::cli::Args;
 use soilbag::lab::bag_friction::{run_friction, write_friction_outputs, FrictionConfig};
+use soilbag::lab::context::RunContext;
 use soilbag::render::observers::PictureOptions;
 use soilbag::EngineKind;
 
@@ -19,8 +20,9 @@ fn main() {
     let out = args.get("out").unwrap_or("out/bag_friction").to_string();
     let mut cfg = if preset == "paper" { FrictionConfig::paper() } else { FrictionConfig::quick() };
     cfg.engine = engine;
-    let pictures = PictureOptions::from_args(&args).attach(&mut cfg.observers);
-    let r = run_friction(&cfg).and_then(|r| pictures.finish().map(|_| r)).unwrap_or_else(|e| {
+    let mut ctx = RunContext::default();
+    let pictures = PictureOptions::from_args(&args).attach(&mut ctx.observers);
+    let r = run_friction(&cfg, &ctx).and_then(|r| pictures.finish().map(|_| r)).unwrap_or_else(|e| {
         eprintln!("error: {e}");
         std::process::exit(1)
     });

@@ -6,6 +6,7 @@
 
 use soilbag::cli::Args;
 use soilbag::lab::bag_tensile::{run_tensile, write_tensile_outputs, TensileConfig};
+use soilbag::lab::context::RunContext;
 use soilbag::render::observers::PictureOptions;
 use soilbag::EngineKind;
 
@@ -19,8 +20,9 @@ fn main() {
     let out = args.get("out").unwrap_or("out/bag_tensile").to_string();
     let mut cfg = if preset == "paper" { TensileConfig::paper() } else { TensileConfig::quick() };
     cfg.engine = engine;
-    let pictures = PictureOptions::from_args(&args).attach(&mut cfg.observers);
-    let r = run_tensile(&cfg).and_then(|r| pictures.finish().map(|_| r)).unwrap_or_else(|e| {
+    let mut ctx = RunContext::default();
+    let pictures = PictureOptions::from_args(&args).attach(&mut ctx.observers);
+    let r = run_tensile(&cfg, &ctx).and_then(|r| pictures.finish().map(|_| r)).unwrap_or_else(|e| {
         eprintln!("error: {e}");
         std::process::exit(1)
     });

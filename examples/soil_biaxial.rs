@@ -4,6 +4,7 @@
 //!  [--vtk DIR] [--vtk-every N] [--animate FILE.gif] [--animate-every N] [--snapshots DIR]`
 
 use soilbag::cli::Args;
+use soilbag::lab::context::RunContext;
 use soilbag::lab::soil_biaxial::{run_biaxial, write_biaxial_outputs, BiaxialConfig};
 use soilbag::render::observers::PictureOptions;
 use soilbag::EngineKind;
@@ -18,11 +19,12 @@ fn main() {
         ),
     );
     let engine = args.engine(EngineKind::Reference);
-    let mut cfg = match args.preset(&["paper", "quick"]) {
+    let cfg = match args.preset(&["paper", "quick"]) {
         "paper" => BiaxialConfig::paper(engine),
         _ => BiaxialConfig::quick(engine),
     };
-    let pictures = PictureOptions::from_args(&args).attach(&mut cfg.observers);
+    let mut ctx = RunContext::default();
+    let pictures = PictureOptions::from_args(&args).attach(&mut ctx.observers);
     let out = std::path::PathBuf::from(args.get("out").unwrap_or("out/soil_biaxial"));
     eprintln!(
         "soil biaxial test, {} preset, {} engine, pressures {:?} kPa -> {}",
@@ -31,7 +33,7 @@ fn main() {
         cfg.confining_kpa,
         out.display()
     );
-    let result = run_biaxial(&cfg, Some(&out))
+    let result = run_biaxial(&cfg, &ctx, Some(&out))
         .and_then(|r| pictures.finish().map(|_| r))
         .and_then(|r| write_biaxial_outputs(&r, &out).map(|_| r));
     match result {

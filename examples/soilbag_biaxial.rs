@@ -6,6 +6,7 @@
 //!  [--vtk DIR] [--vtk-every N] [--animate FILE.gif] [--animate-every N] [--snapshots DIR]`
 
 use soilbag::cli::{fail, Args};
+use soilbag::lab::context::RunContext;
 use soilbag::lab::soil_biaxial::BiaxialSummary;
 use soilbag::lab::soilbag::{run_soilbag_with_contrast, SoilPhi, SoilbagConfig};
 use soilbag::render::observers::PictureOptions;
@@ -58,7 +59,8 @@ fn main() {
         if let Some(s) = &soil {
             cfg.soil_phi = SoilPhi::from_biaxial(s);
         }
-        let pics = if several { pictures.tagged(engine.name()) } else { pictures.clone() }.attach(&mut cfg.observers);
+        let mut ctx = RunContext::default();
+        let pics = if several { pictures.tagged(engine.name()) } else { pictures.clone() }.attach(&mut ctx.observers);
         let out = out_root.join(engine.name());
         eprintln!(
             "soilbag biaxial test: {} preset, {} engine, B = {} m, H = {} m, sigma2 = {:?} kPa; outputs in {}",
@@ -70,7 +72,8 @@ fn main() {
             out.display()
         );
         let extra = soil.as_ref().map(|s| (s.phi_deg, "measured"));
-        let (bagged, nobag) = run_soilbag_with_contrast(&cfg, &out, extra).unwrap_or_else(|e| fail(&e.to_string()));
+        let (bagged, nobag) =
+            run_soilbag_with_contrast(&cfg, &ctx, &out, extra).unwrap_or_else(|e| fail(&e.to_string()));
         pics.finish().unwrap_or_else(|e| fail(&e.to_string()));
         let s = bagged.summary();
         println!(

@@ -50,8 +50,6 @@ fn config(p: &Params) -> SoilbagConfig {
     c.bag_h = 0.035;
     c.with_bag = p.bag;
     c.bond.tensile_strength = p.strength;
-    c.quiet = true;
-    c.parallel = false;
     c
 }
 

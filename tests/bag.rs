@@ -7,16 +7,17 @@ use common::{engines, rel};
 use soilbag::lab::bag::BagSpacing;
 use soilbag::lab::bag_friction::{run_friction, FrictionConfig, FrictionResult};
 use soilbag::lab::bag_tensile::{run_tensile, TensileConfig, TensileResult};
+use soilbag::lab::context::RunContext;
 use soilbag::EngineKind;
 
 fn tensile(kind: EngineKind) -> TensileResult {
-    let cfg = TensileConfig { engine: kind, quiet: true, ..TensileConfig::quick() };
-    run_tensile(&cfg).unwrap()
+    let cfg = TensileConfig { engine: kind, ..TensileConfig::quick() };
+    run_tensile(&cfg, &RunContext::quiet()).unwrap()
 }
 
 fn friction(kind: EngineKind) -> FrictionResult {
-    let cfg = FrictionConfig { engine: kind, quiet: true, ..FrictionConfig::quick() };
-    run_friction(&cfg).unwrap()
+    let cfg = FrictionConfig { engine: kind, ..FrictionConfig::quick() };
+    run_friction(&cfg, &RunContext::quiet()).unwrap()
 }
 
 /// The strip is linear up to failure, breaks at its 400 N/m tensile strength, and its
@@ -91,11 +92,13 @@ fn interface_friction_is_linear_and_rougher_without_overlap() {
 fn friction_peak_does_not_depend_on_the_push_speed() {
     {
         let kind = EngineKind::Reference;
-        let cfg = FrictionConfig { engine: kind, quiet: true, ..FrictionConfig::quick() };
+        let cfg = FrictionConfig { engine: kind, ..FrictionConfig::quick() };
         let fn_n = cfg.normal_forces[0];
-        let fast = soilbag::lab::bag_friction::run_friction_case(&cfg, BagSpacing::Overlapping, fn_n).unwrap();
+        let ctx = RunContext::quiet();
+        let fast = soilbag::lab::bag_friction::run_friction_case(&cfg, &ctx, BagSpacing::Overlapping, fn_n).unwrap();
         let slow_cfg = FrictionConfig { push_speed: 0.5 * cfg.push_speed, ..cfg };
-        let slow = soilbag::lab::bag_friction::run_friction_case(&slow_cfg, BagSpacing::Overlapping, fn_n).unwrap();
+        let slow =
+            soilbag::lab::bag_friction::run_friction_case(&slow_cfg, &ctx, BagSpacing::Overlapping, fn_n).unwrap();
         assert!(
             rel(fast.fs_peak_n, slow.fs_peak_n) < 0.01,
             "{kind:?}: peak {} N/m at {} m/s, {} N/m at half speed",
@@ -120,16 +123,14 @@ impl soilbag::lab::observe::Observer for Recorder {
 #[test]
 fn observers_see_every_record_point_of_a_run() {
     let rec = std::sync::Arc::new(Recorder::default());
-    let mut cfg = TensileConfig::quick();
-    cfg.quiet = true;
-    cfg.observers.push(rec.clone());
-    let r = run_tensile(&cfg).unwrap();
+    let cfg = TensileConfig::quick();
+    let mut ctx = RunContext::quiet();
+    ctx.observers.push(rec.clone());
+    let r = run_tensile(&cfg, &ctx).unwrap();
     let frames = rec.0.lock().unwrap();
     assert!(frames.len() >= 10, "{} frames", frames.len());
     assert!(frames.iter().all(|(name, _, n)| name == "bag_tensile/strip" && *n == r.disks));
     assert!(frames.windows(2).all(|w| w[1].1 > w[0].1), "strain grows from frame to frame");
     // Observers are not part of the experiment: the result is the same without them.
-    let mut plain = TensileConfig::quick();
-    plain.quiet = true;
-    assert_eq!(run_tensile(&plain).unwrap().stiffness, r.stiffness);
+    assert_eq!(run_tensile(&cfg, &RunContext::quiet()).unwrap().stiffness, r.stiffness);
 }

@@ -4,6 +4,7 @@
 use std::sync::{Arc, Mutex};
 
 use soilbag::lab::checkpoint::{CheckpointStore, Checkpoints};
+use soilbag::lab::context::RunContext;
 use soilbag::lab::soil_biaxial::{run_biaxial, BiaxialConfig};
 use soilbag::lab::soilbag::{run_soilbag, SoilbagConfig};
 use soilbag::{EngineKind, Result};
@@ -38,22 +39,21 @@ fn small_biaxial(engine: EngineKind) -> BiaxialConfig {
     cfg.final_strain = 0.02;
     cfg.residual_window = 0.005;
     cfg.loading.record_strain = 0.004;
-    cfg.quiet = true;
     cfg
 }
 
 fn biaxial_resumes_bit_identically(engine: EngineKind) {
-    let mut cfg = small_biaxial(engine);
-    let plain = run_biaxial(&cfg, None).unwrap();
+    let cfg = small_biaxial(engine);
+    let plain = run_biaxial(&cfg, &RunContext::quiet(), None).unwrap();
     let store = Arc::new(Memory::default());
-    cfg.checkpoints = Checkpoints::new(store.clone());
-    let recorded = run_biaxial(&cfg, None).unwrap();
+    let ctx = RunContext { checkpoints: Checkpoints::new(store.clone()), ..RunContext::quiet() };
+    let recorded = run_biaxial(&cfg, &ctx, None).unwrap();
     assert_eq!(plain.curves[0].records, recorded.curves[0].records, "checkpointing changed the run");
     let saved = store.saved.lock().unwrap().clone();
     assert!(saved.len() >= 3, "{} checkpoints", saved.len());
     for (key, bytes) in [&saved[0], &saved[saved.len() / 2], saved.last().unwrap()] {
         *store.resume_from.lock().unwrap() = Some((key.clone(), bytes.clone()));
-        let resumed = run_biaxial(&cfg, None).unwrap();
+        let resumed = run_biaxial(&cfg, &ctx, None).unwrap();
         let (a, b) = (&plain.curves[0], &resumed.curves[0]);
         assert_eq!(a.records, b.records);
         assert_eq!(a.peak_deviator_kpa.to_bits(), b.peak_deviator_kpa.to_bits());
@@ -84,18 +84,17 @@ fn soilbag_resumes_bit_identically() {
     cfg.max_strain = 0.05;
     cfg.loading.record_strain = 0.01;
     cfg.snapshot_strain = 0.01;
-    cfg.quiet = true;
-    let plain = run_soilbag(&cfg, None).unwrap();
+    let plain = run_soilbag(&cfg, &RunContext::quiet(), None).unwrap();
     let store = Arc::new(Memory::default());
-    cfg.checkpoints = Checkpoints::new(store.clone());
+    let ctx = RunContext { checkpoints: Checkpoints::new(store.clone()), ..RunContext::quiet() };
     let saved = {
-        run_soilbag(&cfg, None).unwrap();
+        run_soilbag(&cfg, &ctx, None).unwrap();
         store.saved.lock().unwrap().clone()
     };
     assert!(saved.len() >= 2, "{} checkpoints", saved.len());
     let (key, bytes) = &saved[saved.len() / 2];
     *store.resume_from.lock().unwrap() = Some((key.clone(), bytes.clone()));
-    let resumed = run_soilbag(&cfg, None).unwrap();
+    let resumed = run_soilbag(&cfg, &ctx, None).unwrap();
     let (a, b) = (&plain.curves[0], &resumed.curves[0]);
     assert_eq!(a.records, b.records);
     assert_eq!(a.snapshots, b.snapshots);

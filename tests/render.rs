@@ -156,6 +156,7 @@ fn an_animation_has_a_frame_per_record_point() {
 fn picture_options_on_a_lab_test_write_every_output_and_leave_the_physics_alone() {
     use soilbag::cli::Args;
     use soilbag::lab::bag_tensile::{run_tensile, TensileConfig};
+    use soilbag::lab::context::RunContext;
     use soilbag::render::observers::PictureOptions;
 
     let dir = temp_dir("lab");
@@ -166,10 +167,11 @@ fn picture_options_on_a_lab_test_write_every_output_and_leave_the_physics_alone(
     let opts = PictureOptions::from_args(&args);
     assert_eq!((opts.vtk_every, opts.animate_every), (20, 10));
 
-    let plain = run_tensile(&TensileConfig::quick()).unwrap();
-    let mut cfg = TensileConfig::quick();
-    let pictures = opts.attach(&mut cfg.observers);
-    let watched = run_tensile(&cfg).unwrap();
+    let cfg = TensileConfig::quick();
+    let plain = run_tensile(&cfg, &RunContext::default()).unwrap();
+    let mut ctx = RunContext::default();
+    let pictures = opts.attach(&mut ctx.observers);
+    let watched = run_tensile(&cfg, &ctx).unwrap();
     pictures.finish().unwrap();
     assert_eq!(watched.curve, plain.curve, "observers only read the state");
     assert_eq!((watched.strength, watched.bonds_broken), (plain.strength, plain.bonds_broken));

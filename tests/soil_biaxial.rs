@@ -1,5 +1,6 @@
 //! The soil specimen and the biaxial test at reduced size (docs/MODEL.md §4.1).
 
+use soilbag::lab::context::RunContext;
 use soilbag::lab::soil_biaxial::{run_biaxial, BiaxialConfig};
 use soilbag::lab::specimen::{draw_diameters, pack, FractalGrading, SpecimenConfig};
 use soilbag::rng::Rng;
@@ -51,8 +52,7 @@ fn packing_reaches_the_porosity_or_says_why_not() {
 fn biaxial_test_holds_the_confining_stress_dilates_and_fits_a_friction_line() {
     let mut cfg = BiaxialConfig::quick(EngineKind::Reference);
     cfg.confining_kpa = vec![25.0, 50.0, 100.0];
-    cfg.quiet = true;
-    let r = run_biaxial(&cfg, None).unwrap();
+    let r = run_biaxial(&cfg, &RunContext::quiet(), None).unwrap();
     for c in &r.curves {
         assert!(
             c.side_stress_error < 0.02,

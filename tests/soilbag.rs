@@ -1,16 +1,17 @@
 //! The soilbag biaxial test at the quick preset (docs/MODEL.md §4.4).
 
+use soilbag::lab::context::RunContext;
 use soilbag::lab::soilbag::{run_soilbag, SoilbagConfig};
 use soilbag::EngineKind;
 
 #[test]
 fn the_bag_breaks_at_its_strength_and_makes_the_soil_stronger() {
-    let mut cfg = SoilbagConfig::quick(EngineKind::Reference);
-    cfg.quiet = true;
+    let cfg = SoilbagConfig::quick(EngineKind::Reference);
     let plain = soilbag::lab::soilbag::run::contrast_of(&cfg);
+    let ctx = RunContext::quiet();
     let (bagged, nobag) = std::thread::scope(|s| {
-        let a = s.spawn(|| run_soilbag(&cfg, None).unwrap());
-        let b = s.spawn(|| run_soilbag(&plain, None).unwrap());
+        let a = s.spawn(|| run_soilbag(&cfg, &ctx, None).unwrap());
+        let b = s.spawn(|| run_soilbag(&plain, &ctx, None).unwrap());
         (a.join().unwrap(), b.join().unwrap())
     });
     let c = &bagged.curves[0];
@@ -74,7 +75,6 @@ fn pressures_run_apart_merge_into_one_campaign() {
     let root = std::env::temp_dir().join(format!("soilbag-merge-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&root);
     let mut cfg = SoilbagConfig::quick(EngineKind::Reference);
-    cfg.quiet = true;
     // Small and short: the merge is checked, not the breakage.
     cfg.bag_b = 0.05;
     cfg.bag_h = 0.025;
@@ -87,8 +87,8 @@ fn pressures_run_apart_merge_into_one_campaign() {
         c.confining_kpa = pressures.to_vec();
         let mut plain = c.clone();
         plain.with_bag = false;
-        let bagged = run_soilbag(&c, Some(&dir)).unwrap();
-        let nobag = run_soilbag(&plain, Some(&dir)).unwrap();
+        let bagged = run_soilbag(&c, &RunContext::quiet(), Some(&dir)).unwrap();
+        let nobag = run_soilbag(&plain, &RunContext::quiet(), Some(&dir)).unwrap();
         write_soilbag_outputs(&bagged, &dir, None, Some(&nobag)).unwrap();
         write_soilbag_outputs(&nobag, &dir.join("no_bag"), None, None).unwrap();
         dir

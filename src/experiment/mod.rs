@@ -563,9 +563,6 @@ fn configure(source: &Source, f: &ExperimentFile, sweep: &[SweepKey]) -> Result<
             if let Some(seed) = f.seed {
                 c.specimen.seed = seed;
             }
-            if let Some(p) = f.parallel {
-                c.parallel = p;
-            }
             c.validate().map_err(lab)?;
             porosity_floor(c.specimen.porosity, "specimen.porosity").map_err(lab)?;
             TestConfig::SoilBiaxial(c)
@@ -619,9 +616,6 @@ fn configure(source: &Source, f: &ExperimentFile, sweep: &[SweepKey]) -> Result<
             sec.apply(&mut c);
             if let Some(seed) = f.seed {
                 c.soil.seed = seed;
-            }
-            if let Some(p) = f.parallel {
-                c.parallel = p;
             }
             c.validate().map_err(lab)?;
             // The soil as `build_soilbag` will pack it: the inside of the bag.

@@ -23,6 +23,7 @@ use crate::error::Error;
 use crate::lab::bag_friction::{run_friction, write_friction_outputs};
 use crate::lab::bag_tensile::{run_tensile, write_tensile_outputs};
 use crate::lab::checkpoint::{CheckpointStore, Checkpoints};
+use crate::lab::context::RunContext;
 use crate::lab::soil_biaxial::{map_maybe_parallel, run_biaxial, write_biaxial_outputs};
 use crate::lab::soilbag::{run_soilbag, run_soilbag_with_contrast, write_soilbag_outputs};
 use crate::output::write_json;
@@ -369,37 +370,30 @@ fn read_summary(exp: &Experiment, pdir: &Path) -> Result<Value, ExperimentError>
 fn run_point(exp: &Experiment, p: &Point, pdir: &Path, every: f64, quiet: bool) -> Result<Value, ExperimentError> {
     let fail = |e: Error| run_error(exp, Some(p), e);
     std::fs::create_dir_all(pdir).map_err(|e| io_error(exp, pdir, e))?;
-    let store = Checkpoints::new(Arc::new(FileStore::new(pdir.join("checkpoints"), every)));
+    let plain = RunContext { quiet, parallel: exp.parallel(), ..RunContext::default() };
+    // The compressions checkpoint, and stop when a wall runs away.
+    let mut guarded = plain.clone();
+    guarded.checkpoints = Checkpoints::new(Arc::new(FileStore::new(pdir.join("checkpoints"), every)));
+    guarded.observers.push(Arc::new(WallSpeedGuard));
     match &p.config {
         TestConfig::SoilBiaxial(c) => {
-            let mut c = c.clone();
-            c.quiet |= quiet;
-            c.checkpoints = store;
-            c.observers.push(Arc::new(WallSpeedGuard));
-            let r = run_biaxial(&c, Some(pdir)).map_err(fail)?;
+            let r = run_biaxial(c, &guarded, Some(pdir)).map_err(fail)?;
             write_biaxial_outputs(&r, pdir).map_err(fail)?;
         }
         TestConfig::Soilbag(c, contrast) => {
-            let mut c = c.clone();
-            c.quiet |= quiet;
-            c.checkpoints = store;
-            c.observers.push(Arc::new(WallSpeedGuard));
             if *contrast && c.with_bag {
-                run_soilbag_with_contrast(&c, pdir, None).map_err(fail)?;
+                run_soilbag_with_contrast(c, &guarded, pdir, None).map_err(fail)?;
             } else {
-                write_soilbag_outputs(&run_soilbag(&c, Some(pdir)).map_err(fail)?, pdir, None, None).map_err(fail)?;
+                let r = run_soilbag(c, &guarded, Some(pdir)).map_err(fail)?;
+                write_soilbag_outputs(&r, pdir, None, None).map_err(fail)?;
             }
         }
         TestConfig::BagTensile(c) => {
-            let mut c = c.clone();
-            c.quiet |= quiet;
-            let r = run_tensile(&c).map_err(fail)?;
+            let r = run_tensile(c, &plain).map_err(fail)?;
             write_tensile_outputs(&r, pdir).map_err(fail)?;
         }
         TestConfig::BagFriction(c) => {
-            let mut c = c.clone();
-            c.quiet |= quiet;
-            let r = run_friction(&c).map_err(fail)?;
+            let r = run_friction(c, &plain).map_err(fail)?;
             write_friction_outputs(&r, pdir).map_err(fail)?;
         }
     }

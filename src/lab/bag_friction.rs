@@ -27,7 +27,8 @@ use serde::{Deserialize, Serialize};
 use crate::engine::EngineKind;
 use crate::error::{check_non_negative, check_positive, Error, Result};
 use crate::lab::bag::{add_chain, paper_bond, BagSpacing, Chain, ChainSpec};
-use crate::lab::observe::{Frame, Observers};
+use crate::lab::context::RunContext;
+use crate::lab::observe::Frame;
 use crate::math::vec2;
 use crate::model::{BondParams, ContactParams, Fixity, Group, GroupId, Model, PairTable, Wall, WallControl};
 use crate::output::{ensure_dir, fit_line, fit_through_origin, write_json};
@@ -73,11 +74,6 @@ pub struct FrictionConfig {
     pub engine: EngineKind,
     /// Worker threads for the runs (0 = the machine's parallelism).
     pub threads: usize,
-    /// No progress lines.
-    pub quiet: bool,
-    /// Observers of the running test (pictures, VTK, checkpoints); not serialized.
-    #[serde(skip)]
-    pub observers: Observers,
 }
 
 impl FrictionConfig {
@@ -103,8 +99,6 @@ impl FrictionConfig {
             local_damping: paper::LOCAL_DAMPING,
             engine: EngineKind::Reference,
             threads: 0,
-            quiet: false,
-            observers: Observers::none(),
         }
     }
 
@@ -321,7 +315,7 @@ pub fn friction_model(cfg: &FrictionConfig, bag: BagSpacing, fn_n: f64) -> Resul
 }
 
 /// Runs one push: bag type `bag` at normal force `fn_n` (N/m).
-pub fn run_friction_case(cfg: &FrictionConfig, bag: BagSpacing, fn_n: f64) -> Result<FrictionRun> {
+pub fn run_friction_case(cfg: &FrictionConfig, ctx: &RunContext, bag: BagSpacing, fn_n: f64) -> Result<FrictionRun> {
     let start = Instant::now();
     let setup = friction_model(cfg, bag, fn_n)?;
     let s = bag.distance(cfg.disk_radius);
@@ -356,7 +350,7 @@ pub fn run_friction_case(cfg: &FrictionConfig, bag: BagSpacing, fn_n: f64) -> Re
         if k % every == 0 || k + 1 == push_steps {
             let c = mean(w);
             curve.push(FrictionPoint { travel, fs, upper_dx: c.x - c0.x, upper_dy: c.y - c0.y });
-            cfg.observers.observe(&Frame {
+            ctx.observers.observe(&Frame {
                 test: "bag_friction",
                 case: &case,
                 world: w,
@@ -387,7 +381,7 @@ pub fn run_friction_case(cfg: &FrictionConfig, bag: BagSpacing, fn_n: f64) -> Re
 
 /// Runs every bag type at every normal force (in parallel; each run is deterministic) and
 /// fits peak Fs against Fn.
-pub fn run_friction(cfg: &FrictionConfig) -> Result<FrictionResult> {
+pub fn run_friction(cfg: &FrictionConfig, ctx: &RunContext) -> Result<FrictionResult> {
     cfg.validate()?;
     let start = Instant::now();
     let jobs: Vec<(BagSpacing, f64)> =
@@ -405,8 +399,8 @@ pub fn run_friction(cfg: &FrictionConfig) -> Result<FrictionResult> {
                     break;
                 }
                 let (bag, fn_n) = jobs[k];
-                let run = run_friction_case(cfg, bag, fn_n);
-                if !cfg.quiet {
+                let run = run_friction_case(cfg, ctx, bag, fn_n);
+                if !ctx.quiet {
                     match &run {
                         Ok(r) => eprintln!(
                             "[friction {}] {:?} Fn = {} N/m: peak Fs = {:.4} N/m ({:.1} s)",

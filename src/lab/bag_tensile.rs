@@ -19,7 +19,8 @@ use crate::contact::store::pair_key;
 use crate::engine::EngineKind;
 use crate::error::{check_non_negative, check_positive, Error, Result};
 use crate::lab::bag::{add_chain, paper_bond, BagSpacing, ChainSpec};
-use crate::lab::observe::{Frame, Observers};
+use crate::lab::context::RunContext;
+use crate::lab::observe::Frame;
 use crate::math::vec2;
 use crate::model::{BondParams, ContactParams, Fixity, Group, GroupId, Model, PairTable};
 use crate::output::{ensure_dir, fit_line, write_csv, write_json, Progress};
@@ -50,11 +51,6 @@ pub struct TensileConfig {
     pub local_damping: f64,
     /// Which engine runs it.
     pub engine: EngineKind,
-    /// No progress lines.
-    pub quiet: bool,
-    /// Observers of the running test (pictures, VTK, checkpoints); not serialized.
-    #[serde(skip)]
-    pub observers: Observers,
 }
 
 impl TensileConfig {
@@ -72,8 +68,6 @@ impl TensileConfig {
             post_break_strain: 0.01,
             local_damping: paper::LOCAL_DAMPING,
             engine: EngineKind::Reference,
-            quiet: false,
-            observers: Observers::none(),
         }
     }
 
@@ -190,7 +184,7 @@ pub fn tensile_model(cfg: &TensileConfig) -> Result<(Model, crate::lab::bag::Cha
 }
 
 /// Runs the tensile test.
-pub fn run_tensile(cfg: &TensileConfig) -> Result<TensileResult> {
+pub fn run_tensile(cfg: &TensileConfig, ctx: &RunContext) -> Result<TensileResult> {
     let start = Instant::now();
     let (model, chain) = tensile_model(cfg)?;
     let mut engine = cfg.engine.build(&model)?;
@@ -208,7 +202,7 @@ pub fn run_tensile(cfg: &TensileConfig) -> Result<TensileResult> {
     let (left_bond, right_bond) = (bond_index(left, left + 1), bond_index(right - 1, right));
     let expected_break = cfg.bond.tensile_strength / chain.analytic_stiffness(&cfg.bond);
     let max_steps = (3.0 * expected_break * l0 / (2.0 * cfg.pull_speed) / dt).ceil() as u64 + 10;
-    let mut progress = Progress::new(format!("tensile {}", cfg.engine.name()), cfg.quiet);
+    let mut progress = Progress::new(format!("tensile {}", cfg.engine.name()), ctx.quiet);
 
     let mut curve = Vec::new();
     let (mut strength, mut strain_at_break, mut first_break_tension) = (0.0f64, None::<f64>, 0.0);
@@ -247,7 +241,7 @@ pub fn run_tensile(cfg: &TensileConfig) -> Result<TensileResult> {
         }
         if strain >= next_record {
             curve.push(point);
-            cfg.observers.observe(&Frame {
+            ctx.observers.observe(&Frame {
                 test: "bag_tensile",
                 case: "strip",
                 world: w,

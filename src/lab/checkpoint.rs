@@ -29,8 +29,8 @@ pub trait CheckpointStore: Send + Sync {
     fn load(&self, test: &str, case: &str) -> Result<Option<Vec<u8>>>;
 }
 
-/// The checkpoint store attached to a test's configuration (none by default). Not part of
-/// the experiment's description: not serialized, and ignored when comparing configs.
+/// The checkpoint store of a test's run, in its [`crate::lab::context::RunContext`] (none
+/// by default).
 #[derive(Clone, Default)]
 pub struct Checkpoints(Option<Arc<dyn CheckpointStore>>);
 
@@ -112,11 +112,5 @@ pub fn decode<D: DeserializeOwned>(test: &str, case: &str, bytes: &[u8]) -> Resu
 impl std::fmt::Debug for Checkpoints {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "Checkpoints({})", if self.0.is_some() { "on" } else { "off" })
-    }
-}
-
-impl PartialEq for Checkpoints {
-    fn eq(&self, _: &Self) -> bool {
-        true
     }
 }

@@ -5,6 +5,7 @@ pub mod bag_friction;
 pub mod bag_tensile;
 pub mod checkpoint;
 pub mod compression;
+pub mod context;
 pub mod observe;
 pub mod soil_biaxial;
 pub mod soilbag;

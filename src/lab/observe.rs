@@ -30,8 +30,8 @@ pub trait Observer: Send + Sync {
     fn observe(&self, frame: &Frame<'_>) -> Result<()>;
 }
 
-/// The observers attached to a test's configuration (none by default). They are not part
-/// of the experiment's description: not serialized, and ignored when comparing configs.
+/// The observers of a test's run, in its [`crate::lab::context::RunContext`] (none by
+/// default).
 #[derive(Clone, Default)]
 pub struct Observers(Vec<Arc<dyn Observer>>);
 
@@ -63,11 +63,5 @@ impl Observers {
 impl std::fmt::Debug for Observers {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "Observers({})", self.0.len())
-    }
-}
-
-impl PartialEq for Observers {
-    fn eq(&self, _: &Self) -> bool {
-        true
     }
 }

@@ -12,8 +12,7 @@ use super::specimen::{grading_curve, pack, FractalGrading, Specimen, SpecimenCon
 use crate::dynamics::World;
 use crate::engine::EngineKind;
 use crate::error::{check_positive, Error, Result};
-use crate::lab::checkpoint::Checkpoints;
-use crate::lab::observe::Observers;
+use crate::lab::context::RunContext;
 use crate::model::{BoxWalls, Servo, WallControl};
 use crate::output::{ensure_dir, fit_through_origin, write_csv, write_json, write_rows};
 use crate::paper;
@@ -102,16 +101,6 @@ pub struct BiaxialConfig {
     pub loading: Loading,
     /// Engine.
     pub engine: EngineKind,
-    /// Run the pressures in parallel threads.
-    pub parallel: bool,
-    /// No progress lines.
-    pub quiet: bool,
-    /// Observers of the running test (pictures, VTK, checkpoints); not serialized.
-    #[serde(skip)]
-    pub observers: Observers,
-    /// Where the compressions checkpoint to and resume from; not serialized.
-    #[serde(skip)]
-    pub checkpoints: Checkpoints,
 }
 
 impl BiaxialConfig {
@@ -125,10 +114,6 @@ impl BiaxialConfig {
             residual_window: 0.02,
             loading: Loading::standard(),
             engine,
-            parallel: true,
-            quiet: false,
-            observers: Observers::none(),
-            checkpoints: Checkpoints::none(),
         }
     }
 
@@ -370,10 +355,11 @@ impl CompressionTest for SoilCompression<'_> {
     }
 }
 
-/// Runs one pressure on a packed specimen; with checkpoints in `cfg`, it starts from the
+/// Runs one pressure on a packed specimen; with checkpoints in `ctx`, it starts from the
 /// last checkpoint of this pressure if there is one.
 pub fn run_pressure(
     cfg: &BiaxialConfig,
+    ctx: &RunContext,
     specimen: &Specimen,
     confining_kpa: f64,
     log: Option<&Path>,
@@ -387,9 +373,9 @@ pub fn run_pressure(
         engine: cfg.engine,
         loading: &cfg.loading,
         log,
-        quiet: cfg.quiet,
-        observers: &cfg.observers,
-        checkpoints: &cfg.checkpoints,
+        quiet: ctx.quiet,
+        observers: &ctx.observers,
+        checkpoints: &ctx.checkpoints,
     };
     let done = compress(&SoilCompression { cfg, specimen, sigma_c }, &drive)?;
     let SoilState { consolidated_porosity, consolidation_steps, .. } = done.state;
@@ -432,7 +418,7 @@ pub fn map_maybe_parallel<T: Sync, R: Send>(items: &[T], parallel: bool, f: impl
 
 /// Packs the specimen and runs every pressure; with `out_dir`, each curve is written to
 /// `biaxial_<p>kpa.csv` there as it is computed.
-pub fn run_biaxial(cfg: &BiaxialConfig, out_dir: Option<&Path>) -> Result<BiaxialResult> {
+pub fn run_biaxial(cfg: &BiaxialConfig, ctx: &RunContext, out_dir: Option<&Path>) -> Result<BiaxialResult> {
     cfg.validate()?;
     let clock = std::time::Instant::now();
     let specimen: Specimen = pack(&cfg.specimen)?;
@@ -440,7 +426,8 @@ pub fn run_biaxial(cfg: &BiaxialConfig, out_dir: Option<&Path>) -> Result<Biaxia
     let logs: Vec<Option<PathBuf>> =
         cfg.confining_kpa.iter().map(|p| dir.as_ref().map(|d| d.join(format!("biaxial_{p}kpa.csv")))).collect();
     let jobs: Vec<(f64, Option<PathBuf>)> = cfg.confining_kpa.iter().cloned().zip(logs).collect();
-    let curves = map_maybe_parallel(&jobs, cfg.parallel, |(p, log)| run_pressure(cfg, &specimen, *p, log.as_deref()));
+    let curves =
+        map_maybe_parallel(&jobs, ctx.parallel, |(p, log)| run_pressure(cfg, ctx, &specimen, *p, log.as_deref()));
     let curves: Vec<BiaxialCurve> = curves.into_iter().collect::<Result<_>>()?;
     let points: Vec<(f64, f64)> = curves.iter().map(|c| (c.final_mean_kpa, c.final_deviator_kpa)).collect();
     let (sin_phi, fit_r2) = fit_through_origin(&points);

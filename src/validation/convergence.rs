@@ -14,6 +14,7 @@ use crate::engine::EngineKind;
 use crate::error::{Error, Result};
 use crate::experiment::run::FileStore;
 use crate::lab::checkpoint::Checkpoints;
+use crate::lab::context::RunContext;
 use crate::lab::soilbag::run::{contrast_of, CONTRAST_STRAIN};
 use crate::lab::soilbag::{read_soilbag_summary, run_soilbag, write_soilbag_outputs, SoilbagConfig};
 use crate::output::{ensure_dir, write_json};
@@ -107,8 +108,6 @@ impl StudyCase {
             c.bag_b *= 0.5;
             c.bag_h *= 0.5;
         }
-        c.quiet = false;
-        c.parallel = false;
         if self.specimen == "unbagged" {
             contrast_of(&c)
         } else {
@@ -236,10 +235,14 @@ pub fn run_case(
     }
     let (commit, dirty) = git_state();
     ensure_dir(&dir)?;
-    let mut cfg = case.config(engine);
+    let cfg = case.config(engine);
     let store = checkpoints.join(&case.name);
-    cfg.checkpoints = Checkpoints::new(Arc::new(FileStore::new(store.clone(), checkpoint_seconds)));
-    let r = run_soilbag(&cfg, Some(&dir))?;
+    let ctx = RunContext {
+        parallel: false,
+        checkpoints: Checkpoints::new(Arc::new(FileStore::new(store.clone(), checkpoint_seconds))),
+        ..RunContext::default()
+    };
+    let r = run_soilbag(&cfg, &ctx, Some(&dir))?;
     write_soilbag_outputs(&r, &dir, None, None)?;
     let s = read_soilbag_summary(&dir)?;
     let run = StudyRun {
@@ -317,11 +320,7 @@ mod tests {
         let paper = SoilbagConfig::paper(EngineKind::Reference);
         // The damping group's first run is the paper preset itself.
         let base = &p.iter().find(|c| c.group == "damping").unwrap();
-        assert_eq!(base.config(EngineKind::Reference).fingerprint(), {
-            let mut c = paper.clone();
-            c.parallel = false;
-            c.fingerprint()
-        });
+        assert_eq!(base.config(EngineKind::Reference).fingerprint(), paper.fingerprint());
         let half = p.iter().find(|c| c.size == "half").unwrap().config(EngineKind::Reference);
         assert_eq!((half.bag_b, half.bag_h, half.bag_disk_radius), (0.1, 0.05, paper.bag_disk_radius));
         let unbagged = p.iter().find(|c| c.specimen == "unbagged").unwrap().config(EngineKind::Reference);

@@ -18,6 +18,7 @@ use crate::engine::EngineKind;
 use crate::error::{Error, Result};
 use crate::lab::bag_friction::{run_friction, write_friction_outputs, FrictionConfig};
 use crate::lab::bag_tensile::{run_tensile, write_tensile_outputs, TensileConfig};
+use crate::lab::context::RunContext;
 use crate::lab::soil_biaxial::{map_maybe_parallel, run_biaxial, write_biaxial_outputs, BiaxialConfig};
 use crate::lab::soilbag::{merge_soilbag_outputs, read_soilbag_summary, run_soilbag_with_contrast, SoilbagConfig};
 use crate::output::{ensure_dir, write_json};
@@ -184,24 +185,22 @@ pub fn run_one(preset: Preset, test: LabTest, engine: EngineKind, dir: &Path, qu
     let (commit, dirty) = git_state();
     ensure_dir(dir)?;
     let paper = preset == Preset::Paper;
+    let ctx = RunContext { quiet, ..RunContext::default() };
     match test {
         LabTest::SoilBiaxial => {
-            let mut cfg = if paper { BiaxialConfig::paper(engine) } else { BiaxialConfig::quick(engine) };
-            cfg.quiet = quiet;
-            let r = run_biaxial(&cfg, Some(dir))?;
+            let cfg = if paper { BiaxialConfig::paper(engine) } else { BiaxialConfig::quick(engine) };
+            let r = run_biaxial(&cfg, &ctx, Some(dir))?;
             write_biaxial_outputs(&r, dir)?;
         }
         LabTest::BagTensile => {
             let mut cfg = if paper { TensileConfig::paper() } else { TensileConfig::quick() };
             cfg.engine = engine;
-            cfg.quiet = quiet;
-            write_tensile_outputs(&run_tensile(&cfg)?, dir)?;
+            write_tensile_outputs(&run_tensile(&cfg, &ctx)?, dir)?;
         }
         LabTest::BagFriction => {
             let mut cfg = if paper { FrictionConfig::paper() } else { FrictionConfig::quick() };
             cfg.engine = engine;
-            cfg.quiet = quiet;
-            write_friction_outputs(&run_friction(&cfg)?, dir)?;
+            write_friction_outputs(&run_friction(&cfg, &ctx)?, dir)?;
         }
         LabTest::Soilbag => {
             let mut cfg = if paper { SoilbagConfig::paper(engine) } else { SoilbagConfig::quick(engine) };
@@ -209,8 +208,7 @@ pub fn run_one(preset: Preset, test: LabTest, engine: EngineKind, dir: &Path, qu
             if paper {
                 cfg.confining_kpa = vec![25.0, 50.0, 75.0, 100.0];
             }
-            cfg.quiet = quiet;
-            run_soilbag_with_contrast(&cfg, dir, None)?;
+            run_soilbag_with_contrast(&cfg, &ctx, dir, None)?;
         }
     }
     let info = RunInfo {

@@ -27,8 +27,6 @@ use super::soil_biaxial::{BiaxialSummary, Loading};
 use super::specimen::SpecimenConfig;
 use crate::engine::EngineKind;
 use crate::error::{check_positive, Error, Result};
-use crate::lab::checkpoint::Checkpoints;
-use crate::lab::observe::Observers;
 use crate::model::{BondParams, ContactParams, GroupId, PairTable, Servo, WallControl};
 use crate::output::fingerprint;
 use crate::paper;
@@ -136,21 +134,15 @@ pub struct SoilbagConfig {
     pub soil_phi: Vec<SoilPhi>,
     /// Engine.
     pub engine: EngineKind,
-    /// Run the pressures in parallel threads.
-    pub parallel: bool,
-    /// No progress lines.
-    pub quiet: bool,
-    /// Observers of the running test (pictures, VTK, checkpoints); not serialized.
-    #[serde(skip)]
-    pub observers: Observers,
-    /// Where the compressions checkpoint to and resume from; not serialized.
-    #[serde(skip)]
-    pub checkpoints: Checkpoints,
 }
 
 fn default_strength_window() -> f64 {
     0.01
 }
+
+/// What [`SoilbagConfig::fingerprint`] appends to the configuration's JSON: the run context
+/// as the configuration used to carry it.
+const FINGERPRINT_TAIL: &str = ",\"parallel\":true,\"quiet\":false";
 
 /// Integral time of the paper soilbag's servo (s), 0.0005 of axial strain at its rate:
 /// long against the hundreds of steps the wall stress needs to answer a wall move (so the
@@ -188,10 +180,6 @@ impl SoilbagConfig {
             phi_deg: paper::PHI_DEG,
             soil_phi: Vec::new(),
             engine,
-            parallel: true,
-            quiet: false,
-            observers: Observers::none(),
-            checkpoints: Checkpoints::none(),
         }
     }
 
@@ -217,12 +205,16 @@ impl SoilbagConfig {
     /// A fingerprint of everything that shapes the results but the pressures (64-bit FNV-1a
     /// of the configuration as JSON), so runs of one configuration at other pressures can be
     /// told from runs of another one.
+    ///
+    /// The JSON is the configuration's as it was written when it still carried the run
+    /// context, whose last two fields were `"parallel":true,"quiet":false` for every
+    /// fingerprint: they are appended, so the fingerprints in committed runs still hold.
     pub fn fingerprint(&self) -> String {
         let mut c = self.clone();
         c.confining_kpa.clear();
-        c.parallel = true;
-        c.quiet = false;
-        fingerprint(&serde_json::to_string(&c).unwrap_or_default())
+        let json = serde_json::to_string(&c).unwrap_or_default();
+        let body = json.strip_suffix('}').unwrap_or(&json);
+        fingerprint(&format!("{body}{FINGERPRINT_TAIL}}}"))
     }
 
     /// Checks the fields.
@@ -317,5 +309,19 @@ impl SoilbagConfig {
     /// `soil_phi` (residual, or `peak`), else `phi_deg`.
     pub fn soil_phi_at(&self, p: f64, peak: bool) -> f64 {
         SoilPhi::interpolate(&self.soil_phi, p, peak).unwrap_or(self.phi_deg)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fingerprints_are_those_of_the_configuration_with_its_old_run_context() {
+        // Written by the quick soilbag example (reference engine) before the run context
+        // left the configuration: the fingerprints of earlier runs still hold.
+        let cfg = SoilbagConfig::quick(EngineKind::Reference);
+        assert_eq!(cfg.fingerprint(), "f634a7a0140e46b3");
+        assert_eq!(run::contrast_of(&cfg).fingerprint(), "03f3562d29e7778c");
     }
 }

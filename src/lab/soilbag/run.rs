@@ -14,6 +14,7 @@ use crate::dynamics::World;
 use crate::error::Result;
 use crate::lab::bag::Chain;
 use crate::lab::compression::{compress, CompressionTest, Drive, Point, Schedule, Specimen};
+use crate::lab::context::RunContext;
 use crate::lab::soil_biaxial::map_maybe_parallel;
 use crate::math::vec2;
 use crate::model::BoxWalls;
@@ -386,8 +387,13 @@ impl CompressionTest for BagCompression<'_> {
 }
 
 /// Runs one confining pressure; with `log`, the curve is written there as it goes. With
-/// checkpoints in `cfg`, it starts from the last checkpoint of this pressure if there is one.
-pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option<&Path>) -> Result<SoilbagCurve> {
+/// checkpoints in `ctx`, it starts from the last checkpoint of this pressure if there is one.
+pub fn run_soilbag_pressure(
+    cfg: &SoilbagConfig,
+    ctx: &RunContext,
+    confining_kpa: f64,
+    log: Option<&Path>,
+) -> Result<SoilbagCurve> {
     let clock = std::time::Instant::now();
     let sigma2 = confining_kpa * 1e3;
     let drive = Drive {
@@ -401,9 +407,9 @@ pub fn run_soilbag_pressure(cfg: &SoilbagConfig, confining_kpa: f64, log: Option
         engine: cfg.engine,
         loading: &cfg.loading,
         log,
-        quiet: cfg.quiet,
-        observers: &cfg.observers,
-        checkpoints: &cfg.checkpoints,
+        quiet: ctx.quiet,
+        observers: &ctx.observers,
+        checkpoints: &ctx.checkpoints,
     };
     let done = compress(&BagCompression { cfg, sigma2 }, &drive)?;
     let BagState { built, snapshots, break_step, .. } = done.state;
@@ -463,16 +469,16 @@ pub struct SoilbagResult {
 }
 
 /// Runs every pressure of `cfg`; with `out_dir`, each curve is logged there as it goes.
-pub fn run_soilbag(cfg: &SoilbagConfig, out_dir: Option<&Path>) -> Result<SoilbagResult> {
+pub fn run_soilbag(cfg: &SoilbagConfig, ctx: &RunContext, out_dir: Option<&Path>) -> Result<SoilbagResult> {
     cfg.validate()?;
     let clock = std::time::Instant::now();
     if let Some(d) = out_dir {
         ensure_dir(d)?;
     }
     let tag = if cfg.with_bag { "soilbag" } else { "nobag" };
-    let curves = map_maybe_parallel(&cfg.confining_kpa, cfg.parallel, |p| {
+    let curves = map_maybe_parallel(&cfg.confining_kpa, ctx.parallel, |p| {
         let log = out_dir.map(|d| d.join(format!("{tag}_{p}kpa.csv")));
-        run_soilbag_pressure(cfg, *p, log.as_deref())
+        run_soilbag_pressure(cfg, ctx, *p, log.as_deref())
     });
     let curves = curves.into_iter().collect::<Result<Vec<_>>>()?;
     Ok(SoilbagResult { config: cfg.clone(), curves, wall_seconds: clock.elapsed().as_secs_f64() })
@@ -493,11 +499,12 @@ pub fn contrast_of(cfg: &SoilbagConfig) -> SoilbagConfig {
 /// friction angle to Fig. 9.
 pub fn run_soilbag_with_contrast(
     cfg: &SoilbagConfig,
+    ctx: &RunContext,
     dir: &Path,
     extra_phi: Option<(f64, &str)>,
 ) -> Result<(SoilbagResult, SoilbagResult)> {
-    let bagged = run_soilbag(cfg, Some(dir))?;
-    let nobag = run_soilbag(&contrast_of(cfg), Some(dir))?;
+    let bagged = run_soilbag(cfg, ctx, Some(dir))?;
+    let nobag = run_soilbag(&contrast_of(cfg), ctx, Some(dir))?;
     write_soilbag_outputs(&bagged, dir, extra_phi, Some(&nobag))?;
     write_soilbag_outputs(&nobag, &dir.join("no_bag"), None, None)?;
     Ok((bagged, nobag))
