@@ -33,6 +33,10 @@ pub enum Error {
         what: String,
         /// What was obtained and why.
         detail: String,
+        /// The input setting that decides whether it can be reached, by its field path in
+        /// the test's configuration (`specimen.porosity`), if one does: where a tool
+        /// points the user.
+        setting: Option<&'static str>,
     },
     /// Reading or writing a file failed.
     Io {
@@ -67,7 +71,7 @@ impl fmt::Display for Error {
             Error::Unstable { particle, step, time, what, hint } => {
                 write!(f, "unstable run: particle {particle} at step {step} (t = {time:.6e} s): {what}; {hint}")
             }
-            Error::NotReached { what, detail } => write!(f, "could not reach {what}: {detail}"),
+            Error::NotReached { what, detail, .. } => write!(f, "could not reach {what}: {detail}"),
             Error::Io { path, message } => write!(f, "{path}: {message}"),
         }
     }

@@ -40,8 +40,9 @@ fn packing_reaches_the_porosity_or_says_why_not() {
     assert!((s.porosity - 0.17).abs() < 0.005, "porosity {}", s.porosity);
     cfg.porosity = 0.10;
     match pack(&cfg) {
-        Err(Error::NotReached { what, detail }) => {
+        Err(Error::NotReached { what, detail, setting }) => {
             assert!(what.contains("porosity 0.1"), "{what}");
+            assert_eq!(setting, Some("specimen.porosity"));
             assert!(detail.contains("overlap"), "{detail}");
         }
         other => panic!("expected NotReached, got {:?}", other.map(|s| s.porosity)),

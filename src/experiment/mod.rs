@@ -471,13 +471,15 @@ pub fn locate(source: &Source, test: TestKind, sweep: &[SweepKey], error: &Error
             let index = field.find('[').map(|k| &field[k..]).unwrap_or("");
             (key.clone(), format!("{key}{index} = {value}: allowed {allowed}"))
         }
-        Error::NotReached { what, detail } if what.starts_with("porosity") => {
-            let key = toml_key(test, "specimen.porosity");
-            (key.clone(), format!("{key}: could not reach {what}: {detail}"))
-        }
-        Error::NotReached { what, detail } if what.contains("consolidation") => {
-            let key = toml_key(test, "loading.max_consolidation_steps");
-            (key, format!("could not reach {what}: {detail}"))
+        Error::NotReached { what, detail, setting: Some(setting) } => {
+            let key = toml_key(test, setting);
+            // A porosity is the key's own value; a consolidation's step budget is a way out.
+            let message = if *setting == "specimen.porosity" {
+                format!("{key}: could not reach {what}: {detail}")
+            } else {
+                format!("could not reach {what}: {detail}")
+            };
+            (key, message)
         }
         _ => return None,
     };

@@ -265,6 +265,7 @@ pub fn run_tensile(cfg: &TensileConfig, ctx: &RunContext) -> Result<TensileResul
                 detail: format!(
                     "no bond broke by strain {strain:.4} (expected near {expected_break:.4}); T = {tension:.3} N/m"
                 ),
+                setting: None,
             });
         }
     }

@@ -72,6 +72,7 @@ pub fn consolidate(
                     100.0 * worst,
                     rms_speed
                 ),
+                setting: Some("loading.max_consolidation_steps"),
             });
         }
     }

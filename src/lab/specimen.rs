@@ -265,6 +265,7 @@ pub fn pack(cfg: &SpecimenConfig) -> Result<Specimen> {
                 100.0 * mean_overlap_ratio,
                 100.0 * MAX_MEAN_OVERLAP_RATIO
             ),
+            setting: Some("specimen.porosity"),
         });
     }
     let mut model = w.to_model();
