@@ -471,13 +471,15 @@ pub fn locate(source: &Source, test: TestKind, sweep: &[SweepKey], error: &Error
             let index = field.find('[').map(|k| &field[k..]).unwrap_or("");
             (key.clone(), format!("{key}{index} = {value}: allowed {allowed}"))
         }
-        Error::NotReached { what, detail } if what.starts_with("porosity") => {
-            let key = toml_key(test, "specimen.porosity");
-            (key.clone(), format!("{key}: could not reach {what}: {detail}"))
-        }
-        Error::NotReached { what, detail } if what.contains("consolidation") => {
-            let key = toml_key(test, "loading.max_consolidation_steps");
-            (key, format!("could not reach {what}: {detail}"))
+        Error::NotReached { what, detail, setting: Some(setting) } => {
+            let key = toml_key(test, setting);
+            // A porosity is the key's own value; a consolidation's step budget is a way out.
+            let message = if *setting == "specimen.porosity" {
+                format!("{key}: could not reach {what}: {detail}")
+            } else {
+                format!("could not reach {what}: {detail}")
+            };
+            (key, message)
         }
         _ => return None,
     };
@@ -563,9 +565,6 @@ fn configure(source: &Source, f: &ExperimentFile, sweep: &[SweepKey]) -> Result<
             if let Some(seed) = f.seed {
                 c.specimen.seed = seed;
             }
-            if let Some(p) = f.parallel {
-                c.parallel = p;
-            }
             c.validate().map_err(lab)?;
             porosity_floor(c.specimen.porosity, "specimen.porosity").map_err(lab)?;
             TestConfig::SoilBiaxial(c)
@@ -619,9 +618,6 @@ fn configure(source: &Source, f: &ExperimentFile, sweep: &[SweepKey]) -> Result<
             sec.apply(&mut c);
             if let Some(seed) = f.seed {
                 c.soil.seed = seed;
-            }
-            if let Some(p) = f.parallel {
-                c.parallel = p;
             }
             c.validate().map_err(lab)?;
             // The soil as `build_soilbag` will pack it: the inside of the bag.
