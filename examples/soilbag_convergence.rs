@@ -4,25 +4,28 @@
 //!
 //! `cargo run --release --example soilbag_convergence -- [--list] [--runs NAME,...]
 //!  [--groups rate,damping,scaling,seed,stiff_bag] [--jobs N] [--engine reference|rapier]
-//!  [--dir DIR] [--checkpoints DIR] [--checkpoint-seconds S]`
+//!  [--dir DIR] [--checkpoints DIR] [--checkpoint-seconds S] [--soil-summary FILE]`
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use soilbag::cli::{fail, Args};
+use soilbag::lab::soil_biaxial::BiaxialSummary;
+use soilbag::lab::soilbag::SoilPhi;
 use soilbag::validation::convergence::{plan, run_case, write_study_summary};
 use soilbag::EngineKind;
 
-const USAGE: &str = "soilbag_convergence [--list] [--runs NAME,...] [--groups rate,damping,scaling,seed,stiff_bag] \
+const USAGE: &str = "soilbag_convergence [--list] [--summary (only rewrite summary.json)] [--runs NAME,...] [--groups rate,damping,scaling,seed,stiff_bag] \
                      [--jobs N (1)] [--engine reference|rapier (reference)] \
                      [--dir DIR (validation/studies/soilbag_convergence)] \
-                     [--checkpoints DIR (validation/in_progress/soilbag_convergence)] [--checkpoint-seconds S (600)]";
+                     [--checkpoints DIR (validation/in_progress/soilbag_convergence)] [--checkpoint-seconds S (600)] \
+                     [--soil-summary FILE (validation/paper/soil_biaxial/reference/summary.json)]";
 
 fn main() {
     let args = Args::from_env(
-        &["runs", "groups", "jobs", "engine", "dir", "checkpoints", "checkpoint-seconds"],
-        &["list"],
+        &["runs", "groups", "jobs", "engine", "dir", "checkpoints", "checkpoint-seconds", "soil-summary"],
+        &["list", "summary"],
         USAGE,
     );
     let engine = args.engine(EngineKind::Reference);
@@ -38,6 +41,16 @@ fn main() {
         .get("jobs")
         .map(|s| s.parse().ok().filter(|&k| k >= 1).unwrap_or_else(|| fail("--jobs: a whole number >= 1")))
         .unwrap_or(1);
+    // The soil test's friction angles per pressure, for the theory lines (b)-(d).
+    let soil_summary = args.get("soil-summary").unwrap_or("validation/paper/soil_biaxial/reference/summary.json");
+    let soil_phi = match std::fs::read_to_string(soil_summary) {
+        Ok(text) => {
+            let s: BiaxialSummary = serde_json::from_str(&text)
+                .unwrap_or_else(|e| fail(&format!("--soil-summary {soil_summary}: not a soil test summary: {e}")));
+            SoilPhi::from_biaxial(&s)
+        }
+        Err(e) => fail(&format!("--soil-summary {soil_summary}: {e}")),
+    };
     let all = plan();
     let split = |s: &str| s.split(',').map(|x| x.trim().to_string()).collect::<Vec<_>>();
     let names = args.get("runs").map(split);
@@ -53,6 +66,11 @@ fn main() {
         .filter(|c| groups.as_ref().is_none_or(|g| g.contains(&c.group)))
         .cloned()
         .collect();
+    if args.flag("summary") {
+        let s = write_study_summary(&root, &soil_phi).unwrap_or_else(|e| fail(&e.to_string()));
+        eprintln!("{}: {} finished runs", root.join("summary.json").display(), s.runs.len());
+        return;
+    }
     if args.flag("list") {
         for c in &chosen {
             println!("{:10} {}", c.group, c.name);
@@ -67,14 +85,14 @@ fn main() {
             s.spawn(|| loop {
                 let k = next.fetch_add(1, Ordering::SeqCst);
                 let Some(case) = chosen.get(k) else { break };
-                match run_case(case, engine, &root, &store, every) {
+                match run_case(case, engine, &root, &store, every, &soil_phi) {
                     Ok(r) => eprintln!(
                         "{}: sigma1 = {:.2} kPa at strain {:.4} ({:.0} s)",
                         case.name, r.sigma1_at_first_break_kpa, r.axial_strain_at_break, r.wall_seconds
                     ),
                     Err(e) => failures.lock().unwrap().push(format!("{}: {e}", case.name)),
                 }
-                if let Err(e) = write_study_summary(&root) {
+                if let Err(e) = write_study_summary(&root, &soil_phi) {
                     failures.lock().unwrap().push(format!("summary: {e}"));
                 }
             });

@@ -16,7 +16,9 @@ use crate::experiment::run::FileStore;
 use crate::lab::checkpoint::Checkpoints;
 use crate::lab::context::RunContext;
 use crate::lab::soilbag::run::{contrast_of, CONTRAST_STRAIN};
-use crate::lab::soilbag::{read_soilbag_summary, run_soilbag, write_soilbag_outputs, SoilbagConfig};
+use crate::lab::soilbag::{
+    read_soilbag_summary, run_soilbag, write_soilbag_outputs, SoilPhi, SoilbagConfig, SoilbagSummary,
+};
 use crate::output::{ensure_dir, write_json};
 use crate::plot::{LegendPosition, LinePlot};
 
@@ -186,8 +188,27 @@ pub struct StudyRun {
     pub bag_b_at_break_m: f64,
     /// See above.
     pub bag_h_at_break_m: f64,
+    /// Mean bag tension at the first break (N/m).
+    #[serde(default)]
+    pub mean_tension_at_break_n_per_m: f64,
+    /// The mobilised K of the two mid-cuts at the first break.
+    #[serde(default)]
+    pub mobilised_k_at_break: f64,
+    /// The soil's friction angle at this pressure of lines (b)-(d) (degrees), and where it
+    /// comes from ("soil test", or "phi_deg": the paper's).
+    #[serde(default)]
+    pub phi_deg: f64,
+    /// See above.
+    #[serde(default)]
+    pub phi_source: String,
+    /// Line (a) of the theory at the measured sigma2 (kPa).
+    #[serde(default)]
+    pub theory_paper_kpa: f64,
     /// Line (c) of the theory (kPa).
     pub theory_failure_geometry_kpa: f64,
+    /// Line (d) (kPa).
+    #[serde(default)]
+    pub theory_measured_tension_kpa: f64,
     /// Time step (s).
     pub dt: f64,
     /// Wall-clock time of the run's last part (s): a run resumed from a checkpoint counts
@@ -201,6 +222,30 @@ pub struct StudyRun {
     pub dirty: bool,
     /// When it finished (UTC).
     pub finished_utc: String,
+}
+
+impl StudyRun {
+    /// Sets the results from the run's soilbag summary (one pressure).
+    fn take_results(&mut self, s: &SoilbagSummary) {
+        self.sigma1_at_first_break_kpa = s.sigma1_at_break_kpa[0];
+        self.sigma1_peak_kpa = s.sigma1_peak_kpa[0];
+        self.sigma2_at_break_kpa = s.sigma2_at_break_kpa[0];
+        self.axial_strain_at_break = s.axial_strain_at_break[0];
+        self.sigma2_max_deviation = s.sigma2_max_deviation[0];
+        self.unbalanced_force_ratio_at_break = s.unbalanced_force_ratio_at_break[0];
+        self.porosity_in_bag = s.porosity_in_bag[0];
+        self.bag_b_at_break_m = s.bag_b_at_break_m[0];
+        self.bag_h_at_break_m = s.bag_h_at_break_m[0];
+        self.mean_tension_at_break_n_per_m = s.mean_tension_at_break_n_per_m[0];
+        self.mobilised_k_at_break = s.mobilised_k_at_break[0];
+        self.phi_deg = s.phi_deg_per_pressure[0];
+        self.phi_source = s.phi_source.clone();
+        self.theory_paper_kpa = s.theory_sigma1_at_measured_sigma2_kpa[0];
+        self.theory_failure_geometry_kpa = s.theory_failure_geometry_kpa[0];
+        self.theory_measured_tension_kpa = s.theory_measured_tension_kpa[0];
+        self.dt = s.dt;
+        self.wall_seconds = s.wall_seconds;
+    }
 }
 
 /// The study's summary file.
@@ -228,6 +273,7 @@ pub fn run_case(
     root: &Path,
     checkpoints: &Path,
     checkpoint_seconds: f64,
+    soil_phi: &[SoilPhi],
 ) -> Result<StudyRun> {
     let dir = run_dir(root, case);
     if let Ok(text) = std::fs::read_to_string(dir.join("study_run.json")) {
@@ -235,7 +281,8 @@ pub fn run_case(
     }
     let (commit, dirty) = git_state();
     ensure_dir(&dir)?;
-    let cfg = case.config(engine);
+    let mut cfg = case.config(engine);
+    cfg.soil_phi = soil_phi.to_vec();
     let store = checkpoints.join(&case.name);
     let ctx = RunContext {
         parallel: false,
@@ -244,26 +291,32 @@ pub fn run_case(
     };
     let r = run_soilbag(&cfg, &ctx, Some(&dir))?;
     write_soilbag_outputs(&r, &dir, None, None)?;
-    let s = read_soilbag_summary(&dir)?;
-    let run = StudyRun {
+    let mut run = StudyRun {
         case: case.clone(),
-        sigma1_at_first_break_kpa: s.sigma1_at_break_kpa[0],
-        sigma1_peak_kpa: s.sigma1_peak_kpa[0],
-        sigma2_at_break_kpa: s.sigma2_at_break_kpa[0],
-        axial_strain_at_break: s.axial_strain_at_break[0],
-        sigma2_max_deviation: s.sigma2_max_deviation[0],
-        unbalanced_force_ratio_at_break: s.unbalanced_force_ratio_at_break[0],
-        porosity_in_bag: s.porosity_in_bag[0],
-        bag_b_at_break_m: s.bag_b_at_break_m[0],
-        bag_h_at_break_m: s.bag_h_at_break_m[0],
-        theory_failure_geometry_kpa: s.theory_failure_geometry_kpa[0],
-        dt: s.dt,
-        wall_seconds: s.wall_seconds,
+        sigma1_at_first_break_kpa: 0.0,
+        sigma1_peak_kpa: 0.0,
+        sigma2_at_break_kpa: 0.0,
+        axial_strain_at_break: 0.0,
+        sigma2_max_deviation: 0.0,
+        unbalanced_force_ratio_at_break: 0.0,
+        porosity_in_bag: 0.0,
+        bag_b_at_break_m: 0.0,
+        bag_h_at_break_m: 0.0,
+        mean_tension_at_break_n_per_m: 0.0,
+        mobilised_k_at_break: 0.0,
+        phi_deg: 0.0,
+        phi_source: String::new(),
+        theory_paper_kpa: 0.0,
+        theory_failure_geometry_kpa: 0.0,
+        theory_measured_tension_kpa: 0.0,
+        dt: 0.0,
+        wall_seconds: 0.0,
         engine: engine.name().into(),
         commit,
         dirty,
         finished_utc: utc_now(),
     };
+    run.take_results(&read_soilbag_summary(&dir)?);
     write_json(dir.join("study_run.json"), &run)?;
     if store.exists() {
         std::fs::remove_dir_all(&store).map_err(|e| Error::io(&store, e))?;
@@ -271,13 +324,25 @@ pub fn run_case(
     Ok(run)
 }
 
-/// Rewrites `root/summary.json` and the rate figure from every finished run under `root`.
-pub fn write_study_summary(root: &Path) -> Result<StudySummary> {
-    let mut runs: Vec<StudyRun> = plan()
-        .iter()
-        .filter_map(|c| std::fs::read_to_string(run_dir(root, c).join("study_run.json")).ok())
-        .map(|t| serde_json::from_str(&t).map_err(|e| Error::io(root.join("runs"), e)))
-        .collect::<Result<_>>()?;
+/// Rewrites `root/summary.json` and the rate figure from every finished run under `root`,
+/// the theory lines of each taking the soil's friction angles `soil_phi` (a soil test's;
+/// each run's own `summary.json` and `study_run.json` are brought up to them too).
+pub fn write_study_summary(root: &Path, soil_phi: &[SoilPhi]) -> Result<StudySummary> {
+    let mut runs = Vec::new();
+    for case in plan() {
+        let dir = run_dir(root, &case);
+        let Ok(text) = std::fs::read_to_string(dir.join("study_run.json")) else { continue };
+        let mut run: StudyRun = serde_json::from_str(&text).map_err(|e| Error::io(dir.join("study_run.json"), e))?;
+        let mut s = read_soilbag_summary(&dir)?;
+        let wall_seconds = run.wall_seconds;
+        s.apply_soil_phi(soil_phi);
+        run.take_results(&s);
+        // A resumed run's summary counts from the resume; the study keeps what it recorded.
+        run.wall_seconds = wall_seconds;
+        write_json(dir.join("summary.json"), &s)?;
+        write_json(dir.join("study_run.json"), &run)?;
+        runs.push(run);
+    }
     runs.sort_by(|a, b| a.case.name.cmp(&b.case.name));
     let s = StudySummary { unbagged_strain: CONTRAST_STRAIN, rate_tolerance: RATE_TOLERANCE, runs };
     ensure_dir(root)?;

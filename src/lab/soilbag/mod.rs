@@ -304,12 +304,6 @@ impl SoilbagConfig {
         s.integral_time = l.servo_integral_time;
         WallControl::Servo(s)
     }
-
-    /// The soil's friction angle at `p` (kPa) for the theory lines (b)-(d): from
-    /// `soil_phi` (residual, or `peak`), else `phi_deg`.
-    pub fn soil_phi_at(&self, p: f64, peak: bool) -> f64 {
-        SoilPhi::interpolate(&self.soil_phi, p, peak).unwrap_or(self.phi_deg)
-    }
 }
 
 #[cfg(test)]

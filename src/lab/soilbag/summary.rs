@@ -6,6 +6,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::run::SoilbagResult;
+use super::SoilPhi;
 use crate::error::{Error, Result};
 use crate::lab::theory;
 
@@ -109,24 +110,54 @@ pub struct SoilbagSummary {
     pub config_fingerprint: String,
 }
 
-impl SoilbagResult {
+impl SoilbagSummary {
     /// The theory's sigma1 at failure (kPa) for `sigma2` (kPa), friction angle `phi`, bag
     /// tension `t` (N/m) and size `b` x `h` (m); without a bag, no tension.
     fn theory_kpa(&self, phi_deg: f64, sigma2_kpa: f64, t: f64, b: f64, h: f64) -> f64 {
-        let t = if self.config.with_bag { t } else { 0.0 };
+        let t = if self.with_bag { t } else { 0.0 };
         theory::sigma1_at_failure(phi_deg, sigma2_kpa * 1e3, t, b, h) / 1e3
     }
 
+    /// Sets the soil's friction angles per pressure from `soil_phi` (a soil test's; empty:
+    /// `phi_deg_used` everywhere) and the theory lines that take them, (b)-(d) and the
+    /// peak-phi line, from the summary's own measured fields: so a run's summary can be
+    /// given the soil test's angles after the run.
+    pub fn apply_soil_phi(&mut self, soil_phi: &[SoilPhi]) {
+        let n = self.confining_kpa.len();
+        let angle = |p: f64, peak: bool| SoilPhi::interpolate(soil_phi, p, peak).unwrap_or(self.phi_deg_used);
+        let phi: Vec<f64> = self.confining_kpa.iter().map(|&p| angle(p, false)).collect();
+        let peak: Vec<f64> = self.confining_kpa.iter().map(|&p| angle(p, true)).collect();
+        let (t, b, h) = (self.tensile_strength_n_per_m, self.bag_b_m, self.bag_h_m);
+        let line =
+            |k: usize, phi: f64, t: f64, b: f64, h: f64| self.theory_kpa(phi, self.sigma2_at_break_kpa[k], t, b, h);
+        let (bb, hb) = (&self.bag_b_at_break_m, &self.bag_h_at_break_m);
+        let soil_phi_line: Vec<f64> = (0..n).map(|k| line(k, phi[k], t, b, h)).collect();
+        let failure_geometry: Vec<f64> = (0..n).map(|k| line(k, phi[k], t, bb[k], hb[k])).collect();
+        let measured_tension: Vec<f64> =
+            (0..n).map(|k| line(k, phi[k], self.mean_tension_at_break_n_per_m[k], bb[k], hb[k])).collect();
+        let peak_line: Vec<f64> = (0..n).map(|k| line(k, peak[k], t, b, h)).collect();
+        self.theory_soil_phi_kpa = soil_phi_line;
+        self.theory_failure_geometry_kpa = failure_geometry;
+        self.theory_measured_tension_kpa = measured_tension;
+        self.theory_peak_phi_kpa = peak_line;
+        self.phi_deg_per_pressure = phi;
+        self.peak_phi_deg_per_pressure = peak;
+        self.phi_source = if soil_phi.is_empty() { "phi_deg" } else { "soil test" }.into();
+    }
+}
+
+impl SoilbagResult {
     /// The summary of this result.
     pub fn summary(&self) -> SoilbagSummary {
         let c = &self.config;
         let cs = &self.curves;
         let (t, b, h) = (c.bond.tensile_strength, c.bag_b, c.bag_h);
         let each = |f: &dyn Fn(&super::SoilbagCurve) -> f64| cs.iter().map(f).collect::<Vec<f64>>();
-        let phi = |x: &super::SoilbagCurve| c.soil_phi_at(x.confining_kpa, false);
-        let peak_phi = |x: &super::SoilbagCurve| c.soil_phi_at(x.confining_kpa, true);
-        let geometry = |x: &super::SoilbagCurve| (x.at_break.bag_b_m, x.at_break.bag_h_m);
-        SoilbagSummary {
+        let theory = |phi: f64, sigma2_kpa: f64| {
+            let t = if c.with_bag { t } else { 0.0 };
+            theory::sigma1_at_failure(phi, sigma2_kpa * 1e3, t, b, h) / 1e3
+        };
+        let mut s = SoilbagSummary {
             engine: c.engine.name().into(),
             preset: c.preset.clone(),
             with_bag: c.with_bag,
@@ -136,22 +167,17 @@ impl SoilbagResult {
             deviator_at_break_kpa: each(&|x| 0.5 * (x.sigma1_at_break_kpa - x.sigma2_at_break_kpa)),
             axial_strain_at_break: each(&|x| x.axial_strain_at_break),
             broke: cs.iter().map(|x| x.broke).collect(),
-            theory_sigma1_kpa: each(&|x| self.theory_kpa(c.phi_deg, x.confining_kpa, t, b, h)),
+            theory_sigma1_kpa: each(&|x| theory(c.phi_deg, x.confining_kpa)),
             sigma2_at_break_kpa: each(&|x| x.sigma2_at_break_kpa),
-            theory_sigma1_at_measured_sigma2_kpa: each(&|x| self.theory_kpa(c.phi_deg, x.sigma2_at_break_kpa, t, b, h)),
-            theory_soil_phi_kpa: each(&|x| self.theory_kpa(phi(x), x.sigma2_at_break_kpa, t, b, h)),
-            theory_failure_geometry_kpa: each(&|x| {
-                let (bb, hb) = geometry(x);
-                self.theory_kpa(phi(x), x.sigma2_at_break_kpa, t, bb, hb)
-            }),
-            theory_measured_tension_kpa: each(&|x| {
-                let (bb, hb) = geometry(x);
-                self.theory_kpa(phi(x), x.sigma2_at_break_kpa, x.at_break.mean_tension_n_per_m, bb, hb)
-            }),
-            theory_peak_phi_kpa: each(&|x| self.theory_kpa(peak_phi(x), x.sigma2_at_break_kpa, t, b, h)),
-            phi_deg_per_pressure: each(&phi),
-            peak_phi_deg_per_pressure: each(&peak_phi),
-            phi_source: if c.soil_phi.is_empty() { "phi_deg" } else { "soil test" }.into(),
+            theory_sigma1_at_measured_sigma2_kpa: each(&|x| theory(c.phi_deg, x.sigma2_at_break_kpa)),
+            // Set from the fields below by `apply_soil_phi`.
+            theory_soil_phi_kpa: Vec::new(),
+            theory_failure_geometry_kpa: Vec::new(),
+            theory_measured_tension_kpa: Vec::new(),
+            theory_peak_phi_kpa: Vec::new(),
+            phi_deg_per_pressure: Vec::new(),
+            peak_phi_deg_per_pressure: Vec::new(),
+            phi_source: String::new(),
             sigma2_max_deviation: each(&|x| x.sigma2_max_deviation),
             bag_b_at_break_m: each(&|x| x.at_break.bag_b_m),
             bag_h_at_break_m: each(&|x| x.at_break.bag_h_m),
@@ -177,7 +203,9 @@ impl SoilbagResult {
             inertial_number: each(&|x| x.inertial_number),
             wall_seconds: self.wall_seconds,
             config_fingerprint: c.fingerprint(),
-        }
+        };
+        s.apply_soil_phi(&c.soil_phi);
+        s
     }
 }
 
