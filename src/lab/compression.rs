@@ -13,8 +13,8 @@ use std::path::Path;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use super::checkpoint::Checkpoints;
-use super::observe::{Frame, Observers};
+use super::context::RunContext;
+use super::observe::Frame;
 use super::soil_biaxial::Loading;
 use crate::dynamics::World;
 use crate::engine::{Engine, EngineKind};
@@ -173,12 +173,8 @@ pub struct Drive<'a> {
     pub loading: &'a Loading,
     /// Where the CSV log goes, if anywhere.
     pub log: Option<&'a Path>,
-    /// No progress lines.
-    pub quiet: bool,
-    /// Who watches the records.
-    pub observers: &'a Observers,
-    /// Where checkpoints go and come from.
-    pub checkpoints: &'a Checkpoints,
+    /// Progress, observers and checkpoints of the run.
+    pub ctx: &'a RunContext,
 }
 
 /// The driver's state at a record point: what a checkpoint keeps beside the `World`.
@@ -214,7 +210,7 @@ pub struct Compressed<T: CompressionTest> {
 /// one, else built and consolidated anew; records every `record_steps`, at the test's
 /// extra points and at the last step.
 pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compressed<T>> {
-    let resumed = drive.checkpoints.load::<DriverState<T::State, T::Record>>(drive.test, &drive.case)?;
+    let resumed = drive.ctx.checkpoints.load::<DriverState<T::State, T::Record>>(drive.test, &drive.case)?;
     let fresh = resumed.is_none();
     let (mut e, st) = match resumed {
         Some((world, st)) => (drive.engine.resume(world), st),
@@ -255,11 +251,18 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
             c.serialize(&test.row(r))?;
         }
     }
-    let mut progress = Progress::new(drive.label.clone(), drive.quiet);
+    let mut progress = Progress::new(drive.label.clone(), drive.ctx.quiet);
     progress.starting_at(done as f64 / max_steps as f64);
     let frame = |world: &World, strain: f64, r: &T::Record| {
         let (sigma1_kpa, sigma2_kpa) = test.stresses_kpa(r);
-        drive.observers.observe(&Frame { test: drive.test, case: &drive.case, world, strain, sigma1_kpa, sigma2_kpa })
+        drive.ctx.observers.observe(&Frame {
+            test: drive.test,
+            case: &drive.case,
+            world,
+            strain,
+            sigma1_kpa,
+            sigma2_kpa,
+        })
     };
     if fresh {
         frame(e.world(), 0.0, &records[0])?;
@@ -290,9 +293,9 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
         if k >= stop_step {
             break;
         }
-        if recorded && drive.checkpoints.due(drive.test, &drive.case) {
+        if recorded && drive.ctx.checkpoints.due(drive.test, &drive.case) {
             let st = DriverState { walls, h0, records: records.clone(), stop_step, k, test: state.clone() };
-            drive.checkpoints.save(drive.test, &drive.case, w, &st)?;
+            drive.ctx.checkpoints.save(drive.test, &drive.case, w, &st)?;
         }
     }
     Ok(Compressed { engine: e, walls, h0, records, state, schedule })

@@ -373,9 +373,7 @@ pub fn run_pressure(
         engine: cfg.engine,
         loading: &cfg.loading,
         log,
-        quiet: ctx.quiet,
-        observers: &ctx.observers,
-        checkpoints: &ctx.checkpoints,
+        ctx,
     };
     let done = compress(&SoilCompression { cfg, specimen, sigma_c }, &drive)?;
     let SoilState { consolidated_porosity, consolidation_steps, .. } = done.state;

@@ -407,9 +407,7 @@ pub fn run_soilbag_pressure(
         engine: cfg.engine,
         loading: &cfg.loading,
         log,
-        quiet: ctx.quiet,
-        observers: &ctx.observers,
-        checkpoints: &ctx.checkpoints,
+        ctx,
     };
     let done = compress(&BagCompression { cfg, sigma2 }, &drive)?;
     let BagState { built, snapshots, break_step, .. } = done.state;
