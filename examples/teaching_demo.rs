@@ -18,7 +18,7 @@ use std::thread::JoinHandle;
 
 use macroquad::prelude::*;
 
-use soilbag::cli::{fail, Args};
+use clap::Parser;
 use soilbag::lab::compression::consolidate;
 use soilbag::lab::soilbag::{build_soilbag, SoilbagConfig};
 use soilbag::lab::theory;
@@ -27,7 +27,6 @@ use soilbag::plot::LinePlot;
 use soilbag::render::{self, Anchor, Prim, Scene, Style, View};
 use soilbag::{vec2, Engine, EngineKind};
 
-const USAGE: &str = "teaching_demo [--screenshot FILE.png | --offscreen FILE.png] [--frames N] [--steps N]";
 const FONT_BYTES: &[u8] = include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/DejaVuSans.ttf"));
 const WIN: (f32, f32) = (1200.0, 760.0);
 /// The specimen's panel (left, top, width, height); the curve goes under it.
@@ -485,30 +484,42 @@ fn keys(demo: &mut Demo) -> (bool, bool) {
     (is_key_pressed(KeyCode::S), rebuild)
 }
 
+/// The teaching demo: a small soilbag compressed live in a window (keys: Space run/pause,
+/// S step, R rebuild, B bag on/off, Up/Down confining pressure, Left/Right bag strength,
+/// +/- speed).
+#[derive(Debug, Parser)]
+#[command(name = "teaching_demo", version)]
 struct Options {
+    /// Run the loading for --frames frames, save the window as PNG and exit (needs a
+    /// display, e.g. Xvfb).
+    #[arg(long, value_name = "FILE.png", conflicts_with = "offscreen")]
     screenshot: Option<PathBuf>,
+    /// Run the same simulation without a window and draw the demo's panels into a PNG.
+    #[arg(long, value_name = "FILE.png")]
     offscreen: Option<PathBuf>,
+    /// Frames of loading for --screenshot and --offscreen.
+    #[arg(long, value_name = "N", default_value = "60")]
     frames: u64,
-    params: Params,
+    /// Steps per frame at the start.
+    #[arg(long, value_name = "N", default_value = "400", value_parser = clap::value_parser!(u64).range(1..))]
+    steps: u64,
 }
 
-fn options() -> Options {
-    let args = Args::from_env(&["screenshot", "offscreen", "frames", "steps"], &[], USAGE);
-    let num = |k: &str, d: u64| match args.get(k) {
-        None => d,
-        Some(v) => v.parse().unwrap_or_else(|_| fail(&format!("--{k} {v}: a whole number"))),
-    };
-    Options {
-        screenshot: args.get("screenshot").map(PathBuf::from),
-        offscreen: args.get("offscreen").map(PathBuf::from),
-        frames: num("frames", 60),
-        params: Params { confining_kpa: 50.0, strength: 400.0, bag: true, steps_per_frame: num("steps", 400) },
+impl Options {
+    fn params(&self) -> Params {
+        Params { confining_kpa: 50.0, strength: 400.0, bag: true, steps_per_frame: self.steps }
     }
+}
+
+/// Prints `msg` and ends the demo with the exit code of a failed run.
+fn fail(msg: &str) -> ! {
+    eprintln!("error: {msg}");
+    std::process::exit(3)
 }
 
 async fn window_main(opts: Options) {
     let font = load_ttf_font_from_bytes(FONT_BYTES).ok();
-    let mut demo = Demo::new(opts.params);
+    let mut demo = Demo::new(opts.params());
     // A screenshot run loads from the start and stops after its frames.
     demo.running = opts.screenshot.is_some();
     loop {
@@ -552,7 +563,7 @@ fn soil_pixels(rgb: &[u8]) -> usize {
 
 /// The demo's panels without a window: the specimen and the curve, side by side.
 fn offscreen(path: &std::path::Path, opts: &Options) {
-    let p = opts.params;
+    let p = opts.params();
     let mut sim = Sim::build(p).unwrap_or_else(|e| fail(&e.to_string()));
     for _ in 0..opts.frames {
         sim.load(&p, p.steps_per_frame).unwrap_or_else(|e| fail(&e.to_string()));
@@ -579,7 +590,7 @@ fn offscreen(path: &std::path::Path, opts: &Options) {
 }
 
 fn main() {
-    let opts = options();
+    let opts = Options::parse();
     if let Some(path) = opts.offscreen.clone() {
         offscreen(&path, &opts);
         return;

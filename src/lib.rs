@@ -20,6 +20,7 @@ pub mod math;
 pub mod model;
 pub mod neighbour;
 pub mod output;
+pub mod packing;
 pub mod paper;
 pub mod plot;
 pub mod render;

@@ -154,17 +154,16 @@ fn an_animation_has_a_frame_per_record_point() {
 
 #[test]
 fn picture_options_on_a_lab_test_write_every_output_and_leave_the_physics_alone() {
-    use soilbag::cli::Args;
+    use clap::Parser;
+    use soilbag::cli::options::PictureArgs;
     use soilbag::lab::bag_tensile::{run_tensile, TensileConfig};
     use soilbag::lab::context::RunContext;
-    use soilbag::render::observers::PictureOptions;
 
     let dir = temp_dir("lab");
     let d = |s: &str| dir.join(s).to_string_lossy().into_owned();
     let argv = ["--vtk", &d("vtk"), "--vtk-every", "20", "--animate", &d("strip.gif"), "--animate-every", "10"];
     let argv = argv.iter().map(|s| s.to_string()).chain(["--snapshots".to_string(), d("stills")]);
-    let args = Args::parse(argv, &PictureOptions::KEYS, &[]).unwrap();
-    let opts = PictureOptions::from_args(&args);
+    let opts = PictureArgs::try_parse_from(std::iter::once("test".to_string()).chain(argv)).unwrap().options();
     assert_eq!((opts.vtk_every, opts.animate_every), (20, 10));
 
     let cfg = TensileConfig::quick();

@@ -1,78 +1,189 @@
-//! Small helpers the examples share to read their command lines: `--key value` pairs with
-//! clear errors, and no dependencies.
+//! The command line of the `soilbag` binary and of the examples, on one parser (clap): every
+//! command has `--help` with its defaults, accepts `--key=value`, and ends with one of the
+//! exit codes of [`exit`]. An example runs the same code as its subcommand, with the same
+//! options ([`example_main`]).
+//!
+//! Nothing here ends the process: the commands return a [`CliError`] and the caller's
+//! `main` turns it into its exit code.
 
-use crate::engine::EngineKind;
+pub mod bench;
+pub mod campaign;
+pub mod compare;
+pub mod experiment;
+pub mod lab;
+pub mod options;
 
-/// Parsed `--key value` arguments.
-#[derive(Clone, Debug, Default)]
-pub struct Args {
-    pairs: Vec<(String, String)>,
-    flags: Vec<String>,
+use std::ffi::OsString;
+use std::fmt;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use crate::experiment::ExperimentError;
+
+/// The exit codes of every command.
+pub mod exit {
+    /// Done.
+    pub const OK: u8 = 0;
+    /// A file could not be read or written.
+    pub const FILE: u8 = 1;
+    /// Bad input: an unknown option, a value out of range, a refused command.
+    pub const INPUT: u8 = 2;
+    /// A run failed: it became unstable or could not reach what was asked.
+    pub const RUN: u8 = 3;
+    /// `validate`: the report has checks that do not pass.
+    pub const CHECKS: u8 = 4;
 }
 
-impl Args {
-    /// Parses the process arguments; `flags` are the keys that take no value. Exits with
-    /// code 2 and a message on anything unknown.
-    pub fn from_env(keys: &[&str], flags: &[&str], usage: &str) -> Args {
-        match Args::parse(std::env::args().skip(1), keys, flags) {
-            Ok(a) => a,
-            Err(msg) => {
-                eprintln!("error: {msg}\nusage: {usage}");
-                std::process::exit(2);
-            }
-        }
+const EXIT_CODES: &str = "Exit codes: 0 done, 1 a file could not be read or written, 2 bad input or a \
+                          refused command, 3 a failed run (unstable, not reached), 4 validation checks \
+                          that do not pass.";
+
+/// Why a command stopped: the message for the user and the exit code.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CliError {
+    /// One of [`exit`].
+    pub code: u8,
+    /// What went wrong, and what to do about it where that is known.
+    pub message: String,
+}
+
+impl CliError {
+    /// Bad input ([`exit::INPUT`]).
+    pub fn input(message: impl Into<String>) -> Self {
+        CliError { code: exit::INPUT, message: message.into() }
     }
 
-    /// Parses `args`.
-    pub fn parse(args: impl IntoIterator<Item = String>, keys: &[&str], flags: &[&str]) -> Result<Args, String> {
-        let mut out = Args::default();
-        let mut it = args.into_iter();
-        while let Some(a) = it.next() {
-            let key = a.strip_prefix("--").ok_or_else(|| format!("unexpected argument '{a}'"))?;
-            if flags.contains(&key) {
-                out.flags.push(key.to_string());
-            } else if keys.contains(&key) {
-                let v = it.next().ok_or_else(|| format!("--{key} needs a value"))?;
-                out.pairs.push((key.to_string(), v));
-            } else {
-                let mut known: Vec<String> = keys.iter().chain(flags).map(|k| format!("--{k}")).collect();
-                known.sort();
-                return Err(format!("unknown option '--{key}' (known: {})", known.join(", ")));
-            }
-        }
-        Ok(out)
-    }
-
-    /// The value of `--key`, if given.
-    pub fn get(&self, key: &str) -> Option<&str> {
-        self.pairs.iter().rev().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
-    }
-
-    /// True if the flag `--key` was given.
-    pub fn flag(&self, key: &str) -> bool {
-        self.flags.iter().any(|f| f == key)
-    }
-
-    /// The engine of `--engine` (default `default`), exiting with code 2 on a bad name.
-    pub fn engine(&self, default: EngineKind) -> EngineKind {
-        match self.get("engine") {
-            None => default,
-            Some(s) => EngineKind::parse(s).unwrap_or_else(|e| fail(&e.to_string())),
-        }
-    }
-
-    /// `--preset`, one of `allowed` (default the first).
-    pub fn preset<'a>(&'a self, allowed: &[&'a str]) -> &'a str {
-        match self.get("preset") {
-            None => allowed[0],
-            Some(p) if allowed.contains(&p) => p,
-            Some(p) => fail(&format!("--preset {p}: allowed {}", allowed.join(", "))),
-        }
+    /// A file error ([`exit::FILE`]).
+    pub fn file(message: impl Into<String>) -> Self {
+        CliError { code: exit::FILE, message: message.into() }
     }
 }
 
-/// Prints `msg` and exits with code 2 (bad input) .
-pub fn fail(msg: &str) -> ! {
-    eprintln!("error: {msg}");
-    std::process::exit(2)
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl From<crate::Error> for CliError {
+    fn from(e: crate::Error) -> Self {
+        let code = match e {
+            crate::Error::InvalidInput { .. } => exit::INPUT,
+            crate::Error::Io { .. } => exit::FILE,
+            crate::Error::Unstable { .. } | crate::Error::NotReached { .. } => exit::RUN,
+        };
+        CliError { code, message: e.to_string() }
+    }
+}
+
+impl From<ExperimentError> for CliError {
+    fn from(e: ExperimentError) -> Self {
+        CliError { code: e.exit_code() as u8, message: e.to_string() }
+    }
+}
+
+/// The result of a command.
+pub type CliResult = Result<(), CliError>;
+
+/// A command the binary and an example can both run.
+pub trait Runnable {
+    /// Runs it.
+    fn run(self) -> CliResult;
+}
+
+/// `soilbag`: two-dimensional DEM of geotextile soilbags.
+#[derive(Debug, Parser)]
+#[command(name = "soilbag", version, about, long_about = None, after_help = EXIT_CODES)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Commands,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Commands {
+    /// The soil biaxial test: friction angle from four confining pressures (Figs. 1-3).
+    SoilBiaxial(lab::SoilBiaxialArgs),
+    /// The bag tensile test: a strip pulled to failure (Fig. 4).
+    BagTensile(lab::BagTensileArgs),
+    /// The bag interface friction test, overlapping and non-overlapping disks (Figs. 5-6).
+    BagFriction(lab::BagFrictionArgs),
+    /// The soilbag biaxial test against the Matsuoka-Liu theory (Figs. 8-10): the main job.
+    #[command(visible_alias = "soilbag")]
+    SoilbagBiaxial(lab::SoilbagArgs),
+    /// List the bundled experiment files.
+    List(experiment::ListArgs),
+    /// Check experiment files without running them.
+    Check(experiment::CheckArgs),
+    /// Run an experiment file (or a bundled one), or resume one from its checkpoints.
+    Run(experiment::RunArgs),
+    /// The validation campaign: every test on both engines, and REPORT.md.
+    Validate(campaign::ValidateArgs),
+    /// The soilbag's convergence study (rate, damping, density scaling, seeds, a stiff bag).
+    Convergence(campaign::ConvergenceArgs),
+    /// Throughput and memory of the engines on standard scenes.
+    Bench(bench::BenchArgs),
+    /// One scene on both engines side by side: how far they drift apart.
+    Compare(compare::CompareArgs),
+}
+
+impl Runnable for Commands {
+    fn run(self) -> CliResult {
+        match self {
+            Commands::SoilBiaxial(a) => a.run(),
+            Commands::BagTensile(a) => a.run(),
+            Commands::BagFriction(a) => a.run(),
+            Commands::SoilbagBiaxial(a) => a.run(),
+            Commands::List(a) => a.run(),
+            Commands::Check(a) => a.run(),
+            Commands::Run(a) => a.run(),
+            Commands::Validate(a) => a.run(),
+            Commands::Convergence(a) => a.run(),
+            Commands::Bench(a) => a.run(),
+            Commands::Compare(a) => a.run(),
+        }
+    }
+}
+
+/// The binary's `main`: parses `args` (with the program name first) and runs the command.
+pub fn main<I, T>(args: I) -> ExitCode
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    match Cli::try_parse_from(args) {
+        Ok(cli) => finish(cli.command.run()),
+        Err(e) => clap_exit(e),
+    }
+}
+
+/// An example's `main`: the command `A` under the example's `name`, on the process's
+/// arguments.
+pub fn example_main<A: Parser + Runnable>(name: &'static str) -> ExitCode {
+    let mut cmd = A::command().name(name).bin_name(name).version(env!("CARGO_PKG_VERSION")).after_help(EXIT_CODES);
+    let parsed = cmd.try_get_matches_from_mut(std::env::args_os()).and_then(|m| A::from_arg_matches(&m));
+    match parsed {
+        Ok(a) => finish(a.run()),
+        Err(e) => clap_exit(e.format(&mut cmd)),
+    }
+}
+
+fn clap_exit(e: clap::Error) -> ExitCode {
+    let _ = e.print();
+    ExitCode::from(e.exit_code().clamp(0, 255) as u8)
+}
+
+fn finish(result: CliResult) -> ExitCode {
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // An empty message: the command has already said what went wrong.
+            if !e.message.is_empty() {
+                eprintln!("error: {}", e.message);
+            }
+            ExitCode::from(e.code)
+        }
+    }
 }

@@ -1,6 +1,5 @@
 //! Observers that turn running lab tests into pictures: a VTK series (`--vtk`), an
-//! animated GIF (`--animate`) and PNG/SVG stills (`--snapshots`), one set per case, and
-//! the command-line options the test examples share to ask for them.
+//! animated GIF (`--animate`) and PNG/SVG stills (`--snapshots`), one set per case.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -9,7 +8,6 @@ use std::sync::{Arc, Mutex};
 use super::gif::GifWriter;
 use super::vtk::VtkSeries;
 use super::{render_rgb, save_png, save_svg, Scene, Style};
-use crate::cli::{fail, Args};
 use crate::error::{Error, Result};
 use crate::lab::observe::{Frame, Observer, Observers};
 
@@ -263,8 +261,8 @@ impl Observer for SnapshotObserver {
     }
 }
 
-/// The picture options of the test examples: `--vtk DIR [--vtk-every N]`,
-/// `--animate FILE.gif [--animate-every N]`, `--snapshots DIR`.
+/// Which pictures a lab test writes while it runs (the command line's `--vtk`, `--animate`,
+/// `--snapshots`).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PictureOptions {
     /// Folder of the VTK series.
@@ -288,37 +286,6 @@ pub struct Pictures {
 }
 
 impl PictureOptions {
-    /// The option names taking a value, to add to an example's [`Args`] keys.
-    pub const KEYS: [&'static str; 5] = ["vtk", "vtk-every", "animate", "animate-every", "snapshots"];
-
-    /// Usage text of the options.
-    pub const USAGE: &'static str =
-        "[--vtk DIR] [--vtk-every N] [--animate FILE.gif] [--animate-every N] [--snapshots DIR]";
-
-    /// Reads the options from `args`, exiting with code 2 on a bad value.
-    pub fn from_args(args: &Args) -> PictureOptions {
-        let every = |key: &str| match args.get(key) {
-            None => 1,
-            Some(v) => match v.parse::<usize>() {
-                Ok(n) if n > 0 => n,
-                _ => fail(&format!("--{key} {v}: a whole number >= 1")),
-            },
-        };
-        let animate = args.get("animate").map(PathBuf::from);
-        if let Some(a) = &animate {
-            if a.extension().and_then(|e| e.to_str()) != Some("gif") {
-                fail(&format!("--animate {}: the file name must end in .gif", a.display()));
-            }
-        }
-        PictureOptions {
-            vtk: args.get("vtk").map(PathBuf::from),
-            vtk_every: every("vtk-every"),
-            animate,
-            animate_every: every("animate-every"),
-            snapshots: args.get("snapshots").map(PathBuf::from),
-        }
-    }
-
     /// The same options with `tag` (an engine name, when a run compares engines) in every
     /// path, so that runs do not overwrite each other's files.
     pub fn tagged(&self, tag: &str) -> PictureOptions {

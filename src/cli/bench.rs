@@ -1,0 +1,308 @@
+//! `bench`: throughput and memory of the engines on standard scenes, as a table or as JSON
+//! lines.
+//!
+//! Scenes: a number is a dense box of that many soil disks (top wall moving in at
+//! 0.01 m/s); `soil` is the paper's soil biaxial specimen (packed, then loaded as in the
+//! test: ends at the strain rate 0.1 /s, sides on the 50 kPa servo); `soilbag` the paper's
+//! soilbag specimen at 50 kPa, loaded the same way. Building the paper specimens packs them
+//! first (tens of seconds); only the steps are timed. Timings are wall-clock: on a shared
+//! machine, read them with its load in mind.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::Parser;
+use serde::Serialize;
+
+use super::options::{parse_count, Engines};
+use super::{CliError, CliResult, Runnable};
+use crate::engine::Engine;
+use crate::lab::soil_biaxial::Loading;
+use crate::lab::soilbag::{build_soilbag, SoilbagConfig};
+use crate::lab::specimen::{pack, SpecimenConfig};
+use crate::model::{BoxWalls, ContactParams, Servo, TimeStep, WallControl};
+use crate::packing::{first_overlap, read_packing};
+use crate::scenes::{dense_box, soil_model, SOIL, WALL};
+use crate::{vec2, EngineKind, Model, ReferenceEngine};
+
+/// Throughput and memory of the engines on standard scenes.
+#[derive(Debug, Parser)]
+#[command(after_help = "Instructions per particle-step (callgrind) do not move with the machine's load: \
+                        run twice with --cache DIR and N and 2N steps, and divide the difference by N \
+                        times the particles.")]
+pub struct BenchArgs {
+    /// The engines.
+    #[arg(long, value_enum, default_value = "both")]
+    pub engine: Engines,
+    /// Threads of the reference engine (the Rapier engine runs on one).
+    #[arg(long, value_name = "K", default_value = "1", value_parser = parse_count)]
+    pub threads: usize,
+    /// Scenes, comma-separated: a number of disks in a dense box, `soil` or `soilbag`.
+    #[arg(long, value_delimiter = ',', default_value = "1000,5000,20000,100000,soil,soilbag")]
+    pub scenes: Vec<String>,
+    /// Instead of the scenes: disks from a CSV with columns x, y, r (m; any order, other
+    /// columns ignored), compressed between four walls at their bounding box (top and bottom
+    /// moving in at 0.05 m/s each, kn = ks = 1e8 N/m, mu = 0.2, density 2160 kg/m^3,
+    /// dt = 1e-6 s, no damping); prints the end wall stresses.
+    #[arg(long, value_name = "FILE.csv")]
+    pub packing: Option<PathBuf>,
+    /// Timed steps per scene and engine (after 100 untimed ones).
+    #[arg(long, value_name = "N", default_value = "1000")]
+    pub steps: u64,
+    /// One JSON object per line instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Keep each built scene in DIR/<scene>.json and read it from there next time.
+    #[arg(long, value_name = "DIR")]
+    pub cache: Option<PathBuf>,
+    /// Print a hash of the disks' state and forces after each run (tells whether a change of
+    /// the code changed any bit of the results).
+    #[arg(long)]
+    pub digest: bool,
+}
+
+/// One line of the bench, as `--json` prints it.
+#[derive(Debug, Serialize)]
+pub struct BenchLine {
+    /// Scene name.
+    pub scene: String,
+    /// Engine name.
+    pub engine: &'static str,
+    /// Threads used.
+    pub threads: usize,
+    /// Disks.
+    pub particles: usize,
+    /// Timed steps.
+    pub steps: u64,
+    /// Particle-steps per second of wall time.
+    pub particle_steps_per_s: f64,
+    /// Microseconds of wall time per step.
+    pub us_per_step: f64,
+    /// Contacts (disk-disk and disk-wall) per disk at the end.
+    pub contacts_per_particle: f64,
+    /// Peak resident memory of the process during this scene (MB); absent where unknown.
+    pub peak_rss_mb: Option<f64>,
+    /// The wall stresses at the end (kPa), for a packing.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub wall_stress_kpa: BTreeMap<String, f64>,
+}
+
+/// Peak resident memory of this process (MB), from /proc.
+fn peak_rss_mb() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse::<f64>().ok().map(|kb| kb / 1024.0)
+}
+
+/// Resets the peak resident memory to the current one (Linux `clear_refs` 5), so that each
+/// scene's peak is its own.
+fn reset_peak_rss() {
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
+}
+
+/// The packing scene of `--packing`.
+pub fn packing_scene(path: &Path) -> Result<Model, CliError> {
+    let disks = read_packing(path)?;
+    if let Some((i, j, overlap)) = first_overlap(&disks, 1e-3) {
+        return Err(CliError::input(format!(
+            "{}: disks on rows {} and {} overlap by {overlap:.3e} m; a packing should have its disks at most \
+             touching (overlaps store energy that throws them apart)",
+            path.display(),
+            i + 2,
+            j + 2
+        )));
+    }
+    let mut m = soil_model(1e8, 1e8, 0.2, 2160.0);
+    m.pairs.set(SOIL, WALL, ContactParams::linear(1e8, 1e8, 0.2));
+    let (mut lo, mut hi) = (vec2(f64::MAX, f64::MAX), vec2(f64::MIN, f64::MIN));
+    for d in &disks {
+        m.add_disk(vec2(d.x, d.y), d.r, SOIL);
+        lo = vec2(lo.x.min(d.x - d.r), lo.y.min(d.y - d.r));
+        hi = vec2(hi.x.max(d.x + d.r), hi.y.max(d.y + d.r));
+    }
+    let ext = 0.1 * (hi - lo).max();
+    let w = m.add_box_walls(lo.x, hi.x, lo.y, hi.y, ext, WALL)?;
+    m.walls[w.bottom].control = WallControl::Velocity(vec2(0.0, 0.05));
+    m.walls[w.top].control = WallControl::Velocity(vec2(0.0, -0.05));
+    m.settings.time_step = TimeStep::Fixed(1e-6);
+    Ok(m)
+}
+
+/// Loads a specimen as the biaxial tests do: ends moving in at the standard strain rate,
+/// sides on the servo at 50 kPa (`servo_stiffness_per_length`: the soilbag test's gain).
+fn load_biaxial(m: &mut Model, walls: BoxWalls, servo_stiffness_per_length: Option<f64>) {
+    let BoxWalls { bottom, top, left, right } = walls;
+    let l = Loading::standard();
+    m.settings.local_damping = l.local_damping;
+    let h = m.walls[top].a.y - m.walls[bottom].a.y;
+    let v = 0.5 * l.strain_rate * h;
+    m.walls[top].control = WallControl::Velocity(vec2(0.0, -v));
+    m.walls[bottom].control = WallControl::Velocity(vec2(0.0, v));
+    for w in [left, right] {
+        let mut s = Servo::new(50e3, l.servo_alpha, l.servo_max_speed);
+        s.stiffness_per_length = servo_stiffness_per_length;
+        m.walls[w].control = WallControl::Servo(s);
+    }
+}
+
+/// Builds the scene `s`: its name and model.
+fn build_scene(s: &str) -> Result<(String, Model), CliError> {
+    Ok(match s {
+        "soil" => {
+            let specimen = pack(&SpecimenConfig::paper())?;
+            let mut m = specimen.model;
+            load_biaxial(&mut m, specimen.walls, None);
+            ("paper_soil".into(), m)
+        }
+        "soilbag" => {
+            let cfg = SoilbagConfig::paper(EngineKind::Reference);
+            let built = build_soilbag(&cfg, 50e3)?;
+            let mut m = built.model;
+            load_biaxial(&mut m, built.walls, Some(cfg.soil.wall.kn / built.mean_diameter));
+            ("paper_soilbag".into(), m)
+        }
+        _ => {
+            let n: usize = s.parse().ok().filter(|&n| n >= 2).ok_or_else(|| {
+                CliError::input(format!("--scenes: '{s}': allowed a number of disks >= 2, soil or soilbag"))
+            })?;
+            let (mut m, _) = dense_box(n, 1)?;
+            m.walls[1].control = WallControl::Velocity(vec2(0.0, -0.01));
+            (format!("dense_box_{n}"), m)
+        }
+    })
+}
+
+/// `build_scene` through the `--cache` folder.
+fn cached_scene(s: &str, cache: Option<&Path>) -> Result<(String, Model), CliError> {
+    let Some(dir) = cache else { return build_scene(s) };
+    let file = dir.join(format!("{}.json", s.replace(['/', ':', '.'], "_")));
+    if let Ok(text) = std::fs::read_to_string(&file) {
+        if let Ok(built) = serde_json::from_str::<(String, Model)>(&text) {
+            return Ok(built);
+        }
+    }
+    let built = build_scene(s)?;
+    std::fs::create_dir_all(dir).map_err(|e| CliError::file(format!("--cache {}: {e}", dir.display())))?;
+    let text = serde_json::to_string(&built).map_err(|e| CliError::file(format!("--cache: {e}")))?;
+    std::fs::write(&file, text).map_err(|e| CliError::file(format!("--cache {}: {e}", file.display())))?;
+    Ok(built)
+}
+
+fn build_engine(kind: EngineKind, model: &Model, threads: usize) -> crate::Result<Box<dyn Engine>> {
+    match kind {
+        EngineKind::Reference => ReferenceEngine::with_threads(model, threads).map(|e| Box::new(e) as Box<dyn Engine>),
+        EngineKind::Rapier => kind.build(model),
+    }
+}
+
+/// FNV-1a over the bits of every disk's state and force.
+fn digest(w: &crate::World) -> u64 {
+    let p = &w.particles;
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: f64| {
+        h ^= x.to_bits();
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    };
+    for i in 0..p.len() {
+        for x in [p.pos[i].x, p.pos[i].y, p.vel[i].x, p.vel[i].y, p.omega[i], p.rot[i]] {
+            eat(x);
+        }
+        for x in [w.force[i].x, w.force[i].y, w.torque[i]] {
+            eat(x);
+        }
+    }
+    h
+}
+
+impl Runnable for BenchArgs {
+    fn run(self) -> CliResult {
+        if self.steps == 0 {
+            return Err(CliError::input("--steps 0: allowed a whole number >= 1"));
+        }
+        let engines = self.engine.list();
+        // Built one at a time, so each scene's peak memory is its own.
+        let scenes: Vec<Option<&str>> = match &self.packing {
+            Some(_) => vec![None],
+            None => self.scenes.iter().map(|s| Some(s.trim())).collect(),
+        };
+        if !self.json {
+            println!(
+                "{:<18} {:<10} {:>7} {:>9} {:>8} {:>16} {:>12} {:>10} {:>10}",
+                "scene",
+                "engine",
+                "threads",
+                "particles",
+                "steps",
+                "particle-steps/s",
+                "us/step",
+                "contacts/p",
+                "peak MB"
+            );
+        }
+        for scene in scenes {
+            let (name, model) = match (scene, &self.packing) {
+                (Some(s), _) => cached_scene(s, self.cache.as_deref())?,
+                (None, Some(p)) => (format!("packing:{}", p.display()), packing_scene(p)?),
+                (None, None) => unreachable!("a scene or a packing"),
+            };
+            for &kind in &engines {
+                reset_peak_rss();
+                let k = if kind == EngineKind::Reference { self.threads } else { 1 };
+                let mut e = build_engine(kind, &model, k)?;
+                e.run(100)?;
+                let t = Instant::now();
+                e.run(self.steps)?;
+                let secs = t.elapsed().as_secs_f64();
+                let w = e.world();
+                let n = w.particles.len();
+                if self.digest {
+                    eprintln!("digest {name} {}: {:016x}", kind.name(), digest(w));
+                }
+                let line = BenchLine {
+                    scene: name.clone(),
+                    engine: kind.name(),
+                    threads: k,
+                    particles: n,
+                    steps: self.steps,
+                    particle_steps_per_s: n as f64 * self.steps as f64 / secs,
+                    us_per_step: secs / self.steps as f64 * 1e6,
+                    contacts_per_particle: (w.contacts.len() + w.wall_contacts.len()) as f64 / n.max(1) as f64,
+                    peak_rss_mb: peak_rss_mb(),
+                    wall_stress_kpa: if self.packing.is_some() {
+                        (0..w.walls.len()).map(|k| (w.walls[k].name.clone(), w.wall_stress(k) / 1e3)).collect()
+                    } else {
+                        BTreeMap::new()
+                    },
+                };
+                print_line(&line, self.json)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+fn print_line(l: &BenchLine, json: bool) -> CliResult {
+    if json {
+        let text = serde_json::to_string(l).map_err(|e| CliError::file(e.to_string()))?;
+        println!("{text}");
+        return Ok(());
+    }
+    println!(
+        "{:<18} {:<10} {:>7} {:>9} {:>8} {:>16.3e} {:>12.1} {:>10.2} {:>10.1}",
+        l.scene,
+        l.engine,
+        l.threads,
+        l.particles,
+        l.steps,
+        l.particle_steps_per_s,
+        l.us_per_step,
+        l.contacts_per_particle,
+        l.peak_rss_mb.unwrap_or(f64::NAN)
+    );
+    if !l.wall_stress_kpa.is_empty() {
+        let s: Vec<String> = l.wall_stress_kpa.iter().map(|(n, s)| format!("{n} {s:.2} kPa")).collect();
+        println!("  wall stresses at the end: {}", s.join(", "));
+    }
+    Ok(())
+}

@@ -1,0 +1,200 @@
+//! The validation campaign and the soilbag's convergence study from the command line.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use clap::Parser;
+
+use super::lab::{read_soil_summary, COMMITTED_SOIL_SUMMARY};
+use super::options::{parse_count, parse_engine, parse_seconds, Engines};
+use super::{exit, CliError, CliResult, Runnable};
+use crate::engine::EngineKind;
+use crate::lab::soilbag::SoilPhi;
+use crate::validation::convergence::{plan, run_case, write_study_summary};
+use crate::validation::report::{write_report, Status};
+use crate::validation::{merge_soilbag_runs, run_campaign, Campaign, LabTest, Preset};
+
+/// The validation campaign: every test of the paper on both engines, and REPORT.md with the
+/// engines side by side. The paper presets (into validation/) take hours on a 2-core
+/// machine; `--quick` runs the reduced ones (into out/validation_quick/) in minutes.
+#[derive(Debug, Parser)]
+pub struct ValidateArgs {
+    /// The reduced presets instead of the paper's.
+    #[arg(long)]
+    pub quick: bool,
+    /// Campaign folder [default: validation, or out/validation_quick with --quick].
+    #[arg(long, value_name = "DIR")]
+    pub dir: Option<PathBuf>,
+    /// The engines.
+    #[arg(long, value_enum, default_value = "both")]
+    pub engine: Engines,
+    /// The tests, comma-separated [default: all four].
+    #[arg(long, value_delimiter = ',', value_parser = parse_test)]
+    pub tests: Vec<LabTest>,
+    /// Keep runs that already have a run.json instead of running them again.
+    #[arg(long)]
+    pub reuse: bool,
+    /// Only rebuild REPORT.md from the runs in the folder.
+    #[arg(long)]
+    pub report_only: bool,
+    /// Soilbag runs made a few pressures at a time (folders with a run.json), comma-separated,
+    /// to merge into the campaign's soilbag run of their engine; then rebuilds the report.
+    #[arg(long, value_name = "DIR,...", value_delimiter = ',')]
+    pub merge_soilbag: Vec<PathBuf>,
+}
+
+fn parse_test(s: &str) -> Result<LabTest, String> {
+    LabTest::parse(s.trim()).map_err(|_| "allowed: soil_biaxial, bag_tensile, bag_friction, soilbag".into())
+}
+
+impl Runnable for ValidateArgs {
+    fn run(self) -> CliResult {
+        let preset = if self.quick { Preset::Quick } else { Preset::Paper };
+        let default_dir = if self.quick { "out/validation_quick" } else { "validation" };
+        let mut c = Campaign::full(preset, self.dir.clone().unwrap_or_else(|| default_dir.into()));
+        c.reuse = self.reuse;
+        c.engines = self.engine.list();
+        if !self.tests.is_empty() {
+            c.tests = self.tests.clone();
+        }
+        if !self.merge_soilbag.is_empty() {
+            let info = merge_soilbag_runs(&c.root, &self.merge_soilbag)?;
+            eprintln!("[validate] soilbag on {}: {}", info.engine, info.command);
+        }
+        let report = if self.report_only || !self.merge_soilbag.is_empty() {
+            write_report(&c.root, preset)?
+        } else {
+            run_campaign(&c)?
+        };
+        let ran = report.checks.iter().filter(|c| c.status != Status::NotRun).count();
+        if ran == 0 {
+            return Err(CliError::input(format!(
+                "{}: no runs of the {} preset there to report on (run `validate{}` without --report-only first)",
+                c.root.display(),
+                preset.name(),
+                if self.quick { " --quick" } else { "" }
+            )));
+        }
+        for c in report.checks.iter().filter(|c| c.status != Status::Pass) {
+            println!("{:>6} {:<8} {}", c.id, format!("{:?}", c.status), c.what);
+        }
+        let pass = report.checks.iter().filter(|c| c.status == Status::Pass).count();
+        let fail = report.checks.iter().filter(|c| c.status == Status::Fail).count();
+        println!("{pass} of {} checks pass; report: {}", report.checks.len(), report.path.display());
+        if fail > 0 {
+            return Err(CliError {
+                code: exit::CHECKS,
+                message: format!("{fail} check(s) fail; see {}", report.path.display()),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The soilbag's convergence study: its runs (or those named), each at one pressure,
+/// `--jobs` at a time, checkpointing as they go so that an interrupted study resumes where it
+/// stopped; then the study's summary.json and rate figure.
+#[derive(Debug, Parser)]
+pub struct ConvergenceArgs {
+    /// List the runs (of the chosen groups) and stop.
+    #[arg(long)]
+    pub list: bool,
+    /// Only rewrite summary.json and the figure from the finished runs.
+    #[arg(long)]
+    pub summary: bool,
+    /// Runs by name, comma-separated (see --list) [default: all of the chosen groups].
+    #[arg(long, value_name = "NAME,...", value_delimiter = ',')]
+    pub runs: Vec<String>,
+    /// Groups of runs, comma-separated: rate, damping, scaling, seed, stiff_bag [default: all].
+    #[arg(long, value_name = "GROUP,...", value_delimiter = ',')]
+    pub groups: Vec<String>,
+    /// Runs at a time (each on one core).
+    #[arg(long, value_name = "N", default_value = "1", value_parser = parse_count)]
+    pub jobs: usize,
+    /// The engine.
+    #[arg(long, default_value = "reference", value_parser = parse_engine)]
+    pub engine: EngineKind,
+    /// The study's folder.
+    #[arg(long, value_name = "DIR", default_value = "validation/studies/soilbag_convergence")]
+    pub dir: PathBuf,
+    /// Where the runs checkpoint.
+    #[arg(long, value_name = "DIR", default_value = "validation/in_progress/soilbag_convergence")]
+    pub checkpoints: PathBuf,
+    /// Wall time between checkpoints (s).
+    #[arg(long, value_name = "S", default_value = "600", value_parser = parse_seconds)]
+    pub checkpoint_seconds: f64,
+    /// The soil test's summary.json for the theory lines' friction angles.
+    #[arg(long, value_name = "FILE", default_value = COMMITTED_SOIL_SUMMARY)]
+    pub soil_summary: PathBuf,
+}
+
+impl Runnable for ConvergenceArgs {
+    fn run(self) -> CliResult {
+        let soil_phi = SoilPhi::from_biaxial(&read_soil_summary(&self.soil_summary)?);
+        let all = plan();
+        for n in &self.runs {
+            if !all.iter().any(|c| &c.name == n) {
+                return Err(CliError::input(format!("--runs: no run '{n}' in the study (see --list)")));
+            }
+        }
+        for g in &self.groups {
+            if !all.iter().any(|c| &c.group == g) {
+                return Err(CliError::input(format!(
+                    "--groups: no group '{g}'; allowed: rate, damping, scaling, seed, stiff_bag"
+                )));
+            }
+        }
+        let chosen: Vec<_> = all
+            .iter()
+            .filter(|c| self.runs.is_empty() || self.runs.contains(&c.name))
+            .filter(|c| self.groups.is_empty() || self.groups.contains(&c.group))
+            .cloned()
+            .collect();
+        if self.summary {
+            let s = write_study_summary(&self.dir, &soil_phi)?;
+            eprintln!("{}: {} finished runs", self.dir.join("summary.json").display(), s.runs.len());
+            return Ok(());
+        }
+        if self.list {
+            for c in &chosen {
+                println!("{:10} {}", c.group, c.name);
+            }
+            return Ok(());
+        }
+        eprintln!(
+            "{} runs, {} at a time, on the {} engine, into {}",
+            chosen.len(),
+            self.jobs,
+            self.engine.name(),
+            self.dir.display()
+        );
+        let next = AtomicUsize::new(0);
+        let failures = Mutex::new(Vec::new());
+        let fail = |m: String| failures.lock().unwrap_or_else(|e| e.into_inner()).push(m);
+        std::thread::scope(|s| {
+            for _ in 0..self.jobs {
+                s.spawn(|| loop {
+                    let k = next.fetch_add(1, Ordering::SeqCst);
+                    let Some(case) = chosen.get(k) else { break };
+                    match run_case(case, self.engine, &self.dir, &self.checkpoints, self.checkpoint_seconds, &soil_phi)
+                    {
+                        Ok(r) => eprintln!(
+                            "{}: sigma1 = {:.2} kPa at strain {:.4} ({:.0} s)",
+                            case.name, r.sigma1_at_first_break_kpa, r.axial_strain_at_break, r.wall_seconds
+                        ),
+                        Err(e) => fail(format!("{}: {e}", case.name)),
+                    }
+                    if let Err(e) = write_study_summary(&self.dir, &soil_phi) {
+                        fail(format!("summary: {e}"));
+                    }
+                });
+            }
+        });
+        let failures = failures.into_inner().unwrap_or_else(|e| e.into_inner());
+        if !failures.is_empty() {
+            return Err(CliError { code: exit::RUN, message: failures.join("\n") });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,400 @@
+//! The four lab tests of the paper as commands (`soilbag soil-biaxial`, ...), which the
+//! examples of the same names run too.
+
+use std::path::{Path, PathBuf};
+
+use clap::Parser;
+
+use super::options::{parse_engine, parse_kpa, parse_preset, parse_seconds, Engines, PictureArgs};
+use super::{CliError, CliResult, Runnable};
+use crate::engine::EngineKind;
+use crate::experiment::run::FileStore;
+use crate::lab::bag_friction::{run_friction, write_friction_outputs, FrictionConfig};
+use crate::lab::bag_tensile::{run_tensile, write_tensile_outputs, TensileConfig};
+use crate::lab::checkpoint::Checkpoints;
+use crate::lab::context::RunContext;
+use crate::lab::soil_biaxial::{run_biaxial, write_biaxial_outputs, BiaxialConfig, BiaxialSummary};
+use crate::lab::soilbag::{run_soilbag_with_contrast, SoilPhi, SoilbagConfig};
+use crate::output::write_json;
+use crate::validation::Preset;
+
+/// The paper campaign's soil test, whose friction angles the paper preset's theory lines take.
+pub const COMMITTED_SOIL_SUMMARY: &str = "validation/paper/soil_biaxial/reference/summary.json";
+
+/// Refuses an output folder that holds an earlier run's results unless `force`.
+fn claim(dir: &Path, force: bool) -> CliResult {
+    let summary = dir.join("summary.json");
+    if summary.exists() && !force {
+        return Err(CliError::input(format!(
+            "{}: the output folder already holds results ({}); pass --force to overwrite them or --out DIR \
+             for another folder",
+            dir.display(),
+            summary.display()
+        )));
+    }
+    Ok(())
+}
+
+/// The soil biaxial test of the paper (§2.1, Figs. 1-3): four confining pressures, the s-t
+/// fit and the friction angle.
+#[derive(Debug, Parser)]
+pub struct SoilBiaxialArgs {
+    /// The engine.
+    #[arg(long, default_value = "reference", value_parser = parse_engine)]
+    pub engine: EngineKind,
+    /// The paper's specimen, or a small quick one.
+    #[arg(long, default_value = "paper", value_parser = parse_preset)]
+    pub preset: Preset,
+    /// Output folder.
+    #[arg(long, default_value = "out/soil_biaxial")]
+    pub out: PathBuf,
+    /// Overwrite the results of an earlier run in the output folder.
+    #[arg(long)]
+    pub force: bool,
+    /// Pictures while it runs.
+    #[command(flatten)]
+    pub pictures: PictureArgs,
+}
+
+impl Runnable for SoilBiaxialArgs {
+    fn run(self) -> CliResult {
+        claim(&self.out, self.force)?;
+        let cfg = match self.preset {
+            Preset::Paper => BiaxialConfig::paper(self.engine),
+            Preset::Quick => BiaxialConfig::quick(self.engine),
+        };
+        let mut ctx = RunContext::default();
+        let pictures = self.pictures.options().attach(&mut ctx.observers);
+        let out = &self.out;
+        eprintln!(
+            "soil biaxial test, {} preset, {} engine, pressures {:?} kPa -> {}",
+            cfg.preset,
+            self.engine.name(),
+            cfg.confining_kpa,
+            out.display()
+        );
+        let r = run_biaxial(&cfg, &ctx, Some(out))?;
+        pictures.finish()?;
+        write_biaxial_outputs(&r, out)?;
+        println!("{} disks, porosity {:.4}, dt {:.3e} s", r.n_particles, r.porosity, r.dt);
+        println!("{:>8} {:>10} {:>10} {:>10} {:>9}", "p (kPa)", "peak t", "final t", "final s", "I");
+        for c in &r.curves {
+            println!(
+                "{:>8} {:>10.2} {:>10.2} {:>10.2} {:>9.1e}",
+                c.confining_kpa, c.peak_deviator_kpa, c.final_deviator_kpa, c.final_mean_kpa, c.inertial_number
+            );
+        }
+        println!(
+            "sin(phi) = {:.4} (paper 0.273), phi = {:.2} deg (paper 15.84), R2 = {:.4}",
+            r.sin_phi, r.phi_deg, r.fit_r2
+        );
+        println!("wall time {:.1} s; outputs in {}", r.wall_seconds, out.display());
+        Ok(())
+    }
+}
+
+/// The bag tensile test (Fig. 4): a strip of overlapping bonded disks pulled to failure; its
+/// stiffness against the analytic one and its strength.
+#[derive(Debug, Parser)]
+pub struct BagTensileArgs {
+    /// The engine.
+    #[arg(long, default_value = "reference", value_parser = parse_engine)]
+    pub engine: EngineKind,
+    /// The paper's strip, or a short quick one.
+    #[arg(long, default_value = "paper", value_parser = parse_preset)]
+    pub preset: Preset,
+    /// Output folder.
+    #[arg(long, default_value = "out/bag_tensile")]
+    pub out: PathBuf,
+    /// Overwrite the results of an earlier run in the output folder.
+    #[arg(long)]
+    pub force: bool,
+    /// Pictures while it runs.
+    #[command(flatten)]
+    pub pictures: PictureArgs,
+}
+
+impl Runnable for BagTensileArgs {
+    fn run(self) -> CliResult {
+        claim(&self.out, self.force)?;
+        let mut cfg = match self.preset {
+            Preset::Paper => TensileConfig::paper(),
+            Preset::Quick => TensileConfig::quick(),
+        };
+        cfg.engine = self.engine;
+        let mut ctx = RunContext::default();
+        let pictures = self.pictures.options().attach(&mut ctx.observers);
+        let r = run_tensile(&cfg, &ctx)?;
+        pictures.finish()?;
+        write_tensile_outputs(&r, &self.out)?;
+        println!("bag tensile test, {} engine, preset {}", self.engine.name(), self.preset.name());
+        println!("  strip: {} disks, spacing {:.3e} m, length {:.4} m", r.disks, r.spacing, r.initial_length);
+        println!(
+            "  pull {:.2e} m/s per end; wave crosses the strip {:.0} times per unit strain; dt = {:.3e} s, {} steps",
+            cfg.pull_speed, r.wave_crossings_per_unit_strain, r.dt, r.steps
+        );
+        println!(
+            "  stiffness {:.3} N/m (analytic {:.3} N/m, {:+.3e} relative), R^2 = {:.8}",
+            r.stiffness,
+            r.analytic_stiffness,
+            (r.stiffness - r.analytic_stiffness) / r.analytic_stiffness,
+            r.linearity_r2
+        );
+        println!(
+            "  strength {:.3} N/m at strain {:.5}; {} bond(s) broken; premature: {}",
+            r.strength, r.strain_at_break, r.bonds_broken, r.premature_break
+        );
+        println!("  reaction vs bond force: max mismatch {:.2e} of the strength", r.max_reaction_bond_mismatch);
+        println!("  wall time {:.2} s; outputs in {}", r.wall_seconds, self.out.display());
+        Ok(())
+    }
+}
+
+/// The interface friction test of two bag layers (Figs. 5-6): overlapping against
+/// non-overlapping bag disks.
+#[derive(Debug, Parser)]
+pub struct BagFrictionArgs {
+    /// The engine.
+    #[arg(long, default_value = "reference", value_parser = parse_engine)]
+    pub engine: EngineKind,
+    /// The paper's strips, or short quick ones.
+    #[arg(long, default_value = "paper", value_parser = parse_preset)]
+    pub preset: Preset,
+    /// Output folder.
+    #[arg(long, default_value = "out/bag_friction")]
+    pub out: PathBuf,
+    /// Overwrite the results of an earlier run in the output folder.
+    #[arg(long)]
+    pub force: bool,
+    /// Pictures while it runs.
+    #[command(flatten)]
+    pub pictures: PictureArgs,
+}
+
+impl Runnable for BagFrictionArgs {
+    fn run(self) -> CliResult {
+        claim(&self.out, self.force)?;
+        let mut cfg = match self.preset {
+            Preset::Paper => FrictionConfig::paper(),
+            Preset::Quick => FrictionConfig::quick(),
+        };
+        cfg.engine = self.engine;
+        let mut ctx = RunContext::default();
+        let pictures = self.pictures.options().attach(&mut ctx.observers);
+        let r = run_friction(&cfg, &ctx)?;
+        pictures.finish()?;
+        write_friction_outputs(&r, &self.out)?;
+        println!(
+            "bag interface friction, {} engine, preset {} (forces in N per metre of thickness)",
+            self.engine.name(),
+            self.preset.name()
+        );
+        for s in &r.series {
+            println!("  {:?}:", s.bag);
+            for (f, p) in s.fn_n.iter().zip(&s.fs_peak_n) {
+                println!("    Fn = {f:6.2} N/m  peak Fs = {p:8.4} N/m  Fs/Fn = {:.4}", p / f);
+            }
+            println!(
+                "    mu_eff = {:.4} (through origin, R^2 = {:.5}); free line: Fs = {:.4} + {:.4} Fn (R^2 = {:.5})",
+                s.mu_eff, s.r2, s.line_intercept, s.line_slope, s.line_r2
+            );
+        }
+        let broken: usize = r.runs.iter().map(|x| x.bonds_broken).sum();
+        let on = r.runs.iter().all(|x| x.upper_stayed_on_lower);
+        println!("  bonds broken: {broken}; upper strip stayed on the lower one: {on}");
+        println!("  wall time {:.1} s; outputs in {}", r.wall_seconds, self.out.display());
+        Ok(())
+    }
+}
+
+/// The main job: biaxial compression of the paper's soilbag (§4, Figs. 8-10), its strength
+/// at the first bond break beside the Matsuoka-Liu theory, and the same soil without a bag.
+/// Checkpoints as it goes: an interrupted run continues with `--resume`.
+#[derive(Debug, Parser)]
+pub struct SoilbagArgs {
+    /// The engine, or both one after the other.
+    #[arg(long, value_enum, default_value = "rapier")]
+    pub engine: Engines,
+    /// Confining pressures (kPa), comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "50", value_parser = parse_kpa)]
+    pub confining: Vec<f64>,
+    /// The paper's soilbag, or a small quick one (minutes, not converged).
+    #[arg(long, default_value = "paper", value_parser = parse_preset)]
+    pub preset: Preset,
+    /// Output folder (one subfolder per engine).
+    #[arg(long, default_value = "out/soilbag_biaxial")]
+    pub out: PathBuf,
+    /// The soil test's summary.json whose friction angle per pressure the theory lines take
+    /// [default for the paper preset: the committed campaign's soil test, if present].
+    #[arg(long, value_name = "FILE")]
+    pub soil_summary: Option<PathBuf>,
+    /// Overwrite the results (and checkpoints) of an earlier run in the output folder.
+    #[arg(long, conflicts_with = "resume")]
+    pub force: bool,
+    /// Continue an interrupted run in the output folder from its checkpoints (same options).
+    #[arg(long)]
+    pub resume: bool,
+    /// Wall time between checkpoints (s); 0 checkpoints at every record.
+    #[arg(long, value_name = "S", default_value = "300", value_parser = parse_seconds)]
+    pub checkpoint_seconds: f64,
+    /// Pictures while it runs.
+    #[command(flatten)]
+    pub pictures: PictureArgs,
+}
+
+/// Reads the friction angles of a soil test's `summary.json`.
+pub fn read_soil_summary(path: &Path) -> Result<BiaxialSummary, CliError> {
+    let text = std::fs::read_to_string(path).map_err(|e| CliError::file(format!("{}: {e}", path.display())))?;
+    serde_json::from_str(&text)
+        .map_err(|e| CliError::input(format!("{}: not a soil biaxial test's summary.json: {e}", path.display())))
+}
+
+impl SoilbagArgs {
+    /// Makes `dir` ready: refuses earlier results unless `--force`, and unfinished
+    /// checkpoints unless `--resume` with the same configuration.
+    fn prepare(&self, dir: &Path, cfg: &SoilbagConfig) -> CliResult {
+        let config_file = dir.join("config.json");
+        let checkpoints = dir.join("checkpoints");
+        let cfg_text = serde_json::to_string_pretty(cfg).map_err(|e| CliError::file(e.to_string()))?;
+        if self.resume {
+            let held = std::fs::read_to_string(&config_file).map_err(|_| {
+                CliError::input(format!("{}: nothing to resume (no config.json); run without --resume", dir.display()))
+            })?;
+            if held.trim_end() != cfg_text.trim_end() {
+                return Err(CliError::input(format!(
+                    "{}: the run there had other settings ({}); resume it with the options it was started \
+                     with, or start a new one with --force or --out DIR",
+                    dir.display(),
+                    config_file.display()
+                )));
+            }
+            return Ok(());
+        }
+        claim(dir, self.force)?;
+        if checkpoints.exists() {
+            if !self.force {
+                return Err(CliError::input(format!(
+                    "{}: holds the checkpoints of an unfinished run; pass --resume to continue it, --force to \
+                     start again, or --out DIR for another folder",
+                    dir.display()
+                )));
+            }
+            std::fs::remove_dir_all(&checkpoints)
+                .map_err(|e| CliError::file(format!("{}: {e}", checkpoints.display())))?;
+        }
+        std::fs::create_dir_all(dir).map_err(|e| CliError::file(format!("{}: {e}", dir.display())))?;
+        write_json(&config_file, cfg)?;
+        Ok(())
+    }
+}
+
+impl Runnable for SoilbagArgs {
+    fn run(self) -> CliResult {
+        let soil_summary = self.soil_summary.clone().or_else(|| {
+            let committed = Path::new(COMMITTED_SOIL_SUMMARY);
+            (self.preset == Preset::Paper && committed.exists()).then(|| committed.to_path_buf())
+        });
+        let soil = match &soil_summary {
+            Some(path) => {
+                let s = read_soil_summary(path)?;
+                eprintln!(
+                    "soil friction angles from {} (phi = {:.2} deg over all pressures)",
+                    path.display(),
+                    s.phi_deg
+                );
+                Some(s)
+            }
+            None => None,
+        };
+        let engines = self.engine.list();
+        let several = engines.len() > 1;
+        for engine in engines {
+            let mut cfg = match self.preset {
+                Preset::Paper => SoilbagConfig::paper(engine),
+                Preset::Quick => SoilbagConfig::quick(engine),
+            };
+            cfg.confining_kpa = self.confining.clone();
+            if let Some(s) = &soil {
+                cfg.soil_phi = SoilPhi::from_biaxial(s);
+            }
+            let out = self.out.join(engine.name());
+            self.prepare(&out, &cfg)?;
+            let mut ctx = RunContext::default();
+            let store = FileStore::new(out.join("checkpoints"), self.checkpoint_seconds);
+            ctx.checkpoints = Checkpoints::new(std::sync::Arc::new(store));
+            let options = self.pictures.options();
+            let options = if several { options.tagged(engine.name()) } else { options };
+            let pics = options.attach(&mut ctx.observers);
+            eprintln!(
+                "soilbag biaxial test: {} preset, {} engine, B = {} m, H = {} m, sigma2 = {:?} kPa, strain rate \
+                 {} /s; outputs in {}{}",
+                cfg.preset,
+                engine.name(),
+                cfg.bag_b,
+                cfg.bag_h,
+                cfg.confining_kpa,
+                cfg.loading.strain_rate,
+                out.display(),
+                if self.resume { " (resumed from its checkpoints)" } else { "" }
+            );
+            let extra = soil.as_ref().map(|s| (s.phi_deg, "measured"));
+            let (bagged, nobag) = run_soilbag_with_contrast(&cfg, &ctx, &out, extra)?;
+            pics.finish()?;
+            // The run is complete: its checkpoints would only resume a finished run.
+            let _ = std::fs::remove_dir_all(out.join("checkpoints"));
+            print_soilbag_table(&cfg, &bagged, &nobag);
+        }
+        Ok(())
+    }
+}
+
+fn print_soilbag_table(
+    cfg: &SoilbagConfig,
+    bagged: &crate::lab::soilbag::SoilbagResult,
+    nobag: &crate::lab::soilbag::SoilbagResult,
+) {
+    let s = bagged.summary();
+    println!(
+        "\n{} engine, {} preset: {} soil disks, {} bag disks, dt = {:.3e} s{}",
+        cfg.engine.name(),
+        cfg.preset,
+        s.n_soil_particles,
+        s.n_bag_particles,
+        s.dt,
+        if s.density_scaling { " (bag density scaled)" } else { "" }
+    );
+    println!(
+        "{:>9} {:>9} {:>9} {:>8} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>9} {:>9}",
+        "s2 target", "s2", "s1", "s1 peak", "(a)", "(b)", "(c)", "(d)", "strain", "B x H", "mean T", "no bag s1"
+    );
+    for (k, c) in bagged.curves.iter().enumerate() {
+        println!(
+            "{:>9} {:>9.2} {:>9.2} {:>8.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>8.4} {:>8} {:>9.1} {:>9.2}{}",
+            c.confining_kpa,
+            c.sigma2_at_break_kpa,
+            c.sigma1_at_break_kpa,
+            c.sigma1_peak_kpa,
+            s.theory_sigma1_at_measured_sigma2_kpa[k],
+            s.theory_soil_phi_kpa[k],
+            s.theory_failure_geometry_kpa[k],
+            s.theory_measured_tension_kpa[k],
+            c.axial_strain_at_break,
+            format!("{:.3}x{:.3}", c.at_break.bag_b_m, c.at_break.bag_h_m),
+            c.at_break.mean_tension_n_per_m,
+            nobag.curves[k].sigma1_peak_kpa,
+            if c.broke { "" } else { "  (bag did not break)" }
+        );
+    }
+    println!(
+        "stresses in kPa, B and H in m, T in N/m; s1 and s2 averaged over {} of axial strain before the first bond \
+         break; theory (a) paper phi, B x H as built; (b) soil test phi at that pressure ({}); (c) as (b), B x H at \
+         the break; (d) as (c), the mean tension for T",
+        cfg.strength_window, s.phi_source
+    );
+    println!(
+        "theory with phi = {} deg (Kp = {:.3}); wall time {:.1} s",
+        s.phi_deg_used,
+        s.kp,
+        s.wall_seconds + nobag.wall_seconds
+    );
+}

@@ -1,0 +1,180 @@
+//! The command line as a user meets it: `--help` and `--version` everywhere, `--key=value`,
+//! one exit-code scheme, refusals that name the option and what is allowed, results never
+//! overwritten without `--force`, JSON that parses, packings read by their header names.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_soilbag")).args(args).output().expect("the binary runs")
+}
+
+fn text(o: &Output) -> (String, String) {
+    (String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("soilbag_front_{}_{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const SUBCOMMANDS: [&str; 11] = [
+    "soil-biaxial",
+    "bag-tensile",
+    "bag-friction",
+    "soilbag-biaxial",
+    "list",
+    "check",
+    "run",
+    "validate",
+    "convergence",
+    "bench",
+    "compare",
+];
+
+#[test]
+fn help_and_version_work_everywhere_and_show_the_defaults() {
+    let o = run(&["--help"]);
+    let (out, _) = text(&o);
+    assert!(o.status.success());
+    for c in SUBCOMMANDS {
+        assert!(out.contains(c), "top-level help lists {c}:\n{out}");
+    }
+    assert!(out.contains("Exit codes"), "{out}");
+    let o = run(&["--version"]);
+    assert!(o.status.success());
+    assert!(text(&o).0.contains(env!("CARGO_PKG_VERSION")));
+    for c in SUBCOMMANDS {
+        for h in ["--help", "-h"] {
+            let o = run(&[c, h]);
+            let (out, err) = text(&o);
+            assert!(o.status.success(), "{c} {h}: {err}");
+            assert!(out.contains("Usage:"), "{c} {h}: {out}");
+        }
+    }
+    // The main job's defaults are shown, not hidden.
+    let (out, _) = text(&run(&["soilbag-biaxial", "--help"]));
+    for want in ["[default: rapier]", "[default: 50]", "[default: paper]", "--resume", "--force"] {
+        assert!(out.contains(want), "{want}:\n{out}");
+    }
+    // `soilbag` is an alias of the main job's subcommand.
+    assert!(run(&["soilbag", "--help"]).status.success());
+}
+
+#[test]
+fn bad_options_are_input_errors_that_say_what_is_allowed() {
+    let cases: [(&[&str], &str); 7] = [
+        (&["bag-tensile", "--preset", "huge"], "paper or quick"),
+        (&["bag-tensile", "--engine=warp"], "reference or rapier"),
+        (&["compare", "--steps", "abc"], "--steps"),
+        (&["bench", "--threads", "0"], ">= 1"),
+        (&["soilbag-biaxial", "--confining", "25,-5"], "kPa > 0"),
+        (&["bag-tensile", "--vtk-every", "0"], ">= 1"),
+        (&["nonsense"], "unrecognized subcommand"),
+    ];
+    for (args, want) in cases {
+        let o = run(args);
+        let (_, err) = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    let o = run(&["bag-tensile", "--animate", "film.mp4"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains(".gif"));
+}
+
+#[test]
+fn a_test_command_takes_key_equals_value_and_keeps_earlier_results() {
+    let d = scratch("keep");
+    let out = d.join("tensile");
+    let out_arg = format!("--out={}", out.display());
+    let o = run(&["bag-tensile", "--preset=quick", &out_arg]);
+    let (stdout, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(stdout.contains("stiffness"), "{stdout}");
+    let first = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    let o = run(&["bag-tensile", "--preset=quick", &out_arg]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("already holds results") && err.contains("--force"), "{err}");
+    assert_eq!(std::fs::read_to_string(out.join("summary.json")).unwrap(), first);
+    let o = run(&["bag-tensile", "--preset=quick", &out_arg, "--force"]);
+    assert!(o.status.success(), "{}", text(&o).1);
+}
+
+#[test]
+fn the_main_job_refuses_to_resume_a_run_it_does_not_have() {
+    let d = scratch("resume");
+    let o = run(&["soilbag-biaxial", "--preset", "quick", "--out", d.to_str().unwrap(), "--resume"]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("nothing to resume"), "{err}");
+    let o = run(&["soilbag-biaxial", "--resume", "--force"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("cannot be used with"), "{}", text(&o).1);
+}
+
+fn write(dir: &Path, name: &str, body: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, body).unwrap();
+    p.display().to_string()
+}
+
+/// A small square lattice of touching disks, as CSV with the columns in another order and
+/// an extra column.
+fn lattice_csv() -> String {
+    let r = 0.001;
+    let mut s = String::from("id,r,y,x\n");
+    for k in 0..36 {
+        let (i, j) = (k % 6, k / 6);
+        s += &format!("{k},{r},{},{}\n", r + 2.0 * r * j as f64, r + 2.0 * r * i as f64);
+    }
+    s
+}
+
+#[test]
+fn bench_reads_a_packing_by_header_and_prints_json_that_parses() {
+    let d = scratch("packing");
+    let file = write(&d, "odd \"name\".csv", &lattice_csv());
+    let o = run(&["bench", "--packing", &file, "--steps", "20", "--json", "--engine", "reference"]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    let line: serde_json::Value = serde_json::from_str(out.trim()).unwrap_or_else(|e| panic!("{e}: {out}"));
+    assert_eq!(line["particles"], 36);
+    assert_eq!(line["steps"], 20);
+    assert!(line["scene"].as_str().unwrap().contains("odd \"name\""));
+    assert!(line["wall_stress_kpa"]["top"].as_f64().unwrap().is_finite());
+    let o = run(&["bench", "--packing", &file, "--steps", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn bad_packings_are_located_by_row_and_column() {
+    let d = scratch("bad_packing");
+    let cases = [
+        ("empty.csv", "x,y,r\n", "at least one disk"),
+        ("header.csv", "a,b,c\n1,2,3\n", "columns named x, y and r"),
+        ("cell.csv", "x,y,r\n0,0,0.001\n0.01,zero,0.001\n", "row 3, column 2 (y)"),
+        ("radius.csv", "x,y,r\n0,0,-0.001\n", "row 2, column 3 (r)"),
+        ("overlap.csv", "x,y,r\n0,0,0.001\n0.001,0,0.001\n", "rows 2 and 3 overlap"),
+    ];
+    for (name, body, want) in cases {
+        let file = write(&d, name, body);
+        let o = run(&["bench", "--packing", &file, "--steps", "5"]);
+        let (_, err) = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(want), "{name}: {err}");
+    }
+}
+
+#[test]
+fn validate_on_an_empty_folder_is_an_error_not_zero_checks_passed() {
+    let d = scratch("validate");
+    let o = run(&["validate", "--quick", "--report-only", "--dir", d.to_str().unwrap()]);
+    let (out, err) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{out}{err}");
+    assert!(err.contains("no runs"), "{err}");
+}
