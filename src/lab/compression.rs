@@ -157,7 +157,16 @@ pub trait CompressionTest {
     fn stresses_kpa(&self, record: &Self::Record) -> (f64, f64);
     /// The status text of a progress line.
     fn status(&self, record: &Self::Record, strain: f64) -> String;
+    /// The strain at which the compression is expected to end, estimated from the records
+    /// so far, for the progress bar's 100%; `None`: at the last step of the schedule (or
+    /// the one the test has moved it to).
+    fn expected_end_strain(&self, _state: &Self::State, _records: &[Self::Record]) -> Option<f64> {
+        None
+    }
 }
+
+/// How much the expected end of a compression may move before the progress says so.
+const EXPECTED_END_NOTE_CHANGE: f64 = 0.1;
 
 /// What a compression runs with, beside the test.
 pub struct Drive<'a> {
@@ -268,6 +277,7 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
         frame(e.world(), 0.0, &records[0])?;
     }
     let (mut s1, mut s2, mut n) = (0.0, 0.0, 0u64);
+    let mut announced: Option<f64> = None;
     for k in done + 1..=max_steps {
         e.step()?;
         let w = e.world();
@@ -288,7 +298,17 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
             (s1, s2, n) = (0.0, 0.0, 0);
             frame(w, strain, &rec)?;
             test.recorded(&mut state, &rec, k, &mut stop_step);
-            progress.update(k as f64 / max_steps as f64, || test.status(&rec, strain));
+            let fraction = match test.expected_end_strain(&state, &records) {
+                Some(end) if end > strain => {
+                    if announced.is_none_or(|a: f64| (end - a).abs() > EXPECTED_END_NOTE_CHANGE * a) {
+                        progress.note(&format!("the run is expected to end near strain {end:.3}"));
+                        announced = Some(end);
+                    }
+                    strain / end
+                }
+                _ => k as f64 / stop_step as f64,
+            };
+            progress.update(fraction, || test.status(&rec, strain));
         }
         if k >= stop_step {
             break;

@@ -27,6 +27,10 @@ pub const POST_BREAK_DROP: f64 = 0.1;
 /// The unbagged contrast is compressed to this axial strain.
 pub const CONTRAST_STRAIN: f64 = 0.15;
 
+/// The strain over which the progress bar extrapolates the bag's largest tension to the
+/// bond strength, to estimate where the first break (and so the end of the run) will be.
+pub const EXPECTED_BREAK_BASE_STRAIN: f64 = 0.02;
+
 /// One recorded point. The stresses are averaged over the steps since the previous record
 /// (the first record is the consolidated state at the start of compression); the geometry,
 /// the tensions, the porosity and the unbalanced force are those of the record's own step.
@@ -376,6 +380,23 @@ impl CompressionTest for BagCompression<'_> {
 
     fn stresses_kpa(&self, r: &SoilbagRecord) -> (f64, f64) {
         (r.sigma1_kpa, r.sigma2_kpa)
+    }
+
+    /// Before the first break: where the bag's largest tension, extrapolated along its last
+    /// [`EXPECTED_BREAK_BASE_STRAIN`] of strain, reaches the bond strength, plus the run
+    /// after the break.
+    fn expected_end_strain(&self, st: &BagState, records: &[SoilbagRecord]) -> Option<f64> {
+        if st.break_step.is_some() || !self.cfg.with_bag {
+            return None;
+        }
+        let last = records.last()?;
+        let base = records.iter().rev().find(|r| r.axial_strain <= last.axial_strain - EXPECTED_BREAK_BASE_STRAIN)?;
+        let slope = (last.max_tension_n_per_m - base.max_tension_n_per_m) / (last.axial_strain - base.axial_strain);
+        let strength = self.cfg.bond.tensile_strength;
+        (slope > 0.0 && last.max_tension_n_per_m < strength).then(|| {
+            let at_break = last.axial_strain + (strength - last.max_tension_n_per_m) / slope;
+            at_break.min(self.cfg.max_strain) + self.cfg.post_break_strain
+        })
     }
 
     fn status(&self, r: &SoilbagRecord, strain: f64) -> String {
