@@ -13,8 +13,9 @@
 //! of their engine, then rebuilds the report.
 
 use soilbag::cli::{fail, Args};
+use soilbag::lab::{Preset, TestKind};
 use soilbag::validation::report::{write_report, Status};
-use soilbag::validation::{merge_soilbag_runs, run_campaign, Campaign, LabTest, Preset};
+use soilbag::validation::{merge_soilbag_runs, run_campaign, Campaign};
 use soilbag::EngineKind;
 
 const USAGE: &str = "validate [--quick] [--dir DIR] [--engine reference|rapier|both] \
@@ -32,7 +33,7 @@ fn main() {
         s => c.engines = vec![EngineKind::parse(s).unwrap_or_else(|e| fail(&format!("{e} (or both)")))],
     }
     if let Some(list) = args.get("tests") {
-        c.tests = list.split(',').map(|t| LabTest::parse(t.trim()).unwrap_or_else(|e| fail(&e.to_string()))).collect();
+        c.tests = list.split(',').map(|t| TestKind::parse(t.trim()).unwrap_or_else(|e| fail(&e.to_string()))).collect();
     }
     if let Some(list) = args.get("merge-soilbag") {
         let parts: Vec<std::path::PathBuf> = list.split(',').map(|d| d.trim().into()).collect();

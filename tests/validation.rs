@@ -1,8 +1,9 @@
 //! The validation campaign at the quick preset: both engines run every test of the paper,
 //! the report and every figure are written, and the engines agree.
 
+use soilbag::lab::{Preset, TestKind};
 use soilbag::validation::report::{Status, FIGURES};
-use soilbag::validation::{run_campaign, Campaign, Preset, RunInfo};
+use soilbag::validation::{run_campaign, Campaign, RunInfo};
 
 #[test]
 fn quick_campaign_writes_the_report_and_the_engines_agree() {
@@ -19,7 +20,7 @@ fn quick_campaign_writes_the_report_and_the_engines_agree() {
         assert!(text.contains(&format!("(figures/{f})")), "{f} not embedded in the report");
     }
     // Every run recorded where it came from.
-    for t in soilbag::validation::LabTest::ALL {
+    for t in TestKind::ALL {
         for e in [soilbag::EngineKind::Reference, soilbag::EngineKind::Rapier] {
             let info = RunInfo::read(&soilbag::validation::run_dir(&root, Preset::Quick, t, e)).unwrap();
             assert_eq!((info.test.as_str(), info.engine.as_str()), (t.name(), e.name()));

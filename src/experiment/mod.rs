@@ -33,7 +33,8 @@ use crate::lab::bag_friction::FrictionConfig;
 use crate::lab::bag_tensile::TensileConfig;
 use crate::lab::soil_biaxial::BiaxialConfig;
 use crate::lab::soilbag::SoilbagConfig;
-use schema::{ExperimentFile, Preset, TestKind};
+use crate::lab::{Preset, TestKind};
+use schema::ExperimentFile;
 pub use source::Source;
 
 /// The lowest porosity a packing of disks can have: the hexagonal packing of equal disks

@@ -17,7 +17,6 @@ use std::time::Instant;
 use serde_json::{json, Value};
 
 use super::guard::WallSpeedGuard;
-use super::schema::TestKind;
 use super::{locate, parse, Experiment, ExperimentError, Point, RunFailure, Source, TestConfig};
 use crate::error::Error;
 use crate::lab::bag_friction::{run_friction, write_friction_outputs};
@@ -26,6 +25,7 @@ use crate::lab::checkpoint::{CheckpointStore, Checkpoints};
 use crate::lab::context::RunContext;
 use crate::lab::soil_biaxial::{map_maybe_parallel, run_biaxial, write_biaxial_outputs};
 use crate::lab::soilbag::{run_soilbag, run_soilbag_with_contrast, write_soilbag_outputs};
+use crate::lab::TestKind;
 use crate::output::write_json;
 
 /// How to run.

@@ -11,47 +11,8 @@ use crate::lab::bag_tensile::TensileConfig;
 use crate::lab::soil_biaxial::{BiaxialConfig, Loading};
 use crate::lab::soilbag::{SoilPhi, SoilbagConfig};
 use crate::lab::specimen::{FractalGrading, SpecimenConfig};
+use crate::lab::{Preset, TestKind};
 use crate::model::{BondParams, ContactParams};
-
-/// Which lab test an experiment runs; also the name of its section.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TestKind {
-    /// The soil biaxial test (`[soil_biaxial]`).
-    SoilBiaxial,
-    /// The bag tensile test (`[bag_tensile]`).
-    BagTensile,
-    /// The bag interface friction test (`[bag_friction]`).
-    BagFriction,
-    /// The soilbag biaxial test (`[soilbag]`).
-    Soilbag,
-}
-
-impl TestKind {
-    /// The name in files and outputs, also the section name.
-    pub fn name(self) -> &'static str {
-        match self {
-            TestKind::SoilBiaxial => "soil_biaxial",
-            TestKind::BagTensile => "bag_tensile",
-            TestKind::BagFriction => "bag_friction",
-            TestKind::Soilbag => "soilbag",
-        }
-    }
-
-    /// All tests.
-    pub const ALL: [TestKind; 4] =
-        [TestKind::SoilBiaxial, TestKind::BagTensile, TestKind::BagFriction, TestKind::Soilbag];
-}
-
-/// The starting values an experiment changes.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Preset {
-    /// The paper's test.
-    Paper,
-    /// A small, short version of it.
-    Quick,
-}
 
 /// The whole file.
 #[derive(Clone, Debug, Deserialize)]

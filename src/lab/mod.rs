@@ -6,8 +6,11 @@ pub mod bag_tensile;
 pub mod checkpoint;
 pub mod compression;
 pub mod context;
+pub mod kind;
 pub mod observe;
 pub mod soil_biaxial;
 pub mod soilbag;
 pub mod specimen;
 pub mod theory;
+
+pub use kind::{Preset, TestKind};

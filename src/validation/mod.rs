@@ -21,95 +21,31 @@ use crate::lab::bag_tensile::{run_tensile, write_tensile_outputs, TensileConfig}
 use crate::lab::context::RunContext;
 use crate::lab::soil_biaxial::{map_maybe_parallel, run_biaxial, write_biaxial_outputs, BiaxialConfig};
 use crate::lab::soilbag::{merge_soilbag_outputs, read_soilbag_summary, run_soilbag_with_contrast, SoilbagConfig};
+use crate::lab::{Preset, TestKind};
 use crate::output::{ensure_dir, write_json};
 
-/// Which size of the tests the campaign runs.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Preset {
-    /// The paper's specimens and loading.
-    Paper,
-    /// The reduced versions the tests use.
-    Quick,
-}
-
-impl Preset {
-    /// `paper` or `quick`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Preset::Paper => "paper",
-            Preset::Quick => "quick",
-        }
-    }
-
-    /// From its name.
-    pub fn parse(s: &str) -> Result<Preset> {
-        [Preset::Paper, Preset::Quick]
-            .into_iter()
-            .find(|p| p.name() == s)
-            .ok_or_else(|| Error::invalid("preset", s, "paper or quick"))
-    }
-}
-
-/// One of the paper's four tests.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LabTest {
-    /// Soil biaxial test (§2.1, Figs. 1-3).
-    SoilBiaxial,
-    /// Bag tensile test (§2.2, Fig. 4).
-    BagTensile,
-    /// Interface friction of bags (§3, Figs. 5-6).
-    BagFriction,
-    /// Soilbag biaxial compression (§4, Figs. 8-10).
-    Soilbag,
-}
-
-impl LabTest {
-    /// All four, in the paper's order.
-    pub const ALL: [LabTest; 4] = [LabTest::SoilBiaxial, LabTest::BagTensile, LabTest::BagFriction, LabTest::Soilbag];
-
-    /// Folder and command-line name.
-    pub fn name(self) -> &'static str {
-        match self {
-            LabTest::SoilBiaxial => "soil_biaxial",
-            LabTest::BagTensile => "bag_tensile",
-            LabTest::BagFriction => "bag_friction",
-            LabTest::Soilbag => "soilbag",
-        }
-    }
-
-    /// Parses a [`LabTest::name`].
-    pub fn parse(s: &str) -> Result<LabTest> {
-        LabTest::ALL
-            .into_iter()
-            .find(|t| t.name() == s)
-            .ok_or_else(|| Error::invalid("test", s, "soil_biaxial, bag_tensile, bag_friction or soilbag"))
-    }
-
-    /// Rough wall time of one run on the reference engine (s), measured on the project's
-    /// 2-core machine; only used to estimate the time left.
-    fn expected_seconds(self, preset: Preset, engine: EngineKind) -> f64 {
-        let reference = match (preset, self) {
-            (Preset::Paper, LabTest::SoilBiaxial) => 1850.0,
-            (Preset::Paper, LabTest::BagTensile) => 64.0,
-            (Preset::Paper, LabTest::BagFriction) => 730.0,
-            (Preset::Paper, LabTest::Soilbag) => 5000.0,
-            (Preset::Quick, LabTest::SoilBiaxial) => 32.0,
-            (Preset::Quick, LabTest::BagTensile) => 0.6,
-            (Preset::Quick, LabTest::BagFriction) => 6.4,
-            (Preset::Quick, LabTest::Soilbag) => 140.0,
-        };
-        let rapier_factor = match self {
-            LabTest::SoilBiaxial => 4.4,
-            LabTest::BagTensile => 3.0,
-            LabTest::BagFriction => 6.8,
-            LabTest::Soilbag => 1.7,
-        };
-        match engine {
-            EngineKind::Reference => reference,
-            EngineKind::Rapier => reference * rapier_factor,
-        }
+/// Rough wall time of one run of `test` on `engine` (s), measured on the project's 2-core
+/// machine; only used to estimate the time left.
+fn expected_seconds(test: TestKind, preset: Preset, engine: EngineKind) -> f64 {
+    let reference = match (preset, test) {
+        (Preset::Paper, TestKind::SoilBiaxial) => 1850.0,
+        (Preset::Paper, TestKind::BagTensile) => 64.0,
+        (Preset::Paper, TestKind::BagFriction) => 730.0,
+        (Preset::Paper, TestKind::Soilbag) => 5000.0,
+        (Preset::Quick, TestKind::SoilBiaxial) => 32.0,
+        (Preset::Quick, TestKind::BagTensile) => 0.6,
+        (Preset::Quick, TestKind::BagFriction) => 6.4,
+        (Preset::Quick, TestKind::Soilbag) => 140.0,
+    };
+    let rapier_factor = match test {
+        TestKind::SoilBiaxial => 4.4,
+        TestKind::BagTensile => 3.0,
+        TestKind::BagFriction => 6.8,
+        TestKind::Soilbag => 1.7,
+    };
+    match engine {
+        EngineKind::Reference => reference,
+        EngineKind::Rapier => reference * rapier_factor,
     }
 }
 
@@ -150,7 +86,7 @@ pub struct Campaign {
     /// Engines, each runs every test.
     pub engines: Vec<EngineKind>,
     /// Tests to run.
-    pub tests: Vec<LabTest>,
+    pub tests: Vec<TestKind>,
     /// Campaign folder (`validation/` for the committed report).
     pub root: PathBuf,
     /// Keep runs that already have a `run.json` instead of running them again.
@@ -165,7 +101,7 @@ impl Campaign {
         Campaign {
             preset,
             engines: vec![EngineKind::Reference, EngineKind::Rapier],
-            tests: LabTest::ALL.to_vec(),
+            tests: TestKind::ALL.to_vec(),
             root: root.into(),
             reuse: false,
             quiet: false,
@@ -174,12 +110,12 @@ impl Campaign {
 }
 
 /// The folder of one run.
-pub fn run_dir(root: &Path, preset: Preset, test: LabTest, engine: EngineKind) -> PathBuf {
+pub fn run_dir(root: &Path, preset: Preset, test: TestKind, engine: EngineKind) -> PathBuf {
     root.join(preset.name()).join(test.name()).join(engine.name())
 }
 
 /// Runs one test on one engine into `dir` and records `run.json` there.
-pub fn run_one(preset: Preset, test: LabTest, engine: EngineKind, dir: &Path, quiet: bool) -> Result<RunInfo> {
+pub fn run_one(preset: Preset, test: TestKind, engine: EngineKind, dir: &Path, quiet: bool) -> Result<RunInfo> {
     let clock = Instant::now();
     // Before the run writes anything: its outputs may be tracked files themselves.
     let (commit, dirty) = git_state();
@@ -187,22 +123,22 @@ pub fn run_one(preset: Preset, test: LabTest, engine: EngineKind, dir: &Path, qu
     let paper = preset == Preset::Paper;
     let ctx = RunContext { quiet, ..RunContext::default() };
     match test {
-        LabTest::SoilBiaxial => {
+        TestKind::SoilBiaxial => {
             let cfg = if paper { BiaxialConfig::paper(engine) } else { BiaxialConfig::quick(engine) };
             let r = run_biaxial(&cfg, &ctx, Some(dir))?;
             write_biaxial_outputs(&r, dir)?;
         }
-        LabTest::BagTensile => {
+        TestKind::BagTensile => {
             let mut cfg = if paper { TensileConfig::paper() } else { TensileConfig::quick() };
             cfg.engine = engine;
             write_tensile_outputs(&run_tensile(&cfg, &ctx)?, dir)?;
         }
-        LabTest::BagFriction => {
+        TestKind::BagFriction => {
             let mut cfg = if paper { FrictionConfig::paper() } else { FrictionConfig::quick() };
             cfg.engine = engine;
             write_friction_outputs(&run_friction(&cfg, &ctx)?, dir)?;
         }
-        LabTest::Soilbag => {
+        TestKind::Soilbag => {
             let mut cfg = if paper { SoilbagConfig::paper(engine) } else { SoilbagConfig::quick(engine) };
             // The quick preset keeps its single 50 kPa, the costliest run of the quick campaign.
             if paper {
@@ -228,7 +164,7 @@ pub fn run_one(preset: Preset, test: LabTest, engine: EngineKind, dir: &Path, qu
 /// Runs the campaign (each test on all its engines at once, in parallel threads; the tests
 /// parallelise their own cases too), then writes the report.
 pub fn run_campaign(c: &Campaign) -> Result<report::Report> {
-    let todo: Vec<(LabTest, Vec<EngineKind>)> = c
+    let todo: Vec<(TestKind, Vec<EngineKind>)> = c
         .tests
         .iter()
         .map(|&t| {
@@ -242,7 +178,8 @@ pub fn run_campaign(c: &Campaign) -> Result<report::Report> {
         })
         .collect();
     // Engines of one test run side by side, so a test costs its slower engine.
-    let cost = |t: LabTest, es: &[EngineKind]| es.iter().map(|&e| t.expected_seconds(c.preset, e)).fold(0.0, f64::max);
+    let cost =
+        |t: TestKind, es: &[EngineKind]| es.iter().map(|&e| expected_seconds(t, c.preset, e)).fold(0.0, f64::max);
     let total: f64 = todo.iter().map(|(t, es)| cost(*t, es)).sum();
     let clock = Instant::now();
     let mut done_cost = 0.0;
@@ -290,7 +227,7 @@ pub fn merge_soilbag_runs(root: &Path, parts: &[PathBuf]) -> Result<RunInfo> {
     let s = read_soilbag_summary(first)?;
     let engine = EngineKind::parse(&s.engine)?;
     let preset = Preset::parse(&s.preset)?;
-    let dest = run_dir(root, preset, LabTest::Soilbag, engine);
+    let dest = run_dir(root, preset, TestKind::Soilbag, engine);
     let mut dirs: Vec<PathBuf> = Vec::new();
     if RunInfo::read(&dest).is_some() && dest.join("summary.json").exists() {
         dirs.push(dest.clone());
@@ -313,14 +250,14 @@ pub fn merge_soilbag_runs(root: &Path, parts: &[PathBuf]) -> Result<RunInfo> {
             })
         })
         .collect::<Result<Vec<_>>>()?;
-    let phi = std::fs::read_to_string(run_dir(root, preset, LabTest::SoilBiaxial, engine).join("summary.json"))
+    let phi = std::fs::read_to_string(run_dir(root, preset, TestKind::SoilBiaxial, engine).join("summary.json"))
         .ok()
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
         .and_then(|v| v.get("phi_deg").and_then(|p| p.as_f64()));
     let refs: Vec<&Path> = dirs.iter().map(|d| d.as_path()).collect();
     let merged = merge_soilbag_outputs(&refs, &dest, phi.map(|p| (p, "measured")))?;
     let info = RunInfo {
-        test: LabTest::Soilbag.name().into(),
+        test: TestKind::Soilbag.name().into(),
         engine: engine.name().into(),
         preset: preset.name().into(),
         commit: merged_commits(infos.iter().map(|i| i.commit.as_str())),
@@ -393,14 +330,6 @@ pub fn utc_now() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn names_round_trip() {
-        for t in LabTest::ALL {
-            assert_eq!(LabTest::parse(t.name()).unwrap(), t);
-        }
-        assert!(LabTest::parse("triaxial").is_err());
-    }
 
     #[test]
     fn merged_commits_are_listed_once_each() {

@@ -8,10 +8,11 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 
-use super::{run_dir, utc_now, LabTest, Preset, RunInfo};
+use super::{run_dir, utc_now, RunInfo};
 use crate::engine::EngineKind;
 use crate::error::{Error, Result};
 use crate::lab::theory;
+use crate::lab::{Preset, TestKind};
 use crate::output::ensure_dir;
 use crate::paper;
 use crate::plot::{Colour, LegendPosition, LinePlot, Series, SeriesStyle};
@@ -86,7 +87,7 @@ struct Run {
 }
 
 impl Run {
-    fn load(root: &Path, preset: Preset, test: LabTest, engine: EngineKind) -> Option<Run> {
+    fn load(root: &Path, preset: Preset, test: TestKind, engine: EngineKind) -> Option<Run> {
         let dir = run_dir(root, preset, test, engine);
         let info = RunInfo::read(&dir)?;
         let summary = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).ok()?).ok()?;
@@ -114,7 +115,7 @@ impl Run {
 struct Pair([Option<Run>; 2]);
 
 impl Pair {
-    fn load(root: &Path, preset: Preset, test: LabTest) -> Pair {
+    fn load(root: &Path, preset: Preset, test: TestKind) -> Pair {
         Pair(ENGINES.map(|e| Run::load(root, preset, test, e)))
     }
 
@@ -391,10 +392,10 @@ impl Report {
 /// Builds `root/REPORT.md` and `root/figures/` from the runs under `root/<preset>/`.
 pub fn write_report(root: &Path, preset: Preset) -> Result<Report> {
     let mut figs = Figures { dir: ensure_dir(root.join("figures"))?, made: Vec::new() };
-    let soil = Pair::load(root, preset, LabTest::SoilBiaxial);
-    let tensile = Pair::load(root, preset, LabTest::BagTensile);
-    let friction = Pair::load(root, preset, LabTest::BagFriction);
-    let bag = Pair::load(root, preset, LabTest::Soilbag);
+    let soil = Pair::load(root, preset, TestKind::SoilBiaxial);
+    let tensile = Pair::load(root, preset, TestKind::BagTensile);
+    let friction = Pair::load(root, preset, TestKind::BagFriction);
+    let bag = Pair::load(root, preset, TestKind::Soilbag);
     let mut checks: Vec<Check> = Vec::new();
     let mut body = String::new();
 
@@ -900,10 +901,10 @@ pub fn write_report(root: &Path, preset: Preset) -> Result<Report> {
         "## Runs\n\n| test | engine | commit | finished (UTC) | wall time (s) | folder |\n|---|---|---|---|---|---|\n",
     );
     for (test, pair) in [
-        (LabTest::SoilBiaxial, &soil),
-        (LabTest::BagTensile, &tensile),
-        (LabTest::BagFriction, &friction),
-        (LabTest::Soilbag, &bag),
+        (TestKind::SoilBiaxial, &soil),
+        (TestKind::BagTensile, &tensile),
+        (TestKind::BagFriction, &friction),
+        (TestKind::Soilbag, &bag),
     ] {
         for (e, slot) in ENGINES.iter().zip(&pair.0) {
             match slot {
@@ -986,7 +987,7 @@ mod tests {
 
     /// Writes a soilbag run of `engine` with only the summary fields B3 reads.
     fn fake_soilbag_run(root: &Path, engine: EngineKind, confining: &[f64], tension: &[f64]) {
-        let dir = run_dir(root, Preset::Paper, LabTest::Soilbag, engine);
+        let dir = run_dir(root, Preset::Paper, TestKind::Soilbag, engine);
         std::fs::create_dir_all(&dir).unwrap();
         let info = RunInfo {
             test: "soilbag".into(),
