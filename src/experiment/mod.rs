@@ -29,10 +29,11 @@ use std::path::Path;
 
 use crate::engine::EngineKind;
 use crate::error::Error;
-use crate::lab::bag_friction::FrictionConfig;
-use crate::lab::bag_tensile::TensileConfig;
-use crate::lab::soil_biaxial::BiaxialConfig;
-use crate::lab::soilbag::SoilbagConfig;
+use crate::lab::bag_friction::{BagFriction, FrictionConfig};
+use crate::lab::bag_tensile::{BagTensile, TensileConfig};
+use crate::lab::soil_biaxial::{BiaxialConfig, SoilBiaxial};
+use crate::lab::soilbag::{Soilbag, SoilbagConfig};
+use crate::lab::LabTest;
 use crate::lab::{Preset, TestKind};
 use schema::ExperimentFile;
 pub use source::Source;
@@ -223,6 +224,13 @@ impl Experiment {
     /// Whether to run cases and points in parallel (default true).
     pub fn parallel(&self) -> bool {
         self.file.parallel.unwrap_or(true)
+    }
+
+    /// Worker threads of the friction test's runs: `bag_friction.threads`, else one if not
+    /// [`Experiment::parallel`], else 0 (the machine's parallelism).
+    pub fn threads(&self) -> usize {
+        let given = self.file.bag_friction.as_ref().and_then(|f| f.threads);
+        given.unwrap_or(if self.parallel() { 0 } else { 1 })
     }
 }
 
@@ -556,10 +564,7 @@ fn configure(source: &Source, f: &ExperimentFile, sweep: &[SweepKey]) -> Result<
     };
     Ok(match test {
         TestKind::SoilBiaxial => {
-            let mut c = match preset {
-                Preset::Paper => BiaxialConfig::paper(engine),
-                Preset::Quick => BiaxialConfig::quick(engine),
-            };
+            let mut c = SoilBiaxial::preset(preset, engine);
             if let Some(s) = &f.soil_biaxial {
                 s.apply(&mut c);
             }
@@ -572,11 +577,7 @@ fn configure(source: &Source, f: &ExperimentFile, sweep: &[SweepKey]) -> Result<
         }
         TestKind::BagTensile => {
             no_seed("bag tensile")?;
-            let mut c = match preset {
-                Preset::Paper => TensileConfig::paper(),
-                Preset::Quick => TensileConfig::quick(),
-            };
-            c.engine = engine;
+            let mut c = BagTensile::preset(preset, engine);
             if let Some(s) = &f.bag_tensile {
                 s.apply(&mut c);
             }
@@ -585,14 +586,7 @@ fn configure(source: &Source, f: &ExperimentFile, sweep: &[SweepKey]) -> Result<
         }
         TestKind::BagFriction => {
             no_seed("bag friction")?;
-            let mut c = match preset {
-                Preset::Paper => FrictionConfig::paper(),
-                Preset::Quick => FrictionConfig::quick(),
-            };
-            c.engine = engine;
-            if f.parallel == Some(false) {
-                c.threads = 1;
-            }
+            let mut c = BagFriction::preset(preset, engine);
             if let Some(s) = &f.bag_friction {
                 s.apply(&mut c);
             }
@@ -600,10 +594,7 @@ fn configure(source: &Source, f: &ExperimentFile, sweep: &[SweepKey]) -> Result<
             TestConfig::BagFriction(c)
         }
         TestKind::Soilbag => {
-            let mut c = match preset {
-                Preset::Paper => SoilbagConfig::paper(engine),
-                Preset::Quick => SoilbagConfig::quick(engine),
-            };
+            let mut c = Soilbag::preset(preset, engine).config;
             let sec = f.soilbag.clone().unwrap_or_default();
             if let Some(soil) = &sec.soil {
                 for (given, key) in [(soil.width.is_some(), "width"), (soil.height.is_some(), "height")] {

@@ -19,13 +19,13 @@ use serde_json::{json, Value};
 use super::guard::WallSpeedGuard;
 use super::{locate, parse, Experiment, ExperimentError, Point, RunFailure, Source, TestConfig};
 use crate::error::Error;
-use crate::lab::bag_friction::{run_friction, write_friction_outputs};
-use crate::lab::bag_tensile::{run_tensile, write_tensile_outputs};
+use crate::lab::bag_friction::BagFriction;
+use crate::lab::bag_tensile::BagTensile;
 use crate::lab::checkpoint::{CheckpointStore, Checkpoints};
 use crate::lab::context::RunContext;
-use crate::lab::soil_biaxial::{map_maybe_parallel, run_biaxial, write_biaxial_outputs};
-use crate::lab::soilbag::{run_soilbag, run_soilbag_with_contrast, write_soilbag_outputs};
-use crate::lab::TestKind;
+use crate::lab::soil_biaxial::{map_maybe_parallel, SoilBiaxial};
+use crate::lab::soilbag::{Soilbag, SoilbagPlan};
+use crate::lab::{dispatch, LabTest, TestVisitor};
 use crate::output::write_json;
 
 /// How to run.
@@ -253,7 +253,7 @@ fn execute(exp: &Experiment, dir: &Path, opts: &RunOptions, resuming: bool) -> R
         skipped += was_done as usize;
         summaries.push(s);
     }
-    let headline = headline_keys(exp.test());
+    let headline = dispatch(exp.test(), Headline);
     let mut rows: Vec<Vec<String>> = Vec::new();
     let mut header: Vec<String> = Vec::new();
     if !exp.sweep.is_empty() {
@@ -334,74 +334,61 @@ fn render(v: Option<&Value>) -> String {
     }
 }
 
-/// The summary keys the table shows, per test.
-fn headline_keys(test: TestKind) -> Vec<&'static str> {
-    match test {
-        TestKind::SoilBiaxial => vec!["confining_kpa", "peak_deviator_kpa", "final_deviator_kpa", "phi_deg", "fit_r2"],
-        TestKind::BagTensile => vec!["strength_n_per_m", "stiffness_n_per_m", "strain_at_break", "bonds_broken"],
-        TestKind::BagFriction => vec!["overlapping_mu_eff", "non_overlapping_mu_eff"],
-        TestKind::Soilbag => vec![
-            "confining_kpa",
-            "sigma1_at_break_kpa",
-            "theory_sigma1_kpa",
-            "axial_strain_at_break",
-            "broke",
-            "max_tension_n_per_m",
-        ],
+/// The summary keys the table shows: the test's [`LabTest::HEADLINE`].
+struct Headline;
+
+impl TestVisitor for Headline {
+    type Output = &'static [&'static str];
+    fn visit<T: LabTest>(self) -> Self::Output {
+        T::HEADLINE
+    }
+}
+
+/// Reads the summary of a completed run in a folder, as the table shows it.
+struct ReadSummary<'a>(&'a Path);
+
+impl TestVisitor for ReadSummary<'_> {
+    type Output = crate::Result<Value>;
+    fn visit<T: LabTest>(self) -> Self::Output {
+        Ok(T::table_summary(&T::read_summary(self.0)?))
     }
 }
 
 fn read_summary(exp: &Experiment, pdir: &Path) -> Result<Value, ExperimentError> {
-    let path = pdir.join("summary.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| io_error(exp, &path, e))?;
-    let mut v: Value = serde_json::from_str(&text).map_err(|e| io_error(exp, &path, e))?;
-    if exp.test() == TestKind::BagFriction {
-        // The friction test's summary nests per bag type: the table shows mu_eff.
-        for bag in ["overlapping", "non_overlapping"] {
-            if let Some(mu) = v.get(bag).and_then(|b| b.get("mu_eff")).cloned() {
-                v[format!("{bag}_mu_eff")] = mu;
-            }
-        }
-    }
-    Ok(v)
+    dispatch(exp.test(), ReadSummary(pdir)).map_err(|e| run_error(exp, None, e))
+}
+
+/// Runs test `T` into `dir`, the long compressions with `guarded`, the others with
+/// `plain`, and returns its summary as the table shows it.
+fn run_test<T: LabTest>(cfg: &T::Config, plain: &RunContext, guarded: &RunContext, dir: &Path) -> crate::Result<Value> {
+    let ctx = if T::CHECKPOINTED { guarded } else { plain };
+    Ok(T::table_summary(&T::run(cfg, ctx, dir)?))
 }
 
 /// Runs one point into `pdir` and returns its summary.
 fn run_point(exp: &Experiment, p: &Point, pdir: &Path, every: f64, quiet: bool) -> Result<Value, ExperimentError> {
     let fail = |e: Error| run_error(exp, Some(p), e);
     std::fs::create_dir_all(pdir).map_err(|e| io_error(exp, pdir, e))?;
-    let plain = RunContext { quiet, parallel: exp.parallel(), ..RunContext::default() };
+    let plain = RunContext { quiet, parallel: exp.parallel(), threads: exp.threads(), ..RunContext::default() };
     // The compressions checkpoint, and stop when a wall runs away.
     let mut guarded = plain.clone();
     guarded.checkpoints = Checkpoints::new(Arc::new(FileStore::new(pdir.join("checkpoints"), every)));
     guarded.observers.push(Arc::new(WallSpeedGuard));
-    match &p.config {
-        TestConfig::SoilBiaxial(c) => {
-            let r = run_biaxial(c, &guarded, Some(pdir)).map_err(fail)?;
-            write_biaxial_outputs(&r, pdir).map_err(fail)?;
-        }
+    let summary = match &p.config {
+        TestConfig::SoilBiaxial(c) => run_test::<SoilBiaxial>(c, &plain, &guarded, pdir),
+        TestConfig::BagTensile(c) => run_test::<BagTensile>(c, &plain, &guarded, pdir),
+        TestConfig::BagFriction(c) => run_test::<BagFriction>(c, &plain, &guarded, pdir),
         TestConfig::Soilbag(c, contrast) => {
-            if *contrast && c.with_bag {
-                run_soilbag_with_contrast(c, &guarded, pdir, None).map_err(fail)?;
-            } else {
-                let r = run_soilbag(c, &guarded, Some(pdir)).map_err(fail)?;
-                write_soilbag_outputs(&r, pdir, None, None).map_err(fail)?;
-            }
-        }
-        TestConfig::BagTensile(c) => {
-            let r = run_tensile(c, &plain).map_err(fail)?;
-            write_tensile_outputs(&r, pdir).map_err(fail)?;
-        }
-        TestConfig::BagFriction(c) => {
-            let r = run_friction(c, &plain).map_err(fail)?;
-            write_friction_outputs(&r, pdir).map_err(fail)?;
+            let plan = SoilbagPlan { config: c.clone(), contrast: *contrast };
+            run_test::<Soilbag>(&plan, &plain, &guarded, pdir)
         }
     }
+    .map_err(fail)?;
     let cp = pdir.join("checkpoints");
     if cp.exists() {
         std::fs::remove_dir_all(&cp).map_err(|e| io_error(exp, &cp, e))?;
     }
     let done = pdir.join(".complete");
     std::fs::write(&done, b"").map_err(|e| io_error(exp, &done, e))?;
-    read_summary(exp, pdir)
+    Ok(summary)
 }

@@ -157,6 +157,7 @@ pub struct FrictionSection {
     pub settle_steps: Option<u64>,
     pub curve_points: Option<u64>,
     pub local_damping: Option<f64>,
+    /// Worker threads of its runs (0: the machine's); run context, not configuration.
     pub threads: Option<usize>,
 }
 
@@ -306,7 +307,6 @@ impl FrictionSection {
         set!(c.settle_steps, self.settle_steps);
         set!(c.curve_points, self.curve_points);
         set!(c.local_damping, self.local_damping);
-        set!(c.threads, self.threads);
     }
 }
 

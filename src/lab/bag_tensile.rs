@@ -303,6 +303,121 @@ pub fn run_tensile(cfg: &TensileConfig, ctx: &RunContext) -> Result<TensileResul
     })
 }
 
+/// The summary written as `summary.json` (fields in the order the file has them).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TensileSummary {
+    /// The closed-form stiffness `kn x spacing` (N/m).
+    pub analytic_stiffness_n_per_m: f64,
+    /// The bonds' tensile strength (N/m).
+    pub bond_tensile_strength_n_per_m: f64,
+    /// Bonds broken by the end of the run.
+    pub bonds_broken: usize,
+    /// Disks in the strip.
+    pub disks: usize,
+    /// Time step (s).
+    pub dt_s: f64,
+    /// Engine name.
+    pub engine: String,
+    /// Normal force the first broken bond would have carried (N/m).
+    pub first_break_tension_n_per_m: f64,
+    /// Initial distance between the pulled disks (m).
+    pub initial_length_m: f64,
+    /// R² of the T-strain line.
+    pub linearity_r2: f64,
+    /// Local damping coefficient.
+    pub local_damping: f64,
+    /// Largest reaction - bond tension mismatch over the loading, over the strength.
+    pub max_reaction_bond_mismatch_fraction_of_strength: f64,
+    /// True if the strip broke below 99 % of the bond strength.
+    pub premature_break: bool,
+    /// Speed of each pulled end (m/s).
+    pub pull_speed_per_end_m_per_s: f64,
+    /// Simulated time (s).
+    pub simulated_time_s: f64,
+    /// Centre spacing (m).
+    pub spacing_m: f64,
+    /// Steps run.
+    pub steps: u64,
+    /// Intercept of that line (N/m).
+    pub stiffness_intercept_n_per_m: f64,
+    /// Slope of the fitted T-strain line (N/m).
+    pub stiffness_n_per_m: f64,
+    /// (fitted - closed form) / closed form.
+    pub stiffness_relative_error: f64,
+    /// Strain when the first bond broke.
+    pub strain_at_break: f64,
+    /// Largest tension before the first bond broke (N/m).
+    pub strength_n_per_m: f64,
+    /// The units of the forces.
+    pub units: String,
+    /// Wall-clock time of the run (s).
+    pub wall_seconds: f64,
+    /// Crossings of that wave per unit strain.
+    pub wave_crossings_per_unit_strain: f64,
+    /// Speed of an elastic wave along the strip (m/s).
+    pub wave_speed_m_per_s: f64,
+}
+impl TensileResult {
+    /// The summary of this result.
+    pub fn summary(&self) -> TensileSummary {
+        let strength = self.config.bond.tensile_strength;
+        TensileSummary {
+            engine: self.engine.name().into(),
+            stiffness_n_per_m: self.stiffness,
+            stiffness_intercept_n_per_m: self.stiffness_intercept,
+            analytic_stiffness_n_per_m: self.analytic_stiffness,
+            stiffness_relative_error: (self.stiffness - self.analytic_stiffness) / self.analytic_stiffness,
+            strength_n_per_m: self.strength,
+            bond_tensile_strength_n_per_m: strength,
+            strain_at_break: self.strain_at_break,
+            first_break_tension_n_per_m: self.first_break_tension,
+            linearity_r2: self.linearity_r2,
+            bonds_broken: self.bonds_broken,
+            premature_break: self.premature_break,
+            max_reaction_bond_mismatch_fraction_of_strength: self.max_reaction_bond_mismatch,
+            disks: self.disks,
+            spacing_m: self.spacing,
+            initial_length_m: self.initial_length,
+            pull_speed_per_end_m_per_s: self.config.pull_speed,
+            wave_speed_m_per_s: self.wave_speed,
+            wave_crossings_per_unit_strain: self.wave_crossings_per_unit_strain,
+            local_damping: self.config.local_damping,
+            dt_s: self.dt,
+            steps: self.steps,
+            simulated_time_s: self.simulated_time,
+            wall_seconds: self.wall_seconds,
+            units: "forces per metre of thickness (N/m)".into(),
+        }
+    }
+}
+
+/// The bag tensile test as a [`LabTest`](crate::lab::LabTest).
+pub struct BagTensile;
+
+impl crate::lab::LabTest for BagTensile {
+    const KIND: crate::lab::TestKind = crate::lab::TestKind::BagTensile;
+    const CHECKPOINTED: bool = false;
+    const HEADLINE: &'static [&'static str] =
+        &["strength_n_per_m", "stiffness_n_per_m", "strain_at_break", "bonds_broken"];
+    type Config = TensileConfig;
+    type Summary = TensileSummary;
+
+    fn preset(preset: crate::lab::Preset, engine: EngineKind) -> TensileConfig {
+        let mut c = match preset {
+            crate::lab::Preset::Paper => TensileConfig::paper(),
+            crate::lab::Preset::Quick => TensileConfig::quick(),
+        };
+        c.engine = engine;
+        c
+    }
+
+    fn run(cfg: &TensileConfig, ctx: &RunContext, dir: &Path) -> Result<TensileSummary> {
+        let r = run_tensile(cfg, ctx)?;
+        write_tensile_outputs(&r, dir)?;
+        Ok(r.summary())
+    }
+}
+
 /// Writes `tensile.csv`, `tensile.png` (T vs strain with the strength dashed, like the
 /// paper's Fig. 4) and `summary.json` into `dir`.
 pub fn write_tensile_outputs(r: &TensileResult, dir: impl AsRef<Path>) -> Result<()> {
@@ -319,32 +434,5 @@ pub fn write_tensile_outputs(r: &TensileResult, dir: impl AsRef<Path>) -> Result
         .legend(crate::plot::LegendPosition::UpperLeft)
         .save_png(&png, 800, 600)
         .map_err(|e| Error::io(&png, e))?;
-    let summary = serde_json::json!({
-        "engine": r.engine.name(),
-        "stiffness_n_per_m": r.stiffness,
-        "stiffness_intercept_n_per_m": r.stiffness_intercept,
-        "analytic_stiffness_n_per_m": r.analytic_stiffness,
-        "stiffness_relative_error": (r.stiffness - r.analytic_stiffness) / r.analytic_stiffness,
-        "strength_n_per_m": r.strength,
-        "bond_tensile_strength_n_per_m": strength,
-        "strain_at_break": r.strain_at_break,
-        "first_break_tension_n_per_m": r.first_break_tension,
-        "linearity_r2": r.linearity_r2,
-        "bonds_broken": r.bonds_broken,
-        "premature_break": r.premature_break,
-        "max_reaction_bond_mismatch_fraction_of_strength": r.max_reaction_bond_mismatch,
-        "disks": r.disks,
-        "spacing_m": r.spacing,
-        "initial_length_m": r.initial_length,
-        "pull_speed_per_end_m_per_s": r.config.pull_speed,
-        "wave_speed_m_per_s": r.wave_speed,
-        "wave_crossings_per_unit_strain": r.wave_crossings_per_unit_strain,
-        "local_damping": r.config.local_damping,
-        "dt_s": r.dt,
-        "steps": r.steps,
-        "simulated_time_s": r.simulated_time,
-        "wall_seconds": r.wall_seconds,
-        "units": "forces per metre of thickness (N/m)",
-    });
-    write_json(dir.join("summary.json"), &summary)
+    write_json(dir.join("summary.json"), &r.summary())
 }

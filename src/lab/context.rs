@@ -18,11 +18,21 @@ pub struct RunContext {
     pub observers: Observers,
     /// Where the long tests checkpoint to and resume from.
     pub checkpoints: Checkpoints,
+    /// Worker threads of a test that runs its cases on threads of its own (the friction
+    /// test); 0: the machine's parallelism. Each case is deterministic, so the results do
+    /// not depend on it.
+    pub threads: usize,
 }
 
 impl Default for RunContext {
     fn default() -> Self {
-        RunContext { quiet: false, parallel: true, observers: Observers::none(), checkpoints: Checkpoints::none() }
+        RunContext {
+            quiet: false,
+            parallel: true,
+            observers: Observers::none(),
+            checkpoints: Checkpoints::none(),
+            threads: 0,
+        }
     }
 }
 
@@ -30,5 +40,14 @@ impl RunContext {
     /// The default context without progress lines (tests).
     pub fn quiet() -> Self {
         RunContext { quiet: true, ..Self::default() }
+    }
+
+    /// The worker threads to use: [`RunContext::threads`], or the machine's parallelism
+    /// for 0.
+    pub fn threads(&self) -> usize {
+        match self.threads {
+            0 => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+            n => n,
+        }
     }
 }

@@ -11,6 +11,8 @@ pub mod observe;
 pub mod soil_biaxial;
 pub mod soilbag;
 pub mod specimen;
+pub mod test;
 pub mod theory;
 
 pub use kind::{Preset, TestKind};
+pub use test::{dispatch, LabTest, TestVisitor};

@@ -16,12 +16,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::engine::EngineKind;
 use crate::error::{Error, Result};
-use crate::lab::bag_friction::{run_friction, write_friction_outputs, FrictionConfig};
-use crate::lab::bag_tensile::{run_tensile, write_tensile_outputs, TensileConfig};
 use crate::lab::context::RunContext;
-use crate::lab::soil_biaxial::{map_maybe_parallel, run_biaxial, write_biaxial_outputs, BiaxialConfig};
-use crate::lab::soilbag::{merge_soilbag_outputs, read_soilbag_summary, run_soilbag_with_contrast, SoilbagConfig};
-use crate::lab::{Preset, TestKind};
+use crate::lab::soil_biaxial::map_maybe_parallel;
+use crate::lab::soilbag::{merge_soilbag_outputs, read_soilbag_summary};
+use crate::lab::{dispatch, LabTest, Preset, TestKind, TestVisitor};
 use crate::output::{ensure_dir, write_json};
 
 /// Rough wall time of one run of `test` on `engine` (s), measured on the project's 2-core
@@ -114,6 +112,21 @@ pub fn run_dir(root: &Path, preset: Preset, test: TestKind, engine: EngineKind) 
     root.join(preset.name()).join(test.name()).join(engine.name())
 }
 
+/// One test of the campaign: its campaign preset on one engine, into one folder.
+struct CampaignRun<'a> {
+    preset: Preset,
+    engine: EngineKind,
+    ctx: &'a RunContext,
+    dir: &'a Path,
+}
+
+impl TestVisitor for CampaignRun<'_> {
+    type Output = Result<()>;
+    fn visit<T: LabTest>(self) -> Result<()> {
+        T::run(&T::campaign(self.preset, self.engine), self.ctx, self.dir).map(|_| ())
+    }
+}
+
 /// Runs one test on one engine into `dir` and records `run.json` there.
 pub fn run_one(preset: Preset, test: TestKind, engine: EngineKind, dir: &Path, quiet: bool) -> Result<RunInfo> {
     let clock = Instant::now();
@@ -122,31 +135,7 @@ pub fn run_one(preset: Preset, test: TestKind, engine: EngineKind, dir: &Path, q
     ensure_dir(dir)?;
     let paper = preset == Preset::Paper;
     let ctx = RunContext { quiet, ..RunContext::default() };
-    match test {
-        TestKind::SoilBiaxial => {
-            let cfg = if paper { BiaxialConfig::paper(engine) } else { BiaxialConfig::quick(engine) };
-            let r = run_biaxial(&cfg, &ctx, Some(dir))?;
-            write_biaxial_outputs(&r, dir)?;
-        }
-        TestKind::BagTensile => {
-            let mut cfg = if paper { TensileConfig::paper() } else { TensileConfig::quick() };
-            cfg.engine = engine;
-            write_tensile_outputs(&run_tensile(&cfg, &ctx)?, dir)?;
-        }
-        TestKind::BagFriction => {
-            let mut cfg = if paper { FrictionConfig::paper() } else { FrictionConfig::quick() };
-            cfg.engine = engine;
-            write_friction_outputs(&run_friction(&cfg, &ctx)?, dir)?;
-        }
-        TestKind::Soilbag => {
-            let mut cfg = if paper { SoilbagConfig::paper(engine) } else { SoilbagConfig::quick(engine) };
-            // The quick preset keeps its single 50 kPa, the costliest run of the quick campaign.
-            if paper {
-                cfg.confining_kpa = vec![25.0, 50.0, 75.0, 100.0];
-            }
-            run_soilbag_with_contrast(&cfg, &ctx, dir, None)?;
-        }
-    }
+    dispatch(test, CampaignRun { preset, engine, ctx: &ctx, dir })?;
     let info = RunInfo {
         test: test.name().into(),
         engine: engine.name().into(),

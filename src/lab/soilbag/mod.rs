@@ -5,12 +5,14 @@
 //!
 //! The test in files of one job each: the configuration and presets here, the filling in
 //! [`build`], the compression and its records in [`run`], the summary, the theory lines and
-//! the merge of campaign folders in [`summary`], the CSV files and figures in [`figures`].
+//! the merge of campaign folders in [`summary`], the CSV files and figures in [`figures`],
+//! and the test as the campaign and the experiments run it in [`test`].
 
 pub mod build;
 pub mod figures;
 pub mod run;
 pub mod summary;
+pub mod test;
 
 pub use build::{build_soilbag, SoilbagModel};
 pub use figures::{merge_soilbag_outputs, write_soilbag_outputs};
@@ -19,6 +21,7 @@ pub use run::{
     TensionSnapshot,
 };
 pub use summary::{read_soilbag_summary, SoilbagSummary};
+pub use test::{Soilbag, SoilbagPlan};
 
 use serde::{Deserialize, Serialize};
 

@@ -1,0 +1,49 @@
+//! The typed summaries read the committed campaign's `summary.json` files and write them
+//! back byte for byte, so that the report reads typed data and the writers' format is the
+//! one the campaign holds.
+
+use std::path::Path;
+
+use soilbag::lab::{dispatch, LabTest, TestKind, TestVisitor};
+
+struct RoundTrip<'a>(&'a Path);
+
+impl TestVisitor for RoundTrip<'_> {
+    type Output = ();
+    fn visit<T: LabTest>(self) {
+        let path = self.0.join("summary.json");
+        let summary = T::read_summary(self.0).unwrap_or_else(|e| panic!("{e}"));
+        let written = serde_json::to_string_pretty(&summary).unwrap() + "\n";
+        assert!(written == std::fs::read_to_string(&path).unwrap(), "{} does not round-trip", path.display());
+    }
+}
+
+#[test]
+fn committed_summaries_round_trip_through_the_typed_summaries() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/paper");
+    for t in [TestKind::SoilBiaxial, TestKind::BagTensile, TestKind::BagFriction] {
+        for e in ["reference", "rapier"] {
+            let dir = root.join(t.name()).join(e);
+            dispatch(t, RoundTrip(&dir));
+        }
+    }
+    // The committed campaign's soilbag runs predate fields of today's summary; the
+    // convergence study's runs are today's.
+    let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/studies/soilbag_convergence/runs");
+    for run in ["bagged_paper_25kpa_rate0.1", "unbagged_paper_25kpa_rate0.1"] {
+        dispatch(TestKind::Soilbag, RoundTrip(&study.join(run)));
+    }
+}
+
+#[test]
+fn a_missing_field_is_an_error_naming_the_file_and_the_field() {
+    let dir = std::env::temp_dir().join(format!("soilbag_summary_missing_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let committed = Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/paper/bag_tensile/reference/summary.json");
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(committed).unwrap()).unwrap();
+    v.as_object_mut().unwrap().remove("strength_n_per_m");
+    std::fs::write(dir.join("summary.json"), v.to_string()).unwrap();
+    let err = soilbag::lab::bag_tensile::BagTensile::read_summary(&dir).unwrap_err().to_string();
+    assert!(err.contains("summary.json") && err.contains("strength_n_per_m"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
