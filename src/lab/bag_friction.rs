@@ -35,6 +35,11 @@ use crate::output::{ensure_dir, fit_line, fit_through_origin, write_json};
 use crate::paper;
 use crate::plot::{Colour, LegendPosition, LinePlot, Series, SeriesStyle};
 
+/// Size of `friction.png` (pixels).
+const FIGURE_SIZE: (u32, u32) = (800, 600);
+/// Size of `friction_curves.png`, larger for its legend of every run (pixels).
+const CURVES_FIGURE_SIZE: (u32, u32) = (1000, 700);
+
 /// Group of the clamped lower layer.
 pub const LOWER: GroupId = GroupId(0);
 /// Group of the pushed upper layer.
@@ -672,7 +677,7 @@ pub fn write_friction_outputs(r: &FrictionResult, dir: impl AsRef<Path>) -> Resu
             .colour(Colour::Rgb(90, 90, 90)),
     );
     let png = dir.join("friction.png");
-    plot.save_png(&png, 800, 600).map_err(|e| Error::io(&png, e))?;
+    plot.save_png(&png, FIGURE_SIZE.0, FIGURE_SIZE.1).map_err(|e| Error::io(&png, e))?;
 
     let mut curves = LinePlot::new(
         format!("Side thrust against pusher travel ({} engine)", r.engine.name()),
@@ -688,7 +693,7 @@ pub fn write_friction_outputs(r: &FrictionResult, dir: impl AsRef<Path>) -> Resu
         );
     }
     let png = dir.join("friction_curves.png");
-    curves.save_png(&png, 1000, 700).map_err(|e| Error::io(&png, e))?;
+    curves.save_png(&png, CURVES_FIGURE_SIZE.0, CURVES_FIGURE_SIZE.1).map_err(|e| Error::io(&png, e))?;
 
     write_json(dir.join("summary.json"), &r.summary())
 }

@@ -30,6 +30,14 @@ use crate::plot::LinePlot;
 /// The group of the strip's disks.
 const BAG: GroupId = GroupId(0);
 
+/// The stiffness (and the linearity R²) is fitted to the curve below this fraction of the
+/// strength, before the first break.
+pub const FIT_FRACTION_OF_STRENGTH: f64 = 0.9;
+/// A strip that broke below this fraction of the bonds' strength broke prematurely.
+pub const PREMATURE_FRACTION_OF_STRENGTH: f64 = 0.99;
+/// Size of `tensile.png` (pixels).
+const FIGURE_SIZE: (u32, u32) = (800, 600);
+
 /// What tensile test to run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TensileConfig {
@@ -273,7 +281,7 @@ pub fn run_tensile(cfg: &TensileConfig, ctx: &RunContext) -> Result<TensileResul
     let strain_at_break = strain_at_break.unwrap_or(f64::NAN);
     let fit_pts: Vec<(f64, f64)> = curve
         .iter()
-        .filter(|q| q.strain < strain_at_break && q.tension <= 0.9 * strength)
+        .filter(|q| q.strain < strain_at_break && q.tension <= FIT_FRACTION_OF_STRENGTH * strength)
         .map(|q| (q.strain, q.tension))
         .collect();
     let (intercept, stiffness, r2) = fit_line(&fit_pts);
@@ -292,7 +300,7 @@ pub fn run_tensile(cfg: &TensileConfig, ctx: &RunContext) -> Result<TensileResul
         strain_at_break,
         first_break_tension,
         bonds_broken: w.bonds.breaks.len(),
-        premature_break: strength < 0.99 * cfg.bond.tensile_strength,
+        premature_break: strength < PREMATURE_FRACTION_OF_STRENGTH * cfg.bond.tensile_strength,
         max_reaction_bond_mismatch: mismatch,
         wave_speed,
         wave_crossings_per_unit_strain: crossings,
@@ -432,7 +440,7 @@ pub fn write_tensile_outputs(r: &TensileResult, dir: impl AsRef<Path>) -> Result
         .dashed(format!("tensile strength {strength} N/m"), [(0.0, strength), (xmax, strength)])
         .y_range(0.0, 1.15 * strength)
         .legend(crate::plot::LegendPosition::UpperLeft)
-        .save_png(&png, 800, 600)
+        .save_png(&png, FIGURE_SIZE.0, FIGURE_SIZE.1)
         .map_err(|e| Error::io(&png, e))?;
     write_json(dir.join("summary.json"), &r.summary())
 }

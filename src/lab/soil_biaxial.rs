@@ -18,6 +18,9 @@ use crate::output::{ensure_dir, fit_through_origin, write_csv, write_json, write
 use crate::paper;
 use crate::plot::{LegendPosition, LinePlot};
 
+/// Size of the test's figures (pixels).
+const FIGURE_SIZE: (u32, u32) = (900, 650);
+
 /// How to load a specimen in the biaxial apparatus (shared by the soil and soilbag tests).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Loading {
@@ -532,7 +535,7 @@ pub fn write_biaxial_outputs(r: &BiaxialResult, dir: &Path) -> Result<()> {
     write_csv(dir.join("grading.csv"), &["diameter_mm", "fraction_larger", "fractal_law"], &rows)?;
     let png = |p: &LinePlot, name: &str| -> Result<()> {
         let path = dir.join(name);
-        p.save_png(&path, 900, 650).map_err(|e| Error::io(&path, e))
+        p.save_png(&path, FIGURE_SIZE.0, FIGURE_SIZE.1).map_err(|e| Error::io(&path, e))
     };
     let mut fig1 = LinePlot::new(
         format!("Fig. 1: deviatoric stress, soil biaxial test ({})", r.engine.name()),

@@ -22,6 +22,9 @@ use crate::lab::soilbag::{
 use crate::output::{ensure_dir, write_json};
 use crate::plot::{LegendPosition, LinePlot};
 
+/// Size of the study's figure (pixels).
+const FIGURE_SIZE: (u32, u32) = (900, 650);
+
 /// Halving the rate must change sigma1 at the first break by less than this.
 pub const RATE_TOLERANCE: f64 = 0.03;
 
@@ -367,7 +370,9 @@ pub fn write_study_summary(root: &Path, soil_phi: &[SoilPhi]) -> Result<StudySum
         }
     }
     let path = root.join("fig_rate.png");
-    fig.legend(LegendPosition::UpperLeft).save_png(&path, 900, 650).map_err(|e| Error::io(&path, e))?;
+    fig.legend(LegendPosition::UpperLeft)
+        .save_png(&path, FIGURE_SIZE.0, FIGURE_SIZE.1)
+        .map_err(|e| Error::io(&path, e))?;
     Ok(s)
 }
 
