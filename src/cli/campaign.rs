@@ -11,9 +11,10 @@ use super::options::{parse_count, parse_engine, parse_seconds, Engines};
 use super::{exit, CliError, CliResult, Runnable};
 use crate::engine::EngineKind;
 use crate::lab::soilbag::SoilPhi;
+use crate::lab::{Preset, TestKind};
 use crate::validation::convergence::{plan, run_case, write_study_summary};
 use crate::validation::report::{write_report, Status};
-use crate::validation::{merge_soilbag_runs, run_campaign, Campaign, LabTest, Preset};
+use crate::validation::{merge_soilbag_runs, run_campaign, Campaign};
 
 /// The validation campaign: every test of the paper on both engines, and REPORT.md with the
 /// engines side by side. The paper presets (into validation/) take hours on a 2-core
@@ -31,7 +32,7 @@ pub struct ValidateArgs {
     pub engine: Engines,
     /// The tests, comma-separated [default: all four].
     #[arg(long, value_delimiter = ',', value_parser = parse_test)]
-    pub tests: Vec<LabTest>,
+    pub tests: Vec<TestKind>,
     /// Keep runs that already have a run.json instead of running them again.
     #[arg(long)]
     pub reuse: bool,
@@ -44,8 +45,8 @@ pub struct ValidateArgs {
     pub merge_soilbag: Vec<PathBuf>,
 }
 
-fn parse_test(s: &str) -> Result<LabTest, String> {
-    LabTest::parse(s.trim()).map_err(|_| "allowed: soil_biaxial, bag_tensile, bag_friction, soilbag".into())
+fn parse_test(s: &str) -> Result<TestKind, String> {
+    TestKind::parse(s.trim()).map_err(|_| "allowed: soil_biaxial, bag_tensile, bag_friction, soilbag".into())
 }
 
 impl Runnable for ValidateArgs {

@@ -15,8 +15,8 @@ use crate::lab::checkpoint::Checkpoints;
 use crate::lab::context::RunContext;
 use crate::lab::soil_biaxial::{run_biaxial, write_biaxial_outputs, BiaxialConfig, BiaxialSummary};
 use crate::lab::soilbag::{run_soilbag_with_contrast, SoilPhi, SoilbagConfig};
+use crate::lab::Preset;
 use crate::output::write_json;
-use crate::validation::Preset;
 
 /// The paper campaign's soil test, whose friction angles the paper preset's theory lines take.
 pub const COMMITTED_SOIL_SUMMARY: &str = "validation/paper/soil_biaxial/reference/summary.json";

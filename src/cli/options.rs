@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use clap::ValueEnum;
 
 use crate::engine::EngineKind;
+use crate::lab::Preset;
 use crate::render::observers::PictureOptions;
-use crate::validation::Preset;
 
 /// `reference` or `rapier`.
 pub fn parse_engine(s: &str) -> Result<EngineKind, String> {

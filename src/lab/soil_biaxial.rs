@@ -18,6 +18,9 @@ use crate::output::{ensure_dir, fit_through_origin, write_csv, write_json, write
 use crate::paper;
 use crate::plot::{LegendPosition, LinePlot};
 
+/// Size of the test's figures (pixels).
+const FIGURE_SIZE: (u32, u32) = (900, 650);
+
 /// How to load a specimen in the biaxial apparatus (shared by the soil and soilbag tests).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Loading {
@@ -532,7 +535,7 @@ pub fn write_biaxial_outputs(r: &BiaxialResult, dir: &Path) -> Result<()> {
     write_csv(dir.join("grading.csv"), &["diameter_mm", "fraction_larger", "fractal_law"], &rows)?;
     let png = |p: &LinePlot, name: &str| -> Result<()> {
         let path = dir.join(name);
-        p.save_png(&path, 900, 650).map_err(|e| Error::io(&path, e))
+        p.save_png(&path, FIGURE_SIZE.0, FIGURE_SIZE.1).map_err(|e| Error::io(&path, e))
     };
     let mut fig1 = LinePlot::new(
         format!("Fig. 1: deviatoric stress, soil biaxial test ({})", r.engine.name()),
@@ -570,4 +573,29 @@ pub fn write_biaxial_outputs(r: &BiaxialResult, dir: &Path) -> Result<()> {
         .line("fractal law, D = 1.3", r.grading.iter().map(|g| (g.0 * 1e3, g.2)));
     png(&grading, "grading.png")?;
     Ok(())
+}
+
+/// The soil biaxial test as a [`LabTest`](crate::lab::LabTest).
+pub struct SoilBiaxial;
+
+impl crate::lab::LabTest for SoilBiaxial {
+    const KIND: crate::lab::TestKind = crate::lab::TestKind::SoilBiaxial;
+    const CHECKPOINTED: bool = true;
+    const HEADLINE: &'static [&'static str] =
+        &["confining_kpa", "peak_deviator_kpa", "final_deviator_kpa", "phi_deg", "fit_r2"];
+    type Config = BiaxialConfig;
+    type Summary = BiaxialSummary;
+
+    fn preset(preset: crate::lab::Preset, engine: EngineKind) -> BiaxialConfig {
+        match preset {
+            crate::lab::Preset::Paper => BiaxialConfig::paper(engine),
+            crate::lab::Preset::Quick => BiaxialConfig::quick(engine),
+        }
+    }
+
+    fn run(cfg: &BiaxialConfig, ctx: &RunContext, dir: &Path) -> Result<BiaxialSummary> {
+        let r = run_biaxial(cfg, ctx, Some(dir))?;
+        write_biaxial_outputs(&r, dir)?;
+        Ok(r.summary())
+    }
 }
