@@ -29,7 +29,7 @@ pub const CONTRAST_STRAIN: f64 = 0.15;
 
 /// The strain over which the progress bar extrapolates the bag's largest tension to the
 /// bond strength, to estimate where the first break (and so the end of the run) will be.
-pub const EXPECTED_BREAK_BASE_STRAIN: f64 = 0.02;
+pub const EXPECTED_BREAK_BASE_STRAIN: f64 = 0.05;
 
 /// One recorded point. The stresses are averaged over the steps since the previous record
 /// (the first record is the consolidated state at the start of compression); the geometry,
@@ -382,20 +382,29 @@ impl CompressionTest for BagCompression<'_> {
         (r.sigma1_kpa, r.sigma2_kpa)
     }
 
-    /// Before the first break: where the bag's largest tension, extrapolated along its last
-    /// [`EXPECTED_BREAK_BASE_STRAIN`] of strain, reaches the bond strength, plus the run
-    /// after the break.
+    /// Before the first break: where the bag's largest tension, fitted by a line over its
+    /// last [`EXPECTED_BREAK_BASE_STRAIN`] of strain (the largest of a thousand bonds is
+    /// noisy), reaches the bond strength, plus the run after the break.
     fn expected_end_strain(&self, st: &BagState, records: &[SoilbagRecord]) -> Option<f64> {
         if st.break_step.is_some() || !self.cfg.with_bag {
             return None;
         }
         let last = records.last()?;
-        let base = records.iter().rev().find(|r| r.axial_strain <= last.axial_strain - EXPECTED_BREAK_BASE_STRAIN)?;
-        let slope = (last.max_tension_n_per_m - base.max_tension_n_per_m) / (last.axial_strain - base.axial_strain);
+        let from = last.axial_strain - EXPECTED_BREAK_BASE_STRAIN;
+        if records.first()?.axial_strain > from {
+            return None;
+        }
+        let points: Vec<(f64, f64)> = records
+            .iter()
+            .rev()
+            .take_while(|r| r.axial_strain >= from)
+            .map(|r| (r.axial_strain, r.max_tension_n_per_m))
+            .collect();
+        let (intercept, slope, _) = crate::output::fit_line(&points);
         let strength = self.cfg.bond.tensile_strength;
-        (slope > 0.0 && last.max_tension_n_per_m < strength).then(|| {
-            let at_break = last.axial_strain + (strength - last.max_tension_n_per_m) / slope;
-            at_break.min(self.cfg.max_strain) + self.cfg.post_break_strain
+        (slope > 0.0).then(|| {
+            let at_break = ((strength - intercept) / slope).clamp(last.axial_strain, self.cfg.max_strain);
+            at_break + self.cfg.post_break_strain
         })
     }
 
