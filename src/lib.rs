@@ -15,6 +15,7 @@ pub mod dynamics;
 pub mod engine;
 pub mod error;
 pub mod experiment;
+pub mod export;
 pub mod lab;
 pub mod math;
 pub mod model;

@@ -1,0 +1,5 @@
+//! Scenes handed to other programs: [`lammps`] writes a LAMMPS data file and input script
+//! that run the same simulation (docs/LAMMPS.md).
+
+pub mod lammps;
+pub mod scenes;
