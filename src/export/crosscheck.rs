@@ -1,0 +1,99 @@
+//! Cross-checks of our reference engine against LAMMPS on the exported scenes
+//! (validation/lammps/README.md): each runs the scene on both and compares one quantity.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::engine::{Engine, ReferenceEngine};
+use crate::error::{Error, Result};
+use crate::export::lammps::{column, export_model, read_csv, run_lmp};
+use crate::export::scenes::{box_scene, tensile_scene};
+use crate::lab::bag_tensile::{run_tensile, TensileConfig};
+use crate::lab::context::RunContext;
+use crate::output::fit_line;
+
+/// One compared quantity, as `validation/lammps/summary.json` lists them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Check {
+    /// The scene and its size.
+    pub name: String,
+    /// What is compared, with its unit.
+    pub quantity: String,
+    /// Our reference engine's value.
+    pub ours: f64,
+    /// LAMMPS's value.
+    pub lammps: f64,
+    /// `|lammps - ours| / |ours|`.
+    pub rel_diff: f64,
+    /// The largest `rel_diff` allowed.
+    pub tolerance: f64,
+}
+
+impl Check {
+    fn new(name: &str, quantity: &str, ours: f64, lammps: f64, tolerance: f64) -> Self {
+        Check {
+            name: name.into(),
+            quantity: quantity.into(),
+            ours,
+            lammps,
+            rel_diff: (lammps - ours).abs() / ours.abs(),
+            tolerance,
+        }
+    }
+
+    /// True within the tolerance.
+    pub fn passed(&self) -> bool {
+        self.rel_diff <= self.tolerance
+    }
+}
+
+/// The dense box of `disks` compressed for `steps` steps: the bottom and top wall stresses
+/// at the end, ours against LAMMPS on `ranks` MPI ranks (0.5%).
+pub fn box_check(disks: usize, steps: u64, ranks: usize, dir: &Path) -> Result<Vec<Check>> {
+    let sc = box_scene(disks, steps)?;
+    let deck = export_model(&sc.model, &sc.options, dir)?;
+    run_lmp(dir, &deck, ranks)?;
+    let (h, rows) = read_csv(&dir.join("final.csv"))?;
+    let mut e = ReferenceEngine::new(&sc.model)?;
+    // Our wall loads after k steps come from the positions of step k-1 (leapfrog), LAMMPS's
+    // from those of step k (velocity Verlet): one step more on our side.
+    e.run(steps + 1)?;
+    let w = e.world();
+    let name =
+        format!("box_{}_disks_{steps}_steps_{ranks}_rank{}", w.particles.len(), if ranks > 1 { "s" } else { "" });
+    let mut out = Vec::new();
+    for (k, wall) in [(0, "bottom"), (1, "top")] {
+        let ours = w.wall_stress(k) / 1e3;
+        let lmp = column(&h, &rows, &format!("{wall}_stress_kpa"))?[0];
+        out.push(Check::new(&name, &format!("{wall}_stress_kpa"), ours, lmp, 0.005));
+    }
+    Ok(out)
+}
+
+/// The tensile strip of `cfg` (local damping off on both sides): stiffness and strength,
+/// ours against LAMMPS (0.5%).
+pub fn tensile_check(cfg: &TensileConfig, name: &str, dir: &Path) -> Result<Vec<Check>> {
+    let sc = tensile_scene(cfg, name)?;
+    let deck = export_model(&sc.model, &sc.options, dir)?;
+    run_lmp(dir, &deck, 1)?;
+    let (h, rows) = read_csv(&dir.join("history.csv"))?;
+    let (strain, tension, bonds) =
+        (column(&h, &rows, "strain")?, column(&h, &rows, "tension_n_per_m")?, column(&h, &rows, "bonds_intact")?);
+    let all = bonds.iter().cloned().fold(0.0, f64::max);
+    let intact: Vec<usize> = (0..rows.len()).filter(|&k| bonds[k] == all && k > 0).collect();
+    if intact.is_empty() {
+        return Err(Error::invalid("history.csv", "no rows", "rows with every bond intact"));
+    }
+    let strength = intact.iter().map(|&k| tension[k]).fold(f64::MIN, f64::max);
+    let pts: Vec<(f64, f64)> =
+        intact.iter().filter(|&&k| tension[k] <= 0.9 * strength).map(|&k| (strain[k], tension[k])).collect();
+    let (_, stiffness, _) = fit_line(&pts);
+    let mut ours_cfg = cfg.clone();
+    ours_cfg.local_damping = 0.0;
+    let r = run_tensile(&ours_cfg, &RunContext::quiet())?;
+    Ok(vec![
+        Check::new(name, "stiffness_n_per_m", r.stiffness, stiffness, 0.005),
+        Check::new(name, "strength_n_per_m", r.strength, strength, 0.005),
+    ])
+}
