@@ -247,16 +247,17 @@ pub fn deck_from_world(w: &World, opts: &LammpsOptions) -> Result<LammpsDeck> {
     }
     if !bond_rows.is_empty() {
         notes.push(
-            "after fix bond/break a broken pair of overlapping bag disks becomes an ordinary contact in LAMMPS \
-             (ours touches at the reference distance, docs/MODEL.md §2.2): compare up to the first break"
+            "after fix bond/break the two disks of a broken bond stay out of each other's contacts in LAMMPS \
+             (ours touch at the reference distance, docs/MODEL.md §2.2): compare up to the first break"
                 .into(),
         );
     }
 
     // Atom types. LAMMPS 2021's granular neighbour lists ignore special_bonds, so bonded pairs
     // are kept out of the contacts by type: the disks of a bonded group take PHASES types in
-    // turn along their chains, and the type pairs of bonds are excluded from the neighbour list
-    // (disks two apart keep their contact). See docs/LAMMPS.md.
+    // turn along their chains (a loop's last three disks three more), and the type pairs of
+    // bonds are excluded from the neighbour list (disks two apart keep their contact). See
+    // docs/LAMMPS.md.
     let mut nbrs: Vec<Vec<usize>> = vec![Vec::new(); n];
     for &(_, i, j) in &bond_rows {
         nbrs[i].push(j);
@@ -279,9 +280,12 @@ pub fn deck_from_world(w: &World, opts: &LammpsOptions) -> Result<LammpsDeck> {
             cur = nb;
         }
         let closed = order.len() > 2 && nbrs[cur].contains(&s0);
-        let period = if closed { (4..=12).find(|p| order.len() % p == 0).unwrap_or(PHASES) } else { PHASES };
+        // A loop whose length 4 does not divide ends in three types of its own (4, 5, 6), so
+        // that no type pair is both a bond's and that of two disks two apart.
+        let len = order.len();
+        let tail = if closed && len % PHASES != 0 && len >= 2 * PHASES { 3 } else { 0 };
         for (k, &i) in order.iter().enumerate() {
-            phase[i] = k % period;
+            phase[i] = if k + tail >= len { PHASES + (k + tail - len) } else { k % PHASES };
         }
     }
     let bonded_group: Vec<bool> =
@@ -290,7 +294,7 @@ pub fn deck_from_world(w: &World, opts: &LammpsOptions) -> Result<LammpsDeck> {
     let mut base = vec![0usize; w.groups.len()];
     for g in 0..w.groups.len() {
         base[g] = type_group.len();
-        let k = if bonded_group[g] { 12 } else { 1 };
+        let k = if bonded_group[g] { PHASES + 3 } else { 1 };
         type_group.extend(std::iter::repeat_n(g, k));
     }
     let ntypes = type_group.len();
@@ -319,8 +323,9 @@ pub fn deck_from_world(w: &World, opts: &LammpsOptions) -> Result<LammpsDeck> {
     if !excluded.is_empty() {
         notes.push(
             "bonded pairs are kept out of the contacts by atom type (neigh_modify exclude type), since the 2021 \
-             granular neighbour lists ignore special_bonds: disks of bonded groups take up to 12 types along their \
-             chains, so two bag disks of such a type pair far apart along the chain never touch either"
+             granular neighbour lists ignore special_bonds: disks of bonded groups take 4 types in turn along their \
+             chains, so two bag disks of such a type pair far apart along the chain never touch either, nor \
+             do the two disks of a broken bond"
                 .into(),
         );
     }
@@ -623,7 +628,12 @@ pub fn deck_from_world(w: &World, opts: &LammpsOptions) -> Result<LammpsDeck> {
         let _ = writeln!(s, "variable {id}_e equal v_{id}_stress-{}", num(sv.target_stress));
         let _ =
             writeln!(s, "variable {id}_want equal {}*v_{id}_span/({kexpr}*dt)*(v_{id}_e{integral})/{m}", num(sv.alpha));
-        let _ = writeln!(s, "variable {id}_speed equal max(-{0},min({0},v_{id}_want))", num(sv.max_speed));
+        // Capped without min/max or ternary, which this release lacks: (a>b) is 1 or 0.
+        let _ = writeln!(
+            s,
+            "variable {id}_speed equal v_{id}_want+(v_{id}_want>{0})*({0}-v_{id}_want)+(v_{id}_want<-{0})*(-{0}-v_{id}_want)",
+            num(sv.max_speed)
+        );
         servo_cmds.push(format!("variable {id}_bx equal $(v_{id}_dx)"));
         servo_cmds.push(format!("variable {id}_by equal $(v_{id}_dy)"));
         servo_cmds.push(format!("variable {id}_s0 equal $(step)"));
