@@ -5,6 +5,7 @@
 //! soilbag check EXPERIMENT...
 //! soilbag run EXPERIMENT [--out DIR] [--force] [--quiet] [--checkpoint-seconds S]
 //! soilbag run --resume DIR [--quiet] [--checkpoint-seconds S]
+//! soilbag export lammps SCENE [--out DIR]
 //! ```
 //!
 //! EXPERIMENT is a TOML file or the name of a bundled experiment. Exit codes: 0 done, 2 bad
@@ -22,6 +23,8 @@ const USAGE: &str = "usage:
   soilbag check EXPERIMENT...               check experiment files without running them
   soilbag run EXPERIMENT [options]          run one (a TOML file or a bundled name)
   soilbag run --resume DIR [options]        continue an interrupted run from its checkpoints
+  soilbag export lammps SCENE [--out DIR]   write a scene as a LAMMPS deck (docs/LAMMPS.md);
+                                            SCENE: box, bag_tensile, bag_tensile_paper, soilbag_quick
 options:
   --out DIR                 output folder (default: [output] dir of the file, or out/NAME)
   --force                   overwrite the results of an earlier run in the output folder
@@ -81,6 +84,7 @@ fn main() -> ExitCode {
             code
         }
         "run" => run_command(rest),
+        "export" => export_command(rest),
         other => usage_error(&format!("unknown command '{other}'")),
     }
 }
@@ -151,5 +155,61 @@ fn run_command(rest: &[String]) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => report(&e),
+    }
+}
+
+/// `soilbag export lammps SCENE [--out DIR]`: the deck of one of `export::scenes`.
+fn export_command(rest: &[String]) -> ExitCode {
+    use soilbag::export::{lammps::deck_from_model, scenes};
+    match rest.first().map(String::as_str) {
+        Some("lammps") => {}
+        Some(other) => return usage_error(&format!("export {other}: the one format is 'lammps'")),
+        None => return usage_error("export needs a format: lammps"),
+    }
+    let (mut name, mut out): (Option<&str>, Option<PathBuf>) = (None, None);
+    let mut it = rest[1..].iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--out" => match it.next() {
+                Some(v) => out = Some(v.into()),
+                None => return usage_error("--out needs a value"),
+            },
+            s if s.starts_with("--") => return usage_error(&format!("unknown option '{s}'")),
+            s if name.is_some() => return usage_error(&format!("one scene at a time ('{s}' is a second one)")),
+            s => name = Some(s),
+        }
+    }
+    let Some(name) = name else {
+        return usage_error(&format!("export lammps needs a scene: {}", scenes::SCENES.join(", ")));
+    };
+    let written = scenes::scene(name).and_then(|sc| {
+        let deck = deck_from_model(&sc.model, &sc.options)?;
+        let dir = out.unwrap_or_else(|| PathBuf::from("out/lammps").join(name));
+        let input = deck.write(&dir)?;
+        Ok((deck, dir, input))
+    });
+    match written {
+        Ok((deck, dir, input)) => {
+            println!("wrote {} and {}", dir.join(deck.data_file()).display(), input.display());
+            for n in &deck.notes {
+                println!("note: {n}");
+            }
+            println!(
+                "run: cd {} && lmp -in {}   (or mpirun -np 2 lmp -in {})",
+                dir.display(),
+                deck.input_file(),
+                deck.input_file()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            // As elsewhere here: 1 a file error, 3 a failed run (the soilbag's filling), 2 bad input.
+            ExitCode::from(match e {
+                soilbag::Error::Io { .. } => 1,
+                soilbag::Error::InvalidInput { .. } => 2,
+                _ => 3,
+            })
+        }
     }
 }
