@@ -6,18 +6,63 @@
 //! Writes `DIR/data.NAME` and `DIR/in.NAME` (default DIR: `out/lammps/NAME`) and prints what
 //! LAMMPS does differently; with `--run`, runs `lmp` there (on N MPI ranks with `--np`), which
 //! writes `history.csv` and `final.csv`.
+//!
+//! `--check DIR` runs the cross-checks instead (the dense box on 1 and 2 ranks, the quick
+//! strip; `--soilbag` adds the quick soilbag, minutes of CPU; `--paper` the paper strip) in
+//! scratch folders under DIR and writes `DIR/summary.json` (validation/lammps/).
 
 use soilbag::cli::{fail, Args};
+use soilbag::export::crosscheck::{box_check, soilbag_check, tensile_check, Check};
 use soilbag::export::lammps::{deck_from_model, run_lmp};
 use soilbag::export::scenes::{scene, SCENES};
+use soilbag::lab::bag_tensile::TensileConfig;
+
+/// Runs the cross-checks into `dir` and writes `dir/summary.json`.
+fn check(dir: &std::path::Path, soilbag: bool, paper: bool) {
+    let ok = |r: soilbag::Result<Vec<Check>>| r.unwrap_or_else(|e| fail(&e.to_string()));
+    let runs = dir.join("runs");
+    let mut checks = Vec::new();
+    checks.extend(ok(box_check(400, 2000, 1, &runs.join("box_1"))));
+    checks.extend(ok(box_check(400, 2000, 2, &runs.join("box_2"))));
+    checks.extend(ok(tensile_check(&TensileConfig::quick(), "bag_tensile_quick", &runs.join("tensile_quick"))));
+    if paper {
+        checks.extend(ok(tensile_check(&TensileConfig::paper(), "bag_tensile_paper", &runs.join("tensile_paper"))));
+    }
+    if soilbag {
+        checks.extend(ok(soilbag_check(&runs.join("soilbag_quick"))));
+    }
+    for c in &checks {
+        println!(
+            "{:<36} {:<18} ours {:>14.6} lammps {:>14.6} rel diff {:.3e} (tolerance {}) {}",
+            c.name,
+            c.quantity,
+            c.ours,
+            c.lammps,
+            c.rel_diff,
+            c.tolerance,
+            if c.passed() { "ok" } else { "OVER" }
+        );
+    }
+    let json = serde_json::json!({ "lammps": "29 Sep 2021 - Update 2 (Debian lmp)", "checks": checks });
+    let path = dir.join("summary.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&json).unwrap() + "\n")
+        .unwrap_or_else(|e| fail(&format!("{}: {e}", path.display())));
+    println!("wrote {}", path.display());
+}
 
 fn main() {
-    let usage = format!("export_lammps [--scene {}] [--out DIR] [--run] [--np N]", SCENES.join("|"));
+    let usage = format!(
+        "export_lammps [--scene {}] [--out DIR] [--run] [--np N]\n       export_lammps --check DIR [--soilbag] [--paper]",
+        SCENES.join("|")
+    );
     if std::env::args().any(|a| a == "--help" || a == "-h") {
         println!("usage: {usage}\n\nWrites DIR/data.NAME and DIR/in.NAME (default DIR: out/lammps/NAME); --run runs lmp there.");
         return;
     }
-    let args = Args::from_env(&["scene", "out", "np"], &["run"], &usage);
+    let args = Args::from_env(&["scene", "out", "np", "check"], &["run", "soilbag", "paper"], &usage);
+    if let Some(dir) = args.get("check") {
+        return check(std::path::Path::new(dir), args.flag("soilbag"), args.flag("paper"));
+    }
     let name = args.get("scene").unwrap_or("box");
     let sc = scene(name).unwrap_or_else(|e| fail(&e.to_string()));
     let dir = std::path::PathBuf::from(args.get("out").map(str::to_string).unwrap_or(format!("out/lammps/{name}")));

@@ -2,7 +2,7 @@
 //! an exported scene in `lmp` and on our reference engine. Without `lmp` on PATH they print
 //! `SKIP: lmp not found` and return.
 
-use soilbag::export::crosscheck::{box_check, tensile_check, Check};
+use soilbag::export::crosscheck::{box_check, soilbag_check, tensile_check, Check};
 use soilbag::export::lammps::lmp_on_path;
 use soilbag::lab::bag_tensile::TensileConfig;
 
@@ -46,4 +46,14 @@ fn bag_tensile_quick_matches_lammps() {
         return;
     }
     assert_checks(&tensile_check(&TensileConfig::quick(), "bag_tensile_quick", &scratch("tensile")).unwrap());
+}
+
+// Minutes of CPU on each side (2012 disks to the first break): run it with --ignored.
+#[test]
+#[ignore = "minutes of CPU: cargo test --release --test lammps -- --ignored"]
+fn soilbag_quick_first_break_matches_lammps() {
+    if !lmp_found() {
+        return;
+    }
+    assert_checks(&soilbag_check(&scratch("soilbag")).unwrap());
 }

@@ -97,3 +97,56 @@ pub fn tensile_check(cfg: &TensileConfig, name: &str, dir: &Path) -> Result<Vec<
         Check::new(name, "strength_n_per_m", r.strength, strength, 0.005),
     ])
 }
+
+/// The quick soilbag at 50 kPa (`export::scenes::soilbag_scene`) to its first break, with
+/// the matched settings: no local damping on either side, and on ours a bond shear spring of
+/// 1e-6 kn_b and a shear strength never reached (set after the time step and the density
+/// scaling are chosen, so both sides have the same masses). Compares sigma1 at the first
+/// break (5%) and the axial strain there (10%); LAMMPS's servo is the discrete one of
+/// docs/LAMMPS.md. Minutes of CPU on each side.
+pub fn soilbag_check(dir: &Path) -> Result<Vec<Check>> {
+    use crate::export::scenes::soilbag_scene;
+    let sc = soilbag_scene(crate::EngineKind::Reference)?;
+    let deck = export_model(&sc.model, &sc.options, dir)?;
+    let mut e = ReferenceEngine::new(&sc.model)?;
+    {
+        let w = e.world_mut();
+        for prm in w.bonds.params.iter_mut() {
+            prm.ks = 1e-6 * prm.kn;
+            prm.shear_strength = 1e12;
+        }
+    }
+    let (bottom, top, left) = (0usize, 1usize, 2usize);
+    let h0 = e.world().wall_span(left);
+    let mut sigma1_at_break = f64::NAN;
+    let mut strain_at_break = f64::NAN;
+    for _ in 0..sc.options.steps {
+        e.step()?;
+        let w = e.world();
+        if !w.bonds.breaks.is_empty() {
+            sigma1_at_break = 0.5 * (w.wall_stress(bottom) + w.wall_stress(top)) / 1e3;
+            strain_at_break = 1.0 - w.wall_span(left) / h0;
+            break;
+        }
+    }
+    run_lmp(dir, &deck, 1)?;
+    let (h, rows) = read_csv(&dir.join("final.csv"))?;
+    let (s1, eps, nb) = (
+        column(&h, &rows, "sigma1_kpa")?[0],
+        column(&h, &rows, "axial_strain")?[0],
+        column(&h, &rows, "bonds_intact")?[0],
+    );
+    if nb as usize == sc.model.bonds.len() {
+        return Err(Error::NotReached {
+            what: "a bond break in LAMMPS's quick soilbag".into(),
+            detail: format!("no bond broke by axial strain {eps:.4} (sigma1 {s1:.2} kPa)"),
+            setting: None,
+        });
+    }
+    let _ = deck;
+    let name = "soilbag_quick_50kpa_first_break";
+    Ok(vec![
+        Check::new(name, "sigma1_kpa", sigma1_at_break, s1, 0.05),
+        Check::new(name, "axial_strain", strain_at_break, eps, 0.10),
+    ])
+}
