@@ -418,7 +418,10 @@ pub fn deck_from_world(w: &World, opts: &LammpsOptions) -> Result<LammpsDeck> {
     let _ = writeln!(s, "#  - walls are infinite planes (ours segments), in contact with every disk of a type;");
     let _ = writeln!(s, "#  - no local (Cundall) damping: it is absent from this release;");
     let _ = writeln!(s, "#  - bonds have no shear spring and no shear strength;");
-    let _ = writeln!(s, "#  - a servo wall's velocity is set every servo_every steps with the gain divided by that");
+    let _ = writeln!(
+        s,
+        "#  - a servo wall's velocity is set every servo_every steps, its proportional gain divided by that"
+    );
     let _ = writeln!(s, "#    number (ours: every step);");
     for note in &notes {
         let _ = writeln!(s, "#  - {note};");
@@ -610,7 +613,9 @@ pub fn deck_from_world(w: &World, opts: &LammpsOptions) -> Result<LammpsDeck> {
         );
     }
 
-    // Servo walls: every servo_every steps, v = G (e + I/Ti) / servo_every along -inward, capped,
+    // Servo walls: every servo_every steps, v = G (e / servo_every + I/Ti) along -inward, capped
+    // (held for servo_every steps, the proportional part would overshoot at the full gain; the
+    // integral acts over Ti, long against the update interval, and keeps its full weight),
     // G = alpha span / (k dt) (docs/MODEL.md §4.1).
     let m = opts.servo_every.max(1);
     let mut servo_cmds: Vec<String> = Vec::new();
@@ -627,7 +632,7 @@ pub fn deck_from_world(w: &World, opts: &LammpsOptions) -> Result<LammpsDeck> {
         };
         let _ = writeln!(s, "variable {id}_e equal v_{id}_stress-{}", num(sv.target_stress));
         let _ =
-            writeln!(s, "variable {id}_want equal {}*v_{id}_span/({kexpr}*dt)*(v_{id}_e{integral})/{m}", num(sv.alpha));
+            writeln!(s, "variable {id}_want equal {}*v_{id}_span/({kexpr}*dt)*(v_{id}_e/{m}{integral})", num(sv.alpha));
         // Capped without min/max or ternary, which this release lacks: (a>b) is 1 or 0.
         let _ = writeln!(
             s,
@@ -740,6 +745,10 @@ pub fn run_lmp(dir: &Path, deck: &LammpsDeck, ranks: usize) -> Result<()> {
     let mut cmd = std::process::Command::new("nice");
     if ranks > 1 {
         cmd.args(["mpirun", "--oversubscribe", "-np", &ranks.to_string()]);
+        // Open MPI refuses root unless told twice; CI containers run as root.
+        if running_as_root() {
+            cmd.env("OMPI_ALLOW_RUN_AS_ROOT", "1").env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
+        }
     }
     cmd.args(["lmp", "-nocite", "-log", "log.lammps", "-in", &deck.input_file()]);
     cmd.current_dir(dir).stdout(screen.try_clone().map_err(|e| Error::io(dir, e))?).stderr(screen);
@@ -748,6 +757,14 @@ pub fn run_lmp(dir: &Path, deck: &LammpsDeck, ranks: usize) -> Result<()> {
         return Err(Error::invalid("lmp", status, format!("a successful run (see {}/screen.txt)", dir.display())));
     }
     Ok(())
+}
+
+/// True when this process runs as root (uid 0, from /proc).
+fn running_as_root() -> bool {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with("Uid:")).map(|l| l.split_whitespace().nth(1) == Some("0")))
+        .unwrap_or(false)
 }
 
 /// The named column of a CSV read by [`read_csv`].
