@@ -19,7 +19,15 @@ use soilbag::lab::bag_tensile::TensileConfig;
 
 /// Runs the cross-checks into `dir` and writes `dir/summary.json`.
 fn check(dir: &std::path::Path, soilbag: bool, paper: bool) {
-    let ok = |r: soilbag::Result<Vec<Check>>| r.unwrap_or_else(|e| fail(&e.to_string()));
+    let mut errors: Vec<String> = Vec::new();
+    let mut ok = |r: soilbag::Result<Vec<Check>>| match r {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            errors.push(e.to_string());
+            Vec::new()
+        }
+    };
     let runs = dir.join("runs");
     let mut checks = Vec::new();
     checks.extend(ok(box_check(400, 2000, 1, &runs.join("box_1"))));
@@ -43,7 +51,8 @@ fn check(dir: &std::path::Path, soilbag: bool, paper: bool) {
             if c.passed() { "ok" } else { "OVER" }
         );
     }
-    let json = serde_json::json!({ "lammps": "29 Sep 2021 - Update 2 (Debian lmp)", "checks": checks });
+    let json =
+        serde_json::json!({ "lammps": "29 Sep 2021 - Update 2 (Debian lmp)", "checks": checks, "errors": errors });
     let path = dir.join("summary.json");
     std::fs::write(&path, serde_json::to_string_pretty(&json).unwrap() + "\n")
         .unwrap_or_else(|e| fail(&format!("{}: {e}", path.display())));

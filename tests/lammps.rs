@@ -41,6 +41,19 @@ fn dense_box_wall_stresses_match_lammps() {
 }
 
 #[test]
+fn dense_box_on_two_mpi_ranks_matches_lammps() {
+    if !lmp_found() {
+        return;
+    }
+    let mpirun = std::process::Command::new("mpirun").arg("--version").output();
+    if !mpirun.map(|o| o.status.success()).unwrap_or(false) {
+        println!("SKIP: mpirun not found");
+        return;
+    }
+    assert_checks(&box_check(400, 2000, 2, &scratch("box2")).unwrap());
+}
+
+#[test]
 fn bag_tensile_quick_matches_lammps() {
     if !lmp_found() {
         return;

@@ -129,6 +129,7 @@ pub fn soilbag_check(dir: &Path) -> Result<Vec<Check>> {
             break;
         }
     }
+    eprintln!("ours: first break at axial strain {strain_at_break:.5}, sigma1 {sigma1_at_break:.3} kPa; now LAMMPS");
     run_lmp(dir, &deck, 1)?;
     let (h, rows) = read_csv(&dir.join("final.csv"))?;
     let (s1, eps, nb) = (
@@ -139,7 +140,10 @@ pub fn soilbag_check(dir: &Path) -> Result<Vec<Check>> {
     if nb as usize == sc.model.bonds.len() {
         return Err(Error::NotReached {
             what: "a bond break in LAMMPS's quick soilbag".into(),
-            detail: format!("no bond broke by axial strain {eps:.4} (sigma1 {s1:.2} kPa)"),
+            detail: format!(
+                "no bond broke by axial strain {eps:.4} (sigma1 {s1:.2} kPa); ours broke at {strain_at_break:.4} \
+                 (sigma1 {sigma1_at_break:.2} kPa)"
+            ),
             setting: None,
         });
     }

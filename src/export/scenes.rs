@@ -61,7 +61,7 @@ pub fn tensile_scene(cfg: &TensileConfig, name: &str) -> Result<Scene> {
 
 /// The quick soilbag at 50 kPa, filled and consolidated (tens of seconds), loaded as the
 /// test loads it: ends at the preset's strain rate, sides on its servo (soil stiffness per
-/// span, integral term), no local damping; run to 0.2 axial strain or the first break.
+/// span, integral term), no local damping; run to 0.4 axial strain or the first break.
 pub fn soilbag_scene(engine: EngineKind) -> Result<Scene> {
     let cfg = SoilbagConfig::quick(engine);
     let built = build_soilbag(&cfg, 50e3)?;
@@ -79,7 +79,7 @@ pub fn soilbag_scene(engine: EngineKind) -> Result<Scene> {
         m.walls[s].control = WallControl::Servo(servo);
     }
     let dt = crate::World::new(&m)?.dt();
-    let steps = (0.2 / cfg.loading.strain_rate / dt).ceil() as u64;
+    let steps = (0.4 / cfg.loading.strain_rate / dt).ceil() as u64;
     let mut o = LammpsOptions::new("soilbag_quick", steps, (steps / 400).max(1));
     o.halt_on_break = true;
     o.columns.push(Column::new("axial_strain", &format!("1-v_w{}_span/{h:e}", w.left)));
