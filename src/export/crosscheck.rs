@@ -98,14 +98,24 @@ pub fn tensile_check(cfg: &TensileConfig, name: &str, dir: &Path) -> Result<Vec<
     ])
 }
 
+/// The mean of `y` over the rows whose `x` lies within `window` below `x_end` (and not past it).
+fn window_mean(pts: &[(f64, f64)], x_end: f64, window: f64) -> f64 {
+    let sel: Vec<f64> = pts.iter().filter(|p| p.0 > x_end - window && p.0 <= x_end).map(|p| p.1).collect();
+    sel.iter().sum::<f64>() / sel.len() as f64
+}
+
 /// The quick soilbag at 50 kPa (`export::scenes::soilbag_scene`) to its first break, with
 /// the matched settings: no local damping on either side, and on ours a bond shear spring of
 /// 1e-6 kn_b and a shear strength never reached (set after the time step and the density
 /// scaling are chosen, so both sides have the same masses). Compares sigma1 at the first
-/// break (5%) and the axial strain there (10%); LAMMPS's servo is the discrete one of
-/// docs/LAMMPS.md. Minutes of CPU on each side.
+/// break (5%), as the soilbag test defines it at the quick preset: the mean over the 0.02 of
+/// axial strain before the break, of instantaneous values sampled every
+/// `output_every` steps on both sides; and the axial strain at the break (10%). LAMMPS's
+/// servo is the discrete one of docs/LAMMPS.md. Minutes of CPU on each side; our curve is
+/// written to `dir/ours_history.csv` beside LAMMPS's `history.csv`.
 pub fn soilbag_check(dir: &Path) -> Result<Vec<Check>> {
     use crate::export::scenes::soilbag_scene;
+    const WINDOW: f64 = 0.02;
     let sc = soilbag_scene(crate::EngineKind::Reference)?;
     let deck = export_model(&sc.model, &sc.options, dir)?;
     let mut e = ReferenceEngine::new(&sc.model)?;
@@ -116,41 +126,56 @@ pub fn soilbag_check(dir: &Path) -> Result<Vec<Check>> {
             prm.shear_strength = 1e12;
         }
     }
-    let (bottom, top, left) = (0usize, 1usize, 2usize);
+    let (bottom, top, left, right) = (0usize, 1usize, 2usize, 3usize);
     let h0 = e.world().wall_span(left);
-    let mut sigma1_at_break = f64::NAN;
+    let every = sc.options.output_every;
+    let mut ours: Vec<(f64, f64)> = Vec::new();
+    let mut rows: Vec<Vec<f64>> = Vec::new();
     let mut strain_at_break = f64::NAN;
-    for _ in 0..sc.options.steps {
+    for k in 1..=sc.options.steps {
         e.step()?;
         let w = e.world();
+        let strain = 1.0 - w.wall_span(left) / h0;
         if !w.bonds.breaks.is_empty() {
-            sigma1_at_break = 0.5 * (w.wall_stress(bottom) + w.wall_stress(top)) / 1e3;
-            strain_at_break = 1.0 - w.wall_span(left) / h0;
+            strain_at_break = strain;
             break;
         }
+        if k % every == 0 {
+            let s1 = 0.5 * (w.wall_stress(bottom) + w.wall_stress(top)) / 1e3;
+            let s2 = 0.5 * (w.wall_stress(left) + w.wall_stress(right)) / 1e3;
+            ours.push((strain, s1));
+            rows.push(vec![k as f64, strain, s1, s2]);
+        }
     }
-    eprintln!("ours: first break at axial strain {strain_at_break:.5}, sigma1 {sigma1_at_break:.3} kPa; now LAMMPS");
+    crate::output::write_csv(
+        dir.join("ours_history.csv"),
+        &["step", "axial_strain", "sigma1_kpa", "sigma2_kpa"],
+        &rows,
+    )?;
+    let ours_s1 = window_mean(&ours, strain_at_break, WINDOW);
+    eprintln!("ours: first break at axial strain {strain_at_break:.5}, sigma1 {ours_s1:.3} kPa; now LAMMPS");
     run_lmp(dir, &deck, 1)?;
-    let (h, rows) = read_csv(&dir.join("final.csv"))?;
-    let (s1, eps, nb) = (
-        column(&h, &rows, "sigma1_kpa")?[0],
-        column(&h, &rows, "axial_strain")?[0],
-        column(&h, &rows, "bonds_intact")?[0],
-    );
-    if nb as usize == sc.model.bonds.len() {
+    let (h, rows) = read_csv(&dir.join("history.csv"))?;
+    let (s1, eps, nb) =
+        (column(&h, &rows, "sigma1_kpa")?, column(&h, &rows, "axial_strain")?, column(&h, &rows, "bonds_intact")?);
+    let all = sc.model.bonds.len() as f64;
+    let Some(first_broken) = (0..rows.len()).find(|&k| nb[k] < all) else {
         return Err(Error::NotReached {
             what: "a bond break in LAMMPS's quick soilbag".into(),
             detail: format!(
-                "no bond broke by axial strain {eps:.4} (sigma1 {s1:.2} kPa); ours broke at {strain_at_break:.4} \
-                 (sigma1 {sigma1_at_break:.2} kPa)"
+                "no bond broke by axial strain {:.4}; ours broke at {strain_at_break:.4} (sigma1 {ours_s1:.2} kPa)",
+                eps.last().copied().unwrap_or(f64::NAN)
             ),
             setting: None,
         });
-    }
-    let _ = deck;
+    };
+    // The break lies between the last intact row and the first broken one.
+    let lmp_break = 0.5 * (eps[first_broken - 1] + eps[first_broken]);
+    let theirs: Vec<(f64, f64)> = (1..first_broken).map(|k| (eps[k], s1[k])).collect();
+    let lmp_s1 = window_mean(&theirs, lmp_break, WINDOW);
     let name = "soilbag_quick_50kpa_first_break";
     Ok(vec![
-        Check::new(name, "sigma1_kpa", sigma1_at_break, s1, 0.05),
-        Check::new(name, "axial_strain", strain_at_break, eps, 0.10),
+        Check::new(name, "sigma1_kpa_mean_0.02_before_break", ours_s1, lmp_s1, 0.05),
+        Check::new(name, "axial_strain_at_break", strain_at_break, lmp_break, 0.10),
     ])
 }

@@ -685,7 +685,7 @@ pub fn deck_from_world(w: &World, opts: &LammpsOptions) -> Result<LammpsDeck> {
     );
     let _ = writeln!(s, "thermo {}\nthermo_style custom step atoms bonds ke", opts.output_every.max(1000));
     if opts.halt_on_break && !bond_rows.is_empty() {
-        let _ = writeln!(s, "fix halt all halt 1 v_out{bonds_col} < {} error continue", bond_rows.len());
+        let _ = writeln!(s, "fix halt all halt 1 v_out{bonds_col} < {} error soft", bond_rows.len());
     }
     let _ = writeln!(s);
     if servo_cmds.is_empty() {
