@@ -9,13 +9,46 @@
 //!
 //! `--check DIR` runs the cross-checks instead (the dense box on 1 and 2 ranks, the quick
 //! strip; `--soilbag` adds the quick soilbag, minutes of CPU; `--paper` the paper strip) in
-//! scratch folders under DIR and writes `DIR/summary.json` (validation/lammps/).
+//! scratch folders under DIR and writes `DIR/summary.json` (validation/lammps/); with
+//! `--soilbag`, also the figure `DIR/soilbag_quick_50kpa.png` (`--plot DIR` draws it again from
+//! the runs there).
 
 use soilbag::cli::{fail, Args};
 use soilbag::export::crosscheck::{box_check, soilbag_check, tensile_check, Check};
 use soilbag::export::lammps::{deck_from_model, run_lmp};
 use soilbag::export::scenes::{scene, SCENES};
 use soilbag::lab::bag_tensile::TensileConfig;
+
+/// Draws sigma1 and sigma2 against axial strain of the quick soilbag, ours and LAMMPS's, up to
+/// the first break, from `dir/runs/soilbag_quick/` into `dir/soilbag_quick_50kpa.png`.
+fn plot_soilbag(dir: &std::path::Path) {
+    use soilbag::export::lammps::{column, read_csv};
+    let runs = dir.join("runs/soilbag_quick");
+    let read = |f: &str| read_csv(&runs.join(f)).unwrap_or_else(|e| fail(&e.to_string()));
+    let col =
+        |t: &(Vec<String>, Vec<Vec<f64>>), c: &str| column(&t.0, &t.1, c).unwrap_or_else(|e| fail(&e.to_string()));
+    let (ours, theirs) = (read("ours_history.csv"), read("history.csv"));
+    let intact = col(&theirs, "bonds_intact");
+    let n = intact.iter().position(|&b| b < intact[0]).unwrap_or(intact.len());
+    let pts = |t: &(Vec<String>, Vec<Vec<f64>>), y: &str, n: usize| -> Vec<(f64, f64)> {
+        col(t, "axial_strain").into_iter().zip(col(t, y)).take(n).skip(1).collect()
+    };
+    let on = ours.1.len();
+    let png = dir.join("soilbag_quick_50kpa.png");
+    soilbag::plot::LinePlot::new(
+        "Quick soilbag at 50 kPa to the first break, no damping",
+        "axial strain (-)",
+        "stress (kPa)",
+    )
+    .line("sigma1, reference engine", pts(&ours, "sigma1_kpa", on))
+    .line("sigma1, LAMMPS 2021", pts(&theirs, "sigma1_kpa", n))
+    .dashed("sigma2, reference engine", pts(&ours, "sigma2_kpa", on))
+    .dashed("sigma2, LAMMPS 2021", pts(&theirs, "sigma2_kpa", n))
+    .legend(soilbag::plot::LegendPosition::LowerRight)
+    .save_png(&png, 900, 600)
+    .unwrap_or_else(|e| fail(&e.to_string()));
+    println!("wrote {}", png.display());
+}
 
 /// Runs the cross-checks into `dir` and writes `dir/summary.json`.
 fn check(dir: &std::path::Path, soilbag: bool, paper: bool) {
@@ -37,7 +70,11 @@ fn check(dir: &std::path::Path, soilbag: bool, paper: bool) {
         checks.extend(ok(tensile_check(&TensileConfig::paper(), "bag_tensile_paper", &runs.join("tensile_paper"))));
     }
     if soilbag {
-        checks.extend(ok(soilbag_check(&runs.join("soilbag_quick"))));
+        let c = ok(soilbag_check(&runs.join("soilbag_quick")));
+        if !c.is_empty() {
+            plot_soilbag(dir);
+        }
+        checks.extend(c);
     }
     for c in &checks {
         println!(
@@ -61,14 +98,17 @@ fn check(dir: &std::path::Path, soilbag: bool, paper: bool) {
 
 fn main() {
     let usage = format!(
-        "export_lammps [--scene {}] [--out DIR] [--run] [--np N]\n       export_lammps --check DIR [--soilbag] [--paper]",
+        "export_lammps [--scene {}] [--out DIR] [--run] [--np N]\n       export_lammps --check DIR [--soilbag] [--paper] | --plot DIR",
         SCENES.join("|")
     );
     if std::env::args().any(|a| a == "--help" || a == "-h") {
         println!("usage: {usage}\n\nWrites DIR/data.NAME and DIR/in.NAME (default DIR: out/lammps/NAME); --run runs lmp there.");
         return;
     }
-    let args = Args::from_env(&["scene", "out", "np", "check"], &["run", "soilbag", "paper"], &usage);
+    let args = Args::from_env(&["scene", "out", "np", "check", "plot"], &["run", "soilbag", "paper"], &usage);
+    if let Some(dir) = args.get("plot") {
+        return plot_soilbag(std::path::Path::new(dir));
+    }
     if let Some(dir) = args.get("check") {
         return check(std::path::Path::new(dir), args.flag("soilbag"), args.flag("paper"));
     }

@@ -694,7 +694,10 @@ pub fn deck_from_world(w: &World, opts: &LammpsOptions) -> Result<LammpsDeck> {
         let quoted: Vec<String> = servo_cmds.iter().map(|c| format!("\"{c}\"")).collect();
         let _ = writeln!(s, "run {} every {m} {}", opts.steps, quoted.join(" "));
     }
-    let _ = writeln!(s, "\nprint \"{}\" file final.csv screen no", header.join(","));
+    // A run halted inside `run ... every` leaves the walls' computes stale: one setup makes
+    // them current (no step is taken).
+    let _ = writeln!(s, "\nrun 0 post no");
+    let _ = writeln!(s, "print \"{}\" file final.csv screen no", header.join(","));
     let _ = writeln!(s, "print \"{}\" append final.csv screen no", fmt.join(","));
     Ok(LammpsDeck { name: opts.name.clone(), data: d, input: s, columns: header, notes })
 }
