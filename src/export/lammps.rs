@@ -61,7 +61,8 @@ pub struct LammpsOptions {
     pub servo_every: u64,
     /// Extra columns of the history.
     pub columns: Vec<Column>,
-    /// Stop the run at the first broken bond (the row of that step is in `final.csv`).
+    /// Stop the run at the first broken bond (`history.csv` then ends there, and there is no
+    /// `final.csv`).
     pub halt_on_break: bool,
 }
 
@@ -399,7 +400,11 @@ pub fn deck_from_world(w: &World, opts: &LammpsOptions) -> Result<LammpsDeck> {
     let _ = writeln!(s, "# {} -- written by soilbag {} (docs/LAMMPS.md)", opts.name, env!("CARGO_PKG_VERSION"));
     let _ = writeln!(s, "# For LAMMPS 29 Sep 2021 (Debian's lmp; packages GRANULAR, MOLECULE). Run:");
     let _ = writeln!(s, "#   lmp -in {0}    or    mpirun -np 2 lmp -in {0}", format_args!("in.{}", opts.name));
-    let _ = writeln!(s, "# Output: history.csv (a row every {} steps), final.csv (the last step).", opts.output_every);
+    let _ = writeln!(
+        s,
+        "# Output: history.csv (a row every {} steps), final.csv (the last step; none after a halt).",
+        opts.output_every
+    );
     let _ = writeln!(s, "#");
     let _ = writeln!(s, "# Mapping: SI units per metre of thickness (forces N/m, stiffnesses N/m/m, masses kg/m).");
     let _ = writeln!(s, "# Masses are the model's (density scaling included), written as the density m/(4/3 pi r^3),");
@@ -683,7 +688,9 @@ pub fn deck_from_world(w: &World, opts: &LammpsOptions) -> Result<LammpsDeck> {
         fmt.join(","),
         header.join(",")
     );
-    let _ = writeln!(s, "thermo {}\nthermo_style custom step atoms bonds ke", opts.output_every.max(1000));
+    // Thermo shows the history's columns.
+    let thermo: Vec<String> = (2..cols.len()).map(|k| format!("v_out{k}")).collect();
+    let _ = writeln!(s, "thermo {}\nthermo_style custom step {}", opts.output_every.max(1000), thermo.join(" "));
     if opts.halt_on_break && !bond_rows.is_empty() {
         let _ = writeln!(s, "fix halt all halt 1 v_out{bonds_col} < {} error soft", bond_rows.len());
     }
@@ -694,11 +701,13 @@ pub fn deck_from_world(w: &World, opts: &LammpsOptions) -> Result<LammpsDeck> {
         let quoted: Vec<String> = servo_cmds.iter().map(|c| format!("\"{c}\"")).collect();
         let _ = writeln!(s, "run {} every {m} {}", opts.steps, quoted.join(" "));
     }
-    // A run halted inside `run ... every` leaves the walls' computes stale: one setup makes
-    // them current (no step is taken).
-    let _ = writeln!(s, "\nrun 0 post no");
-    let _ = writeln!(s, "print \"{}\" file final.csv screen no", header.join(","));
-    let _ = writeln!(s, "print \"{}\" append final.csv screen no", fmt.join(","));
+    // After a halt the walls' computes are stale (fix print did not run at that step) and
+    // LAMMPS refuses to evaluate them between runs, even after `run 0` or `run 1`: a deck
+    // that halts at the first break writes no final.csv; its history.csv ends there.
+    if !opts.halt_on_break || bond_rows.is_empty() {
+        let _ = writeln!(s, "\nprint \"{}\" file final.csv screen no", header.join(","));
+        let _ = writeln!(s, "print \"{}\" append final.csv screen no", fmt.join(","));
+    }
     Ok(LammpsDeck { name: opts.name.clone(), data: d, input: s, columns: header, notes })
 }
 
