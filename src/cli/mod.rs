@@ -10,6 +10,7 @@ pub mod bench;
 pub mod campaign;
 pub mod compare;
 pub mod experiment;
+pub mod export;
 pub mod lab;
 pub mod options;
 
@@ -127,6 +128,8 @@ pub enum Commands {
     Bench(bench::BenchArgs),
     /// One scene on both engines side by side: how far they drift apart.
     Compare(compare::CompareArgs),
+    /// Export a scene to another code (LAMMPS), and check our engines against it.
+    Export(export::ExportArgs),
 }
 
 impl Runnable for Commands {
@@ -143,6 +146,7 @@ impl Runnable for Commands {
             Commands::Convergence(a) => a.run(),
             Commands::Bench(a) => a.run(),
             Commands::Compare(a) => a.run(),
+            Commands::Export(a) => a.run(),
         }
     }
 }

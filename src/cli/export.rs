@@ -1,0 +1,194 @@
+//! `export lammps`: a scene as a LAMMPS deck (docs/LAMMPS.md), and the cross-checks that
+//! run LAMMPS beside the reference engine (validation/lammps/).
+
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, Subcommand};
+
+use super::options::parse_count;
+use super::{exit, CliError, CliResult, Runnable};
+use crate::export::crosscheck::{box_check, soilbag_check, tensile_check, Check};
+use crate::export::lammps::{column, deck_from_model, read_csv, run_lmp};
+use crate::export::scenes::{scene, SCENES};
+use crate::lab::bag_tensile::TensileConfig;
+use crate::output::write_json;
+
+/// Export a scene to another code.
+#[derive(Debug, Parser)]
+pub struct ExportArgs {
+    /// The format.
+    #[command(subcommand)]
+    pub format: ExportFormat,
+}
+
+/// The formats.
+#[derive(Debug, Subcommand)]
+pub enum ExportFormat {
+    /// A LAMMPS 2021 data file and input script (docs/LAMMPS.md says what LAMMPS cannot do
+    /// exactly), or the cross-checks against LAMMPS.
+    Lammps(LammpsArgs),
+}
+
+/// Writes DIR/data.NAME and DIR/in.NAME and prints what LAMMPS does differently; with
+/// `--run`, runs `lmp` there, which writes history.csv and final.csv.
+#[derive(Debug, Parser)]
+pub struct LammpsArgs {
+    /// The scene: box, bag_tensile, bag_tensile_paper or soilbag_quick.
+    #[arg(long, default_value = "box", value_parser = parse_scene)]
+    pub scene: String,
+    /// Output folder [default: out/lammps/SCENE].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Run `lmp` on the deck.
+    #[arg(long)]
+    pub run: bool,
+    /// MPI ranks for `--run`.
+    #[arg(long, value_name = "N", default_value = "1", value_parser = parse_count)]
+    pub np: usize,
+    /// Instead: run the cross-checks (the dense box on 1 and 2 ranks, the quick strip) in
+    /// DIR/runs/ and write DIR/summary.json.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["plot", "run", "out"])]
+    pub check: Option<PathBuf>,
+    /// With --check: also the quick soilbag (minutes of CPU) and its figure.
+    #[arg(long, requires = "check")]
+    pub soilbag: bool,
+    /// With --check: also the paper's strip.
+    #[arg(long, requires = "check")]
+    pub paper: bool,
+    /// Instead: draw the soilbag figure again from the runs of DIR.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["run", "out"])]
+    pub plot: Option<PathBuf>,
+}
+
+fn parse_scene(s: &str) -> Result<String, String> {
+    if SCENES.contains(&s) {
+        Ok(s.to_string())
+    } else {
+        Err(format!("allowed: {}", SCENES.join(", ")))
+    }
+}
+
+impl Runnable for ExportArgs {
+    fn run(self) -> CliResult {
+        match self.format {
+            ExportFormat::Lammps(a) => a.run(),
+        }
+    }
+}
+
+impl Runnable for LammpsArgs {
+    fn run(self) -> CliResult {
+        if let Some(dir) = &self.plot {
+            return plot_soilbag(dir);
+        }
+        if let Some(dir) = &self.check {
+            return check(dir, self.soilbag, self.paper);
+        }
+        let sc = scene(&self.scene)?;
+        let dir = self.out.clone().unwrap_or_else(|| PathBuf::from("out/lammps").join(&self.scene));
+        let deck = deck_from_model(&sc.model, &sc.options)?;
+        let input = deck.write(&dir)?;
+        println!("wrote {} and {}", dir.join(deck.data_file()).display(), input.display());
+        for n in &deck.notes {
+            println!("note: {n}");
+        }
+        println!(
+            "run it with: cd {} && lmp -in {}   (or mpirun -np 2 lmp -in {})",
+            dir.display(),
+            deck.input_file(),
+            deck.input_file()
+        );
+        if self.run {
+            run_lmp(&dir, &deck, self.np)?;
+            println!("done: {}", dir.join("final.csv").display());
+        }
+        Ok(())
+    }
+}
+
+/// Draws sigma1 and sigma2 against axial strain of the quick soilbag, ours and LAMMPS's, up to
+/// the first break, from `dir/runs/soilbag_quick/` into `dir/soilbag_quick_50kpa.png`.
+fn plot_soilbag(dir: &Path) -> CliResult {
+    let runs = dir.join("runs/soilbag_quick");
+    let read = |f: &str| read_csv(&runs.join(f));
+    let (ours, theirs) = (read("ours_history.csv")?, read("history.csv")?);
+    let col = |t: &(Vec<String>, Vec<Vec<f64>>), c: &str| column(&t.0, &t.1, c);
+    let intact = col(&theirs, "bonds_intact")?;
+    let n = intact.iter().position(|&b| b < intact[0]).unwrap_or(intact.len());
+    let pts = |t: &(Vec<String>, Vec<Vec<f64>>), y: &str, n: usize| -> crate::Result<Vec<(f64, f64)>> {
+        Ok(col(t, "axial_strain")?.into_iter().zip(col(t, y)?).take(n).skip(1).collect())
+    };
+    let on = ours.1.len();
+    let png = dir.join("soilbag_quick_50kpa.png");
+    crate::plot::LinePlot::new(
+        "Quick soilbag at 50 kPa to the first break, no damping",
+        "axial strain (-)",
+        "stress (kPa)",
+    )
+    .line("sigma1, reference engine", pts(&ours, "sigma1_kpa", on)?)
+    .line("sigma1, LAMMPS 2021", pts(&theirs, "sigma1_kpa", n)?)
+    .dashed("sigma2, reference engine", pts(&ours, "sigma2_kpa", on)?)
+    .dashed("sigma2, LAMMPS 2021", pts(&theirs, "sigma2_kpa", n)?)
+    .legend(crate::plot::LegendPosition::LowerRight)
+    .save_png(&png, 900, 600)
+    .map_err(|e| CliError::file(format!("{}: {e}", png.display())))?;
+    println!("wrote {}", png.display());
+    Ok(())
+}
+
+/// Runs the cross-checks into `dir` and writes `dir/summary.json`.
+fn check(dir: &Path, soilbag: bool, paper: bool) -> CliResult {
+    let mut errors: Vec<String> = Vec::new();
+    let mut ok = |r: crate::Result<Vec<Check>>| match r {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            errors.push(e.to_string());
+            Vec::new()
+        }
+    };
+    let runs = dir.join("runs");
+    let mut checks = Vec::new();
+    checks.extend(ok(box_check(400, 2000, 1, &runs.join("box_1"))));
+    checks.extend(ok(box_check(400, 2000, 2, &runs.join("box_2"))));
+    checks.extend(ok(tensile_check(&TensileConfig::quick(), "bag_tensile_quick", &runs.join("tensile_quick"))));
+    if paper {
+        checks.extend(ok(tensile_check(&TensileConfig::paper(), "bag_tensile_paper", &runs.join("tensile_paper"))));
+    }
+    if soilbag {
+        let c = ok(soilbag_check(&runs.join("soilbag_quick")));
+        if !c.is_empty() {
+            plot_soilbag(dir)?;
+        }
+        checks.extend(c);
+    }
+    for c in &checks {
+        println!(
+            "{:<36} {:<18} ours {:>14.6} lammps {:>14.6} rel diff {:.3e} (tolerance {}) {}",
+            c.name,
+            c.quantity,
+            c.ours,
+            c.lammps,
+            c.rel_diff,
+            c.tolerance,
+            if c.passed() { "ok" } else { "OVER" }
+        );
+    }
+    let json =
+        serde_json::json!({ "lammps": "29 Sep 2021 - Update 2 (Debian lmp)", "checks": checks, "errors": errors });
+    let path = dir.join("summary.json");
+    write_json(&path, &json)?;
+    println!("wrote {}", path.display());
+    let over = checks.iter().filter(|c| !c.passed()).count();
+    if over > 0 || !errors.is_empty() {
+        return Err(CliError {
+            code: exit::CHECKS,
+            message: format!(
+                "{over} check(s) over tolerance, {} could not be made; see {}",
+                errors.len(),
+                path.display()
+            ),
+        });
+    }
+    Ok(())
+}
