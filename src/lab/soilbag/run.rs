@@ -403,7 +403,8 @@ impl CompressionTest for BagCompression<'_> {
         let (intercept, slope, _) = crate::output::fit_line(&points);
         let strength = self.cfg.bond.tensile_strength;
         (slope > 0.0).then(|| {
-            let at_break = ((strength - intercept) / slope).clamp(last.axial_strain, self.cfg.max_strain);
+            // Not clamp: a short test may already be past its max_strain.
+            let at_break = ((strength - intercept) / slope).min(self.cfg.max_strain).max(last.axial_strain);
             at_break + self.cfg.post_break_strain
         })
     }
