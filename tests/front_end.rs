@@ -178,3 +178,39 @@ fn validate_on_an_empty_folder_is_an_error_not_zero_checks_passed() {
     assert_eq!(o.status.code(), Some(2), "{out}{err}");
     assert!(err.contains("no runs"), "{err}");
 }
+
+#[test]
+fn a_sweep_csv_keeps_small_values_exactly_and_a_column_per_list_element() {
+    let d = scratch("sweep_csv");
+    let file = write(
+        &d,
+        "radii.toml",
+        "test = \"bag_tensile\"\npreset = \"quick\"\n\n[sweep]\n\"bag_tensile.disk_radius\" = [4e-5, 5e-5]\n",
+    );
+    let out = d.join("out");
+    let o = run(&["run", &file, "--out", out.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", text(&o).1);
+    let mut rdr = csv::Reader::from_path(out.join("summary.csv")).unwrap();
+    let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(header[0], "bag_tensile.disk_radius");
+    let rows: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 2);
+    // The swept values come back exactly (they were 0.0000 and 0.0001 at 4 decimals).
+    assert_eq!(rows[0][0].parse::<f64>().unwrap(), 4e-5);
+    assert_eq!(rows[1][0].parse::<f64>().unwrap(), 5e-5);
+    // Every headline value is its summary's, to the last bit; counts are integers.
+    let combined: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for (k, row) in rows.iter().enumerate() {
+        let s = &combined["runs"][k]["summary"];
+        for (c, name) in header.iter().enumerate().skip(1) {
+            let want = &s[name.as_str()];
+            if let Some(x) = want.as_f64() {
+                assert_eq!(row[c].parse::<f64>().unwrap(), x, "{name}");
+            }
+            if want.is_u64() {
+                assert!(row[c].parse::<u64>().is_ok(), "{name} = {}", &row[c]);
+            }
+        }
+    }
+}
