@@ -214,3 +214,68 @@ fn a_sweep_csv_keeps_small_values_exactly_and_a_column_per_list_element() {
         }
     }
 }
+
+/// The summary without its wall-clock times.
+fn summary_without_times(path: &Path) -> serde_json::Value {
+    fn strip(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(m) => {
+                m.retain(|k, _| !k.contains("wall_seconds"));
+                m.values_mut().for_each(strip);
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    strip(&mut v);
+    v
+}
+
+#[test]
+fn the_main_job_killed_and_resumed_ends_as_an_uninterrupted_one() {
+    let d = scratch("main_job");
+    let (whole, cut) = (d.join("whole"), d.join("cut"));
+    let args = |out: &Path| {
+        ["soilbag-biaxial", "--preset", "quick", "--engine", "reference", "--out", out.to_str().unwrap()]
+            .map(String::from)
+            .to_vec()
+    };
+    let o = Command::new(env!("CARGO_BIN_EXE_soilbag")).args(args(&whole)).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o).1);
+    assert!(!whole.join("reference/checkpoints").exists(), "a finished run keeps no checkpoints");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_soilbag"))
+        .args(args(&cut))
+        .args(["--checkpoint-seconds", "0"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let checkpoint = cut.join("reference/checkpoints/soilbag_50kpa.json");
+    let start = std::time::Instant::now();
+    while !checkpoint.exists() {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before its first checkpoint");
+        assert!(start.elapsed().as_secs() < 600, "no checkpoint after 10 minutes");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // The same command again is refused: it would throw the checkpoints away.
+    let o = Command::new(env!("CARGO_BIN_EXE_soilbag")).args(args(&cut)).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("--resume"), "{}", text(&o).1);
+    let o = Command::new(env!("CARGO_BIN_EXE_soilbag")).args(args(&cut)).arg("--resume").output().unwrap();
+    assert!(o.status.success(), "{}", text(&o).1);
+    for f in ["reference/summary.json", "reference/no_bag/summary.json"] {
+        assert_eq!(summary_without_times(&whole.join(f)), summary_without_times(&cut.join(f)), "{f}");
+    }
+    for f in ["reference/soilbag_50kpa.csv", "reference/nobag_50kpa.csv", "reference/tension_50kpa.csv"] {
+        assert_eq!(std::fs::read(whole.join(f)).unwrap(), std::fs::read(cut.join(f)).unwrap(), "{f}");
+    }
+    // Other options than the run's are refused.
+    let mut other = args(&cut);
+    other[2] = "paper".into();
+    let o = Command::new(env!("CARGO_BIN_EXE_soilbag")).args(other).arg("--resume").output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("other settings"), "{}", text(&o).1);
+}
