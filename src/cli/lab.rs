@@ -35,19 +35,18 @@ fn claim(dir: &Path, force: bool) -> CliResult {
     Ok(())
 }
 
-/// The soil biaxial test of the paper (§2.1, Figs. 1-3): four confining pressures, the s-t
-/// fit and the friction angle.
-#[derive(Debug, Parser)]
-pub struct SoilBiaxialArgs {
+/// The options every lab-test command shares.
+#[derive(Debug, clap::Args)]
+pub struct LabArgs {
     /// The engine.
     #[arg(long, default_value = "reference", value_parser = parse_engine)]
     pub engine: EngineKind,
-    /// The paper's specimen, or a small quick one.
+    /// The paper's test, or a small quick one (seconds to minutes).
     #[arg(long, default_value = "paper", value_parser = parse_preset)]
     pub preset: Preset,
-    /// Output folder.
-    #[arg(long, default_value = "out/soil_biaxial")]
-    pub out: PathBuf,
+    /// Output folder [default: out/TEST, e.g. out/bag_tensile].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
     /// Overwrite the results of an earlier run in the output folder.
     #[arg(long)]
     pub force: bool,
@@ -56,20 +55,39 @@ pub struct SoilBiaxialArgs {
     pub pictures: PictureArgs,
 }
 
+impl LabArgs {
+    /// The output folder, claimed: `--out` or `out/TEST`, refused if it holds results
+    /// unless `--force`.
+    fn out(&self, test: &str) -> Result<PathBuf, CliError> {
+        let dir = self.out.clone().unwrap_or_else(|| PathBuf::from("out").join(test));
+        claim(&dir, self.force)?;
+        Ok(dir)
+    }
+}
+
+/// The soil biaxial test of the paper (§2.1, Figs. 1-3): four confining pressures, the s-t
+/// fit and the friction angle.
+#[derive(Debug, Parser)]
+pub struct SoilBiaxialArgs {
+    /// The options of every lab test.
+    #[command(flatten)]
+    pub lab: LabArgs,
+}
+
 impl Runnable for SoilBiaxialArgs {
     fn run(self) -> CliResult {
-        claim(&self.out, self.force)?;
-        let cfg = match self.preset {
-            Preset::Paper => BiaxialConfig::paper(self.engine),
-            Preset::Quick => BiaxialConfig::quick(self.engine),
+        let a = &self.lab;
+        let out = &a.out("soil_biaxial")?;
+        let cfg = match a.preset {
+            Preset::Paper => BiaxialConfig::paper(a.engine),
+            Preset::Quick => BiaxialConfig::quick(a.engine),
         };
         let mut ctx = RunContext::default();
-        let pictures = self.pictures.options().attach(&mut ctx.observers);
-        let out = &self.out;
+        let pictures = a.pictures.options().attach(&mut ctx.observers);
         eprintln!(
             "soil biaxial test, {} preset, {} engine, pressures {:?} kPa -> {}",
             cfg.preset,
-            self.engine.name(),
+            a.engine.name(),
             cfg.confining_kpa,
             out.display()
         );
@@ -97,37 +115,26 @@ impl Runnable for SoilBiaxialArgs {
 /// stiffness against the analytic one and its strength.
 #[derive(Debug, Parser)]
 pub struct BagTensileArgs {
-    /// The engine.
-    #[arg(long, default_value = "reference", value_parser = parse_engine)]
-    pub engine: EngineKind,
-    /// The paper's strip, or a short quick one.
-    #[arg(long, default_value = "paper", value_parser = parse_preset)]
-    pub preset: Preset,
-    /// Output folder.
-    #[arg(long, default_value = "out/bag_tensile")]
-    pub out: PathBuf,
-    /// Overwrite the results of an earlier run in the output folder.
-    #[arg(long)]
-    pub force: bool,
-    /// Pictures while it runs.
+    /// The options of every lab test.
     #[command(flatten)]
-    pub pictures: PictureArgs,
+    pub lab: LabArgs,
 }
 
 impl Runnable for BagTensileArgs {
     fn run(self) -> CliResult {
-        claim(&self.out, self.force)?;
-        let mut cfg = match self.preset {
+        let a = &self.lab;
+        let out = a.out("bag_tensile")?;
+        let mut cfg = match a.preset {
             Preset::Paper => TensileConfig::paper(),
             Preset::Quick => TensileConfig::quick(),
         };
-        cfg.engine = self.engine;
+        cfg.engine = a.engine;
         let mut ctx = RunContext::default();
-        let pictures = self.pictures.options().attach(&mut ctx.observers);
+        let pictures = a.pictures.options().attach(&mut ctx.observers);
         let r = run_tensile(&cfg, &ctx)?;
         pictures.finish()?;
-        write_tensile_outputs(&r, &self.out)?;
-        println!("bag tensile test, {} engine, preset {}", self.engine.name(), self.preset.name());
+        write_tensile_outputs(&r, &out)?;
+        println!("bag tensile test, {} engine, preset {}", a.engine.name(), a.preset.name());
         println!("  strip: {} disks, spacing {:.3e} m, length {:.4} m", r.disks, r.spacing, r.initial_length);
         println!(
             "  pull {:.2e} m/s per end; wave crosses the strip {:.0} times per unit strain; dt = {:.3e} s, {} steps",
@@ -145,7 +152,7 @@ impl Runnable for BagTensileArgs {
             r.strength, r.strain_at_break, r.bonds_broken, r.premature_break
         );
         println!("  reaction vs bond force: max mismatch {:.2e} of the strength", r.max_reaction_bond_mismatch);
-        println!("  wall time {:.2} s; outputs in {}", r.wall_seconds, self.out.display());
+        println!("  wall time {:.2} s; outputs in {}", r.wall_seconds, out.display());
         Ok(())
     }
 }
@@ -154,40 +161,29 @@ impl Runnable for BagTensileArgs {
 /// non-overlapping bag disks.
 #[derive(Debug, Parser)]
 pub struct BagFrictionArgs {
-    /// The engine.
-    #[arg(long, default_value = "reference", value_parser = parse_engine)]
-    pub engine: EngineKind,
-    /// The paper's strips, or short quick ones.
-    #[arg(long, default_value = "paper", value_parser = parse_preset)]
-    pub preset: Preset,
-    /// Output folder.
-    #[arg(long, default_value = "out/bag_friction")]
-    pub out: PathBuf,
-    /// Overwrite the results of an earlier run in the output folder.
-    #[arg(long)]
-    pub force: bool,
-    /// Pictures while it runs.
+    /// The options of every lab test.
     #[command(flatten)]
-    pub pictures: PictureArgs,
+    pub lab: LabArgs,
 }
 
 impl Runnable for BagFrictionArgs {
     fn run(self) -> CliResult {
-        claim(&self.out, self.force)?;
-        let mut cfg = match self.preset {
+        let a = &self.lab;
+        let out = a.out("bag_friction")?;
+        let mut cfg = match a.preset {
             Preset::Paper => FrictionConfig::paper(),
             Preset::Quick => FrictionConfig::quick(),
         };
-        cfg.engine = self.engine;
+        cfg.engine = a.engine;
         let mut ctx = RunContext::default();
-        let pictures = self.pictures.options().attach(&mut ctx.observers);
+        let pictures = a.pictures.options().attach(&mut ctx.observers);
         let r = run_friction(&cfg, &ctx)?;
         pictures.finish()?;
-        write_friction_outputs(&r, &self.out)?;
+        write_friction_outputs(&r, &out)?;
         println!(
             "bag interface friction, {} engine, preset {} (forces in N per metre of thickness)",
-            self.engine.name(),
-            self.preset.name()
+            a.engine.name(),
+            a.preset.name()
         );
         for s in &r.series {
             println!("  {:?}:", s.bag);
@@ -202,7 +198,7 @@ impl Runnable for BagFrictionArgs {
         let broken: usize = r.runs.iter().map(|x| x.bonds_broken).sum();
         let on = r.runs.iter().all(|x| x.upper_stayed_on_lower);
         println!("  bonds broken: {broken}; upper strip stayed on the lower one: {on}");
-        println!("  wall time {:.1} s; outputs in {}", r.wall_seconds, self.out.display());
+        println!("  wall time {:.1} s; outputs in {}", r.wall_seconds, out.display());
         Ok(())
     }
 }
