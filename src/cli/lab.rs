@@ -9,13 +9,13 @@ use super::options::{parse_engine, parse_kpa, parse_preset, parse_seconds, Engin
 use super::{CliError, CliResult, Runnable};
 use crate::engine::EngineKind;
 use crate::experiment::run::FileStore;
-use crate::lab::bag_friction::{run_friction, write_friction_outputs, FrictionConfig};
-use crate::lab::bag_tensile::{run_tensile, write_tensile_outputs, TensileConfig};
+use crate::lab::bag_friction::{run_friction, write_friction_outputs, BagFriction};
+use crate::lab::bag_tensile::{run_tensile, write_tensile_outputs, BagTensile};
 use crate::lab::checkpoint::Checkpoints;
 use crate::lab::context::RunContext;
-use crate::lab::soil_biaxial::{run_biaxial, write_biaxial_outputs, BiaxialConfig, BiaxialSummary};
-use crate::lab::soilbag::{run_soilbag_with_contrast, SoilPhi, SoilbagConfig};
-use crate::lab::Preset;
+use crate::lab::soil_biaxial::{run_biaxial, write_biaxial_outputs, BiaxialSummary, SoilBiaxial};
+use crate::lab::soilbag::{run_soilbag_with_contrast, SoilPhi, Soilbag, SoilbagConfig};
+use crate::lab::{LabTest, Preset};
 use crate::output::write_json;
 
 /// The paper campaign's soil test, whose friction angles the paper preset's theory lines take.
@@ -78,10 +78,7 @@ impl Runnable for SoilBiaxialArgs {
     fn run(self) -> CliResult {
         let a = &self.lab;
         let out = &a.out("soil_biaxial")?;
-        let cfg = match a.preset {
-            Preset::Paper => BiaxialConfig::paper(a.engine),
-            Preset::Quick => BiaxialConfig::quick(a.engine),
-        };
+        let cfg = SoilBiaxial::preset(a.preset, a.engine);
         let mut ctx = RunContext::default();
         let pictures = a.pictures.options().attach(&mut ctx.observers);
         eprintln!(
@@ -124,11 +121,7 @@ impl Runnable for BagTensileArgs {
     fn run(self) -> CliResult {
         let a = &self.lab;
         let out = a.out("bag_tensile")?;
-        let mut cfg = match a.preset {
-            Preset::Paper => TensileConfig::paper(),
-            Preset::Quick => TensileConfig::quick(),
-        };
-        cfg.engine = a.engine;
+        let cfg = BagTensile::preset(a.preset, a.engine);
         let mut ctx = RunContext::default();
         let pictures = a.pictures.options().attach(&mut ctx.observers);
         let r = run_tensile(&cfg, &ctx)?;
@@ -170,11 +163,7 @@ impl Runnable for BagFrictionArgs {
     fn run(self) -> CliResult {
         let a = &self.lab;
         let out = a.out("bag_friction")?;
-        let mut cfg = match a.preset {
-            Preset::Paper => FrictionConfig::paper(),
-            Preset::Quick => FrictionConfig::quick(),
-        };
-        cfg.engine = a.engine;
+        let cfg = BagFriction::preset(a.preset, a.engine);
         let mut ctx = RunContext::default();
         let pictures = a.pictures.options().attach(&mut ctx.observers);
         let r = run_friction(&cfg, &ctx)?;
@@ -305,10 +294,7 @@ impl Runnable for SoilbagArgs {
         let engines = self.engine.list();
         let several = engines.len() > 1;
         for engine in engines {
-            let mut cfg = match self.preset {
-                Preset::Paper => SoilbagConfig::paper(engine),
-                Preset::Quick => SoilbagConfig::quick(engine),
-            };
+            let mut cfg = Soilbag::preset(self.preset, engine).config;
             cfg.confining_kpa = self.confining.clone();
             if let Some(s) = &soil {
                 cfg.soil_phi = SoilPhi::from_biaxial(s);
