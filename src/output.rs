@@ -120,8 +120,9 @@ pub struct Progress {
     start: Instant,
     last: Instant,
     quiet: bool,
-    /// The fraction done when this reporter started (a resumed run).
-    start_fraction: f64,
+    /// The fraction done and the time from which the pace is measured: the start, or for
+    /// a resumed run its first report (`None` until then).
+    baseline: Option<(f64, Instant)>,
     bar: Option<indicatif::ProgressBar>,
 }
 
@@ -141,15 +142,16 @@ impl Progress {
             b.enable_steady_tick(std::time::Duration::from_secs(1));
             b
         });
-        Progress { label, start: now, last: now, quiet, start_fraction: 0.0, bar }
+        Progress { label, start: now, last: now, quiet, baseline: Some((0.0, now)), bar }
     }
 
-    /// Tells that `fraction` was done before this reporter started (a run resumed from a
-    /// checkpoint), so the time left is estimated from this run's own pace.
+    /// Tells that part of the run was done before this reporter started (a run resumed
+    /// from a checkpoint), so the time left is estimated from this run's own pace, measured
+    /// from its first report (whose fraction may be computed otherwise than `fraction`).
     pub fn starting_at(&mut self, fraction: f64) {
-        self.start_fraction = fraction.clamp(0.0, 1.0);
+        self.baseline = None;
         if let Some(b) = &self.bar {
-            b.set_position((self.start_fraction * BAR_STEPS as f64) as u64);
+            b.set_position((fraction.clamp(0.0, 1.0) * BAR_STEPS as f64) as u64);
             b.reset_eta();
         }
     }
@@ -159,6 +161,7 @@ impl Progress {
         if self.quiet {
             return;
         }
+        let (f0, t0) = *self.baseline.get_or_insert((fraction, Instant::now()));
         if let Some(b) = &self.bar {
             if self.last.elapsed().as_secs_f64() >= 0.2 {
                 self.last = Instant::now();
@@ -172,16 +175,19 @@ impl Progress {
         }
         self.last = Instant::now();
         let elapsed = self.start.elapsed().as_secs_f64();
-        let done = fraction - self.start_fraction;
-        let left = if done > 1e-6 { elapsed * (1.0 - fraction) / done } else { f64::NAN };
+        let done = fraction - f0;
+        let left = if done > 1e-6 {
+            format!("about {:.0} s left", t0.elapsed().as_secs_f64() * (1.0 - fraction) / done)
+        } else {
+            "time left not known yet".to_string()
+        };
         let _ = writeln!(
             std::io::stderr().lock(),
-            "[{}] {:5.1}%  {}  elapsed {:.0} s, about {:.0} s left",
+            "[{}] {:5.1}%  {}  elapsed {:.0} s, {left}",
             self.label,
             100.0 * fraction,
             status(),
             elapsed,
-            left
         );
     }
 
