@@ -50,11 +50,11 @@ fn every_bundled_experiment_passes_check() {
     let root = env!("CARGO_MANIFEST_DIR");
     for (name, _) in BUNDLED {
         let file = format!("{root}/experiments/{name}.toml");
-        let o = run(&["check", &file]);
+        let o = run(&["check", "--no-estimate", &file]);
         assert!(o.status.success(), "{file}: {}", stderr(&o));
         assert!(stdout(&o).contains(": ok:"), "{}", stdout(&o));
         // By name, from anywhere.
-        let o = bin().args(["check", name]).current_dir(std::env::temp_dir()).output().unwrap();
+        let o = bin().args(["check", "--no-estimate", name]).current_dir(std::env::temp_dir()).output().unwrap();
         assert!(o.status.success(), "{name}: {}", stderr(&o));
     }
     let o = run(&["list"]);
@@ -231,6 +231,47 @@ porosity = 0.2
 [soil_biaxial.loading]
 record_strain = 0.001
 "#;
+
+#[test]
+fn check_shows_the_resolved_configuration_and_what_each_case_will_cost() {
+    // Every quick experiment: built, timed, and its cases' estimates printed.
+    for (name, _) in BUNDLED.iter().filter(|(n, _)| n.ends_with("_quick")) {
+        let o = run(&["check", name]);
+        let out = stdout(&o);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let test = name.trim_end_matches("_quick");
+        assert!(out.contains(&format!("[{test}")), "{name}: no resolved configuration\n{out}");
+        let cases = out.lines().filter(|l| l.contains(" disks, ") && l.contains(" steps (")).count();
+        assert!(cases >= 1, "{name}: no case estimates\n{out}");
+        assert!(out.contains("particle-steps/s here") && out.contains("in all about"), "{out}");
+    }
+}
+
+#[test]
+fn check_refuses_a_loading_the_time_step_cannot_follow() {
+    // The quick soilbag at 1e6 /s would move its platens by several bag-disk radii per step.
+    let d = scratch("too_fast");
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/experiments/soilbag_quick.toml"))
+        .unwrap()
+        .replace("strain_rate = 1.0", "strain_rate = 1e6");
+    let file = write(&d, "too_fast.toml", &text);
+    let o = run(&["check", "--brief", &file]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("too_fast.toml:"), "{err}");
+    assert!(err.contains("soilbag.loading.strain_rate = 1000000: allowed at most"), "{err}");
+    assert!(err.contains("of the smallest disk radius"), "{err}");
+}
+
+#[test]
+fn check_locates_a_porosity_that_cannot_be_reached_before_anything_runs() {
+    let d = scratch("porosity_check");
+    let file = write(&d, "dense.toml", &SMALL_BIAXIAL.replace("porosity = 0.2", "porosity = 0.12"));
+    let o = run(&["check", "--brief", &file]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("dense.toml:13:") && err.contains("could not reach porosity 0.12"), "{err}");
+}
 
 #[test]
 fn a_porosity_that_cannot_be_reached_is_located() {

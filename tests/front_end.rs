@@ -244,6 +244,12 @@ fn the_main_job_killed_and_resumed_ends_as_an_uninterrupted_one() {
     let o = Command::new(env!("CARGO_BIN_EXE_soilbag")).args(args(&whole)).output().unwrap();
     assert!(o.status.success(), "{}", text(&o).1);
     assert!(!whole.join("reference/checkpoints").exists(), "a finished run keeps no checkpoints");
+    // Before it starts, it says what it will do and how long that should take.
+    let err = text(&o).1;
+    for want in ["what it will do", "soilbag 50 kPa: ", "soilbag without its bag 50 kPa: ", " steps (", "in all about"]
+    {
+        assert!(err.contains(want), "no {want:?} in\n{err}");
+    }
     let mut child = Command::new(env!("CARGO_BIN_EXE_soilbag"))
         .args(args(&cut))
         .args(["--checkpoint-seconds", "0"])

@@ -18,6 +18,7 @@ use serde::Serialize;
 use super::options::{parse_count, Engines};
 use super::{CliError, CliResult, Runnable};
 use crate::engine::Engine;
+use crate::lab::plan::{peak_memory_mb, reset_peak_memory};
 use crate::lab::soil_biaxial::Loading;
 use crate::lab::soilbag::{build_soilbag, SoilbagConfig};
 use crate::lab::specimen::{pack, SpecimenConfig};
@@ -86,19 +87,6 @@ pub struct BenchLine {
     /// The wall stresses at the end (kPa), for a packing.
     #[serde(skip_serializing_if = "BTreeMap::is_empty")]
     pub wall_stress_kpa: BTreeMap<String, f64>,
-}
-
-/// Peak resident memory of this process (MB), from /proc.
-fn peak_rss_mb() -> Option<f64> {
-    let s = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
-    line.split_whitespace().nth(1)?.parse::<f64>().ok().map(|kb| kb / 1024.0)
-}
-
-/// Resets the peak resident memory to the current one (Linux `clear_refs` 5), so that each
-/// scene's peak is its own.
-fn reset_peak_rss() {
-    let _ = std::fs::write("/proc/self/clear_refs", "5");
 }
 
 /// The packing scene of `--packing`.
@@ -247,7 +235,7 @@ impl Runnable for BenchArgs {
                 (None, None) => unreachable!("a scene or a packing"),
             };
             for &kind in &engines {
-                reset_peak_rss();
+                reset_peak_memory();
                 let k = if kind == EngineKind::Reference { self.threads } else { 1 };
                 let mut e = build_engine(kind, &model, k)?;
                 e.run(100)?;
@@ -268,7 +256,7 @@ impl Runnable for BenchArgs {
                     particle_steps_per_s: n as f64 * self.steps as f64 / secs,
                     us_per_step: secs / self.steps as f64 * 1e6,
                     contacts_per_particle: (w.contacts.len() + w.wall_contacts.len()) as f64 / n.max(1) as f64,
-                    peak_rss_mb: peak_rss_mb(),
+                    peak_rss_mb: peak_memory_mb(),
                     wall_stress_kpa: if self.packing.is_some() {
                         (0..w.walls.len()).map(|k| (w.walls[k].name.clone(), w.wall_stress(k) / 1e3)).collect()
                     } else {

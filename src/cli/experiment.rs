@@ -25,12 +25,22 @@ impl Runnable for ListArgs {
     }
 }
 
-/// Check experiment files without running them: every key, value and sweep.
+/// Check experiment files without running them: every key, value and sweep; then, for
+/// every run, the configuration it resolves to and, per case, the scene built as the run
+/// would build it (disks, bonds, time step), the steps it is expected to take and the time
+/// that takes here (from a short timed run of that scene), refusing loadings the time step
+/// cannot follow.
 #[derive(Debug, Parser)]
 pub struct CheckArgs {
     /// TOML files or names of bundled experiments.
     #[arg(required = true, value_name = "EXPERIMENT")]
     pub experiments: Vec<String>,
+    /// Only read and check the files: build nothing, estimate nothing.
+    #[arg(long)]
+    pub no_estimate: bool,
+    /// Do not print the resolved configurations.
+    #[arg(long)]
+    pub brief: bool,
 }
 
 impl Runnable for CheckArgs {
@@ -48,6 +58,18 @@ impl Runnable for CheckArgs {
                         if runs == 1 { "" } else { "s" },
                         exp.default_dir().display()
                     );
+                    if !self.brief {
+                        for p in &exp.points {
+                            print_config(exp.test(), p);
+                        }
+                    }
+                    if self.no_estimate {
+                        continue;
+                    }
+                    if let Err(e) = print_estimates(&exp) {
+                        eprintln!("error: {e}");
+                        failed = Some(CliError { code: e.exit_code() as u8, message: String::new() });
+                    }
                 }
                 Err(e) => {
                     // Every file is checked; the messages come as they are found.
@@ -61,6 +83,44 @@ impl Runnable for CheckArgs {
             Some(e) => Err(e),
         }
     }
+}
+
+/// Prints the configuration `p` resolves to (the preset with the file's keys and the sweep
+/// point's values), as TOML under the test's section: the file's keys, and those it may
+/// leave to the preset.
+fn print_config(test: crate::lab::TestKind, p: &crate::experiment::Point) {
+    use crate::experiment::TestConfig;
+    let value = match &p.config {
+        TestConfig::SoilBiaxial(c) => toml::Value::try_from(c),
+        TestConfig::BagTensile(c) => toml::Value::try_from(c),
+        TestConfig::BagFriction(c) => toml::Value::try_from(c),
+        TestConfig::Soilbag(c, _) => toml::Value::try_from(c),
+    };
+    let head = if p.label.is_empty() { "resolved configuration".to_string() } else { format!("run {}", p.label) };
+    let text = value.and_then(|v| {
+        let mut t = toml::Table::new();
+        t.insert(test.name().to_string(), v);
+        toml::to_string(&t)
+    });
+    match text {
+        Ok(t) => println!("# {head}\n{}", t.trim_end()),
+        Err(e) => println!("# {head}: cannot be shown as TOML ({e})"),
+    }
+}
+
+/// Builds and times every case of `exp`, printing each run's estimate as it comes.
+fn print_estimates(exp: &crate::experiment::Experiment) -> Result<(), crate::experiment::ExperimentError> {
+    use crate::lab::plan::human_duration;
+    println!("estimates (each case built as the run builds it and timed for a few hundred steps here):");
+    let runs = crate::experiment::estimate::estimate_experiment(exp, |r| {
+        let at = if r.label.is_empty() { String::new() } else { format!(" [{}]", r.label) };
+        for c in &r.cases {
+            println!("  {}{at}, {} engine: {}", c.label, r.engine.name(), c.details());
+        }
+    })?;
+    let total: f64 = runs.iter().flat_map(|r| &r.cases).map(|c| c.seconds).sum();
+    println!("  in all about {} of one core (cases run side by side where the file allows)", human_duration(total));
+    Ok(())
 }
 
 /// Run an experiment (a TOML file or a bundled name), or continue an interrupted run from

@@ -222,6 +222,10 @@ pub struct SoilbagArgs {
     /// Wall time between checkpoints (s); 0 checkpoints at every record.
     #[arg(long, value_name = "S", default_value = "300", value_parser = parse_seconds)]
     pub checkpoint_seconds: f64,
+    /// Start at once, without first building each case and timing a few hundred of its
+    /// steps to print what the run will do and how long it should take.
+    #[arg(long)]
+    pub no_estimate: bool,
     /// Pictures while it runs.
     #[command(flatten)]
     pub pictures: PictureArgs,
@@ -319,6 +323,9 @@ impl Runnable for SoilbagArgs {
                 out.display(),
                 if self.resume { " (resumed from its checkpoints)" } else { "" }
             );
+            if !self.no_estimate && !self.resume {
+                print_estimates(&cfg, engine)?;
+            }
             let extra = soil.as_ref().map(|s| (s.phi_deg, "measured"));
             let (bagged, nobag) = run_soilbag_with_contrast(&cfg, &ctx, &out, extra)?;
             pics.finish()?;
@@ -328,6 +335,23 @@ impl Runnable for SoilbagArgs {
         }
         Ok(())
     }
+}
+
+/// Prints what each case of the soilbag run and its contrast will do, and how long it
+/// should take here (see [`crate::lab::plan`]).
+fn print_estimates(cfg: &SoilbagConfig, engine: crate::engine::EngineKind) -> CliResult {
+    use crate::lab::plan::{estimate, human_duration, reset_peak_memory};
+    eprintln!("what it will do (each case built and timed for a few hundred steps here; --no-estimate skips this):");
+    let plan = crate::lab::soilbag::SoilbagPlan { config: cfg.clone(), contrast: true };
+    let mut total = 0.0;
+    reset_peak_memory();
+    for case in Soilbag::plan(&plan)? {
+        let e = estimate(&case, engine)?;
+        eprintln!("  {}: {}", e.label, e.details());
+        total += e.seconds;
+    }
+    eprintln!("  in all about {} on this machine, now", human_duration(total));
+    Ok(())
 }
 
 fn print_soilbag_table(

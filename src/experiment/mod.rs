@@ -19,6 +19,7 @@
 //! ```
 
 pub mod bundled;
+pub mod estimate;
 pub mod guard;
 pub mod run;
 pub mod schema;

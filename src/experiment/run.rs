@@ -190,7 +190,7 @@ fn io_error(exp: &Experiment, path: &Path, e: impl std::fmt::Display) -> Experim
     run_error(exp, None, Error::io(path, e))
 }
 
-fn run_error(exp: &Experiment, point: Option<&Point>, error: Error) -> ExperimentError {
+pub(super) fn run_error(exp: &Experiment, point: Option<&Point>, error: Error) -> ExperimentError {
     // A value the lab test rejects at run time (a porosity it cannot reach, say) is still
     // the file's mistake: locate it.
     if let Some(ie) = locate(&exp.source, exp.test(), &exp.sweep, &error) {

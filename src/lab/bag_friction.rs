@@ -573,6 +573,33 @@ impl crate::lab::LabTest for BagFriction {
         c
     }
 
+    /// Every push: each bag type at each normal force, settled then pushed.
+    fn plan(cfg: &FrictionConfig) -> Result<Vec<crate::lab::plan::CasePlan>> {
+        cfg.validate()?;
+        let mut cases = Vec::new();
+        for &bag in &cfg.bag_types {
+            for &fn_n in &cfg.normal_forces {
+                let setup = friction_model(cfg, bag, fn_n)?;
+                let dt = crate::dynamics::World::new(&setup.model)?.dt();
+                let push = (cfg.push_spacings * bag.distance(cfg.disk_radius) / (cfg.push_speed * dt)).ceil() as u64;
+                let steps = cfg.settle_steps + push;
+                cases.push(crate::lab::plan::CasePlan {
+                    label: format!("bag friction {} Fn = {fn_n} N/m", bag_name(bag)),
+                    model: setup.model,
+                    steps,
+                    max_steps: steps,
+                    steps_note: format!("{} to settle, then the push", cfg.settle_steps),
+                    speeds: vec![crate::lab::plan::WallSpeed {
+                        field: "friction.push_speed",
+                        value: cfg.push_speed,
+                        speed: cfg.push_speed,
+                    }],
+                });
+            }
+        }
+        Ok(cases)
+    }
+
     fn run(cfg: &FrictionConfig, ctx: &RunContext, dir: &Path) -> Result<FrictionSummary> {
         let r = run_friction(cfg, ctx)?;
         write_friction_outputs(&r, dir)?;

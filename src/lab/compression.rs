@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use super::context::RunContext;
 use super::observe::Frame;
+use super::plan::{CasePlan, WallSpeed};
 use super::soil_biaxial::Loading;
 use crate::dynamics::World;
 use crate::engine::{Engine, EngineKind};
@@ -163,6 +164,34 @@ pub trait CompressionTest {
     fn expected_end_strain(&self, _state: &Self::State, _records: &[Self::Record]) -> Option<f64> {
         None
     }
+    /// The strain at which the compression is expected to end, estimated before it starts
+    /// from what was built, with how it was found; `None`: at the schedule's last step.
+    fn planned_end_strain(&self, _built: &Self::Built) -> Option<(f64, String)> {
+        None
+    }
+}
+
+/// What the compression of `test` will do, before it runs (see [`crate::lab::plan`]): the
+/// specimen as built, and the steps from the schedule at the built height (consolidation,
+/// which runs until the walls settle, is not counted).
+pub fn plan_compression<T: CompressionTest>(test: &T, loading: &Loading, label: String) -> Result<CasePlan> {
+    let Specimen { model, walls, built, .. } = test.build()?;
+    let world = World::new(&model)?;
+    let (dt, h0) = (world.dt(), world.wall_span(walls.left));
+    let v = 0.5 * loading.strain_rate * h0;
+    let Schedule { max_steps, .. } = test.schedule(h0, v, dt);
+    let (steps, steps_note) = match test.planned_end_strain(&built) {
+        Some((end, how)) => {
+            let steps = (end / (loading.strain_rate * dt)).ceil() as u64;
+            (steps.min(max_steps), format!("{how}; consolidation not counted"))
+        }
+        None => (max_steps, "to the last strain; consolidation not counted".to_string()),
+    };
+    let speeds = vec![
+        WallSpeed { field: "loading.strain_rate", value: loading.strain_rate, speed: v },
+        WallSpeed { field: "loading.servo_max_speed", value: loading.servo_max_speed, speed: loading.servo_max_speed },
+    ];
+    Ok(CasePlan { label, model, steps, max_steps, steps_note, speeds })
 }
 
 /// How much the expected end of a compression may move before the progress says so.

@@ -8,6 +8,7 @@ pub mod compression;
 pub mod context;
 pub mod kind;
 pub mod observe;
+pub mod plan;
 pub mod soil_biaxial;
 pub mod soilbag;
 pub mod specimen;

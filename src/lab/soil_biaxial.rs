@@ -406,6 +406,20 @@ pub fn run_pressure(
     })
 }
 
+/// What each pressure of `cfg` will do, before it runs (see [`crate::lab::plan`]); packs
+/// the specimen.
+pub fn plan_biaxial(cfg: &BiaxialConfig) -> Result<Vec<crate::lab::plan::CasePlan>> {
+    cfg.validate()?;
+    let specimen = pack(&cfg.specimen)?;
+    cfg.confining_kpa
+        .iter()
+        .map(|&p| {
+            let test = SoilCompression { cfg, specimen: &specimen, sigma_c: p * 1e3 };
+            compression::plan_compression(&test, &cfg.loading, format!("soil biaxial {p} kPa"))
+        })
+        .collect()
+}
+
 /// Runs `f` on every item, in parallel threads when asked; results keep the input order.
 pub fn map_maybe_parallel<T: Sync, R: Send>(items: &[T], parallel: bool, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
     if !parallel || items.len() < 2 {
@@ -591,6 +605,10 @@ impl crate::lab::LabTest for SoilBiaxial {
             crate::lab::Preset::Paper => BiaxialConfig::paper(engine),
             crate::lab::Preset::Quick => BiaxialConfig::quick(engine),
         }
+    }
+
+    fn plan(cfg: &BiaxialConfig) -> Result<Vec<crate::lab::plan::CasePlan>> {
+        plan_biaxial(cfg)
     }
 
     fn run(cfg: &BiaxialConfig, ctx: &RunContext, dir: &Path) -> Result<BiaxialSummary> {

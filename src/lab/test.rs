@@ -11,6 +11,7 @@ use serde::Serialize;
 
 use super::context::RunContext;
 use super::kind::{Preset, TestKind};
+use super::plan::CasePlan;
 use crate::engine::EngineKind;
 use crate::error::{Error, Result};
 
@@ -35,6 +36,10 @@ pub trait LabTest {
     fn campaign(preset: Preset, engine: EngineKind) -> Self::Config {
         Self::preset(preset, engine)
     }
+
+    /// What each case of `cfg` will do, before it runs: its scene as built, its expected
+    /// steps and its wall speeds, for `check` and the estimates printed before a long run.
+    fn plan(cfg: &Self::Config) -> Result<Vec<CasePlan>>;
 
     /// Runs `cfg` and writes its outputs (CSVs, figures, `summary.json`) into `dir`.
     fn run(cfg: &Self::Config, ctx: &RunContext, dir: &Path) -> Result<Self::Summary>;

@@ -54,6 +54,12 @@ pub struct SoilbagModel {
 /// (Steiner's formula for a convex curve, `A - L rb + pi rb²`). The scallops between
 /// neighbouring disks (13 µm deep for the paper's overlapping bag) are not counted.
 pub fn inner_area(pos: &[Vec2], rb: f64) -> f64 {
+    let (area, perimeter) = centre_polygon(pos);
+    area - perimeter * rb + PI * rb * rb
+}
+
+/// The area (m²) and perimeter (m) of the closed polygon through the centres `pos`.
+pub fn centre_polygon(pos: &[Vec2]) -> (f64, f64) {
     let n = pos.len();
     let (mut twice_area, mut perimeter) = (0.0, 0.0);
     for k in 0..n {
@@ -61,7 +67,7 @@ pub fn inner_area(pos: &[Vec2], rb: f64) -> f64 {
         twice_area += a.x * b.y - b.x * a.y;
         perimeter += (b - a).norm();
     }
-    0.5 * twice_area.abs() - perimeter * rb + PI * rb * rb
+    (0.5 * twice_area.abs(), perimeter)
 }
 
 /// Builds the soilbag for confining pressure `sigma2` (Pa). The soil is packed at the soil

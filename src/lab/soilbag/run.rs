@@ -7,14 +7,15 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::build::{build_soilbag, inner_area, SoilbagModel};
+use super::build::{build_soilbag, centre_polygon, inner_area, SoilbagModel};
 use super::figures::write_soilbag_outputs;
 use super::SoilbagConfig;
 use crate::dynamics::World;
 use crate::error::Result;
 use crate::lab::bag::Chain;
-use crate::lab::compression::{compress, CompressionTest, Drive, Point, Schedule, Specimen};
+use crate::lab::compression::{compress, plan_compression, CompressionTest, Drive, Point, Schedule, Specimen};
 use crate::lab::context::RunContext;
+use crate::lab::plan::CasePlan;
 use crate::lab::soil_biaxial::map_maybe_parallel;
 use crate::math::vec2;
 use crate::model::BoxWalls;
@@ -409,6 +410,47 @@ impl CompressionTest for BagCompression<'_> {
         })
     }
 
+    /// The first break where the bag's centre line, its height following the platens and
+    /// the area it encloses kept, has stretched by the bonds' strength over the strip's
+    /// stiffness; then [`SoilbagConfig::post_break_strain`] at most. An upper estimate: it
+    /// leaves out the tension the consolidation leaves and the friction that makes the
+    /// tension uneven (at the paper preset it says 0.45, where the bag broke at 0.35-0.42).
+    fn planned_end_strain(&self, built: &SoilbagModel) -> Option<(f64, String)> {
+        let chain = built.chain?;
+        let pos = &built.model.particles.pos[chain.disks()];
+        let (area, l0) = centre_polygon(pos);
+        let (lo, hi) = pos.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.y), b.max(p.y)));
+        // The centre line's height follows the platens, a disk radius inside each.
+        let (hc, gap) = (hi - lo, hi - lo + 2.0 * self.cfg.bag_disk_radius);
+        let stretch = self.cfg.bond.tensile_strength / chain.analytic_stiffness(&self.cfg.bond);
+        let excess = |e: f64| {
+            let h = hc - e * gap;
+            let l = l0 + 2.0 * ((area / h - area / hc) + (h - hc));
+            l / l0 - 1.0 - stretch
+        };
+        let (mut a, mut b) = (0.0, self.cfg.max_strain);
+        if excess(b) < 0.0 {
+            return None;
+        }
+        for _ in 0..60 {
+            let m = 0.5 * (a + b);
+            if excess(m) < 0.0 {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        Some((
+            b + self.cfg.post_break_strain,
+            format!(
+                "to a first break near strain {b:.2}, where the bag stretched at constant area reaches {:.0}% (its \
+                 strength over its stiffness), then at most {} more",
+                100.0 * stretch,
+                self.cfg.post_break_strain
+            ),
+        ))
+    }
+
     fn status(&self, r: &SoilbagRecord, strain: f64) -> String {
         format!(
             "strain {:.3}, sigma1 = {:.1} kPa, sigma2 = {:.1} kPa, max T = {:.0} N/m",
@@ -484,6 +526,16 @@ pub fn run_soilbag_pressure(
         wall_seconds: clock.elapsed().as_secs_f64(),
         records,
     })
+}
+
+/// What each pressure of `cfg` will do, before it runs (see [`crate::lab::plan`]).
+pub fn plan_soilbag(cfg: &SoilbagConfig) -> Result<Vec<CasePlan>> {
+    cfg.validate()?;
+    let what = if cfg.with_bag { "soilbag" } else { "soilbag without its bag" };
+    cfg.confining_kpa
+        .iter()
+        .map(|&p| plan_compression(&BagCompression { cfg, sigma2: p * 1e3 }, &cfg.loading, format!("{what} {p} kPa")))
+        .collect()
 }
 
 /// The result of a soilbag campaign.

@@ -3,10 +3,12 @@
 
 use std::path::Path;
 
+use super::run::{contrast_of, plan_soilbag};
 use super::{run_soilbag, run_soilbag_with_contrast, write_soilbag_outputs, SoilbagConfig, SoilbagSummary};
 use crate::engine::EngineKind;
 use crate::error::Result;
 use crate::lab::context::RunContext;
+use crate::lab::plan::CasePlan;
 use crate::lab::{LabTest, Preset, TestKind};
 
 /// The pressures of the validation campaign's paper soilbag run (kPa), Fig. 9's points;
@@ -57,6 +59,15 @@ impl LabTest for Soilbag {
         }
         plan.contrast = true;
         plan
+    }
+
+    /// Each pressure, and with the contrast each again without the bag.
+    fn plan(plan: &SoilbagPlan) -> Result<Vec<CasePlan>> {
+        let mut cases = plan_soilbag(&plan.config)?;
+        if plan.contrast && plan.config.with_bag {
+            cases.extend(plan_soilbag(&contrast_of(&plan.config))?);
+        }
+        Ok(cases)
     }
 
     fn run(plan: &SoilbagPlan, ctx: &RunContext, dir: &Path) -> Result<SoilbagSummary> {

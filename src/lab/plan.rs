@@ -1,0 +1,217 @@
+//! What a lab test will do, known before it runs: each case's scene as built, the steps it
+//! is expected to take and the wall speeds it drives, and from these an estimate of its run
+//! time on this machine (a short timed run of the very scene) and a refusal of loadings the
+//! time step cannot follow. `soilbag check` and the long commands print it before they start.
+
+use std::time::Instant;
+
+use crate::engine::EngineKind;
+use crate::error::{Error, Result};
+use crate::experiment::guard::MAX_WALL_STEP_FRACTION;
+use crate::model::Model;
+
+/// Particle-steps timed to measure a scene's rate (after [`WARM_UP_STEPS`] untimed
+/// steps), so that a small scene is timed long enough to mean something.
+pub const TIMED_PARTICLE_STEPS: u64 = 1_000_000;
+
+/// The fewest and the most steps timed.
+pub const TIMED_STEPS: (u64, u64) = (200, 20_000);
+
+/// Steps run before the timing starts (list building, first contacts).
+pub const WARM_UP_STEPS: u64 = 20;
+
+/// A setting that moves a wall, and how fast the wall then moves.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WallSpeed {
+    /// The configuration field (as the lab test's errors name it, e.g. `loading.strain_rate`).
+    pub field: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// The wall speed it gives (m/s), proportional to the value.
+    pub speed: f64,
+}
+
+/// One case of a lab test (a pressure, a sweep point, a bag type and load), before it runs.
+#[derive(Clone, Debug)]
+pub struct CasePlan {
+    /// What the case is, e.g. `soilbag 50 kPa`.
+    pub label: String,
+    /// Its scene as built (before any consolidation or settling).
+    pub model: Model,
+    /// The steps it is expected to take.
+    pub steps: u64,
+    /// The most it may take (it gives up there).
+    pub max_steps: u64,
+    /// How `steps` was found, and what it leaves out.
+    pub steps_note: String,
+    /// The settings that move walls.
+    pub speeds: Vec<WallSpeed>,
+}
+
+/// A [`CasePlan`] measured on this machine.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseEstimate {
+    /// The case.
+    pub label: String,
+    /// Disks.
+    pub disks: usize,
+    /// Bonds.
+    pub bonds: usize,
+    /// Time step (s).
+    pub dt: f64,
+    /// Expected steps.
+    pub steps: u64,
+    /// The most steps it may take.
+    pub max_steps: u64,
+    /// How the steps were found.
+    pub steps_note: String,
+    /// Particle-steps per second of the scene, measured here.
+    pub particle_steps_per_s: f64,
+    /// Expected run time (s): the expected steps at the measured rate.
+    pub seconds: f64,
+    /// Peak resident memory of the process since the caller's last
+    /// [`reset_peak_memory`] (MB), where the system tells: with a reset before planning,
+    /// the building of the scene (a packing) and its stepping.
+    pub peak_memory_mb: Option<f64>,
+}
+
+/// Checks that no wall of `plan` moves more than [`MAX_WALL_STEP_FRACTION`] of the smallest
+/// disk radius per step of `dt`: an error that names the setting, its value and the
+/// largest value that would do.
+pub fn check_wall_speeds(plan: &CasePlan, dt: f64) -> Result<()> {
+    let r_min = plan.model.particles.radius.iter().copied().fold(f64::INFINITY, f64::min);
+    if !r_min.is_finite() {
+        return Ok(());
+    }
+    let limit = MAX_WALL_STEP_FRACTION * r_min / dt;
+    for s in &plan.speeds {
+        if s.speed > limit {
+            return Err(Error::invalid(
+                s.field,
+                s.value,
+                format!(
+                    "at most {:.3e}: it moves a wall {:.3e} m per step (dt = {dt:.3e} s), more than {MAX_WALL_STEP_FRACTION} \
+                     of the smallest disk radius {r_min:.3e} m, so disks could pass through it",
+                    s.value * limit / s.speed,
+                    s.speed * dt
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Builds `plan`'s scene on `engine`, refuses wall speeds it cannot follow, and times
+/// about [`TIMED_PARTICLE_STEPS`] of it for the expected run time.
+pub fn estimate(plan: &CasePlan, engine: EngineKind) -> Result<CaseEstimate> {
+    let mut e = engine.build(&plan.model)?;
+    let dt = e.world().dt();
+    check_wall_speeds(plan, dt)?;
+    let disks = e.world().particles.len();
+    let timed = (TIMED_PARTICLE_STEPS / disks.max(1) as u64).clamp(TIMED_STEPS.0, TIMED_STEPS.1);
+    e.run(WARM_UP_STEPS)?;
+    let clock = Instant::now();
+    e.run(timed)?;
+    let secs = clock.elapsed().as_secs_f64().max(1e-9);
+    let w = e.world();
+    let rate = (disks as f64 * timed as f64) / secs;
+    Ok(CaseEstimate {
+        label: plan.label.clone(),
+        disks,
+        bonds: w.bonds.len(),
+        dt,
+        steps: plan.steps,
+        max_steps: plan.max_steps,
+        steps_note: plan.steps_note.clone(),
+        particle_steps_per_s: rate,
+        seconds: plan.steps as f64 * secs / timed as f64,
+        peak_memory_mb: peak_memory_mb(),
+    })
+}
+
+/// A duration for people: `42 s`, `12 min`, `3.4 h`.
+pub fn human_duration(seconds: f64) -> String {
+    if seconds < 90.0 {
+        format!("{seconds:.0} s")
+    } else if seconds < 5400.0 {
+        format!("{:.0} min", seconds / 60.0)
+    } else {
+        format!("{:.1} h", seconds / 3600.0)
+    }
+}
+
+impl CaseEstimate {
+    /// The estimate as the commands print it, without the case's label.
+    pub fn details(&self) -> String {
+        let memory =
+            self.peak_memory_mb.map_or(String::new(), |m| format!(", peak memory {m:.0} MB (building included)"));
+        format!(
+            "{} disks, {} bonds, dt = {:.3e} s, about {} steps ({}; at most {}), {:.2e} particle-steps/s here: \
+             about {}{memory}",
+            self.disks,
+            self.bonds,
+            self.dt,
+            self.steps,
+            self.steps_note,
+            self.max_steps,
+            self.particle_steps_per_s,
+            human_duration(self.seconds)
+        )
+    }
+}
+
+/// The peak resident memory of this process since the last reset (MB); Linux only.
+pub fn peak_memory_mb() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse::<f64>().ok().map(|kb| kb / 1024.0)
+}
+
+/// Resets the peak resident memory to the current one (Linux `clear_refs` 5), so that each
+/// case's peak is its own.
+pub fn reset_peak_memory() {
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::vec2;
+    use crate::model::{ContactParams, Group, GroupId, PairTable};
+
+    fn plan(speed: f64) -> CasePlan {
+        let mut pairs = PairTable::new(1);
+        pairs.set(GroupId(0), GroupId(0), ContactParams::linear(1e8, 1e8, 0.5));
+        let mut model = Model::new(vec![Group { name: "soil".into(), density: 2000.0 }], pairs);
+        model.add_disk(vec2(0.0, 0.0), 1e-3, GroupId(0));
+        CasePlan {
+            label: "one disk".into(),
+            model,
+            steps: 10,
+            max_steps: 20,
+            steps_note: "test".into(),
+            speeds: vec![WallSpeed { field: "loading.strain_rate", value: 2.0 * speed, speed }],
+        }
+    }
+
+    #[test]
+    fn a_wall_faster_than_a_quarter_radius_per_step_is_refused_with_the_largest_value_that_would_do() {
+        // r = 1 mm, dt = 1e-6 s: at most 250 m/s, i.e. strain_rate = 500.
+        assert!(check_wall_speeds(&plan(240.0), 1e-6).is_ok());
+        match check_wall_speeds(&plan(260.0), 1e-6) {
+            Err(Error::InvalidInput { field, value, allowed }) => {
+                assert_eq!(field, "loading.strain_rate");
+                assert!(value.contains("520"), "{value}");
+                assert!(allowed.starts_with("at most 5.000e2"), "{allowed}");
+            }
+            other => panic!("expected a refusal, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn durations_read_as_people_say_them() {
+        assert_eq!(human_duration(42.0), "42 s");
+        assert_eq!(human_duration(720.0), "12 min");
+        assert_eq!(human_duration(3.4 * 3600.0), "3.4 h");
+    }
+}
