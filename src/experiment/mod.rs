@@ -21,6 +21,7 @@
 pub mod bundled;
 pub mod estimate;
 pub mod guard;
+pub mod keys;
 pub mod run;
 pub mod schema;
 pub mod source;
