@@ -76,3 +76,52 @@ fn biaxial_test_holds_the_confining_stress_dilates_and_fits_a_friction_line() {
     assert!(r.fit_r2 >= 0.95, "R2 = {}", r.fit_r2);
     assert!(r.sin_phi > 0.1 && r.sin_phi < 0.6, "sin phi = {}", r.sin_phi);
 }
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("soilbag_soil_biaxial_{name}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn a_biaxial_test_starts_from_a_packing_file_as_from_its_own_packing() {
+    let d = scratch("packing");
+    let mut cfg = BiaxialConfig::quick(EngineKind::Reference);
+    cfg.confining_kpa = vec![50.0];
+    cfg.final_strain = 0.03;
+    cfg.residual_window = 0.01;
+    let own = run_biaxial(&cfg, &RunContext::quiet(), Some(&d.join("own"))).unwrap();
+    // The run wrote its specimen as packed, every number as it is.
+    let file = d.join("own/packing.csv");
+    let disks = soilbag::packing::read_packing(&file).unwrap();
+    let packed = pack(&cfg.specimen).unwrap().model.particles;
+    assert_eq!(disks.len(), packed.len());
+    for (k, disk) in disks.iter().enumerate() {
+        assert_eq!((disk.x, disk.y, disk.r), (packed.pos[k].x, packed.pos[k].y, packed.radius[k]), "disk {k}");
+    }
+    // The same grains from the file, in walls at their bounding box.
+    cfg.specimen.packing = Some(file.display().to_string());
+    let read = run_biaxial(&cfg, &RunContext::quiet(), Some(&d.join("read"))).unwrap();
+    assert_eq!(read.n_particles, own.n_particles);
+    assert!((read.porosity - own.porosity).abs() < 0.01, "{} against {}", read.porosity, own.porosity);
+    let (a, b) = (own.curves[0].peak_deviator_kpa, read.curves[0].peak_deviator_kpa);
+    assert!((a - b).abs() < 0.1 * a, "peak t {b} kPa from the file against {a} kPa");
+    assert!(read.curves[0].side_stress_error < 0.02);
+}
+
+#[test]
+fn a_packing_with_overlapping_disks_is_refused_naming_their_rows() {
+    let d = scratch("overlap");
+    let file = d.join("overlap.csv");
+    std::fs::write(&file, "id,r,x,y\n1,0.001,0.0,0.0\n2,0.001,0.01,0.0\n3,0.001,0.0119,0.0\n").unwrap();
+    let mut cfg = SpecimenConfig::paper();
+    cfg.packing = Some(file.display().to_string());
+    match pack(&cfg) {
+        Err(Error::InvalidInput { field, allowed, .. }) => {
+            assert_eq!(field, "specimen.packing");
+            assert!(allowed.contains("rows 3 and 4"), "{allowed}");
+        }
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+}

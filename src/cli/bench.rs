@@ -92,7 +92,7 @@ pub struct BenchLine {
 /// The packing scene of `--packing`.
 pub fn packing_scene(path: &Path) -> Result<Model, CliError> {
     let disks = read_packing(path)?;
-    if let Some((i, j, overlap)) = first_overlap(&disks, 1e-3) {
+    if let Some((i, j, overlap)) = first_overlap(&disks, crate::lab::specimen::PACKING_OVERLAP_TOLERANCE) {
         return Err(CliError::input(format!(
             "{}: disks on rows {} and {} overlap by {overlap:.3e} m; a packing should have its disks at most \
              touching (overlaps store energy that throws them apart)",

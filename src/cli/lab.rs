@@ -72,13 +72,19 @@ pub struct SoilBiaxialArgs {
     /// The options of every lab test.
     #[command(flatten)]
     pub lab: LabArgs,
+    /// Start from this packing instead of packing one: a CSV with columns x, y, r (m) found
+    /// by name, other columns ignored (every run writes its own as packing.csv); the box is
+    /// the disks' bounding box.
+    #[arg(long, value_name = "FILE.csv")]
+    pub packing: Option<PathBuf>,
 }
 
 impl Runnable for SoilBiaxialArgs {
     fn run(self) -> CliResult {
         let a = &self.lab;
         let out = &a.out("soil_biaxial")?;
-        let cfg = SoilBiaxial::preset(a.preset, a.engine);
+        let mut cfg = SoilBiaxial::preset(a.preset, a.engine);
+        cfg.specimen.packing = self.packing.as_ref().map(|p| p.display().to_string());
         let mut ctx = RunContext::default();
         let pictures = a.pictures.options().attach(&mut ctx.observers);
         eprintln!(

@@ -94,6 +94,8 @@ pub struct SpecimenSection {
     pub height: Option<f64>,
     pub porosity: Option<f64>,
     pub density: Option<f64>,
+    /// A packing CSV to start from (path relative to the working directory).
+    pub packing: Option<String>,
     pub grading: Option<GradingSection>,
     /// Soil-soil contacts.
     pub soil: Option<ContactSection>,
@@ -232,6 +234,9 @@ impl SpecimenSection {
         set!(s.height, self.height);
         set!(s.porosity, self.porosity);
         set!(s.density, self.density);
+        if let Some(p) = &self.packing {
+            s.packing = Some(p.clone());
+        }
         if let Some(g) = &self.grading {
             g.apply(&mut s.grading);
         }

@@ -438,6 +438,10 @@ pub fn run_biaxial(cfg: &BiaxialConfig, ctx: &RunContext, out_dir: Option<&Path>
     let clock = std::time::Instant::now();
     let specimen: Specimen = pack(&cfg.specimen)?;
     let dir: Option<PathBuf> = out_dir.map(ensure_dir).transpose()?;
+    if let Some(d) = &dir {
+        // The specimen as packed, for another tool or another run's specimen.packing.
+        crate::packing::write_packing(d.join("packing.csv"), &specimen.model)?;
+    }
     let logs: Vec<Option<PathBuf>> =
         cfg.confining_kpa.iter().map(|p| dir.as_ref().map(|d| d.join(format!("biaxial_{p}kpa.csv")))).collect();
     let jobs: Vec<(f64, Option<PathBuf>)> = cfg.confining_kpa.iter().cloned().zip(logs).collect();

@@ -98,6 +98,11 @@ pub struct SpecimenConfig {
     pub wall: ContactParams,
     /// Density of the disks (kg/m^3).
     pub density: f64,
+    /// A packing CSV (columns `x`, `y`, `r` in m, found by name) to start from instead of
+    /// packing: the box is the disks' bounding box, and width, height, porosity, grading
+    /// and seed are not used.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub packing: Option<String>,
 }
 
 impl SpecimenConfig {
@@ -112,6 +117,7 @@ impl SpecimenConfig {
             soil: ContactParams::linear(paper::SOIL_KN, paper::SOIL_KN / paper::KN_OVER_KS, paper::SOIL_MU),
             wall: ContactParams::linear(paper::SOIL_WALL_KN, paper::SOIL_WALL_KN / paper::KN_OVER_KS, 0.0),
             density: paper::DENSITY,
+            packing: None,
         }
     }
 
@@ -191,6 +197,9 @@ pub fn draw_diameters(cfg: &SpecimenConfig, rng: &mut Rng) -> Vec<f64> {
 /// Fails with [`Error::NotReached`] if the porosity can only be had with large overlaps.
 pub fn pack(cfg: &SpecimenConfig) -> Result<Specimen> {
     cfg.validate()?;
+    if let Some(path) = &cfg.packing {
+        return from_packing(cfg, path);
+    }
     let mut rng = Rng::new(cfg.seed);
     let mut diameters = draw_diameters(cfg, &mut rng);
     // Big disks first makes random placement at half size easy.
@@ -275,4 +284,43 @@ pub fn pack(cfg: &SpecimenConfig) -> Result<Specimen> {
     }
     model.particles.omega.iter_mut().for_each(|o| *o = 0.0);
     Ok(Specimen { model, walls, porosity, mean_overlap_ratio, diameters, steps: w.step })
+}
+
+/// Overlap, as a fraction of the smaller radius, that a packing read from a file may have
+/// between two disks. A packing settled under load has some (this project's keep up to
+/// about 0.3%); much more is a file in other units or with disks twice over, and would
+/// start the run with energy that throws the disks apart.
+pub const PACKING_OVERLAP_TOLERANCE: f64 = 0.05;
+
+/// A specimen from the packing file `path`: its disks at rest in four walls at their
+/// bounding box, with `cfg`'s contacts and density.
+pub fn from_packing(cfg: &SpecimenConfig, path: &str) -> Result<Specimen> {
+    let disks = crate::packing::read_packing(path)?;
+    if let Some((i, j, overlap)) = crate::packing::first_overlap(&disks, PACKING_OVERLAP_TOLERANCE) {
+        return Err(Error::invalid(
+            "specimen.packing",
+            path,
+            format!(
+                "a packing whose disks at most touch: those on rows {} and {} overlap by {overlap:.3e} m, more than \
+                 {PACKING_OVERLAP_TOLERANCE} of the smaller radius",
+                i + 2,
+                j + 2
+            ),
+        ));
+    }
+    let (mut lo, mut hi) = (vec2(f64::INFINITY, f64::INFINITY), vec2(f64::NEG_INFINITY, f64::NEG_INFINITY));
+    for d in &disks {
+        lo = vec2(lo.x.min(d.x - d.r), lo.y.min(d.y - d.r));
+        hi = vec2(hi.x.max(d.x + d.r), hi.y.max(d.y + d.r));
+    }
+    let mut model = soil_groups(cfg);
+    for d in &disks {
+        model.add_disk(vec2(d.x, d.y), d.r, SOIL);
+    }
+    let (w, h) = (hi.x - lo.x, hi.y - lo.y);
+    let walls = model.add_box_walls(lo.x, hi.x, lo.y, hi.y, 0.3 * w.max(h), WALL)?;
+    model.settings.local_damping = paper::LOCAL_DAMPING;
+    let porosity = 1.0 - model.particles.area() / (w * h);
+    let diameters = disks.iter().map(|d| 2.0 * d.r).collect();
+    Ok(Specimen { model, walls, porosity, mean_overlap_ratio: 0.0, diameters, steps: 0 })
 }

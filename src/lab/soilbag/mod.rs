@@ -222,6 +222,13 @@ impl SoilbagConfig {
 
     /// Checks the fields.
     pub fn validate(&self) -> Result<()> {
+        if let Some(p) = &self.soil.packing {
+            return Err(Error::invalid(
+                "soil.packing",
+                p,
+                "not set: the soilbag's soil is packed to fill its bag (a packing file can start the soil biaxial test)",
+            ));
+        }
         check_positive("bag_b", self.bag_b)?;
         check_positive("bag_h", self.bag_h)?;
         check_positive("bag_disk_radius", self.bag_disk_radius)?;
