@@ -50,9 +50,20 @@ pub struct ReferenceEngine {
     slots: PairSlots,
     /// The threads of the parallel force loop and integration; `None` for one thread.
     pool: Option<Arc<rayon::ThreadPool>>,
-    /// Whether every disk is free (no prescribed degree of freedom); `None` when unknown,
-    /// i.e. after the disks may have changed.
-    all_free: Option<bool>,
+    /// What the integration takes from the disks that does not change from step to step;
+    /// `None` after the disks may have changed.
+    statics: Option<Statics>,
+}
+
+/// The disks' constants of the integration, kept between steps.
+#[derive(Clone, Debug)]
+struct Statics {
+    /// Whether every disk is free (no prescribed degree of freedom).
+    all_free: bool,
+    /// `1 / mass` of each disk, as Rapier keeps it (so the same bits as dividing each step).
+    inv_mass: Vec<f64>,
+    /// `1 / inertia` of each disk.
+    inv_inertia: Vec<f64>,
 }
 
 impl std::fmt::Debug for ReferenceEngine {
@@ -90,7 +101,7 @@ impl ReferenceEngine {
             list: VerletList { check: SkinCheck::new(skin), ..Default::default() },
             slots: PairSlots::default(),
             pool: None,
-            all_free: None,
+            statics: None,
         }
     }
 
@@ -118,11 +129,16 @@ impl ReferenceEngine {
         let p = &mut w.particles;
         let n = p.len();
         let (pos, vel, omega, rot) = (&mut p.pos[..n], &mut p.vel[..n], &mut p.omega[..n], &mut p.rot[..n]);
-        let (mass, inertia, external) = (&p.mass[..n], &p.inertia[..n], &p.external_force[..n]);
+        let external = &p.external_force[..n];
         let fixity = &p.fixity[..n];
-        // Whether some degree of freedom is prescribed: known until the disks may change.
-        let all_free = *self.all_free.get_or_insert_with(|| fixity.iter().all(Fixity::is_free));
-        let fixity = if all_free { None } else { Some(fixity) };
+        // Known until the disks may change.
+        let statics = self.statics.get_or_insert_with(|| Statics {
+            all_free: fixity.iter().all(Fixity::is_free),
+            inv_mass: p.mass.iter().map(|m| 1.0 / m).collect(),
+            inv_inertia: p.inertia.iter().map(|i| 1.0 / i).collect(),
+        });
+        let (inv_mass, inv_inertia) = (&statics.inv_mass[..n], &statics.inv_inertia[..n]);
+        let fixity = if statics.all_free { None } else { Some(fixity) };
         let (force, torque) = (&mut w.force[..n], &mut w.torque[..n]);
         let domain = w.settings.domain;
         // Empty when the list is missing or stale: a rebuild or recomputation is due anyway.
@@ -132,7 +148,7 @@ impl ReferenceEngine {
             None => integrate_range(
                 (dt, alpha, domain),
                 (pos, vel, omega, rot, force, torque),
-                (mass, inertia, fixity, external),
+                (inv_mass, inv_inertia, fixity, external),
                 ref_pos,
                 self.list.check.max_disp2(),
             ),
@@ -151,7 +167,7 @@ impl ReferenceEngine {
                         let r = c * CHUNK..(c * CHUNK + state.0.len());
                         let ref_pos = if track { &ref_pos[r.clone()] } else { &[] };
                         let fixity = fixity.map(|f| &f[r.clone()]);
-                        let consts = (&mass[r.clone()], &inertia[r.clone()], fixity, &external[r]);
+                        let consts = (&inv_mass[r.clone()], &inv_inertia[r.clone()], fixity, &external[r]);
                         integrate_range((dt, alpha, domain), state, consts, ref_pos, 0.0)
                     })
                     .reduce(|| (self.list.check.max_disp2(), true), |a, b| (a.0.max(b.0), a.1 && b.1))
@@ -172,8 +188,8 @@ impl ReferenceEngine {
 /// velocities, rotations, and forces and torques (damped in place).
 type State<'a> = (&'a mut [Vec2], &'a mut [Vec2], &'a mut [f64], &'a mut [f64], &'a mut [Vec2], &'a mut [f64]);
 
-/// What it reads: masses, inertias, fixities (`None` when every disk is free) and external
-/// forces.
+/// What it reads: inverse masses and inertias, fixities (`None` when every disk is free)
+/// and external forces.
 type Consts<'a> = (&'a [f64], &'a [f64], Option<&'a [Fixity]>, &'a [Vec2]);
 
 /// The integration of [`ReferenceEngine::integrate`] over a range of disks, with the
@@ -233,7 +249,7 @@ fn damp(alpha: f64, f: f64, v: f64) -> f64 {
 fn integrate_loop<const FIXED: bool, const DAMPED: bool, const TRACK: bool>(
     (dt, alpha, (lo, hi)): (f64, f64, (Vec2, Vec2)),
     (pos, vel, omega, rot, force, torque): State<'_>,
-    (mass, inertia, _, external): Consts<'_>,
+    (inv_mass, inv_inertia, _, external): Consts<'_>,
     fixity: &[Fixity],
     ref_pos: &[Vec2],
     mut max_disp2: f64,
@@ -241,7 +257,7 @@ fn integrate_loop<const FIXED: bool, const DAMPED: bool, const TRACK: bool>(
     let n = pos.len();
     let (vel, omega, rot, force, torque) =
         (&mut vel[..n], &mut omega[..n], &mut rot[..n], &mut force[..n], &mut torque[..n]);
-    let (mass, inertia, external) = (&mass[..n], &inertia[..n], &external[..n]);
+    let (inv_mass, inv_inertia, external) = (&inv_mass[..n], &inv_inertia[..n], &external[..n]);
     let ref_pos = if TRACK { &ref_pos[..n] } else { &[] };
     let fixity = if FIXED { &fixity[..n] } else { &[] };
     // The check of `World::check_particle` without branches: `x - x` is zero for a finite
@@ -263,8 +279,7 @@ fn integrate_loop<const FIXED: bool, const DAMPED: bool, const TRACK: bool>(
         let t = if DAMPED && !fix.rotation { damp(alpha, torque[i], w0) } else { torque[i] };
         force[i] = f;
         torque[i] = t;
-        let inv_m = 1.0 / mass[i];
-        let inv_i = 1.0 / inertia[i];
+        let (inv_m, inv_i) = (inv_mass[i], inv_inertia[i]);
         let vx = v0.x + f.x * inv_m * dt;
         let vy = v0.y + f.y * inv_m * dt;
         let w1 = w0 + inv_i * t * dt;
@@ -306,7 +321,7 @@ impl Engine for ReferenceEngine {
         self.list.check.mark_stale();
         // The contact store, the bonds or the disks may change: take the slots anew.
         self.slots.invalidate();
-        self.all_free = None;
+        self.statics = None;
         &mut self.world
     }
 
