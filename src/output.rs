@@ -99,6 +99,12 @@ pub fn write_csv(path: impl AsRef<Path>, columns: &[&str], rows: &[Vec<f64>]) ->
     Ok(())
 }
 
+/// Writes `v` as `format!("{v:e}")` does (the form of every number the CSV logs hold),
+/// for a serde row's float fields.
+pub fn exponent_form<S: serde::Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.collect_str(&format_args!("{v:e}"))
+}
+
 /// Seconds between progress lines when stderr is not a terminal (a log file): sparse, so
 /// that a run of hours writes a page, not thousands of lines.
 pub const PLAIN_PROGRESS_SECONDS: f64 = 60.0;

@@ -160,6 +160,12 @@ impl FrictionConfig {
 /// One recorded point of a push.
 #[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FrictionPoint {
+    /// Push step (0 at the first step of the push).
+    #[serde(default)]
+    pub step: u64,
+    /// Time since the push started (s).
+    #[serde(default)]
+    pub time_s: f64,
     /// Pusher travel since the push started (m).
     pub travel: f64,
     /// Force on the pusher (N/m).
@@ -351,7 +357,14 @@ pub fn run_friction_case(cfg: &FrictionConfig, ctx: &RunContext, bag: BagSpacing
         }
         if k % every == 0 || k + 1 == push_steps {
             let c = mean(w);
-            curve.push(FrictionPoint { travel, fs, upper_dx: c.x - c0.x, upper_dy: c.y - c0.y });
+            curve.push(FrictionPoint {
+                step: k,
+                time_s: k as f64 * dt,
+                travel,
+                fs,
+                upper_dx: c.x - c0.x,
+                upper_dy: c.y - c0.y,
+            });
             ctx.observers.observe(&Frame {
                 test: "bag_friction",
                 case: &case,
@@ -655,12 +668,14 @@ pub fn write_friction_outputs(r: &FrictionResult, dir: impl AsRef<Path>) -> Resu
     )?;
     write_rows(
         &dir.join("friction_curves.csv"),
-        &["bag_type", "fn_n_per_m", "travel_m", "fs_n_per_m", "upper_dx_m", "upper_dy_m"],
+        &["bag_type", "fn_n_per_m", "step", "time_s", "travel_m", "fs_n_per_m", "upper_dx_m", "upper_dy_m"],
         r.runs.iter().flat_map(|x| {
             x.curve.iter().map(move |q| {
                 vec![
                     bag_name(x.bag).to_string(),
                     format!("{:e}", x.fn_n),
+                    q.step.to_string(),
+                    format!("{:e}", q.time_s),
                     format!("{:e}", q.travel),
                     format!("{:e}", q.fs),
                     format!("{:e}", q.upper_dx),

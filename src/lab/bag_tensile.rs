@@ -23,7 +23,7 @@ use crate::lab::context::RunContext;
 use crate::lab::observe::Frame;
 use crate::math::vec2;
 use crate::model::{BondParams, ContactParams, Fixity, Group, GroupId, Model, PairTable};
-use crate::output::{ensure_dir, fit_line, write_csv, write_json, Progress};
+use crate::output::{ensure_dir, fit_line, write_json, Progress};
 use crate::paper;
 use crate::plot::LinePlot;
 
@@ -103,6 +103,12 @@ impl TensileConfig {
 /// One recorded point of the tensile curve.
 #[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TensilePoint {
+    /// Step since the pull started.
+    #[serde(default)]
+    pub step: u64,
+    /// Time since the pull started (s).
+    #[serde(default)]
+    pub time_s: f64,
     /// Elongation over the initial length between the pulled disks.
     pub strain: f64,
     /// Tension from the reactions on the pulled end disks (N/m).
@@ -234,7 +240,7 @@ pub fn run_tensile(cfg: &TensileConfig, ctx: &RunContext) -> Result<TensileResul
         let broken = !w.bonds.breaks.is_empty();
         let intact = w.bonds.len() - w.bonds.breaks.len();
         let bond_tension = (0..w.bonds.len()).map(|b| w.bonds.tension(b)).sum::<f64>() / intact.max(1) as f64;
-        let point = TensilePoint { strain, tension, bond_tension };
+        let point = TensilePoint { step: steps, time_s: steps as f64 * dt, strain, tension, bond_tension };
         if !broken {
             strength = strength.max(tension);
             let ends: Vec<f64> = [left_bond, right_bond].iter().flatten().map(|&b| w.bonds.tension(b)).collect();
@@ -451,12 +457,34 @@ impl crate::lab::LabTest for BagTensile {
     }
 }
 
+/// One row of `tensile.csv`.
+#[derive(Copy, Clone, Debug, Default, Serialize)]
+struct TensileRow {
+    step: u64,
+    #[serde(serialize_with = "crate::output::exponent_form")]
+    time_s: f64,
+    #[serde(serialize_with = "crate::output::exponent_form")]
+    strain: f64,
+    #[serde(serialize_with = "crate::output::exponent_form")]
+    tension_n_per_m: f64,
+    #[serde(serialize_with = "crate::output::exponent_form")]
+    mean_bond_tension_n_per_m: f64,
+}
+
 /// Writes `tensile.csv`, `tensile.png` (T vs strain with the strength dashed, like the
 /// paper's Fig. 4) and `summary.json` into `dir`.
 pub fn write_tensile_outputs(r: &TensileResult, dir: impl AsRef<Path>) -> Result<()> {
     let dir = ensure_dir(dir)?;
-    let rows: Vec<Vec<f64>> = r.curve.iter().map(|q| vec![q.strain, q.tension, q.bond_tension]).collect();
-    write_csv(dir.join("tensile.csv"), &["strain", "tension_n_per_m", "mean_bond_tension_n_per_m"], &rows)?;
+    let mut csv = crate::output::CsvLog::for_rows::<TensileRow>(dir.join("tensile.csv"))?;
+    for q in &r.curve {
+        csv.serialize(&TensileRow {
+            step: q.step,
+            time_s: q.time_s,
+            strain: q.strain,
+            tension_n_per_m: q.tension,
+            mean_bond_tension_n_per_m: q.bond_tension,
+        })?;
+    }
     let xmax = r.curve.iter().map(|q| q.strain).fold(0.0, f64::max);
     let strength = r.config.bond.tensile_strength;
     let png = dir.join("tensile.png");

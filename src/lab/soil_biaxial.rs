@@ -157,6 +157,12 @@ impl BiaxialConfig {
 /// One recorded point of a compression, averaged over the steps since the previous one.
 #[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BiaxialRecord {
+    /// Compression step (0 at the consolidated state).
+    #[serde(default)]
+    pub step: u64,
+    /// Time since the start of compression (s).
+    #[serde(default)]
+    pub time_s: f64,
     /// Axial strain (compression positive).
     pub axial_strain: f64,
     /// Volumetric (area) strain, compression positive: dilation is negative.
@@ -240,26 +246,33 @@ pub struct BiaxialResult {
 /// in the exponent form (`5.0e-3`) the soil test's tables have always had.
 #[derive(Copy, Clone, Debug, Default, PartialEq, Serialize)]
 pub struct BiaxialRow {
+    /// Compression step (0 at the consolidated state).
+    pub step: u64,
+    /// Time since the start of compression (s).
+    #[serde(serialize_with = "crate::output::exponent_form")]
+    pub time_s: f64,
     /// Axial strain.
-    #[serde(serialize_with = "exponent_form")]
+    #[serde(serialize_with = "crate::output::exponent_form")]
     pub axial_strain: f64,
     /// Volumetric strain, compression positive.
-    #[serde(serialize_with = "exponent_form")]
+    #[serde(serialize_with = "crate::output::exponent_form")]
     pub volumetric_strain: f64,
     /// sigma1 (kPa).
-    #[serde(serialize_with = "exponent_form")]
+    #[serde(serialize_with = "crate::output::exponent_form")]
     pub sigma1_kpa: f64,
     /// sigma2 (kPa).
-    #[serde(serialize_with = "exponent_form")]
+    #[serde(serialize_with = "crate::output::exponent_form")]
     pub sigma2_kpa: f64,
     /// `(sigma1 - sigma2) / 2` (kPa).
-    #[serde(serialize_with = "exponent_form")]
+    #[serde(serialize_with = "crate::output::exponent_form")]
     pub deviator_kpa: f64,
 }
 
 impl From<&BiaxialRecord> for BiaxialRow {
     fn from(r: &BiaxialRecord) -> Self {
         BiaxialRow {
+            step: r.step,
+            time_s: r.time_s,
             axial_strain: r.axial_strain,
             volumetric_strain: r.volumetric_strain,
             sigma1_kpa: r.sigma1_kpa,
@@ -267,11 +280,6 @@ impl From<&BiaxialRecord> for BiaxialRow {
             deviator_kpa: r.deviator_kpa(),
         }
     }
-}
-
-/// Writes `v` as `format!("{v:e}")` does.
-fn exponent_form<S: serde::Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
-    s.collect_str(&format_args!("{v:e}"))
 }
 
 /// The soil test's own driver state: what the consolidation left.
@@ -319,6 +327,8 @@ impl CompressionTest for SoilCompression<'_> {
         let consolidated_porosity = 1.0 - w.particles.area() / (h0 * w0);
         // The consolidated state starts the curve.
         let start = BiaxialRecord {
+            step: 0,
+            time_s: 0.0,
             axial_strain: 0.0,
             volumetric_strain: 0.0,
             sigma1_kpa: at.sigma1 / 1e3,
@@ -338,6 +348,8 @@ impl CompressionTest for SoilCompression<'_> {
     fn record(&self, st: &SoilState, w: &World, walls: BoxWalls, at: &Point) -> BiaxialRecord {
         let (h, width) = (w.wall_span(walls.left), w.wall_span(walls.top));
         BiaxialRecord {
+            step: at.step,
+            time_s: at.step as f64 * w.dt(),
             axial_strain: at.strain,
             volumetric_strain: 1.0 - (h * width) / (at.h0 * st.w0),
             sigma1_kpa: at.sigma1 / 1e3,
