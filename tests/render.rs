@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use soilbag::lab::observe::{Frame, Observer};
 use soilbag::render::observers::AnimationObserver;
 use soilbag::render::raster::{distinct_colours, read_png_rgb};
-use soilbag::render::vtk::{read_pvd, read_vtp, VtkSeries};
+use soilbag::render::vtk::{read_pvd, read_vtp, VtkFormat, VtkSeries, BLOCK_SIZE, PARTS};
 use soilbag::render::{colours, save_png, save_svg, Scene, Style};
 use soilbag::{Engine, ReferenceEngine, World};
 
@@ -32,10 +32,13 @@ fn vtk_series_reads_back_with_its_counts_and_values() {
     let dir = temp_dir("vtk");
     let (mut e, w) = loaded_world();
     assert!(!w.contacts.is_empty() && w.bonds.len() > 10);
-    let mut series = VtkSeries::create(&dir, "box").unwrap();
+    let mut series = VtkSeries::create(&dir, "box", VtkFormat::Binary).unwrap();
+    let mut ascii = VtkSeries::create(&dir.join("ascii"), "box", VtkFormat::Ascii).unwrap();
     series.save(&w).unwrap();
+    ascii.save(&w).unwrap();
     e.run(10).unwrap();
     series.save(e.world()).unwrap();
+    ascii.save(e.world()).unwrap();
     assert_eq!(series.len(), 2);
 
     let n = w.particles.len();
@@ -86,6 +89,95 @@ fn vtk_series_reads_back_with_its_counts_and_values() {
     for (_, _, file) in &pvd {
         assert!(dir.join(file).is_file(), "{file}");
     }
+
+    // One collection per part, each listing that part's files at their times.
+    let times = [w.time, e.world().time];
+    assert!(times[1] > times[0]);
+    assert_eq!(series.part_pvds().len(), 4);
+    for (part, name) in PARTS.iter().enumerate() {
+        let path = dir.join(format!("box_{name}.pvd"));
+        assert_eq!(series.part_pvds()[part], path);
+        let expected: Vec<_> = (0..2).map(|k| (times[k], 0, format!("box/{name}_{k:06}.vtp"))).collect();
+        assert_eq!(read_pvd(&path).unwrap(), expected, "{name}");
+        // The ASCII series has the same arrays with the same numbers.
+        for k in 0..2 {
+            let file = format!("box/{name}_{k:06}.vtp");
+            let (b, a) = (read_vtp(&dir.join(&file)).unwrap(), read_vtp(&dir.join("ascii").join(&file)).unwrap());
+            assert_eq!(b, a, "{file}");
+            assert!(a.arrays.len() > 4, "{file}: {} arrays", a.arrays.len());
+        }
+    }
+    let size = |p: PathBuf| fs::metadata(p).unwrap().len();
+    let (b, a) = (size(dir.join("box/disks_000000.vtp")), size(dir.join("ascii/box/disks_000000.vtp")));
+    assert!(3 * b < 2 * a, "binary {b} bytes, ASCII {a} bytes");
+}
+
+/// The `DataArray` named `name` in a `.vtp` text: its opening tag and its body.
+fn data_array<'a>(text: &'a str, name: &str) -> (&'a str, &'a str) {
+    let at = text.find(&format!("Name=\"{name}\"")).unwrap();
+    let open = text[..at].rfind("<DataArray").unwrap();
+    let end = at + text[at..].find('>').unwrap();
+    let close = end + text[end..].find("</DataArray>").unwrap();
+    (&text[open..end], &text[end + 1..close])
+}
+
+/// Decodes a compressed binary array by hand: the base64 header of UInt64 words [blocks,
+/// block size, last block size, compressed sizes...], then the base64 of the zlib blocks.
+fn inflate_array(body: &str) -> (Vec<u64>, Vec<u8>) {
+    use base64::Engine as _;
+    use std::io::Read as _;
+    let b64 = base64::engine::general_purpose::STANDARD;
+    let words = |b: &[u8]| b.chunks_exact(8).map(|w| u64::from_le_bytes(w.try_into().unwrap())).collect::<Vec<_>>();
+    let blocks = words(&b64.decode(&body[..32]).unwrap())[0] as usize;
+    let header_len = (8 * (3 + blocks)).div_ceil(3) * 4;
+    let header = words(&b64.decode(&body[..header_len]).unwrap());
+    let data = b64.decode(&body[header_len..]).unwrap();
+    assert_eq!(header.len(), 3 + blocks);
+    assert_eq!(header[3..].iter().sum::<u64>() as usize, data.len());
+    let mut out = Vec::new();
+    let mut at = 0;
+    for size in &header[3..] {
+        flate2::read::ZlibDecoder::new(&data[at..at + *size as usize]).read_to_end(&mut out).unwrap();
+        at += *size as usize;
+    }
+    (header, out)
+}
+
+#[test]
+fn binary_arrays_are_zlib_blocks_behind_a_base64_header() {
+    let dir = temp_dir("vtk-binary");
+    let (_, w) = loaded_world();
+    let mut series = VtkSeries::create(&dir, "box", VtkFormat::Binary).unwrap();
+    series.save(&w).unwrap();
+    let text = fs::read_to_string(dir.join("box/disks_000000.vtp")).unwrap();
+    let file_tag = &text[text.find("<VTKFile").unwrap()..][..200];
+    assert!(file_tag.contains(r#"compressor="vtkZLibDataCompressor""#) && file_tag.contains(r#"header_type="UInt64""#));
+    assert!(!text.contains(r#"format="ascii""#));
+
+    let (tag, body) = data_array(&text, "radius");
+    assert!(tag.contains(r#"type="Float64""#) && tag.contains(r#"format="binary""#), "{tag}");
+    let n = w.particles.len();
+    let (header, raw) = inflate_array(body);
+    assert_eq!(header[..3], [1, BLOCK_SIZE as u64, 8 * n as u64]);
+    let radius: Vec<f64> = raw.chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().unwrap())).collect();
+    assert_eq!(radius, w.particles.radius);
+
+    let (_, raw) = inflate_array(data_array(&text, "group").1);
+    let group: Vec<i32> = raw.chunks_exact(4).map(|b| i32::from_le_bytes(b.try_into().unwrap())).collect();
+    assert_eq!(group, w.particles.group.iter().map(|g| g.0 as i32).collect::<Vec<_>>());
+
+    let (_, raw) = inflate_array(data_array(&text, "velocity").1);
+    let vel: Vec<f64> = raw.chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().unwrap())).collect();
+    assert_eq!(vel, w.particles.vel.iter().flat_map(|v| [v.x, v.y, 0.0]).collect::<Vec<_>>());
+
+    // Arrays longer than a block are split: full blocks, then the rest.
+    let long: Vec<u8> = (0..3 * BLOCK_SIZE + 100).map(|k| (k * 7 % 251) as u8).collect();
+    let (header, raw) = inflate_array(&soilbag::render::vtk::encode_binary(&long));
+    assert_eq!(header[..3], [4, BLOCK_SIZE as u64, 100]);
+    assert_eq!(raw, long);
+    assert_eq!(soilbag::render::vtk::decode_binary(&soilbag::render::vtk::encode_binary(&long)).unwrap(), long);
+    // An empty array has no block.
+    assert_eq!(inflate_array(&soilbag::render::vtk::encode_binary(&[])).0, [0, BLOCK_SIZE as u64, 0]);
 }
 
 #[test]
@@ -164,7 +256,10 @@ fn picture_options_on_a_lab_test_write_every_output_and_leave_the_physics_alone(
     let argv = ["--vtk", &d("vtk"), "--vtk-every", "20", "--animate", &d("strip.gif"), "--animate-every", "10"];
     let argv = argv.iter().map(|s| s.to_string()).chain(["--snapshots".to_string(), d("stills")]);
     let opts = PictureArgs::try_parse_from(std::iter::once("test".to_string()).chain(argv)).unwrap().options();
-    assert_eq!((opts.vtk_every, opts.animate_every), (20, 10));
+    assert_eq!((opts.vtk_every, opts.animate_every, opts.vtk_format), (20, 10, VtkFormat::Binary));
+    let ascii = PictureArgs::try_parse_from(["test", "--vtk", "x", "--vtk-format", "ascii"]).unwrap();
+    assert_eq!(ascii.options().vtk_format, VtkFormat::Ascii);
+    assert!(PictureArgs::try_parse_from(["test", "--vtk-format", "xml"]).is_err());
 
     let cfg = TensileConfig::quick();
     let plain = run_tensile(&cfg, &RunContext::default()).unwrap();
@@ -179,6 +274,10 @@ fn picture_options_on_a_lab_test_write_every_output_and_leave_the_physics_alone(
     let pvd = read_pvd(&dir.join("vtk/bag_tensile_strip.pvd")).unwrap();
     assert!(records > 40, "{records} records");
     assert_eq!(pvd.len(), 4 * records.div_ceil(20), "{records} records, every 20th saved, 4 parts each");
+    let disks = read_pvd(&dir.join("vtk/bag_tensile_strip_disks.pvd")).unwrap();
+    assert_eq!(disks.len(), records.div_ceil(20));
+    assert!(disks.windows(2).all(|p| p[1].0 > p[0].0), "times increase");
+    assert_eq!(disks.last().unwrap().2, format!("bag_tensile_strip/disks_{:06}.vtp", disks.len() - 1));
     let bonds = read_vtp(&dir.join("vtk/bag_tensile_strip/bonds_000000.vtp")).unwrap();
     assert_eq!(bonds.lines, plain.disks - 1);
     let gif = fs::metadata(dir.join("strip_strip.gif")).unwrap().len();

@@ -8,6 +8,7 @@ use clap::ValueEnum;
 use crate::engine::EngineKind;
 use crate::lab::Preset;
 use crate::render::observers::PictureOptions;
+use crate::render::vtk::VtkFormat;
 
 /// `reference` or `rapier`.
 pub fn parse_engine(s: &str) -> Result<EngineKind, String> {
@@ -68,12 +69,17 @@ impl Engines {
 /// The pictures a lab test can write while it runs.
 #[derive(Clone, Debug, Default, clap::Parser)]
 pub struct PictureArgs {
-    /// Write a VTK series (ParaView) of every case into this folder.
+    /// Write a VTK series (ParaView) of every case into this folder: TEST_CASE/*.vtp,
+    /// TEST_CASE_PART.pvd for each part (disks, bonds, contacts, walls), TEST_CASE.pvd for all.
     #[arg(long, value_name = "DIR", help_heading = "Pictures")]
     pub vtk: Option<PathBuf>,
     /// Save every N-th record point in the VTK series.
     #[arg(long, value_name = "N", default_value = "1", value_parser = parse_count, help_heading = "Pictures")]
     pub vtk_every: usize,
+    /// How the VTK files store their arrays: binary (zlib-compressed, base64; smaller and
+    /// exact) or ascii (numbers as text).
+    #[arg(long, value_name = "FORMAT", default_value = "binary", help_heading = "Pictures")]
+    pub vtk_format: VtkFormat,
     /// Animate every case into a GIF named after this file (FILE_CASE.gif).
     #[arg(long, value_name = "FILE.gif", value_parser = parse_gif, help_heading = "Pictures")]
     pub animate: Option<PathBuf>,
@@ -99,6 +105,7 @@ impl PictureArgs {
         PictureOptions {
             vtk: self.vtk.clone(),
             vtk_every: self.vtk_every,
+            vtk_format: self.vtk_format,
             animate: self.animate.clone(),
             animate_every: self.animate_every,
             snapshots: self.snapshots.clone(),

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 use super::gif::GifWriter;
-use super::vtk::VtkSeries;
+use super::vtk::{VtkFormat, VtkSeries, PARTS};
 use super::{render_rgb, save_png, save_svg, Scene, Style};
 use crate::error::{Error, Result};
 use crate::lab::observe::{Frame, Observer, Observers};
@@ -50,20 +50,21 @@ fn case_name(frame: &Frame<'_>) -> String {
 }
 
 /// Writes every `every`-th record point of each case as a VTK series:
-/// `DIR/TEST_CASE.pvd` and `DIR/TEST_CASE/*.vtp`.
+/// `DIR/TEST_CASE/*.vtp`, `DIR/TEST_CASE_PART.pvd` for each part and `DIR/TEST_CASE.pvd`.
 pub struct VtkObserver {
     dir: PathBuf,
     every: usize,
+    format: VtkFormat,
     cases: PerCase<(usize, VtkSeries)>,
 }
 
 impl VtkObserver {
-    /// Writes into `dir` every `every`-th frame (1 = all).
-    pub fn new(dir: impl Into<PathBuf>, every: usize) -> Self {
-        VtkObserver { dir: dir.into(), every: every.max(1), cases: PerCase::default() }
+    /// Writes into `dir` every `every`-th frame (1 = all), its arrays in `format`.
+    pub fn new(dir: impl Into<PathBuf>, every: usize, format: VtkFormat) -> Self {
+        VtkObserver { dir: dir.into(), every: every.max(1), format, cases: PerCase::default() }
     }
 
-    /// The `.pvd` files written and the number of states in each.
+    /// The `.pvd` files of all parts written and the number of states in each.
     pub fn finish(&self) -> Vec<(PathBuf, usize)> {
         self.cases.drain().into_iter().map(|(_, (_, s))| (s.pvd().to_path_buf(), s.len())).collect()
     }
@@ -72,7 +73,7 @@ impl VtkObserver {
 impl Observer for VtkObserver {
     fn observe(&self, frame: &Frame<'_>) -> Result<()> {
         let name = case_name(frame);
-        let state = self.cases.get(&name, || Ok((0, VtkSeries::create(&self.dir, &name)?)))?;
+        let state = self.cases.get(&name, || Ok((0, VtkSeries::create(&self.dir, &name, self.format)?)))?;
         let mut s = state.lock().unwrap_or_else(|e| e.into_inner());
         if s.0 % self.every == 0 {
             s.1.save(frame.world)?;
@@ -269,6 +270,8 @@ pub struct PictureOptions {
     pub vtk: Option<PathBuf>,
     /// Every how many record points a VTK state is saved.
     pub vtk_every: usize,
+    /// How the VTK files store their arrays.
+    pub vtk_format: VtkFormat,
     /// Base name of the animations.
     pub animate: Option<PathBuf>,
     /// Every how many record points a frame is drawn.
@@ -303,7 +306,7 @@ impl PictureOptions {
     pub fn attach(&self, observers: &mut Observers) -> Pictures {
         let mut p = Pictures::default();
         if let Some(d) = &self.vtk {
-            let o = Arc::new(VtkObserver::new(d, self.vtk_every));
+            let o = Arc::new(VtkObserver::new(d, self.vtk_every, self.vtk_format));
             observers.push(o.clone());
             p.vtk = Some(o);
         }
@@ -327,7 +330,12 @@ impl Pictures {
     pub fn finish(&self) -> Result<()> {
         if let Some(v) = &self.vtk {
             for (pvd, n) in v.finish() {
-                eprintln!("VTK series: {} ({n} states)", pvd.display());
+                let parts = pvd.with_extension("").display().to_string();
+                eprintln!(
+                    "VTK series: {} ({n} states; one part each in {parts}_{{{}}}.pvd)",
+                    pvd.display(),
+                    PARTS.join(",")
+                );
             }
         }
         if let Some(a) = &self.animation {
