@@ -289,3 +289,40 @@ fn picture_options_on_a_lab_test_write_every_output_and_leave_the_physics_alone(
         }
     }
 }
+
+/// `pvpython`, where it is on PATH (Debian's package paraview; `.ci/run` installs it).
+fn pvpython() -> Option<&'static str> {
+    let found = std::process::Command::new("pvpython").arg("--version").output();
+    found.is_ok_and(|o| o.status.success()).then_some("pvpython")
+}
+
+#[test]
+fn paraview_reads_the_binary_series_as_the_ascii_one() {
+    let dir = temp_dir("paraview");
+    let m = soilbag::scenes::biaxial_box(8, 6, 7, 0.05, 1e5, true).unwrap();
+    let mut e = ReferenceEngine::new(&m).unwrap();
+    let mut binary = VtkSeries::create(&dir.join("binary"), "box", VtkFormat::Binary).unwrap();
+    let mut ascii = VtkSeries::create(&dir.join("ascii"), "box", VtkFormat::Ascii).unwrap();
+    // The first state has no contact yet: empty arrays are read too.
+    for steps in [0, 1500, 10, 300] {
+        e.run(steps).unwrap();
+        let mut w = e.world().clone();
+        w.bonds.broken[3] = steps == 300;
+        binary.save(&w).unwrap();
+        ascii.save(&w).unwrap();
+    }
+    let Some(pv) = pvpython() else {
+        println!("SKIP: pvpython not found (apt-get install paraview); the series is in {}", dir.display());
+        return;
+    };
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/check_paraview.py");
+    let out = std::process::Command::new(pv)
+        .args([script, &dir.join("binary/box.pvd").to_string_lossy(), "--against"])
+        .arg(dir.join("ascii/box.pvd"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    println!("{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "pvpython scripts/check_paraview.py failed");
+    assert!(text.contains("PASS") && !text.contains("FAIL") && !text.contains("SKIP"));
+}
