@@ -1,7 +1,51 @@
 //! Axis ranges (checked, automatic, padded), tick labels, and clipping of lines to the
 //! plotting area.
 
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+
+use super::error::{de, DrawResult};
+use super::style::FONT;
 use super::PlotError;
+
+/// The grid, tick labels and axis captions of a plot.
+pub(super) struct Mesh<'a> {
+    /// x-axis caption.
+    pub(super) x_label: &'a str,
+    /// y-axis caption.
+    pub(super) y_label: &'a str,
+    /// Opacity of the major and the minor grid lines.
+    pub(super) grid: (f64, f64),
+    /// About how many tick labels on each axis.
+    pub(super) ticks: usize,
+}
+
+impl Mesh<'_> {
+    /// Draws the mesh on `chart`, whose axes span `ranges`, at size scale `s`.
+    pub(super) fn draw(
+        &self,
+        chart: &mut ChartContext<'_, BitMapBackend<'_>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+        ((x0, x1), (y0, y1)): (AxisRange, AxisRange),
+        s: f64,
+    ) -> DrawResult {
+        let px = |v: f64| (v * s).round().max(1.0) as u32;
+        let (fx, fy) = (tick_formatter(x0, x1), tick_formatter(y0, y1));
+        chart
+            .configure_mesh()
+            .x_desc(self.x_label)
+            .y_desc(self.y_label)
+            .x_label_formatter(&fx)
+            .y_label_formatter(&fy)
+            .label_style((FONT, px(14.0)))
+            .axis_desc_style((FONT, px(16.0)))
+            .bold_line_style(BLACK.mix(self.grid.0))
+            .light_line_style(BLACK.mix(self.grid.1))
+            .x_labels(self.ticks)
+            .y_labels(self.ticks)
+            .draw()
+            .map_err(de)
+    }
+}
 
 /// An axis (or value) range `(lo, hi)` with `lo < hi`.
 pub type AxisRange = (f64, f64);
@@ -21,7 +65,7 @@ pub(super) fn check_range((lo, hi): (f64, f64), axis: &str) -> Result<(f64, f64)
 /// data stay on one side of 0 and 0 is within 30 % of the far end, and no
 /// margin is added beyond a bound that is exactly 0.
 pub(super) fn auto_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (mut lo, mut hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let (mut lo, mut hi) = extent(values);
     if !(lo.is_finite() && hi.is_finite()) {
         return (0.0, 1.0);
     }
@@ -30,12 +74,10 @@ pub(super) fn auto_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     } else if hi <= 0.0 && hi >= 0.3 * lo {
         hi = 0.0;
     }
-    let span = hi - lo;
-    if span <= f64::EPSILON * hi.abs().max(lo.abs()).max(f64::MIN_POSITIVE) {
-        let d = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
-        return (lo - d, hi + d);
+    if let Some(r) = widen_flat(lo, hi) {
+        return r;
     }
-    let pad = 0.05 * span;
+    let pad = 0.05 * (hi - lo);
     let lo = if lo == 0.0 { 0.0 } else { lo - pad };
     let hi = if hi == 0.0 { 0.0 } else { hi + pad };
     (lo, hi)
@@ -43,13 +85,24 @@ pub(super) fn auto_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 
 /// Pads a coordinate range by 5 % (or by a fixed amount when degenerate).
 pub(super) fn pad_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let (lo, hi) = extent(values);
     let span = hi - lo;
-    if span <= f64::EPSILON * hi.abs().max(lo.abs()).max(f64::MIN_POSITIVE) {
+    widen_flat(lo, hi).unwrap_or((lo - 0.05 * span, hi + 0.05 * span))
+}
+
+/// The smallest and largest of `values` (infinities the wrong way round when there are none).
+pub(super) fn extent(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)))
+}
+
+/// A range around `lo..hi` when it is flat (no wider than rounding): 10 % of the value
+/// either side, or 1 around 0; `None` when it has a width of its own.
+pub(super) fn widen_flat(lo: f64, hi: f64) -> Option<AxisRange> {
+    if hi - lo <= f64::EPSILON * hi.abs().max(lo.abs()).max(f64::MIN_POSITIVE) {
         let d = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
-        (lo - d, hi + d)
+        Some((lo - d, hi + d))
     } else {
-        (lo - 0.05 * span, hi + 0.05 * span)
+        None
     }
 }
 

@@ -5,7 +5,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::axes::{auto_range, check_range, clip_polyline, tick_formatter, AxisRange};
+use super::axes::{auto_range, check_range, clip_polyline, AxisRange, Mesh};
 use super::error::{de, DrawResult};
 use super::legend::{draw_legend, draw_marker, LegendEntry, LegendPosition, Marker};
 use super::multi::{render_multi_rgb, save_multi_png};
@@ -192,21 +192,8 @@ impl LinePlot {
             builder.caption(&self.title, (FONT, px(22.0)));
         }
         let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(de)?;
-        let (fx, fy) = (tick_formatter(x0, x1), tick_formatter(y0, y1));
-        chart
-            .configure_mesh()
-            .x_desc(&self.x_label)
-            .y_desc(&self.y_label)
-            .x_label_formatter(&fx)
-            .y_label_formatter(&fy)
-            .label_style((FONT, px(14.0)))
-            .axis_desc_style((FONT, px(16.0)))
-            .bold_line_style(BLACK.mix(0.12))
-            .light_line_style(BLACK.mix(0.04))
-            .x_labels(8)
-            .y_labels(8)
-            .draw()
-            .map_err(de)?;
+        let mesh = Mesh { x_label: &self.x_label, y_label: &self.y_label, grid: (0.12, 0.04), ticks: 8 };
+        mesh.draw(&mut chart, ((x0, x1), (y0, y1)), s)?;
 
         let lw = px(2.0);
         let r = px(4.0) as i32;

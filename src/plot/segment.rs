@@ -5,7 +5,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::axes::{check_range, pad_range, tick_formatter, AxisRange};
+use super::axes::{check_range, extent, pad_range, widen_flat, AxisRange, Mesh};
 use super::canvas::{check_png_path, check_size, relabel, render, write_png, MIN_PANEL};
 use super::colour_bar::draw_colour_bar;
 use super::error::{de, DrawResult};
@@ -102,14 +102,8 @@ impl SegmentPlot {
         let v = match self.value_range {
             Some(r) => check_range(r, "value")?,
             None => {
-                let (lo, hi) =
-                    self.segments.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| (a.min(s.2), b.max(s.2)));
-                if hi - lo <= f64::EPSILON * hi.abs().max(lo.abs()).max(f64::MIN_POSITIVE) {
-                    let d = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
-                    (lo - d, hi + d)
-                } else {
-                    (lo, hi)
-                }
+                let (lo, hi) = extent(self.segments.iter().map(|s| s.2));
+                widen_flat(lo, hi).unwrap_or((lo, hi))
             }
         };
         if !(v.1 - v.0).is_finite() {
@@ -177,21 +171,8 @@ impl SegmentPlot {
             .y_label_area_size(y_area)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(de)?;
-        let (fx, fy) = (tick_formatter(x0, x1), tick_formatter(y0, y1));
-        chart
-            .configure_mesh()
-            .x_desc(&self.x_label)
-            .y_desc(&self.y_label)
-            .x_label_formatter(&fx)
-            .y_label_formatter(&fy)
-            .label_style((FONT, px(14.0)))
-            .axis_desc_style((FONT, px(16.0)))
-            .bold_line_style(BLACK.mix(0.10))
-            .light_line_style(BLACK.mix(0.0))
-            .x_labels(7)
-            .y_labels(7)
-            .draw()
-            .map_err(de)?;
+        let mesh = Mesh { x_label: &self.x_label, y_label: &self.y_label, grid: (0.10, 0.0), ticks: 7 };
+        mesh.draw(&mut chart, ((x0, x1), (y0, y1)), s)?;
 
         let lw = ((f64::from(self.line_width.max(1)) * s).round() as u32).max(1);
         let colour_of = |v: f64| {
