@@ -1,0 +1,63 @@
+//! Running `lmp` on a deck and reading back the CSV files it writes.
+
+use std::path::{Path, PathBuf};
+
+use super::LammpsDeck;
+use crate::error::{Error, Result};
+
+/// A CSV written by the deck (`history.csv`, `final.csv`): its header and rows.
+pub fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
+    let mut rdr = csv::Reader::from_path(path).map_err(|e| Error::io(path, e))?;
+    let header: Vec<String> =
+        rdr.headers().map_err(|e| Error::io(path, e))?.iter().map(|s| s.trim().to_string()).collect();
+    let mut rows = Vec::new();
+    for rec in rdr.records() {
+        let rec = rec.map_err(|e| Error::io(path, e))?;
+        rows.push(rec.iter().map(|v| v.trim().parse::<f64>().unwrap_or(f64::NAN)).collect());
+    }
+    Ok((header, rows))
+}
+
+/// The `lmp` binary on PATH, if any.
+pub fn lmp_on_path() -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path).map(|d| d.join("lmp")).find(|p| p.is_file())
+}
+
+/// Runs `lmp -in in.NAME` in `dir` (under `nice`, and `mpirun -np ranks` for more than one
+/// rank), its screen output into `dir/screen.txt`.
+pub fn run_lmp(dir: &Path, deck: &LammpsDeck, ranks: usize) -> Result<()> {
+    let screen = std::fs::File::create(dir.join("screen.txt")).map_err(|e| Error::io(dir.join("screen.txt"), e))?;
+    let mut cmd = std::process::Command::new("nice");
+    if ranks > 1 {
+        cmd.args(["mpirun", "--oversubscribe", "-np", &ranks.to_string()]);
+        // Open MPI refuses root unless told twice; CI containers run as root.
+        if running_as_root() {
+            cmd.env("OMPI_ALLOW_RUN_AS_ROOT", "1").env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
+        }
+    }
+    cmd.args(["lmp", "-nocite", "-log", "log.lammps", "-in", &deck.input_file()]);
+    cmd.current_dir(dir).stdout(screen.try_clone().map_err(|e| Error::io(dir, e))?).stderr(screen);
+    let status = cmd.status().map_err(|e| Error::io("lmp", e))?;
+    if !status.success() {
+        return Err(Error::invalid("lmp", status, format!("a successful run (see {}/screen.txt)", dir.display())));
+    }
+    Ok(())
+}
+
+/// True when this process runs as root (uid 0, from /proc).
+fn running_as_root() -> bool {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with("Uid:")).map(|l| l.split_whitespace().nth(1) == Some("0")))
+        .unwrap_or(false)
+}
+
+/// The named column of a CSV read by [`read_csv`].
+pub fn column(header: &[String], rows: &[Vec<f64>], name: &str) -> Result<Vec<f64>> {
+    let k = header
+        .iter()
+        .position(|h| h == name)
+        .ok_or_else(|| Error::invalid("column", name, format!("one of {header:?}")))?;
+    Ok(rows.iter().map(|r| r[k]).collect())
+}
