@@ -1,0 +1,36 @@
+//! The soil biaxial test as the campaign and the experiments run it.
+
+use std::path::Path;
+
+use super::figures::write_biaxial_outputs;
+use super::run::run_biaxial;
+use super::summary::BiaxialSummary;
+use super::BiaxialConfig;
+use crate::engine::EngineKind;
+use crate::error::Result;
+use crate::lab::context::RunContext;
+
+/// The soil biaxial test as a [`LabTest`](crate::lab::LabTest).
+pub struct SoilBiaxial;
+
+impl crate::lab::LabTest for SoilBiaxial {
+    const KIND: crate::lab::TestKind = crate::lab::TestKind::SoilBiaxial;
+    const CHECKPOINTED: bool = true;
+    const HEADLINE: &'static [&'static str] =
+        &["confining_kpa", "peak_deviator_kpa", "final_deviator_kpa", "phi_deg", "fit_r2"];
+    type Config = BiaxialConfig;
+    type Summary = BiaxialSummary;
+
+    fn preset(preset: crate::lab::Preset, engine: EngineKind) -> BiaxialConfig {
+        match preset {
+            crate::lab::Preset::Paper => BiaxialConfig::paper(engine),
+            crate::lab::Preset::Quick => BiaxialConfig::quick(engine),
+        }
+    }
+
+    fn run(cfg: &BiaxialConfig, ctx: &RunContext, dir: &Path) -> Result<BiaxialSummary> {
+        let r = run_biaxial(cfg, ctx, Some(dir))?;
+        write_biaxial_outputs(&r, dir)?;
+        Ok(r.summary())
+    }
+}
