@@ -5,19 +5,28 @@
 
 mod bag_friction;
 mod bag_tensile;
+mod checks;
+mod runs;
 mod soil_biaxial;
 mod soilbag;
+mod table;
+
+pub use checks::{Check, Status};
+pub use table::Table;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::{run_dir, utc_now, RunInfo};
 use crate::engine::EngineKind;
 use crate::error::{Error, Result};
-use crate::lab::{LabTest, Preset, TestKind};
+use crate::lab::{Preset, TestKind};
 use crate::output::ensure_dir;
 use crate::paper;
 use crate::plot::{Colour, LinePlot, Series, SeriesStyle};
+use crate::validation::utc_now;
+use checks::{agreement, CHECK_HEADER};
+use runs::{Pair, Run};
+use table::fmt_list;
 
 /// Relative difference between the engines allowed on stresses, strengths and coefficients.
 pub const ENGINE_TOLERANCE: f64 = 0.02;
@@ -33,309 +42,6 @@ const ENGINES: [EngineKind; 2] = [EngineKind::Reference, EngineKind::Rapier];
 
 /// Size of the report's figures but Fig. 10 (pixels).
 const FIGURE_SIZE: (u32, u32) = (900, 600);
-
-/// A CSV file read back as named columns of numbers (text cells become NaN).
-pub struct Table {
-    headers: Vec<String>,
-    rows: Vec<Vec<String>>,
-}
-
-impl Table {
-    /// Reads `path`.
-    pub fn read(path: &Path) -> Result<Table> {
-        let mut r = csv::Reader::from_path(path).map_err(|e| Error::io(path, e))?;
-        let headers = r.headers().map_err(|e| Error::io(path, e))?.iter().map(String::from).collect();
-        let mut rows = Vec::new();
-        for rec in r.records() {
-            rows.push(rec.map_err(|e| Error::io(path, e))?.iter().map(String::from).collect());
-        }
-        Ok(Table { headers, rows })
-    }
-
-    /// The column names.
-    pub fn headers(&self) -> &[String] {
-        &self.headers
-    }
-
-    /// The column at `index` as numbers.
-    pub fn column_at(&self, index: usize) -> Vec<f64> {
-        self.rows.iter().map(|r| r.get(index).and_then(|c| c.parse().ok()).unwrap_or(f64::NAN)).collect()
-    }
-
-    /// The column called `name` as numbers (empty if there is none).
-    pub fn column(&self, name: &str) -> Vec<f64> {
-        match self.headers.iter().position(|h| h == name) {
-            Some(i) => self.column_at(i),
-            None => Vec::new(),
-        }
-    }
-
-    /// The text column called `name`.
-    pub fn text(&self, name: &str) -> Vec<String> {
-        match self.headers.iter().position(|h| h == name) {
-            Some(i) => self.rows.iter().map(|r| r.get(i).cloned().unwrap_or_default()).collect(),
-            None => Vec::new(),
-        }
-    }
-
-    /// Pairs of two columns.
-    pub fn xy(&self, x: &str, y: &str) -> Vec<(f64, f64)> {
-        self.column(x).into_iter().zip(self.column(y)).collect()
-    }
-}
-
-/// One run found in the campaign folder, with its typed summary.
-struct Run<S> {
-    dir: PathBuf,
-    info: RunInfo,
-    summary: S,
-}
-
-impl<S> Run<S> {
-    /// The run of `test` on `engine`, if it has a `run.json`; its summary read by `read`,
-    /// which fails (naming the file and the field) on a summary that lacks a field.
-    fn load(
-        root: &Path,
-        preset: Preset,
-        test: TestKind,
-        engine: EngineKind,
-        read: impl Fn(&Path) -> Result<S>,
-    ) -> Result<Option<Run<S>>> {
-        let dir = run_dir(root, preset, test, engine);
-        let Some(info) = RunInfo::read(&dir) else { return Ok(None) };
-        let summary = read(&dir)?;
-        Ok(Some(Run { dir, info, summary }))
-    }
-
-    fn table(&self, name: &str) -> Option<Table> {
-        Table::read(&self.dir.join(name)).ok()
-    }
-}
-
-/// The runs of one test on both engines.
-struct Pair<S>([Option<Run<S>>; 2]);
-
-impl<S> Pair<S> {
-    /// The runs of test `T`, read by its own [`LabTest::read_summary`].
-    fn load<T: LabTest<Summary = S>>(root: &Path, preset: Preset) -> Result<Pair<S>> {
-        Self::load_with(root, preset, T::KIND, T::read_summary)
-    }
-
-    /// The runs of `test`, their summaries read by `read`.
-    fn load_with(root: &Path, preset: Preset, test: TestKind, read: impl Fn(&Path) -> Result<S>) -> Result<Pair<S>> {
-        let [a, b] = ENGINES;
-        Ok(Pair([Run::load(root, preset, test, a, &read)?, Run::load(root, preset, test, b, &read)?]))
-    }
-
-    fn any(&self) -> bool {
-        self.0.iter().any(|r| r.is_some())
-    }
-
-    fn runs(&self) -> impl Iterator<Item = (EngineKind, &Run<S>)> {
-        ENGINES.into_iter().zip(&self.0).filter_map(|(e, r)| r.as_ref().map(|r| (e, r)))
-    }
-
-    /// The summary of the first engine that ran.
-    fn first(&self) -> Option<&S> {
-        self.runs().next().map(|(_, r)| &r.summary)
-    }
-
-    fn value(&self, f: impl Fn(&Run<S>) -> Option<f64>) -> [Option<f64>; 2] {
-        [self.0[0].as_ref().and_then(&f), self.0[1].as_ref().and_then(&f)]
-    }
-
-    /// The run table's rows of this test.
-    fn info_rows(&self) -> [Option<&RunInfo>; 2] {
-        [self.0[0].as_ref().map(|r| &r.info), self.0[1].as_ref().map(|r| &r.info)]
-    }
-}
-
-/// Pass, fail or not run.
-#[derive(Copy, Clone, Debug, PartialEq, Eq)]
-pub enum Status {
-    /// Every engine that ran meets the tolerance.
-    Pass,
-    /// Some engine misses it.
-    Fail,
-    /// No engine ran the test.
-    NotRun,
-}
-
-impl Status {
-    fn text(self) -> &'static str {
-        match self {
-            Status::Pass => "pass",
-            Status::Fail => "**FAIL**",
-            Status::NotRun => "not run",
-        }
-    }
-}
-
-/// One row of a check table.
-pub struct Check {
-    /// Short id (`S1`, `T2`, ...).
-    pub id: String,
-    /// What is checked.
-    pub what: String,
-    /// The paper's value or the theory.
-    pub expected: String,
-    /// The engines' values.
-    pub values: [Option<f64>; 2],
-    /// The tolerance, in words.
-    pub tolerance: String,
-    /// The outcome.
-    pub status: Status,
-    digits: usize,
-    /// Shown instead of the engine difference computed from `values`.
-    difference: Option<String>,
-}
-
-impl Check {
-    fn new(
-        id: &str,
-        what: impl Into<String>,
-        expected: impl Into<String>,
-        values: [Option<f64>; 2],
-        digits: usize,
-        tolerance: impl Into<String>,
-        pass: impl Fn(f64) -> bool,
-    ) -> Check {
-        let known: Vec<f64> = values.iter().flatten().copied().collect();
-        let status = if known.is_empty() {
-            Status::NotRun
-        } else if known.iter().all(|&v| pass(v)) {
-            Status::Pass
-        } else {
-            Status::Fail
-        };
-        Check {
-            id: id.into(),
-            what: what.into(),
-            expected: expected.into(),
-            values,
-            tolerance: tolerance.into(),
-            status,
-            digits,
-            difference: None,
-        }
-    }
-
-    fn row(&self) -> String {
-        let missing = if self.difference.is_some() { "—" } else { "not run" };
-        let v = |x: Option<f64>| x.map(|x| format!("{x:.*}", self.digits)).unwrap_or_else(|| missing.into());
-        format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} |\n",
-            self.id,
-            self.what,
-            self.expected,
-            v(self.values[0]),
-            v(self.values[1]),
-            self.difference.clone().unwrap_or_else(|| engine_difference(self.values)),
-            self.tolerance,
-            self.status.text()
-        )
-    }
-}
-
-/// Relative difference between the engines' values, in words.
-fn engine_difference(v: [Option<f64>; 2]) -> String {
-    match v {
-        [Some(a), Some(b)] if a == b => "0 (identical)".into(),
-        [Some(a), Some(b)] => format!("{:.2e}", relative_difference(a, b)),
-        _ => "—".into(),
-    }
-}
-
-fn relative_difference(a: f64, b: f64) -> f64 {
-    let scale = a.abs().max(b.abs());
-    if scale == 0.0 {
-        0.0
-    } else {
-        (a - b).abs() / scale
-    }
-}
-
-const CHECK_HEADER: &str =
-    "| id | check | paper / theory | reference | Rapier | engine difference | tolerance | result |\n\
-                            |---|---|---|---|---|---|---|---|\n";
-
-/// The engine-agreement row of a test: the largest relative difference over `quantities`
-/// (each the pair of engine values), and whether the two runs' CSVs are the same bytes.
-fn agreement<S>(id: &str, test: &str, pair: &Pair<S>, quantities: &[[Option<f64>; 2]]) -> (Check, String) {
-    let diffs: Vec<f64> = quantities
-        .iter()
-        .filter_map(|q| match q {
-            [Some(a), Some(b)] => Some(relative_difference(*a, *b)),
-            _ => None,
-        })
-        .collect();
-    let both = pair.0.iter().all(|r| r.is_some()) && !diffs.is_empty();
-    let worst = diffs.iter().copied().fold(0.0, f64::max);
-    let mut c = Check::new(
-        id,
-        format!("{test}: largest engine difference over {} quantities", diffs.len()),
-        "—",
-        [None, None],
-        0,
-        format!("<= {:.0}%", 100.0 * ENGINE_TOLERANCE),
-        |_| true,
-    );
-    c.status = if !both {
-        Status::NotRun
-    } else if worst <= ENGINE_TOLERANCE {
-        Status::Pass
-    } else {
-        Status::Fail
-    };
-    let identical = match (&pair.0[0], &pair.0[1]) {
-        (Some(a), Some(b)) => csv_identical(&a.dir, &b.dir),
-        _ => None,
-    };
-    c.difference = Some(if both { format!("max {worst:.2e}") } else { "—".into() });
-    let note = match identical {
-        Some((n, same, only_one)) => format!(
-            "the CSV files the two runs share ({n}) are {}byte-identical{}",
-            if same { "" } else { "not all " },
-            if only_one > 0 {
-                format!("; {only_one} more are in one run only (not run on the other engine)")
-            } else {
-                String::new()
-            }
-        ),
-        None => String::new(),
-    };
-    (c, note)
-}
-
-/// Compares the CSVs that `a` and `b` (and their subfolders) both have: how many, whether
-/// all are the same bytes, and how many only one of them has.
-fn csv_identical(a: &Path, b: &Path) -> Option<(usize, bool, usize)> {
-    fn walk(dir: &Path, rel: &Path, out: &mut Vec<PathBuf>) {
-        let Ok(entries) = std::fs::read_dir(dir) else { return };
-        let mut entries: Vec<_> = entries.flatten().map(|e| e.path()).collect();
-        entries.sort();
-        for p in entries {
-            let name = rel.join(p.file_name().unwrap_or_default());
-            if p.is_dir() {
-                walk(&p, &name, out);
-            } else if p.extension().is_some_and(|x| x == "csv") {
-                out.push(name);
-            }
-        }
-    }
-    let (mut in_a, mut in_b) = (Vec::new(), Vec::new());
-    walk(a, Path::new(""), &mut in_a);
-    walk(b, Path::new(""), &mut in_b);
-    let shared: Vec<&PathBuf> = in_a.iter().filter(|f| in_b.contains(f)).collect();
-    if shared.is_empty() {
-        return None;
-    }
-    let same = shared.iter().all(|f| match (std::fs::read(a.join(f)), std::fs::read(b.join(f))) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => false,
-    });
-    Some((shared.len(), same, in_a.len() + in_b.len() - 2 * shared.len()))
-}
 
 /// Reference solid, Rapier dashed, in the same colour.
 fn engine_series(engine: EngineKind, label: &str, colour: usize, points: Vec<(f64, f64)>) -> Series {
@@ -390,10 +96,6 @@ impl Sections {
             let _ = writeln!(self.body, "\nEngines: {note}.");
         }
     }
-}
-
-fn fmt_list(v: &[f64], digits: usize) -> String {
-    v.iter().map(|x| format!("{x:.digits$}")).collect::<Vec<_>>().join(" / ")
 }
 
 /// What [`write_report`] wrote.
@@ -532,6 +234,7 @@ pub const FIGURES: [&str; 8] = [
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::validation::{run_dir, RunInfo};
 
     /// Writes a soilbag run of `engine` whose summary has the tensions B3 reads.
     fn fake_soilbag_run(root: &Path, engine: EngineKind, confining: &[f64], tension: &[f64]) {
