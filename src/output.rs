@@ -151,9 +151,10 @@ impl Progress {
         Progress { label, start: now, last: now, quiet, baseline: Some((0.0, now)), bar }
     }
 
-    /// Tells that part of the run was done before this reporter started (a run resumed
-    /// from a checkpoint), so the time left is estimated from this run's own pace, measured
-    /// from its first report (whose fraction may be computed otherwise than `fraction`).
+    /// Tells that the part of the run whose pace counts starts here, at `fraction` (after a
+    /// compression's building and consolidation, or where a resumed run left off): the time
+    /// left is estimated from the pace after its first report (whose fraction may be
+    /// computed otherwise than `fraction`).
     pub fn starting_at(&mut self, fraction: f64) {
         self.baseline = None;
         if let Some(b) = &self.bar {

@@ -250,13 +250,29 @@ pub struct Compressed<T: CompressionTest> {
 pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compressed<T>> {
     let resumed = drive.ctx.checkpoints.load::<DriverState<T::State, T::Record>>(drive.test, &drive.case)?;
     let fresh = resumed.is_none();
+    // Every phase is shown: building and consolidating take a while before the first record.
+    let mut progress = Progress::new(drive.label.clone(), drive.ctx.quiet);
     let (mut e, st) = match resumed {
-        Some((world, st)) => (drive.engine.resume(world), st),
+        Some((world, st)) => {
+            progress.note(&format!("resumed from its checkpoint after {} compression steps", st.k));
+            (drive.engine.resume(world), st)
+        }
         None => {
+            progress.note("building the specimen");
             let Specimen { model, walls, servo, target, built } = test.build()?;
             let mut e = drive.engine.build(&model)?;
+            progress.note(&format!(
+                "consolidating {} disks to {:.1} kPa (dt = {:.3e} s)",
+                e.world().particles.len(),
+                target / 1e3,
+                e.world().dt()
+            ));
             let servos = walls.all().map(|w| (w, servo));
             let consolidation_steps = consolidate(e.as_mut(), drive.loading, target, &servos)?;
+            progress.note(&format!(
+                "consolidated in {consolidation_steps} steps; compressing at {} /s",
+                drive.loading.strain_rate
+            ));
             let w = e.world();
             let h0 = w.wall_span(walls.left);
             let at = Point {
@@ -289,7 +305,8 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
             c.serialize(&test.row(r))?;
         }
     }
-    let mut progress = Progress::new(drive.label.clone(), drive.ctx.quiet);
+    // The pace is measured from the first record on: building and consolidating are not
+    // compression.
     progress.starting_at(done as f64 / max_steps as f64);
     let frame = |world: &World, strain: f64, r: &T::Record| {
         let (sigma1_kpa, sigma2_kpa) = test.stresses_kpa(r);
