@@ -116,7 +116,8 @@ pub enum Commands {
     SoilbagBiaxial(lab::SoilbagArgs),
     /// List the bundled experiment files.
     List(experiment::ListArgs),
-    /// Check experiment files without running them.
+    /// Check experiment files without running them: every key and sweep, the resolved
+    /// configuration, and per case the disks, time step, expected steps and run time here.
     Check(experiment::CheckArgs),
     /// Run an experiment file (or a bundled one), or resume one from its checkpoints.
     Run(experiment::RunArgs),
