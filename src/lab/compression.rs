@@ -197,6 +197,10 @@ pub fn plan_compression<T: CompressionTest>(test: &T, loading: &Loading, label: 
 /// How much the expected end of a compression may move before the progress says so.
 const EXPECTED_END_NOTE_CHANGE: f64 = 0.1;
 
+/// The least axial strain between two notes of the expected end (the fit of a noisy
+/// tension moves it back and forth).
+const EXPECTED_END_NOTE_STRAIN: f64 = 0.02;
+
 /// What a compression runs with, beside the test.
 pub struct Drive<'a> {
     /// Test name, for observers and checkpoints (`soil_biaxial`, `soilbag`).
@@ -323,7 +327,8 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
         frame(e.world(), 0.0, &records[0])?;
     }
     let (mut s1, mut s2, mut n) = (0.0, 0.0, 0u64);
-    let mut announced: Option<f64> = None;
+    // The last expected end announced, and the strain when it was.
+    let mut announced: Option<(f64, f64)> = None;
     for k in done + 1..=max_steps {
         e.step()?;
         let w = e.world();
@@ -346,9 +351,12 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
             test.recorded(&mut state, &rec, k, &mut stop_step);
             let fraction = match test.expected_end_strain(&state, &records) {
                 Some(end) if end > strain => {
-                    if announced.is_none_or(|a: f64| (end - a).abs() > EXPECTED_END_NOTE_CHANGE * a) {
+                    let moved = |(a, at): (f64, f64)| {
+                        (end - a).abs() > EXPECTED_END_NOTE_CHANGE * a && strain - at >= EXPECTED_END_NOTE_STRAIN
+                    };
+                    if announced.is_none_or(moved) {
                         progress.note(&format!("the run is expected to end near strain {end:.3}"));
-                        announced = Some(end);
+                        announced = Some((end, strain));
                     }
                     strain / end
                 }
