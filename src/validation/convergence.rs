@@ -135,6 +135,11 @@ pub fn plan() -> Vec<StudyCase> {
             }
         }
     }
+    // The bagged soilbag at 25 kPa still moved 4.4% from 0.05 to 0.025 /s: one more halving.
+    let mut slow = StudyCase::base("rate", 25.0);
+    slow.strain_rate = 0.0125;
+    slow.specimen = "bagged".into();
+    out.push(slow.named());
     // Damping at 50 kPa: PFC's local 0.7 (the preset), 0.1, and none with contact dashpots.
     out.push(StudyCase::base("damping", 50.0));
     let mut low = StudyCase::base("damping", 50.0);
