@@ -423,23 +423,7 @@ impl CompressionTest for BagCompression<'_> {
         // The centre line's height follows the platens, a disk radius inside each.
         let (hc, gap) = (hi - lo, hi - lo + 2.0 * self.cfg.bag_disk_radius);
         let stretch = self.cfg.bond.tensile_strength / chain.analytic_stiffness(&self.cfg.bond);
-        let excess = |e: f64| {
-            let h = hc - e * gap;
-            let l = l0 + 2.0 * ((area / h - area / hc) + (h - hc));
-            l / l0 - 1.0 - stretch
-        };
-        let (mut a, mut b) = (0.0, self.cfg.max_strain);
-        if excess(b) < 0.0 {
-            return None;
-        }
-        for _ in 0..60 {
-            let m = 0.5 * (a + b);
-            if excess(m) < 0.0 {
-                a = m;
-            } else {
-                b = m;
-            }
-        }
+        let b = stretch_strain(area, l0, hc, gap, stretch, self.cfg.max_strain)?;
         Some((
             b + self.cfg.post_break_strain,
             format!(
@@ -457,6 +441,31 @@ impl CompressionTest for BagCompression<'_> {
             strain, r.sigma1_kpa, r.sigma2_kpa, r.max_tension_n_per_m
         )
     }
+}
+
+/// The axial strain at which a closed line enclosing `area` with length `l0`, `hc` high, has
+/// stretched by `stretch` when its height shrinks by `gap` per unit strain and the area it
+/// encloses is kept, its extra width the area over the height; `None` if not by `max_strain`.
+/// Its length grows by twice the change of width plus height.
+fn stretch_strain(area: f64, l0: f64, hc: f64, gap: f64, stretch: f64, max_strain: f64) -> Option<f64> {
+    let excess = |e: f64| {
+        let h = hc - e * gap;
+        let l = l0 + 2.0 * ((area / h - area / hc) + (h - hc));
+        l / l0 - 1.0 - stretch
+    };
+    let (mut a, mut b) = (0.0, max_strain);
+    if excess(b) < 0.0 {
+        return None;
+    }
+    for _ in 0..60 {
+        let m = 0.5 * (a + b);
+        if excess(m) < 0.0 {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    Some(b)
 }
 
 /// Runs one confining pressure; with `log`, the curve is written there as it goes. With
@@ -597,6 +606,19 @@ mod tests {
 
     fn rec(strain: f64, s1: f64) -> SoilbagRecord {
         SoilbagRecord { axial_strain: strain, sigma1_kpa: s1, sigma2_kpa: 0.5 * s1, ..Default::default() }
+    }
+
+    #[test]
+    fn a_rectangle_at_constant_area_stretches_by_twice_its_change_of_width_and_height() {
+        // 0.2 x 0.1 m, perimeter 0.6 m, its height following the platens (gap = hc): at
+        // strain e, h = 0.1 (1 - e), w = 0.02 / h, so 40% stretch is 0.2/x + 0.1 x = 0.42
+        // with x = 1 - e: x = (0.42 - sqrt(0.42^2 - 0.08)) / 0.2.
+        let e = stretch_strain(0.02, 0.6, 0.1, 0.1, 0.4, 0.9).unwrap();
+        let x = (0.42 - (0.42f64 * 0.42 - 0.08).sqrt()) / 0.2;
+        assert!((e - (1.0 - x)).abs() < 1e-12, "{e} against {}", 1.0 - x);
+        // No stretch needs no strain; one it cannot reach by max_strain gives none.
+        assert!(stretch_strain(0.02, 0.6, 0.1, 0.1, 0.0, 0.9).unwrap() < 1e-12);
+        assert_eq!(stretch_strain(0.02, 0.6, 0.1, 0.1, 0.4, 0.3), None);
     }
 
     #[test]
