@@ -31,6 +31,7 @@ fn fingerprint(w: &World) -> Vec<u64> {
         out.extend([wall.a.x.to_bits(), wall.a.y.to_bits()]);
     }
     out.push(w.bonds.breaks.len() as u64);
+    out.extend(w.bonds.breaks.iter().flat_map(|b| [b.step, b.bond as u64, b.normal_force.to_bits()]));
     out
 }
 
@@ -127,4 +128,38 @@ fn dashpots_are_identical_on_every_thread_count() {
     c.shear_damping = 0.2;
     m.pairs.set(soilbag::scenes::SOIL, soilbag::scenes::SOIL, c);
     check(&m, 400, 50);
+}
+
+#[test]
+fn breaking_chains_are_identical_on_every_thread_count() {
+    // Long bonded chains stretched apart, with a jitter that makes their bonds break at
+    // different steps, some pressed against a wall: the parallel bond and wall loops (over
+    // many chunks) commit in order, so the forces and the break log are the serial ones.
+    use soilbag::model::BondParams;
+    use soilbag::scenes::{add_bonded_chain, soil_model, SOIL, WALL};
+    let mut m = soil_model(1e8, 1e8, 0.3, 2650.0);
+    let weak = BondParams { kn: 1e8, ks: 1e8, tensile_strength: 500.0, shear_strength: 1e3 };
+    let r = 1e-3;
+    for c in 0..4 {
+        add_bonded_chain(&mut m, vec2(0.01, 0.01 + 0.01 * c as f64), vec2(1.0, 0.0), 800, r, SOIL, weak);
+    }
+    let mut jitter = 1u64;
+    for (k, v) in m.particles.vel.iter_mut().enumerate() {
+        jitter = jitter.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        let wobble = (jitter >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+        let x = m.particles.pos[k].x;
+        *v = vec2(20.0 * (x - 0.41) + 0.05 * wobble, 0.3 * wobble);
+    }
+    // The bottom wall touches the lowest chain's disks and pushes them off.
+    m.add_box_walls(0.0, 0.83, 0.01 - 0.99 * r, 0.06, 2e-3, WALL).unwrap();
+    m.walls[0].control = soilbag::model::WallControl::Velocity(vec2(0.0, 0.05));
+    let mut probe = ReferenceEngine::new(&m).unwrap();
+    probe.run(2).unwrap();
+    let contacts = probe.world().wall_contacts.len();
+    assert!(contacts > 300, "{contacts} wall contacts");
+    probe.run(298).unwrap();
+    let w = probe.world();
+    let steps: std::collections::BTreeSet<u64> = w.bonds.breaks.iter().map(|b| b.step).collect();
+    assert!(w.bonds.breaks.len() > 100 && steps.len() > 20, "{} breaks at {} steps", w.bonds.breaks.len(), steps.len());
+    check(&m, 300, 50);
 }
