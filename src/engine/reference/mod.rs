@@ -38,7 +38,7 @@ impl VerletList {
     }
 }
 
-/// Disks per chunk of the parallel loops over disks.
+/// Disks per chunk of the parallel contact loop's plan, at most.
 const CHUNK: usize = 4096;
 
 /// The reference engine.
@@ -153,18 +153,22 @@ impl ReferenceEngine {
                 self.list.check.max_disp2(),
             ),
             Some(pool) => pool.install(|| {
+                // A few chunks per thread, so that none waits long for the last (4096 disks
+                // made three chunks of the paper soilbag, two of them on one of two threads);
+                // each disk is integrated alone, so the cut does not change the result.
+                let chunk = n.div_ceil(4 * pool.current_num_threads()).max(256);
                 (
-                    pos.par_chunks_mut(CHUNK),
-                    vel.par_chunks_mut(CHUNK),
-                    omega.par_chunks_mut(CHUNK),
-                    rot.par_chunks_mut(CHUNK),
-                    force.par_chunks_mut(CHUNK),
-                    torque.par_chunks_mut(CHUNK),
+                    pos.par_chunks_mut(chunk),
+                    vel.par_chunks_mut(chunk),
+                    omega.par_chunks_mut(chunk),
+                    rot.par_chunks_mut(chunk),
+                    force.par_chunks_mut(chunk),
+                    torque.par_chunks_mut(chunk),
                 )
                     .into_par_iter()
                     .enumerate()
                     .map(|(c, state)| {
-                        let r = c * CHUNK..(c * CHUNK + state.0.len());
+                        let r = c * chunk..(c * chunk + state.0.len());
                         let ref_pos = if track { &ref_pos[r.clone()] } else { &[] };
                         let fixity = fixity.map(|f| &f[r.clone()]);
                         let consts = (&inv_mass[r.clone()], &inv_inertia[r.clone()], fixity, &external[r]);
