@@ -4,6 +4,7 @@
 
 use std::path::Path;
 
+use soilbag::lab::soilbag::SoilbagRecord;
 use soilbag::lab::{dispatch, LabTest, TestKind, TestVisitor};
 
 struct RoundTrip<'a>(&'a Path);
@@ -45,5 +46,32 @@ fn a_missing_field_is_an_error_naming_the_file_and_the_field() {
     std::fs::write(dir.join("summary.json"), v.to_string()).unwrap();
     let err = soilbag::lab::bag_tensile::BagTensile::read_summary(&dir).unwrap_err().to_string();
     assert!(err.contains("summary.json") && err.contains("strength_n_per_m"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn files_written_before_the_names_were_unified_still_read() {
+    // `dt` became `dt_s` (as in the tensile and friction summaries) and the soilbag
+    // records' `broken_bonds` became `bonds_broken`: the old names are read as aliases.
+    let dir = std::env::temp_dir().join(format!("soilbag_summary_old_names_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let committed = Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/paper/soil_biaxial/reference/summary.json");
+    let text = std::fs::read_to_string(committed).unwrap();
+    assert!(text.contains("\"dt_s\": "));
+    std::fs::write(dir.join("summary.json"), text.replace("\"dt_s\": ", "\"dt\": ")).unwrap();
+    let old = soilbag::lab::soil_biaxial::SoilBiaxial::read_summary(&dir).unwrap();
+    let new = serde_json::to_string_pretty(&old).unwrap() + "\n";
+    assert_eq!(new, text);
+    let run = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("validation/studies/soilbag_convergence/runs/bagged_paper_25kpa_rate0.1/soilbag_25kpa.csv");
+    let text = std::fs::read_to_string(run).unwrap();
+    let (header, rows) = text.split_once('\n').unwrap();
+    assert!(header.ends_with(",bonds_broken"), "{header}");
+    let last = |text: &str| -> SoilbagRecord {
+        csv::Reader::from_reader(text.as_bytes()).deserialize().last().unwrap().unwrap()
+    };
+    let old = format!("{}\n{rows}", header.replace(",bonds_broken", ",broken_bonds"));
+    let (a, b) = (last(&text), last(&old));
+    assert!(a.broken_bonds > 0 && a.broken_bonds == b.broken_bonds && a.axial_strain == b.axial_strain);
     let _ = std::fs::remove_dir_all(&dir);
 }

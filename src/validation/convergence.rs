@@ -218,6 +218,7 @@ pub struct StudyRun {
     #[serde(default)]
     pub theory_measured_tension_kpa: f64,
     /// Time step (s).
+    #[serde(rename = "dt_s", alias = "dt")]
     pub dt: f64,
     /// Wall-clock time of the run's last part (s): a run resumed from a checkpoint counts
     /// from the resume.

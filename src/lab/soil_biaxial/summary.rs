@@ -41,6 +41,7 @@ pub struct BiaxialSummary {
     /// Largest side-stress deviation from the target per pressure.
     pub side_stress_error: Vec<f64>,
     /// Time step (s).
+    #[serde(rename = "dt_s", alias = "dt")]
     pub dt: f64,
     /// Wall-clock time of this run (s); a run resumed from a checkpoint counts from the resume.
     pub wall_seconds: f64,

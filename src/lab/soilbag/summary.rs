@@ -99,6 +99,7 @@ pub struct SoilbagSummary {
     /// Soil porosity as built, before the bag's consolidation.
     pub porosity: Vec<f64>,
     /// Time step (s).
+    #[serde(rename = "dt_s", alias = "dt")]
     pub dt: f64,
     /// Density scaling used.
     pub density_scaling: bool,

@@ -272,7 +272,7 @@ mod tests {
         std::fs::write(dir.join("summary.json"), summary.to_string()).unwrap();
         // The curves the figures draw.
         for p in confining {
-            let csv = "axial_strain,sigma1_kpa,sigma2_kpa,deviator_kpa,max_tension_n_per_m,broken_bonds\n\
+            let csv = "axial_strain,sigma1_kpa,sigma2_kpa,deviator_kpa,max_tension_n_per_m,bonds_broken\n\
                        0,50,50,0,0,0\n0.1,90,50,20,400,1\n";
             std::fs::write(dir.join(format!("soilbag_{p}kpa.csv")), csv).unwrap();
             let tension = "position_m,tension_n_per_m_at_strain_0.100\n0,300\n0.01,400\n";
