@@ -4,7 +4,8 @@
 
 use std::path::Path;
 
-use super::run::{SoilbagRecord, SoilbagResult, TensionSnapshot};
+use super::records::{SoilbagRecord, TensionSnapshot};
+use super::run::SoilbagResult;
 use super::summary::{read_soilbag_summary, SoilbagSummary};
 use crate::error::{Error, Result};
 use crate::lab::theory;
