@@ -19,7 +19,6 @@
 use rayon::prelude::*;
 
 use super::World;
-use crate::contact::local_damping;
 use crate::contact::store::{split_key, ContactStore};
 use crate::error::Result;
 use crate::math::{cross, Vec2};
@@ -211,7 +210,7 @@ impl World {
                 pool.install(|| self.disk_contacts_parallel(slots))?;
                 self.wall_contact_forces(wall_pairs)?;
                 if external_and_damping {
-                    pool.install(|| self.external_and_damping_parallel());
+                    self.external_and_damping();
                 }
             }
             _ => {
@@ -456,33 +455,5 @@ impl World {
         });
         self.next_contacts = std::mem::replace(&mut self.contacts, next);
         Ok(())
-    }
-
-    fn external_and_damping_parallel(&mut self) {
-        let alpha = self.settings.local_damping;
-        let p = &self.particles;
-        let chunk = 8192;
-        self.force.par_chunks_mut(chunk).zip(self.torque.par_chunks_mut(chunk)).enumerate().for_each(
-            |(c, (force, torque))| {
-                let i0 = c * chunk;
-                for (k, (fo, to)) in force.iter_mut().zip(torque.iter_mut()).enumerate() {
-                    let i = i0 + k;
-                    let mut f = *fo + p.external_force[i];
-                    let fix = p.fixity[i];
-                    if alpha > 0.0 {
-                        if !fix.x {
-                            f.x = local_damping(alpha, f.x, p.vel[i].x);
-                        }
-                        if !fix.y {
-                            f.y = local_damping(alpha, f.y, p.vel[i].y);
-                        }
-                        if !fix.rotation {
-                            *to = local_damping(alpha, *to, p.omega[i]);
-                        }
-                    }
-                    *fo = f;
-                }
-            },
-        );
     }
 }

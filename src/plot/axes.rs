@@ -153,8 +153,9 @@ pub(super) fn clip_polyline(pts: &[(f64, f64)], (x0, x1): (f64, f64), (y0, y1): 
     runs
 }
 
-/// Liang–Barsky clipping of segment `a`–`b`; `None` when it is fully outside.
-pub(super) fn clip_segment(
+/// Liang–Barsky clipping of segment `a`–`b` to the box `x0..x1`, `y0..y1`; `None` when it
+/// is fully outside. The plots and the pictures' layout clip with it.
+pub(crate) fn clip_segment(
     a: (f64, f64),
     b: (f64, f64),
     (x0, x1): (f64, f64),

@@ -29,6 +29,7 @@ mod multi;
 mod segment;
 mod style;
 
+pub(crate) use axes::clip_segment;
 pub use axes::AxisRange;
 pub use error::PlotError;
 pub use legend::LegendPosition;

@@ -256,23 +256,11 @@ fn colour_bar(out: &mut Vec<Prim>, scale: f64, l: &Layout) {
     out.push(txt(l.width as f32 - 8.0 * s, top + 0.5 * h, "bond tension (N/m)".into(), Anchor::Middle, true));
 }
 
-/// Clips the segment `a`-`b` to the box `(left, top, width, height)` (Liang-Barsky).
+/// Clips the segment `a`-`b` to the box `(left, top, width, height)`, with the plots' clipping.
 fn clip(a: (f32, f32), b: (f32, f32), (x, y, w, h): (f32, f32, f32, f32)) -> Option<((f32, f32), (f32, f32))> {
-    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-    let (mut t0, mut t1) = (0.0f32, 1.0f32);
-    for (p, q) in [(-dx, a.0 - x), (dx, x + w - a.0), (-dy, a.1 - y), (dy, y + h - a.1)] {
-        if p == 0.0 {
-            if q < 0.0 {
-                return None;
-            }
-        } else {
-            let r = q / p;
-            if p < 0.0 {
-                t0 = t0.max(r);
-            } else {
-                t1 = t1.min(r);
-            }
-        }
-    }
-    (t0 <= t1).then_some(((a.0 + t0 * dx, a.1 + t0 * dy), (a.0 + t1 * dx, a.1 + t1 * dy)))
+    let wide = |p: (f32, f32)| (p.0 as f64, p.1 as f64);
+    let (x, y, w, h) = (x as f64, y as f64, w as f64, h as f64);
+    let [a, b] = crate::plot::clip_segment(wide(a), wide(b), (x, x + w), (y, y + h))?;
+    let narrow = |p: (f64, f64)| (p.0 as f32, p.1 as f32);
+    Some((narrow(a), narrow(b)))
 }
