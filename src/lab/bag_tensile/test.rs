@@ -1,0 +1,60 @@
+//! The tensile test as a lab test.
+
+use std::path::Path;
+
+use super::{run_tensile, tensile_model, write_tensile_outputs, TensileConfig, TensileSummary};
+use crate::engine::EngineKind;
+use crate::error::Result;
+use crate::lab::context::RunContext;
+
+/// The bag tensile test as a [`LabTest`](crate::lab::LabTest).
+pub struct BagTensile;
+
+impl crate::lab::LabTest for BagTensile {
+    const KIND: crate::lab::TestKind = crate::lab::TestKind::BagTensile;
+    const CHECKPOINTED: bool = false;
+    const HEADLINE: &'static [&'static str] =
+        &["strength_n_per_m", "stiffness_n_per_m", "strain_at_break", "bonds_broken"];
+    type Config = TensileConfig;
+    type Summary = TensileSummary;
+
+    fn preset(preset: crate::lab::Preset, engine: EngineKind) -> TensileConfig {
+        let mut c = match preset {
+            crate::lab::Preset::Paper => TensileConfig::paper(),
+            crate::lab::Preset::Quick => TensileConfig::quick(),
+        };
+        c.engine = engine;
+        c
+    }
+
+    /// The strip, pulled to the break its stiffness and strength predict, and on to
+    /// `post_break_strain`.
+    fn plan(cfg: &TensileConfig) -> Result<Vec<crate::lab::plan::CasePlan>> {
+        cfg.validate()?;
+        let (model, chain) = tensile_model(cfg)?;
+        let dt = crate::dynamics::World::new(&model)?.dt();
+        let expected_break = cfg.bond.tensile_strength / chain.analytic_stiffness(&cfg.bond);
+        let steps_to = |strain: f64| (strain * chain.length / (2.0 * cfg.pull_speed) / dt).ceil() as u64;
+        Ok(vec![crate::lab::plan::CasePlan {
+            label: "bag tensile strip".into(),
+            model,
+            steps: steps_to(expected_break + cfg.post_break_strain),
+            max_steps: steps_to(3.0 * expected_break) + 10,
+            steps_note: format!(
+                "to the break at strain {expected_break:.3} (strength over stiffness), then {} more",
+                cfg.post_break_strain
+            ),
+            speeds: vec![crate::lab::plan::WallSpeed {
+                field: "tensile.pull_speed",
+                value: cfg.pull_speed,
+                speed: cfg.pull_speed,
+            }],
+        }])
+    }
+
+    fn run(cfg: &TensileConfig, ctx: &RunContext, dir: &Path) -> Result<TensileSummary> {
+        let r = run_tensile(cfg, ctx)?;
+        write_tensile_outputs(&r, dir)?;
+        Ok(r.summary())
+    }
+}
