@@ -277,9 +277,16 @@ fn merged_commits<'a>(parts: impl Iterator<Item = &'a str>) -> String {
     commits.join(" + ")
 }
 
-/// The current commit (short hash) and whether tracked files outside `validation/` have
-/// uncommitted changes (the campaign writes its outputs there, so those are not the code's).
+/// The commit (short hash) and whether tracked files outside `validation/` had uncommitted
+/// changes (the campaign writes its outputs there, so those are not the code's), read once per
+/// process: a run that goes on for hours runs the code it started with, whatever is committed
+/// meanwhile.
 pub(crate) fn git_state() -> (String, bool) {
+    static STATE: std::sync::OnceLock<(String, bool)> = std::sync::OnceLock::new();
+    STATE.get_or_init(read_git_state).clone()
+}
+
+fn read_git_state() -> (String, bool) {
     let run = |args: &[&str]| {
         std::process::Command::new("git")
             .args(args)
