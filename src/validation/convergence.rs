@@ -356,11 +356,8 @@ pub fn write_study_summary(root: &Path, soil_phi: &[SoilPhi]) -> Result<StudySum
     let s = StudySummary { unbagged_strain: CONTRAST_STRAIN, rate_tolerance: RATE_TOLERANCE, runs };
     ensure_dir(root)?;
     write_json(root.join("summary.json"), &s)?;
-    let mut fig = LinePlot::new(
-        "Soilbag convergence: sigma1 at the first break (unbagged: at 0.15 strain) against strain rate",
-        "axial strain rate (1/s)",
-        "sigma1 (kPa)",
-    );
+    let mut fig =
+        LinePlot::new("The soilbag's strength against the loading rate", "axial strain rate (1/s)", "sigma1 (kPa)");
     for specimen in ["bagged", "unbagged"] {
         for p in [25.0, 100.0] {
             let mut pts: Vec<(f64, f64)> = s
@@ -371,12 +368,20 @@ pub fn write_study_summary(root: &Path, soil_phi: &[SoilPhi]) -> Result<StudySum
                 .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             if !pts.is_empty() {
-                fig = fig.line(format!("{specimen}, {p} kPa"), pts);
+                let at = if specimen == "bagged" {
+                    "at the first break".to_string()
+                } else {
+                    format!("at {CONTRAST_STRAIN} strain")
+                };
+                fig = fig.line_markers(format!("{specimen}, {p} kPa, {at}"), pts);
             }
         }
     }
     let path = root.join("fig_rate.png");
-    fig.legend(LegendPosition::UpperLeft)
+    // Headroom above the highest curve (about 200 kPa at 100 kPa), so the legend covers none.
+    let top = s.runs.iter().map(|r| r.sigma1_at_first_break_kpa).fold(0.0, f64::max);
+    fig.y_range(0.0, 1.5 * top)
+        .legend(LegendPosition::UpperLeft)
         .save_png(&path, FIGURE_SIZE.0, FIGURE_SIZE.1)
         .map_err(|e| Error::io(&path, e))?;
     Ok(s)
