@@ -33,7 +33,7 @@ pub enum ExportFormat {
 /// `--run`, runs `lmp` there, which writes history.csv and final.csv.
 #[derive(Debug, Parser)]
 pub struct LammpsArgs {
-    /// The scene: box, bag_tensile, bag_tensile_paper or soilbag_quick.
+    /// The scene: box, bag_tensile, bag_tensile_paper, soilbag_quick or soilbag_paper.
     #[arg(long, default_value = "box", value_parser = parse_scene)]
     pub scene: String,
     /// Output folder [default: out/lammps/SCENE].

@@ -116,7 +116,7 @@ fn window_mean(pts: &[(f64, f64)], x_end: f64, window: f64) -> f64 {
 pub fn soilbag_check(dir: &Path) -> Result<Vec<Check>> {
     use crate::export::scenes::soilbag_scene;
     const WINDOW: f64 = 0.02;
-    let sc = soilbag_scene(crate::EngineKind::Reference)?;
+    let sc = soilbag_scene(&crate::lab::soilbag::SoilbagConfig::quick(crate::EngineKind::Reference), "soilbag_quick")?;
     let deck = export_model(&sc.model, &sc.options, dir)?;
     let mut e = ReferenceEngine::new(&sc.model)?;
     {

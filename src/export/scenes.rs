@@ -11,7 +11,7 @@ use crate::scenes::{dense_box, SOIL, WALL};
 use crate::EngineKind;
 
 /// The names [`scene`] knows.
-pub const SCENES: [&str; 4] = ["box", "bag_tensile", "bag_tensile_paper", "soilbag_quick"];
+pub const SCENES: [&str; 5] = ["box", "bag_tensile", "bag_tensile_paper", "soilbag_quick", "soilbag_paper"];
 
 /// A scene to export: the model and how long to run it.
 #[derive(Clone, Debug)]
@@ -59,12 +59,12 @@ pub fn tensile_scene(cfg: &TensileConfig, name: &str) -> Result<Scene> {
     Ok(Scene { model, options: o })
 }
 
-/// The quick soilbag at 50 kPa, filled and consolidated (tens of seconds), loaded as the
-/// test loads it: ends at the preset's strain rate, sides on its servo (soil stiffness per
-/// span, integral term), no local damping; run to 0.4 axial strain or the first break.
-pub fn soilbag_scene(engine: EngineKind) -> Result<Scene> {
-    let cfg = SoilbagConfig::quick(engine);
-    let built = build_soilbag(&cfg, 50e3)?;
+/// The soilbag of `cfg` at 50 kPa, filled and consolidated (tens of seconds for the quick
+/// preset, minutes for the paper's), loaded as the test loads it: ends at the preset's strain
+/// rate, sides on its servo (soil stiffness per span, integral term), no local damping; run
+/// to 0.4 axial strain or the first break; the deck is called `name`.
+pub fn soilbag_scene(cfg: &SoilbagConfig, name: &str) -> Result<Scene> {
+    let built = build_soilbag(cfg, 50e3)?;
     let mut m = built.model;
     m.settings.local_damping = 0.0;
     let w = built.walls;
@@ -80,7 +80,7 @@ pub fn soilbag_scene(engine: EngineKind) -> Result<Scene> {
     }
     let dt = crate::World::new(&m)?.dt();
     let steps = (0.4 / cfg.loading.strain_rate / dt).ceil() as u64;
-    let mut o = LammpsOptions::new("soilbag_quick", steps, (steps / 400).max(1));
+    let mut o = LammpsOptions::new(name, steps, (steps / 400).max(1));
     o.halt_on_break = true;
     o.columns.push(Column::new("axial_strain", &format!("1-v_w{}_span/{h:e}", w.left)));
     o.columns.push(Column::new("sigma1_kpa", &format!("(v_w{}_stress+v_w{}_stress)/2000", w.top, w.bottom)));
@@ -94,7 +94,8 @@ pub fn scene(name: &str) -> Result<Scene> {
         "box" => box_scene(400, 2000),
         "bag_tensile" => tensile_scene(&TensileConfig::quick(), "bag_tensile"),
         "bag_tensile_paper" => tensile_scene(&TensileConfig::paper(), "bag_tensile_paper"),
-        "soilbag_quick" => soilbag_scene(EngineKind::Reference),
+        "soilbag_quick" => soilbag_scene(&SoilbagConfig::quick(EngineKind::Reference), "soilbag_quick"),
+        "soilbag_paper" => soilbag_scene(&SoilbagConfig::paper(EngineKind::Reference), "soilbag_paper"),
         _ => Err(Error::invalid("scene", name, format!("one of {}", SCENES.join(", ")))),
     }
 }
