@@ -119,16 +119,20 @@ fn plot_soilbag(dir: &Path) -> CliResult {
         Ok(col(t, "axial_strain")?.into_iter().zip(col(t, y)?).take(n).skip(1).collect())
     };
     let on = ours.1.len();
+    let (s1_ours, s1_theirs) = (pts(&ours, "sigma1_kpa", on)?, pts(&theirs, "sigma1_kpa", n)?);
+    let top = s1_ours.iter().chain(&s1_theirs).map(|p| p.1).fold(0.0, f64::max);
     let png = dir.join("soilbag_quick_50kpa.png");
     crate::plot::LinePlot::new(
         "Quick soilbag at 50 kPa to the first break, no damping",
         "axial strain (-)",
         "stress (kPa)",
     )
-    .line("sigma1, reference engine", pts(&ours, "sigma1_kpa", on)?)
-    .line("sigma1, LAMMPS 2021", pts(&theirs, "sigma1_kpa", n)?)
+    .line("sigma1, reference engine", s1_ours)
+    .line("sigma1, LAMMPS 2021", s1_theirs)
     .dashed("sigma2, reference engine", pts(&ours, "sigma2_kpa", on)?)
     .dashed("sigma2, LAMMPS 2021", pts(&theirs, "sigma2_kpa", n)?)
+    // From zero, so that the legend sits below sigma2 and covers no curve.
+    .y_range(0.0, 1.05 * top)
     .legend(crate::plot::LegendPosition::LowerRight)
     .save_png(&png, 900, 600)
     .map_err(|e| CliError::file(format!("{}: {e}", png.display())))?;
