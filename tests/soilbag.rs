@@ -28,7 +28,7 @@ fn the_bag_breaks_at_its_strength_and_makes_the_soil_stronger() {
     // The servo holds the side stress within 2% from the start of compression to the break.
     assert!(c.sigma2_max_deviation < 0.02, "sigma2 off its target by {}", c.sigma2_max_deviation);
     // No bond breaks before the tension reaches the strength.
-    for r in c.records.iter().filter(|r| r.broken_bonds == 0) {
+    for r in c.records.iter().filter(|r| r.bonds_broken == 0) {
         assert!(r.max_tension_n_per_m <= strength, "tension {} before any break", r.max_tension_n_per_m);
     }
     // At breakage the largest tension is the strength (the bond broke in the first step
@@ -50,7 +50,7 @@ fn the_bag_breaks_at_its_strength_and_makes_the_soil_stronger() {
     // sigma1 drops after the break.
     let after = c.records.last().unwrap();
     assert!(
-        after.broken_bonds > 0 && after.sigma1_kpa < 0.95 * c.sigma1_peak_kpa,
+        after.bonds_broken > 0 && after.sigma1_kpa < 0.95 * c.sigma1_peak_kpa,
         "sigma1 {} after, {} at the peak",
         after.sigma1_kpa,
         c.sigma1_peak_kpa

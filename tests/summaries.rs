@@ -72,6 +72,6 @@ fn files_written_before_the_names_were_unified_still_read() {
     };
     let old = format!("{}\n{rows}", header.replace(",bonds_broken", ",broken_bonds"));
     let (a, b) = (last(&text), last(&old));
-    assert!(a.broken_bonds > 0 && a.broken_bonds == b.broken_bonds && a.axial_strain == b.axial_strain);
+    assert!(a.bonds_broken > 0 && a.bonds_broken == b.bonds_broken && a.axial_strain == b.axial_strain);
     let _ = std::fs::remove_dir_all(&dir);
 }

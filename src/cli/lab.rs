@@ -372,7 +372,7 @@ fn print_soilbag_table(
         cfg.preset,
         s.n_soil_particles,
         s.n_bag_particles,
-        s.dt,
+        s.dt_s,
         if s.density_scaling { " (bag density scaled)" } else { "" }
     );
     println!(

@@ -218,8 +218,8 @@ pub struct StudyRun {
     #[serde(default)]
     pub theory_measured_tension_kpa: f64,
     /// Time step (s).
-    #[serde(rename = "dt_s", alias = "dt")]
-    pub dt: f64,
+    #[serde(alias = "dt")]
+    pub dt_s: f64,
     /// Wall-clock time of the run's last part (s): a run resumed from a checkpoint counts
     /// from the resume.
     pub wall_seconds: f64,
@@ -252,7 +252,7 @@ impl StudyRun {
         self.theory_paper_kpa = s.theory_sigma1_at_measured_sigma2_kpa[0];
         self.theory_failure_geometry_kpa = s.theory_failure_geometry_kpa[0];
         self.theory_measured_tension_kpa = s.theory_measured_tension_kpa[0];
-        self.dt = s.dt;
+        self.dt_s = s.dt_s;
         self.wall_seconds = s.wall_seconds;
     }
 }
@@ -318,7 +318,7 @@ pub fn run_case(
         theory_paper_kpa: 0.0,
         theory_failure_geometry_kpa: 0.0,
         theory_measured_tension_kpa: 0.0,
-        dt: 0.0,
+        dt_s: 0.0,
         wall_seconds: 0.0,
         engine: engine.name().into(),
         commit,

@@ -41,8 +41,8 @@ pub struct BiaxialSummary {
     /// Largest side-stress deviation from the target per pressure.
     pub side_stress_error: Vec<f64>,
     /// Time step (s).
-    #[serde(rename = "dt_s", alias = "dt")]
-    pub dt: f64,
+    #[serde(alias = "dt")]
+    pub dt_s: f64,
     /// Wall-clock time of this run (s); a run resumed from a checkpoint counts from the resume.
     pub wall_seconds: f64,
 }
@@ -68,7 +68,7 @@ impl BiaxialResult {
             paper_phi_deg: paper::PHI_DEG,
             inertial_number: c.iter().map(|c| c.inertial_number).collect(),
             side_stress_error: c.iter().map(|c| c.side_stress_error).collect(),
-            dt: self.dt,
+            dt_s: self.dt,
             wall_seconds: self.wall_seconds,
         }
     }

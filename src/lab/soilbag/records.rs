@@ -48,8 +48,8 @@ pub struct SoilbagRecord {
     /// [`World::unbalanced_force_ratio`] at the record.
     pub unbalanced_force_ratio: f64,
     /// Bonds broken so far.
-    #[serde(rename = "bonds_broken", alias = "broken_bonds")]
-    pub broken_bonds: usize,
+    #[serde(alias = "broken_bonds")]
+    pub bonds_broken: usize,
 }
 
 impl SoilbagRecord {

@@ -67,7 +67,7 @@ impl Built {
             porosity: 1.0 - self.soil_area / (b * h),
             mobilised_k: sigma1 / sigma2,
             unbalanced_force_ratio: w.unbalanced_force_ratio(),
-            broken_bonds: w.bonds.breaks.len(),
+            bonds_broken: w.bonds.breaks.len(),
             ..SoilbagRecord::default()
         };
         let Some(chain) = self.chain else { return r };

@@ -99,8 +99,8 @@ pub struct SoilbagSummary {
     /// Soil porosity as built, before the bag's consolidation.
     pub porosity: Vec<f64>,
     /// Time step (s).
-    #[serde(rename = "dt_s", alias = "dt")]
-    pub dt: f64,
+    #[serde(alias = "dt")]
+    pub dt_s: f64,
     /// Density scaling used.
     pub density_scaling: bool,
     /// Inertial number per pressure.
@@ -199,7 +199,7 @@ impl SoilbagResult {
             n_bag_particles: cs.first().map(|x| x.n_bag).unwrap_or(0),
             n_soil_particles: cs.first().map(|x| x.n_soil).unwrap_or(0),
             porosity: each(&|x| x.porosity),
-            dt: cs.first().map(|x| x.dt).unwrap_or(0.0),
+            dt_s: cs.first().map(|x| x.dt).unwrap_or(0.0),
             density_scaling: cs.iter().any(|x| x.density_scaling.is_some()),
             inertial_number: each(&|x| x.inertial_number),
             wall_seconds: self.wall_seconds,

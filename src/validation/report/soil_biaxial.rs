@@ -69,7 +69,7 @@ pub(super) fn section(out: &mut Sections, soil: &Pair<BiaxialSummary>) -> Result
             e.name(),
             s.n_particles,
             s.porosity,
-            s.dt,
+            s.dt_s,
             fmt_list(&s.confining_kpa, 0),
             fmt_list(&s.peak_deviator_kpa, 2),
             fmt_list(&s.final_deviator_kpa, 2),

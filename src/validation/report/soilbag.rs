@@ -174,7 +174,7 @@ pub(super) fn section(out: &mut Sections, bag: &Pair<SoilbagSummary>, soil_phi: 
             e.name(),
             s.n_bag_particles,
             s.n_soil_particles,
-            s.dt,
+            s.dt_s,
             s.density_scaling,
             fmt_list(&s.sigma2_at_break_kpa, 1),
             fmt_list(&s.theory_sigma1_at_measured_sigma2_kpa, 1),
