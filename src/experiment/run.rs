@@ -174,7 +174,7 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunReport, ExperimentErro
 }
 
 /// The folder of one run of a sweep: `points/NN_key=value`, with a safe name.
-fn point_dir(dir: &Path, exp: &Experiment, k: usize) -> PathBuf {
+pub fn point_dir(dir: &Path, exp: &Experiment, k: usize) -> PathBuf {
     if exp.sweep.is_empty() {
         return dir.to_path_buf();
     }

@@ -27,6 +27,14 @@ impl BagSpacing {
             BagSpacing::NonOverlapping => 2.0 * r,
         }
     }
+
+    /// Its name in files and folders: `overlapping`, `non_overlapping`.
+    pub fn name(self) -> &'static str {
+        match self {
+            BagSpacing::Overlapping => "overlapping",
+            BagSpacing::NonOverlapping => "non_overlapping",
+        }
+    }
 }
 
 /// What chain to build.

@@ -248,6 +248,60 @@ pub struct Compressed<T: CompressionTest> {
     pub schedule: Schedule,
 }
 
+/// A specimen built, consolidated and with its platens set moving: where a compression
+/// starts.
+pub struct Consolidated<B> {
+    /// The engine, at the consolidated state.
+    pub engine: Box<dyn Engine>,
+    /// The specimen's walls: the platens moving together, the sides on their servo.
+    pub walls: BoxWalls,
+    /// The consolidated state (`step` 0, the stresses of this step).
+    pub at: Point,
+    /// What the test kept of its build.
+    pub built: B,
+    /// Steps of consolidation.
+    pub consolidation_steps: u64,
+    /// The compression's schedule at the consolidated height.
+    pub schedule: Schedule,
+}
+
+/// Builds `test`'s specimen on `engine`, consolidates it to its target and sets the platens
+/// moving together at `loading.strain_rate` (the side walls keep their servo); `progress`
+/// shows each phase.
+pub fn consolidated<T: CompressionTest>(
+    test: &T,
+    engine: EngineKind,
+    loading: &Loading,
+    progress: &mut Progress,
+) -> Result<Consolidated<T::Built>> {
+    progress.note("building the specimen");
+    let Specimen { model, walls, servo, target, built } = test.build()?;
+    let mut e = engine.build(&model)?;
+    progress.note(&format!(
+        "consolidating {} disks to {:.1} kPa (dt = {:.3e} s)",
+        e.world().particles.len(),
+        target / 1e3,
+        e.world().dt()
+    ));
+    let servos = walls.all().map(|w| (w, servo));
+    let consolidation_steps = consolidate(e.as_mut(), loading, target, &servos)?;
+    progress.note(&format!("consolidated in {consolidation_steps} steps; compressing at {} /s", loading.strain_rate));
+    let w = e.world();
+    let h0 = w.wall_span(walls.left);
+    let at = Point {
+        step: 0,
+        strain: 0.0,
+        h0,
+        sigma1: 0.5 * (w.wall_stress(walls.top) + w.wall_stress(walls.bottom)),
+        sigma2: 0.5 * (w.wall_stress(walls.left) + w.wall_stress(walls.right)),
+    };
+    let v = 0.5 * loading.strain_rate * h0;
+    let schedule = test.schedule(h0, v, w.dt());
+    e.world_mut().set_wall_control(walls.top, WallControl::Velocity(vec2(0.0, -v)));
+    e.world_mut().set_wall_control(walls.bottom, WallControl::Velocity(vec2(0.0, v)));
+    Ok(Consolidated { engine: e, walls, at, built, consolidation_steps, schedule })
+}
+
 /// Runs `test`'s compression: from `drive`'s last checkpoint of this case if there is
 /// one, else built and consolidated anew; records every `record_steps`, at the test's
 /// extra points and at the last step.
@@ -262,35 +316,10 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
             (drive.engine.resume(world), st)
         }
         None => {
-            progress.note("building the specimen");
-            let Specimen { model, walls, servo, target, built } = test.build()?;
-            let mut e = drive.engine.build(&model)?;
-            progress.note(&format!(
-                "consolidating {} disks to {:.1} kPa (dt = {:.3e} s)",
-                e.world().particles.len(),
-                target / 1e3,
-                e.world().dt()
-            ));
-            let servos = walls.all().map(|w| (w, servo));
-            let consolidation_steps = consolidate(e.as_mut(), drive.loading, target, &servos)?;
-            progress.note(&format!(
-                "consolidated in {consolidation_steps} steps; compressing at {} /s",
-                drive.loading.strain_rate
-            ));
-            let w = e.world();
-            let h0 = w.wall_span(walls.left);
-            let at = Point {
-                step: 0,
-                strain: 0.0,
-                h0,
-                sigma1: 0.5 * (w.wall_stress(walls.top) + w.wall_stress(walls.bottom)),
-                sigma2: 0.5 * (w.wall_stress(walls.left) + w.wall_stress(walls.right)),
-            };
-            let (state, start) = test.start(built, w, walls, &at, consolidation_steps);
-            let v = 0.5 * drive.loading.strain_rate * h0;
-            e.world_mut().set_wall_control(walls.top, WallControl::Velocity(vec2(0.0, -v)));
-            e.world_mut().set_wall_control(walls.bottom, WallControl::Velocity(vec2(0.0, v)));
-            (e, DriverState { walls, h0, records: vec![start], stop_step: 0, k: 0, test: state })
+            let c = consolidated(test, drive.engine, drive.loading, &mut progress)?;
+            let (state, start) = test.start(c.built, c.engine.world(), c.walls, &c.at, c.consolidation_steps);
+            let st = DriverState { walls: c.walls, h0: c.at.h0, records: vec![start], stop_step: 0, k: 0, test: state };
+            (c.engine, st)
         }
     };
     let DriverState { walls, h0, mut records, mut stop_step, k: done, test: mut state } = st;

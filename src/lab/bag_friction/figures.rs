@@ -5,7 +5,6 @@ use std::path::Path;
 
 use super::run::FrictionResult;
 use crate::error::{Error, Result};
-use crate::lab::bag::BagSpacing;
 use crate::output::{ensure_dir, write_json};
 use crate::plot::{Colour, LegendPosition, LinePlot, Series, SeriesStyle};
 
@@ -13,13 +12,6 @@ use crate::plot::{Colour, LegendPosition, LinePlot, Series, SeriesStyle};
 const FIGURE_SIZE: (u32, u32) = (800, 600);
 /// Size of `friction_curves.png`, larger for its legend of every run (pixels).
 const CURVES_FIGURE_SIZE: (u32, u32) = (1000, 700);
-
-pub(super) fn bag_name(b: BagSpacing) -> &'static str {
-    match b {
-        BagSpacing::Overlapping => "overlapping",
-        BagSpacing::NonOverlapping => "non_overlapping",
-    }
-}
 
 fn write_rows(path: &Path, header: &[&str], rows: impl IntoIterator<Item = Vec<String>>) -> Result<()> {
     let mut w = csv::Writer::from_path(path).map_err(|e| Error::io(path, e))?;
@@ -40,7 +32,7 @@ pub fn write_friction_outputs(r: &FrictionResult, dir: impl AsRef<Path>) -> Resu
         &["bag_type", "fn_n_per_m", "fs_peak_n_per_m", "fs_over_fn", "travel_at_peak_m", "bonds_broken"],
         r.runs.iter().map(|x| {
             vec![
-                bag_name(x.bag).to_string(),
+                x.bag.name().to_string(),
                 format!("{:e}", x.fn_n),
                 format!("{:e}", x.fs_peak_n),
                 format!("{:e}", x.fs_peak_n / x.fn_n),
@@ -55,7 +47,7 @@ pub fn write_friction_outputs(r: &FrictionResult, dir: impl AsRef<Path>) -> Resu
         r.runs.iter().flat_map(|x| {
             x.curve.iter().map(move |q| {
                 vec![
-                    bag_name(x.bag).to_string(),
+                    x.bag.name().to_string(),
                     format!("{:e}", x.fn_n),
                     q.step.to_string(),
                     format!("{:e}", q.time_s),
@@ -77,7 +69,7 @@ pub fn write_friction_outputs(r: &FrictionResult, dir: impl AsRef<Path>) -> Resu
     .legend(LegendPosition::UpperLeft)
     .x_range(0.0, fmax);
     for (k, s) in r.series.iter().enumerate() {
-        let name = bag_name(s.bag).replace('_', "-");
+        let name = s.bag.name().replace('_', "-");
         plot = plot
             .series(
                 Series::new(
@@ -113,7 +105,7 @@ pub fn write_friction_outputs(r: &FrictionResult, dir: impl AsRef<Path>) -> Resu
     for x in &r.runs {
         let s = x.bag.distance(r.config.disk_radius);
         curves = curves.line(
-            format!("{} Fn = {}", bag_name(x.bag).replace('_', "-"), x.fn_n),
+            format!("{} Fn = {}", x.bag.name().replace('_', "-"), x.fn_n),
             x.curve.iter().map(|q| (q.travel / s, q.fs / x.fn_n)),
         );
     }

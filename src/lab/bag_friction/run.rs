@@ -8,7 +8,6 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::build::friction_model;
-use super::figures::bag_name;
 use super::FrictionConfig;
 use crate::engine::EngineKind;
 use crate::error::Result;
@@ -128,7 +127,7 @@ pub fn run_friction_case(cfg: &FrictionConfig, ctx: &RunContext, bag: BagSpacing
     let push_steps = (cfg.push_spacings * s / (cfg.push_speed * dt)).ceil() as u64;
     let (mut peak, mut travel_at_peak) = (0.0f64, 0.0);
     let every = (push_steps / cfg.curve_points).max(1);
-    let case = format!("{}_fn{fn_n}", bag_name(bag));
+    let case = format!("{}_fn{fn_n}", bag.name());
     let mut curve = Vec::with_capacity((push_steps / every + 2) as usize);
     for k in 0..push_steps {
         e.step()?;

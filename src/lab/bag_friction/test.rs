@@ -40,7 +40,7 @@ impl crate::lab::LabTest for BagFriction {
                 let push = (cfg.push_spacings * bag.distance(cfg.disk_radius) / (cfg.push_speed * dt)).ceil() as u64;
                 let steps = cfg.settle_steps + push;
                 cases.push(crate::lab::plan::CasePlan {
-                    label: format!("bag friction {} Fn = {fn_n} N/m", super::figures::bag_name(bag)),
+                    label: format!("bag friction {} Fn = {fn_n} N/m", bag.name()),
                     model: setup.model,
                     steps,
                     max_steps: steps,

@@ -14,7 +14,8 @@ pub mod test;
 
 pub use figures::{write_biaxial_outputs, BiaxialRow};
 pub use run::{
-    map_maybe_parallel, plan_biaxial, run_biaxial, run_pressure, BiaxialCurve, BiaxialRecord, BiaxialResult,
+    consolidated_specimen, map_maybe_parallel, plan_biaxial, run_biaxial, run_pressure, BiaxialCurve, BiaxialRecord,
+    BiaxialResult,
 };
 pub use summary::BiaxialSummary;
 pub use test::SoilBiaxial;

@@ -10,7 +10,7 @@ use super::BiaxialConfig;
 use crate::dynamics::World;
 use crate::engine::EngineKind;
 use crate::error::Result;
-use crate::lab::compression::{self, compress, CompressionTest, Drive, Point, Schedule};
+use crate::lab::compression::{self, compress, CompressionTest, Consolidated, Drive, Point, Schedule};
 use crate::lab::context::RunContext;
 use crate::lab::specimen::{grading_curve, pack, FractalGrading, Specimen};
 use crate::model::BoxWalls;
@@ -238,6 +238,19 @@ pub fn run_pressure(
         compression_steps: done.schedule.max_steps,
         wall_seconds: clock.elapsed().as_secs_f64(),
     })
+}
+
+/// The packed `specimen` consolidated to `confining_kpa` on `cfg.engine`, its platens set
+/// moving: where the compression at that pressure starts (the LAMMPS export starts there).
+pub fn consolidated_specimen(
+    cfg: &BiaxialConfig,
+    specimen: &Specimen,
+    confining_kpa: f64,
+    quiet: bool,
+) -> Result<Consolidated<()>> {
+    let test = SoilCompression { cfg, specimen, sigma_c: confining_kpa * 1e3 };
+    let mut progress = crate::output::Progress::new(format!("soil biaxial {confining_kpa} kPa"), quiet);
+    compression::consolidated(&test, cfg.engine, &cfg.loading, &mut progress)
 }
 
 /// What each pressure of `cfg` will do, before it runs (see [`crate::lab::plan`]); packs

@@ -18,7 +18,9 @@ pub mod test;
 pub use build::{build_soilbag, SoilbagModel};
 pub use figures::{merge_soilbag_outputs, write_soilbag_outputs};
 pub use records::{SoilbagCurve, SoilbagRecord, TensionSnapshot};
-pub use run::{run_soilbag, run_soilbag_pressure, run_soilbag_with_contrast, SoilbagResult};
+pub use run::{
+    consolidated_soilbag, contrast_of, run_soilbag, run_soilbag_pressure, run_soilbag_with_contrast, SoilbagResult,
+};
 pub use summary::{read_soilbag_summary, SoilbagSummary};
 pub use test::{Soilbag, SoilbagPlan};
 

@@ -14,7 +14,9 @@ use super::SoilbagConfig;
 use crate::dynamics::World;
 use crate::error::Result;
 use crate::lab::bag::Chain;
-use crate::lab::compression::{compress, plan_compression, CompressionTest, Drive, Point, Schedule, Specimen};
+use crate::lab::compression::{
+    compress, consolidated, plan_compression, CompressionTest, Consolidated, Drive, Point, Schedule, Specimen,
+};
 use crate::lab::context::RunContext;
 use crate::lab::plan::CasePlan;
 use crate::lab::soil_biaxial::map_maybe_parallel;
@@ -412,6 +414,19 @@ pub fn run_soilbag_pressure(
         wall_seconds: clock.elapsed().as_secs_f64(),
         records,
     })
+}
+
+/// The soilbag of `cfg` (or its soil alone, without the bag) built and consolidated to
+/// `confining_kpa` on `cfg.engine`, its platens set moving: where the compression at that
+/// pressure starts (the LAMMPS export starts there).
+pub fn consolidated_soilbag(
+    cfg: &SoilbagConfig,
+    confining_kpa: f64,
+    quiet: bool,
+) -> Result<Consolidated<SoilbagModel>> {
+    let test = BagCompression { cfg, sigma2: confining_kpa * 1e3 };
+    let mut progress = crate::output::Progress::new(format!("soilbag {confining_kpa} kPa"), quiet);
+    consolidated(&test, cfg.engine, &cfg.loading, &mut progress)
 }
 
 /// What each pressure of `cfg` will do, before it runs (see [`crate::lab::plan`]).
