@@ -2,8 +2,10 @@
 //! an exported scene in `lmp` and on our reference engine. Without `lmp` on PATH they print
 //! `SKIP: lmp not found` and return.
 
-use soilbag::export::crosscheck::{box_check, soilbag_check, tensile_check, Check};
+use soilbag::export::crosscheck::{box_check, friction_check, soilbag_check, tensile_check, Check};
 use soilbag::export::lammps::lmp_on_path;
+use soilbag::lab::bag::BagSpacing;
+use soilbag::lab::bag_friction::FrictionConfig;
 use soilbag::lab::bag_tensile::TensileConfig;
 
 fn lmp_found() -> bool {
@@ -69,4 +71,88 @@ fn soilbag_quick_first_break_matches_lammps() {
         return;
     }
     assert_checks(&soilbag_check(&scratch("soilbag")).unwrap());
+}
+
+/// The pusher's largest force in a deck's `history.csv`.
+fn peak_fs(dir: &std::path::Path) -> f64 {
+    let (h, rows) = soilbag::export::lammps::read_csv(&dir.join("history.csv")).unwrap();
+    soilbag::export::lammps::column(&h, &rows, "fs_n_per_m").unwrap().into_iter().fold(f64::MIN, f64::max)
+}
+
+/// `export lammps FILE`: every case of every sweep point gets its own deck, in the folders
+/// `soilbag run` would give them, and the `run_all.sh` beside them runs each in LAMMPS
+/// (where `lmp` is found): its peak pushing force grows with the normal force, and is larger
+/// for the bag of non-overlapping disks.
+#[test]
+fn an_experiment_exports_a_deck_per_case_that_run_all_runs() {
+    let dir = scratch("experiment");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("friction_sweep.toml");
+    std::fs::write(
+        &file,
+        r#"
+test = "bag_friction"
+preset = "quick"
+
+[bag_friction]
+bag_types = ["overlapping", "non_overlapping"]
+normal_forces = [4.0, 8.0]
+push_spacings = 0.02
+
+[sweep]
+"bag_friction.interface_mu" = [0.1, 0.3]
+"#,
+    )
+    .unwrap();
+    let out = dir.join("decks");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_soilbag"))
+        .args(["export", "lammps"])
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let points = ["00_interface_mu=0.1", "01_interface_mu=0.3"];
+    let bags = ["overlapping", "non_overlapping"];
+    let script = std::fs::read_to_string(out.join("run_all.sh")).unwrap();
+    assert_eq!(script.matches("echo \"== ").count(), 8, "{script}");
+    for p in points {
+        for (b, f) in bags.iter().flat_map(|b| [4, 8].map(|f| (b, f))) {
+            let case = format!("bag_friction_{b}_fn{f}");
+            let d = out.join("points").join(p).join(&case);
+            assert!(d.join(format!("data.{case}")).is_file(), "{}", d.display());
+            let input = std::fs::read_to_string(d.join(format!("in.{case}"))).unwrap();
+            assert!(input.contains("fix load"), "the normal force is applied: {}", d.display());
+            assert!(script.contains(&format!("points/{p}/{case}")), "{script}");
+        }
+    }
+    if !lmp_found() {
+        return;
+    }
+    let st = std::process::Command::new("sh").arg(out.join("run_all.sh")).output().unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    for p in points {
+        let peak = |b: &str, f: u32| peak_fs(&out.join("points").join(p).join(format!("bag_friction_{b}_fn{f}")));
+        let (o4, o8, n4, n8) =
+            (peak("overlapping", 4), peak("overlapping", 8), peak("non_overlapping", 4), peak("non_overlapping", 8));
+        println!("{p}: peak Fs overlapping {o4:.4} / {o8:.4}, non-overlapping {n4:.4} / {n8:.4} N/m at Fn = 4 / 8 N/m");
+        // Coulomb-like: the peak grows in proportion to the normal force; and the bag of
+        // overlapping disks is the smoother one (the paper's Fig. 6).
+        for (a, b) in [(o4, o8), (n4, n8)] {
+            assert!((b / a - 2.0).abs() < 0.1, "{p}: Fs {a} at Fn 4, {b} at Fn 8");
+        }
+        assert!(n4 > 1.5 * o4 && n8 > 1.5 * o8, "{p}: overlapping {o4} {o8}, non-overlapping {n4} {n8}");
+    }
+}
+
+#[test]
+fn bag_friction_quick_push_matches_lammps() {
+    if !lmp_found() {
+        return;
+    }
+    for bag in [BagSpacing::Overlapping, BagSpacing::NonOverlapping] {
+        let name = format!("bag_friction_quick_{}_fn10", bag.name());
+        assert_checks(&friction_check(&FrictionConfig::quick(), bag, 10.0, &name, &scratch(&name)).unwrap());
+    }
 }

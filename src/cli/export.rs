@@ -7,9 +7,11 @@ use clap::{Parser, Subcommand};
 
 use super::options::parse_count;
 use super::{exit, CliError, CliResult, Runnable};
-use crate::export::crosscheck::{box_check, soilbag_check, tensile_check, Check};
-use crate::export::lammps::{column, deck_from_model, read_csv, run_lmp};
-use crate::export::scenes::{scene, SCENES};
+use crate::export::crosscheck::{box_check, friction_check, soilbag_check, tensile_check, Check};
+use crate::export::lammps::{column, read_csv, run_lmp};
+use crate::export::scenes::{experiment_scenes, scene, SCENES};
+use crate::lab::bag::BagSpacing;
+use crate::lab::bag_friction::FrictionConfig;
 use crate::lab::bag_tensile::TensileConfig;
 use crate::output::write_json;
 
@@ -30,24 +32,32 @@ pub enum ExportFormat {
 }
 
 /// Writes DIR/data.NAME and DIR/in.NAME and prints what LAMMPS does differently; with
-/// `--run`, runs `lmp` there, which writes history.csv and final.csv.
+/// `--run`, runs `lmp` there, which writes history.csv and final.csv. An experiment gets a
+/// deck per case, each in its own folder, and DIR/run_all.sh to run them all.
 #[derive(Debug, Parser)]
 pub struct LammpsArgs {
-    /// The scene: box, bag_tensile, bag_tensile_paper, soilbag_quick or soilbag_paper.
-    #[arg(long, default_value = "box", value_parser = parse_scene)]
-    pub scene: String,
-    /// Output folder [default: out/lammps/SCENE].
+    /// An experiment to export: a bundled one's name (`soilbag list`) or a file. Every case
+    /// of every run (each pressure, normal force, sweep point) gets its own deck, started
+    /// from where our test starts its loading (minutes for the paper's specimens).
+    #[arg(value_name = "EXPERIMENT", conflicts_with = "scene")]
+    pub experiment: Option<String>,
+    /// Instead of an experiment, one of the cross-checks' scenes: box, bag_tensile,
+    /// bag_tensile_paper, soilbag_quick or soilbag_paper (the soilbags at 50 kPa) [default:
+    /// box].
+    #[arg(long, value_parser = parse_scene)]
+    pub scene: Option<String>,
+    /// Output folder [default: out/lammps/EXPERIMENT or out/lammps/SCENE].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Run `lmp` on the deck.
+    /// Run `lmp` on the deck (on each deck in turn).
     #[arg(long)]
     pub run: bool,
     /// MPI ranks for `--run`.
     #[arg(long, value_name = "N", default_value = "1", value_parser = parse_count)]
     pub np: usize,
-    /// Instead: run the cross-checks (the dense box on 1 and 2 ranks, the quick strip) in
-    /// DIR/runs/ and write DIR/summary.json.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["plot", "run", "out"])]
+    /// Instead: run the cross-checks (the dense box on 1 and 2 ranks, the quick strip, the
+    /// quick friction test's two bags) in DIR/runs/ and write DIR/summary.json.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["plot", "run", "out", "experiment", "scene"])]
     pub check: Option<PathBuf>,
     /// With --check: also the quick soilbag (minutes of CPU) and its figure.
     #[arg(long, requires = "check")]
@@ -56,7 +66,7 @@ pub struct LammpsArgs {
     #[arg(long, requires = "check")]
     pub paper: bool,
     /// Instead: draw the soilbag figure again from the runs of DIR.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["run", "out"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["run", "out", "experiment", "scene"])]
     pub plot: Option<PathBuf>,
 }
 
@@ -84,26 +94,75 @@ impl Runnable for LammpsArgs {
         if let Some(dir) = &self.check {
             return check(dir, self.soilbag, self.paper);
         }
-        let sc = scene(&self.scene)?;
-        let dir = self.out.clone().unwrap_or_else(|| PathBuf::from("out/lammps").join(&self.scene));
-        let deck = deck_from_model(&sc.model, &sc.options)?;
-        let input = deck.write(&dir)?;
-        println!("wrote {} and {}", dir.join(deck.data_file()).display(), input.display());
-        for n in &deck.notes {
-            println!("note: {n}");
+        let (name, decks) = match &self.experiment {
+            Some(arg) => {
+                let exp = crate::experiment::load(arg)?;
+                eprintln!("exporting {} ({} run(s)): building each case's starting state", exp.name, exp.points.len());
+                (exp.name.clone(), experiment_scenes(&exp, false)?)
+            }
+            None => {
+                let name = self.scene.clone().unwrap_or_else(|| "box".into());
+                let sc = scene(&name)?;
+                (name, vec![(PathBuf::new(), sc)])
+            }
+        };
+        let dir = self.out.clone().unwrap_or_else(|| PathBuf::from("out/lammps").join(&name));
+        let mut written = Vec::new();
+        for (sub, sc) in &decks {
+            let d = dir.join(sub);
+            let deck = sc.write(&d)?;
+            println!("wrote {} and {}", d.join(deck.data_file()).display(), d.join(deck.input_file()).display());
+            written.push((sub.clone(), d, deck));
         }
-        println!(
-            "run it with: cd {} && lmp -in {}   (or mpirun -np 2 lmp -in {})",
-            dir.display(),
-            deck.input_file(),
-            deck.input_file()
-        );
+        // The notes are the same for every case of one test: say each once.
+        let mut said: Vec<&String> = Vec::new();
+        for n in written.iter().flat_map(|w| &w.2.notes) {
+            if !said.contains(&n) {
+                println!("note: {n}");
+                said.push(n);
+            }
+        }
+        if self.experiment.is_some() {
+            let script = dir.join("run_all.sh");
+            write_run_all(&script, &written.iter().map(|w| (w.0.clone(), w.2.input_file())).collect::<Vec<_>>())?;
+            println!("run them all with: sh {} [ranks]", script.display());
+        } else {
+            let (_, d, deck) = &written[0];
+            println!(
+                "run it with: cd {} && lmp -in {}   (or mpirun -np 2 lmp -in {})",
+                d.display(),
+                deck.input_file(),
+                deck.input_file()
+            );
+        }
         if self.run {
-            run_lmp(&dir, &deck, self.np)?;
-            println!("done: {}", dir.join("final.csv").display());
+            for (_, d, deck) in &written {
+                eprintln!("running lmp on {} ({} rank(s))", d.join(deck.input_file()).display(), self.np);
+                run_lmp(d, deck, self.np)?;
+                println!("done: {}", d.join("history.csv").display());
+            }
         }
         Ok(())
     }
+}
+
+/// Writes a POSIX shell script that runs every deck (folder, input file) in turn, on the
+/// ranks its first argument gives (default 1).
+fn write_run_all(path: &Path, decks: &[(PathBuf, String)]) -> CliResult {
+    let mut s = String::from(
+        "#!/bin/sh\n# Runs every deck of this export in turn (written by soilbag export lammps).\n\
+         # Usage: sh run_all.sh [ranks]   (mpirun -np ranks lmp; each folder gets its history.csv)\n\
+         set -e\nnp=${1:-1}\nif [ \"$np\" = 1 ]; then lmp=\"lmp\"; else lmp=\"mpirun -np $np lmp\"; fi\n\
+         cd \"$(dirname \"$0\")\"\n",
+    );
+    for (sub, input) in decks {
+        let sub = sub.display();
+        s.push_str(&format!(
+            "echo \"== {sub}\"\n(cd '{sub}' && $lmp -nocite -log log.lammps -in {input} > screen.txt)\n"
+        ));
+    }
+    std::fs::write(path, s).map_err(|e| CliError::file(format!("{}: {e}", path.display())))?;
+    Ok(())
 }
 
 /// Draws sigma1 and sigma2 against axial strain of the quick soilbag, ours and LAMMPS's, up to
@@ -156,6 +215,11 @@ fn check(dir: &Path, soilbag: bool, paper: bool) -> CliResult {
     checks.extend(ok(box_check(400, 2000, 1, &runs.join("box_1"))));
     checks.extend(ok(box_check(400, 2000, 2, &runs.join("box_2"))));
     checks.extend(ok(tensile_check(&TensileConfig::quick(), "bag_tensile_quick", &runs.join("tensile_quick"))));
+    let fr = FrictionConfig::quick();
+    for bag in [BagSpacing::Overlapping, BagSpacing::NonOverlapping] {
+        let name = format!("bag_friction_quick_{}_fn10", bag.name());
+        checks.extend(ok(friction_check(&fr, bag, 10.0, &name, &runs.join(&name))));
+    }
     if paper {
         checks.extend(ok(tensile_check(&TensileConfig::paper(), "bag_tensile_paper", &runs.join("tensile_paper"))));
     }

@@ -7,11 +7,16 @@ use serde::{Deserialize, Serialize};
 
 use crate::engine::{Engine, ReferenceEngine};
 use crate::error::{Error, Result};
-use crate::export::lammps::{column, export_model, read_csv, run_lmp};
-use crate::export::scenes::{box_scene, tensile_scene};
+use crate::export::lammps::{column, halt_step, read_csv, run_lmp};
+use crate::export::scenes::{box_scene, friction_scene, soilbag_scene, tensile_scene};
+use crate::lab::bag::BagSpacing;
+use crate::lab::bag_friction::{run_friction_case, FrictionConfig};
 use crate::lab::bag_tensile::{run_tensile, TensileConfig};
 use crate::lab::context::RunContext;
+use crate::lab::soilbag::SoilbagConfig;
+use crate::model::BondParams;
 use crate::output::fit_line;
+use crate::EngineKind;
 
 /// One compared quantity, as `validation/lammps/summary.json` lists them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -52,10 +57,10 @@ impl Check {
 /// at the end, ours against LAMMPS on `ranks` MPI ranks (0.5%).
 pub fn box_check(disks: usize, steps: u64, ranks: usize, dir: &Path) -> Result<Vec<Check>> {
     let sc = box_scene(disks, steps)?;
-    let deck = export_model(&sc.model, &sc.options, dir)?;
+    let deck = sc.write(dir)?;
     run_lmp(dir, &deck, ranks)?;
     let (h, rows) = read_csv(&dir.join("final.csv"))?;
-    let mut e = ReferenceEngine::new(&sc.model)?;
+    let mut e = ReferenceEngine::from_world(sc.world);
     // Our wall loads after k steps come from the positions of step k-1 (leapfrog), LAMMPS's
     // from those of step k (velocity Verlet): one step more on our side.
     e.run(steps + 1)?;
@@ -75,7 +80,7 @@ pub fn box_check(disks: usize, steps: u64, ranks: usize, dir: &Path) -> Result<V
 /// ours against LAMMPS (0.5%).
 pub fn tensile_check(cfg: &TensileConfig, name: &str, dir: &Path) -> Result<Vec<Check>> {
     let sc = tensile_scene(cfg, name)?;
-    let deck = export_model(&sc.model, &sc.options, dir)?;
+    let deck = sc.write(dir)?;
     run_lmp(dir, &deck, 1)?;
     let (h, rows) = read_csv(&dir.join("history.csv"))?;
     let (strain, tension, bonds) =
@@ -98,13 +103,41 @@ pub fn tensile_check(cfg: &TensileConfig, name: &str, dir: &Path) -> Result<Vec<
     ])
 }
 
+/// A bond as LAMMPS's harmonic bond is: a central spring, its shear spring 1e-6 of the
+/// normal one (none would leave a free mode ours cannot time-step) and its shear strength
+/// never reached.
+fn central_bond(b: &mut BondParams) {
+    b.ks = 1e-6 * b.kn;
+    b.shear_strength = 1e12;
+}
+
+/// One push of the friction test of `cfg` (bag type `bag`, normal force `fn_n` N/m; local
+/// damping off and central bonds ([`central_bond`]) on both sides, the settling included):
+/// the largest pusher force among the
+/// curve's samples, which both sides take every `push_steps / curve_points` steps, ours
+/// against LAMMPS (0.5%, though the deck starts the push without the shear history the
+/// settling left in the contacts).
+pub fn friction_check(cfg: &FrictionConfig, bag: BagSpacing, fn_n: f64, name: &str, dir: &Path) -> Result<Vec<Check>> {
+    let mut cfg = cfg.clone();
+    cfg.local_damping = 0.0;
+    central_bond(&mut cfg.bond);
+    let sc = friction_scene(&cfg, bag, fn_n, name)?;
+    let deck = sc.write(dir)?;
+    run_lmp(dir, &deck, 1)?;
+    let (h, rows) = read_csv(&dir.join("history.csv"))?;
+    let lmp = column(&h, &rows, "fs_n_per_m")?.into_iter().fold(f64::MIN, f64::max);
+    let r = run_friction_case(&cfg, &RunContext::quiet(), bag, fn_n)?;
+    let ours = r.curve.iter().map(|p| p.fs).fold(f64::MIN, f64::max);
+    Ok(vec![Check::new(name, "peak_fs_n_per_m", ours, lmp, 0.005)])
+}
+
 /// The mean of `y` over the rows whose `x` lies within `window` below `x_end` (and not past it).
 fn window_mean(pts: &[(f64, f64)], x_end: f64, window: f64) -> f64 {
     let sel: Vec<f64> = pts.iter().filter(|p| p.0 > x_end - window && p.0 <= x_end).map(|p| p.1).collect();
     sel.iter().sum::<f64>() / sel.len() as f64
 }
 
-/// The quick soilbag at 50 kPa (`export::scenes::soilbag_scene`) to its first break, with
+/// The quick soilbag at 50 kPa ([`soilbag_scene`]) to its first break, with
 /// the matched settings: no local damping on either side, and on ours a bond shear spring of
 /// 1e-6 kn_b and a shear strength never reached (set after the time step and the density
 /// scaling are chosen, so both sides have the same masses). Compares sigma1 at the first
@@ -114,17 +147,13 @@ fn window_mean(pts: &[(f64, f64)], x_end: f64, window: f64) -> f64 {
 /// servo is the discrete one of docs/LAMMPS.md. Minutes of CPU on each side; our curve is
 /// written to `dir/ours_history.csv` beside LAMMPS's `history.csv`.
 pub fn soilbag_check(dir: &Path) -> Result<Vec<Check>> {
-    use crate::export::scenes::soilbag_scene;
     const WINDOW: f64 = 0.02;
-    let sc = soilbag_scene(&crate::lab::soilbag::SoilbagConfig::quick(crate::EngineKind::Reference), "soilbag_quick")?;
-    let deck = export_model(&sc.model, &sc.options, dir)?;
-    let mut e = ReferenceEngine::new(&sc.model)?;
+    let sc = soilbag_scene(&SoilbagConfig::quick(EngineKind::Reference), 50.0, "soilbag_quick", false)?;
+    let deck = sc.write(dir)?;
+    let mut e = ReferenceEngine::from_world(sc.world.clone());
     {
         let w = e.world_mut();
-        for prm in w.bonds.params.iter_mut() {
-            prm.ks = 1e-6 * prm.kn;
-            prm.shear_strength = 1e12;
-        }
+        w.bonds.params.iter_mut().for_each(central_bond);
     }
     let (bottom, top, left, right) = (0usize, 1usize, 2usize, 3usize);
     let h0 = e.world().wall_span(left);
@@ -158,20 +187,34 @@ pub fn soilbag_check(dir: &Path) -> Result<Vec<Check>> {
     let (h, rows) = read_csv(&dir.join("history.csv"))?;
     let (s1, eps, nb) =
         (column(&h, &rows, "sigma1_kpa")?, column(&h, &rows, "axial_strain")?, column(&h, &rows, "bonds_intact")?);
-    let all = sc.model.bonds.len() as f64;
-    let Some(first_broken) = (0..rows.len()).find(|&k| nb[k] < all) else {
-        return Err(Error::NotReached {
-            what: "a bond break in LAMMPS's quick soilbag".into(),
-            detail: format!(
-                "no bond broke by axial strain {:.4}; ours broke at {strain_at_break:.4} (sigma1 {ours_s1:.2} kPa)",
-                eps.last().copied().unwrap_or(f64::NAN)
-            ),
-            setting: None,
-        });
+    let (steps, intact) = (column(&h, &rows, "step")?, column(&h, &rows, "bonds_intact")?);
+    let all = intact.first().copied().unwrap_or(0.0);
+    let not_reached = |detail: String| Error::NotReached {
+        what: "a bond break in LAMMPS's quick soilbag".into(),
+        detail,
+        setting: None,
     };
-    // The break lies between the last intact row and the first broken one.
-    let lmp_break = 0.5 * (eps[first_broken - 1] + eps[first_broken]);
-    let theirs: Vec<(f64, f64)> = (1..first_broken).map(|k| (eps[k], s1[k])).collect();
+    // The deck halts at the first break, mostly between two rows: the log has its step, and
+    // the platens' constant speed makes the strain linear in the step.
+    let (last, lmp_break) = match (0..rows.len()).find(|&k| nb[k] < all) {
+        Some(k) if k > 1 => (k - 1, 0.5 * (eps[k - 1] + eps[k])),
+        Some(_) => return Err(not_reached("a bond was broken at the second row already".into())),
+        None => {
+            let Some(n) = halt_step(dir)? else {
+                return Err(not_reached(format!(
+                    "no bond broke by axial strain {:.4}; ours broke at {strain_at_break:.4} (sigma1 {ours_s1:.2} kPa)",
+                    eps.last().copied().unwrap_or(f64::NAN)
+                )));
+            };
+            let k = rows.len() - 1;
+            if k < 2 {
+                return Err(not_reached(format!("LAMMPS halted at step {n}, before two rows of history")));
+            }
+            let slope = (eps[k] - eps[k - 1]) / (steps[k] - steps[k - 1]);
+            (k, eps[k] + slope * (n as f64 - steps[k]))
+        }
+    };
+    let theirs: Vec<(f64, f64)> = (1..=last).map(|k| (eps[k], s1[k])).collect();
     let lmp_s1 = window_mean(&theirs, lmp_break, WINDOW);
     let name = "soilbag_quick_50kpa_first_break";
     Ok(vec![

@@ -1,25 +1,51 @@
-//! The scenes that `export lammps` writes and `tests/lammps.rs` cross-checks, each a model
-//! with the deck options that run it in LAMMPS as our engines run it.
+//! The scenes that `export lammps` writes and `tests/lammps.rs` cross-checks: each a state
+//! of one of our worlds with the deck options that run it in LAMMPS as our engines run it.
+//! Every case of every lab test has one (so any experiment file exports, [`experiment_scenes`]);
+//! the cross-checks' own scenes have names ([`SCENES`]).
+//!
+//! The compression tests (soil biaxial, soilbag) start where their compression starts: the
+//! specimen built and consolidated on our reference engine, the platens moving together, the
+//! side walls on their servo. The friction test starts after its settling, the pusher
+//! moving. LAMMPS cannot carry on our contacts' shear history, so each deck starts with none.
 
+use std::path::PathBuf;
+
+use crate::dynamics::World;
 use crate::error::{Error, Result};
-use crate::export::lammps::{Column, LammpsOptions};
+use crate::experiment::{point_dir, Experiment, TestConfig};
+use crate::export::lammps::{deck_from_world, Column, LammpsDeck, LammpsOptions};
+use crate::lab::bag::BagSpacing;
+use crate::lab::bag_friction::{friction_model, FrictionConfig, LOWER};
 use crate::lab::bag_tensile::{tensile_model, TensileConfig};
-use crate::lab::soilbag::{build_soilbag, SoilbagConfig};
+use crate::lab::compression::Consolidated;
+use crate::lab::soil_biaxial::{consolidated_specimen, BiaxialConfig};
+use crate::lab::soilbag::{consolidated_soilbag, contrast_of, SoilbagConfig};
+use crate::lab::specimen::pack;
 use crate::math::vec2;
-use crate::model::{ContactParams, Model, Servo, TimeStep, WallControl};
+use crate::model::{ContactParams, TimeStep, WallControl};
 use crate::scenes::{dense_box, SOIL, WALL};
 use crate::EngineKind;
 
 /// The names [`scene`] knows.
 pub const SCENES: [&str; 5] = ["box", "bag_tensile", "bag_tensile_paper", "soilbag_quick", "soilbag_paper"];
 
-/// A scene to export: the model and how long to run it.
+/// A scene to export: the state to start from and how long to run it.
 #[derive(Clone, Debug)]
 pub struct Scene {
-    /// The model, with the settings that LAMMPS can match (no local damping, no dashpots).
-    pub model: Model,
+    /// The state, with the settings that LAMMPS can match (no local damping).
+    pub world: World,
     /// The deck's options (name, steps, output, extra columns).
     pub options: LammpsOptions,
+}
+
+impl Scene {
+    /// Writes its deck into `dir` (made if missing); returns the deck (its notes say what
+    /// differs from our engines).
+    pub fn write(&self, dir: &std::path::Path) -> Result<LammpsDeck> {
+        let deck = deck_from_world(&self.world, &self.options)?;
+        deck.write(dir)?;
+        Ok(deck)
+    }
 }
 
 /// The dense box compressed between walls (the `bench --packing` loading on
@@ -36,7 +62,7 @@ pub fn box_scene(disks: usize, steps: u64) -> Result<Scene> {
     // The side walls' span is the distance between bottom and top.
     let h0 = m.walls[1].a.y - m.walls[0].a.y;
     o.columns.push(Column::new("axial_strain", &format!("1-v_w2_span/{h0:e}")));
-    Ok(Scene { model: m, options: o })
+    Ok(Scene { world: World::new(&m)?, options: o })
 }
 
 /// The bag tensile strip of `cfg` (local damping off) pulled to 0.45 strain, or to its first
@@ -48,7 +74,8 @@ pub fn tensile_scene(cfg: &TensileConfig, name: &str) -> Result<Scene> {
     let (model, chain) = tensile_model(&cfg)?;
     let (a, b) = (chain.first, chain.first + chain.count - 1);
     let l0 = chain.length;
-    let dt = crate::World::new(&model)?.dt();
+    let world = World::new(&model)?;
+    let dt = world.dt();
     let strain_end = 0.45;
     let steps = (strain_end * l0 / (2.0 * cfg.pull_speed) / dt).ceil() as u64;
     let every = ((cfg.record_strain_interval / 20.0) * l0 / (2.0 * cfg.pull_speed) / dt).floor().max(1.0) as u64;
@@ -56,46 +83,141 @@ pub fn tensile_scene(cfg: &TensileConfig, name: &str) -> Result<Scene> {
     o.halt_on_break = true;
     o.columns.push(Column::new("strain", &format!("(x[atom({b})]-x[atom({a})]-{l0:e})/{l0:e}")));
     o.columns.push(Column::new("tension_n_per_m", &format!("(fx[atom({a})]-fx[atom({b})])/2")));
-    Ok(Scene { model, options: o })
+    Ok(Scene { world, options: o })
 }
 
-/// The soilbag of `cfg` at 50 kPa, filled and consolidated (tens of seconds for the quick
-/// preset, minutes for the paper's), loaded as the test loads it: ends at the preset's strain
-/// rate, sides on its servo (soil stiffness per span, integral term), no local damping; run
-/// to 0.4 axial strain or the first break; the deck is called `name`.
-pub fn soilbag_scene(cfg: &SoilbagConfig, name: &str) -> Result<Scene> {
-    let built = build_soilbag(cfg, 50e3)?;
-    let mut m = built.model;
-    m.settings.local_damping = 0.0;
-    let w = built.walls;
-    let h = m.walls[w.top].a.y - m.walls[w.bottom].a.y;
-    let v = 0.5 * cfg.loading.strain_rate * h;
-    m.walls[w.top].control = WallControl::Velocity(vec2(0.0, -v));
-    m.walls[w.bottom].control = WallControl::Velocity(vec2(0.0, v));
-    for s in [w.left, w.right] {
-        let mut servo = Servo::new(50e3, cfg.loading.servo_alpha, cfg.loading.servo_max_speed);
-        servo.stiffness_per_length = Some(cfg.soil.wall.kn / built.mean_diameter);
-        servo.integral_time = cfg.loading.servo_integral_time;
-        m.walls[s].control = WallControl::Servo(servo);
-    }
-    let dt = crate::World::new(&m)?.dt();
-    let steps = (0.4 / cfg.loading.strain_rate / dt).ceil() as u64;
+/// A consolidated compression test as a deck called `name`: local damping off, the
+/// schedule's steps, and the columns `axial_strain`, `sigma1_kpa`, `sigma2_kpa` (the walls'
+/// mean stresses, instantaneous) and `volumetric_strain` (of the box the walls make).
+fn compression_scene<B>(c: Consolidated<B>, name: &str, steps: u64) -> Scene {
+    let mut world = c.engine.world().clone();
+    world.settings.local_damping = 0.0;
+    let w = c.walls;
+    let (h0, b0) = (c.at.h0, world.wall_span(w.top));
     let mut o = LammpsOptions::new(name, steps, (steps / 400).max(1));
-    o.halt_on_break = true;
-    o.columns.push(Column::new("axial_strain", &format!("1-v_w{}_span/{h:e}", w.left)));
+    o.columns.push(Column::new("axial_strain", &format!("1-v_w{}_span/{h0:e}", w.left)));
+    o.columns.push(Column::new("volumetric_strain", &format!("1-v_w{}_span*v_w{}_span/{:e}", w.left, w.top, h0 * b0)));
     o.columns.push(Column::new("sigma1_kpa", &format!("(v_w{}_stress+v_w{}_stress)/2000", w.top, w.bottom)));
     o.columns.push(Column::new("sigma2_kpa", &format!("(v_w{}_stress+v_w{}_stress)/2000", w.left, w.right)));
-    Ok(Scene { model: m, options: o })
+    Scene { world, options: o }
 }
 
-/// The scene called `name` (one of [`SCENES`]).
+/// The soil biaxial test of `cfg` at `confining_kpa` on the packed specimen of
+/// `cfg.specimen`, consolidated on our reference engine, compressed to `cfg.final_strain`.
+pub fn soil_biaxial_scene(cfg: &BiaxialConfig, confining_kpa: f64, name: &str, quiet: bool) -> Result<Scene> {
+    let mut cfg = cfg.clone();
+    cfg.engine = EngineKind::Reference;
+    let specimen = pack(&cfg.specimen)?;
+    let c = consolidated_specimen(&cfg, &specimen, confining_kpa, quiet)?;
+    let steps = c.schedule.max_steps;
+    Ok(compression_scene(c, name, steps))
+}
+
+/// The soilbag of `cfg` (or, with `cfg.with_bag` off, its soil alone) at `confining_kpa`,
+/// built and consolidated on our reference engine (tens of seconds for the quick preset,
+/// minutes for the paper's), compressed to `cfg.max_strain`; with a bag, LAMMPS stops at
+/// the first break (the strength the test takes).
+pub fn soilbag_scene(cfg: &SoilbagConfig, confining_kpa: f64, name: &str, quiet: bool) -> Result<Scene> {
+    let mut cfg = cfg.clone();
+    cfg.engine = EngineKind::Reference;
+    let c = consolidated_soilbag(&cfg, confining_kpa, quiet)?;
+    let steps = c.schedule.max_steps;
+    let mut sc = compression_scene(c, name, steps);
+    sc.options.halt_on_break = cfg.with_bag;
+    Ok(sc)
+}
+
+/// One push of the friction test of `cfg`: bag type `bag` at normal force `fn_n` (N/m),
+/// seated for `cfg.settle_steps` on our reference engine, then the pusher at
+/// `cfg.push_speed` for `cfg.push_spacings` spacings; columns `travel_m` (the pusher's) and
+/// `fs_n_per_m` (the force it pushes with).
+pub fn friction_scene(cfg: &FrictionConfig, bag: BagSpacing, fn_n: f64, name: &str) -> Result<Scene> {
+    let setup = friction_model(cfg, bag, fn_n)?;
+    let mut e = EngineKind::Reference.build(&setup.model)?;
+    e.run(cfg.settle_steps)?;
+    let mut world = e.world().clone();
+    world.settings.local_damping = 0.0;
+    let k = setup.pusher;
+    world.set_wall_control(k, WallControl::Velocity(vec2(cfg.push_speed, 0.0)));
+    let steps = (cfg.push_spacings * bag.distance(cfg.disk_radius) / (cfg.push_speed * world.dt())).ceil() as u64;
+    let mut o = LammpsOptions::new(name, steps, (steps / cfg.curve_points.max(1)).max(1));
+    // The pusher is a short segment above the lower strip; as a plane it would meet it.
+    o.wall_skips.push((k, LOWER));
+    let n = world.walls[k].inward;
+    o.columns.push(Column::new("travel_m", &format!("v_w{k}_dx")));
+    o.columns.push(Column::new("fs_n_per_m", &format!("v_w{k}_fx*{:e}+v_w{k}_fy*{:e}", n.x, n.y)));
+    Ok(Scene { world, options: o })
+}
+
+/// The scene called `name` (one of [`SCENES`]); the soilbags at 50 kPa.
 pub fn scene(name: &str) -> Result<Scene> {
+    let quick = SoilbagConfig::quick(EngineKind::Reference);
     match name {
         "box" => box_scene(400, 2000),
         "bag_tensile" => tensile_scene(&TensileConfig::quick(), "bag_tensile"),
         "bag_tensile_paper" => tensile_scene(&TensileConfig::paper(), "bag_tensile_paper"),
-        "soilbag_quick" => soilbag_scene(&SoilbagConfig::quick(EngineKind::Reference), "soilbag_quick"),
-        "soilbag_paper" => soilbag_scene(&SoilbagConfig::paper(EngineKind::Reference), "soilbag_paper"),
+        "soilbag_quick" => soilbag_scene(&quick, 50.0, "soilbag_quick", false),
+        "soilbag_paper" => soilbag_scene(&SoilbagConfig::paper(EngineKind::Reference), 50.0, "soilbag_paper", false),
         _ => Err(Error::invalid("scene", name, format!("one of {}", SCENES.join(", ")))),
     }
+}
+
+/// A deck name from a case: letters, digits and `._-` kept, the rest `_`.
+fn deck_name(s: &str) -> String {
+    s.chars().map(|c| if c.is_ascii_alphanumeric() || "._-".contains(c) { c } else { '_' }).collect()
+}
+
+/// The cases of one lab test's configuration, each as its folder name and scene: the
+/// pressures of the compression tests (and the soilbag's unbagged contrast where the file
+/// asks for it), the strip of the tensile test, each bag type and normal force of the
+/// friction test.
+pub fn config_scenes(config: &TestConfig, quiet: bool) -> Result<Vec<(String, Scene)>> {
+    let named = |case: String, sc: Result<Scene>| sc.map(|s| (case, s));
+    match config {
+        TestConfig::SoilBiaxial(cfg) => cfg
+            .confining_kpa
+            .iter()
+            .map(|&p| {
+                let case = deck_name(&format!("soil_biaxial_{p}kpa"));
+                named(case.clone(), soil_biaxial_scene(cfg, p, &case, quiet))
+            })
+            .collect(),
+        TestConfig::BagTensile(cfg) => Ok(vec![("bag_tensile".into(), tensile_scene(cfg, "bag_tensile")?)]),
+        TestConfig::BagFriction(cfg) => {
+            let mut out = Vec::new();
+            for &bag in &cfg.bag_types {
+                for &f in &cfg.normal_forces {
+                    let case = deck_name(&format!("bag_friction_{}_fn{f}", bag.name()));
+                    out.push(named(case.clone(), friction_scene(cfg, bag, f, &case))?);
+                }
+            }
+            Ok(out)
+        }
+        TestConfig::Soilbag(cfg, contrast) => {
+            let mut out = Vec::new();
+            for &p in &cfg.confining_kpa {
+                let case = deck_name(&format!("soilbag_{p}kpa"));
+                out.push(named(case.clone(), soilbag_scene(cfg, p, &case, quiet))?);
+                if *contrast {
+                    let case = deck_name(&format!("soilbag_nobag_{p}kpa"));
+                    out.push(named(case.clone(), soilbag_scene(&contrast_of(cfg), p, &case, quiet))?);
+                }
+            }
+            Ok(out)
+        }
+    }
+}
+
+/// Every case of every run of `exp` (each point of its sweep), each with the folder its deck
+/// goes into, relative to the export's folder: `CASE/`, or `points/NN_key=value/CASE/` as
+/// `soilbag run` names a sweep's points.
+pub fn experiment_scenes(exp: &Experiment, quiet: bool) -> Result<Vec<(PathBuf, Scene)>> {
+    let mut out = Vec::new();
+    for k in 0..exp.points.len() {
+        let base = point_dir(std::path::Path::new(""), exp, k);
+        for (case, sc) in config_scenes(&exp.points[k].config, quiet)? {
+            out.push((base.join(case), sc));
+        }
+    }
+    Ok(out)
 }

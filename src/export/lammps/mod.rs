@@ -32,9 +32,9 @@ mod script;
 
 use crate::dynamics::World;
 use crate::error::{Error, Result};
-use crate::model::Model;
+use crate::model::GroupId;
 use mapping::Mapping;
-pub use run::{column, lmp_on_path, read_csv, run_lmp};
+pub use run::{column, halt_step, lmp_on_path, read_csv, run_lmp};
 
 /// One extra column of the history CSV: a name and a LAMMPS equal-style expression, which may
 /// use `atom(K)` for the LAMMPS id of our disk `K` (e.g. `fx[atom(0)]`).
@@ -69,6 +69,9 @@ pub struct LammpsOptions {
     /// Stop the run at the first broken bond (`history.csv` then ends there, and there is no
     /// `final.csv`).
     pub halt_on_break: bool,
+    /// Walls that do not touch a group's disks (wall index, group): LAMMPS's walls are
+    /// infinite planes, where ours are segments that some groups never reach.
+    pub wall_skips: Vec<(usize, GroupId)>,
 }
 
 impl LammpsOptions {
@@ -81,6 +84,7 @@ impl LammpsOptions {
             servo_every: 10,
             columns: Vec::new(),
             halt_on_break: false,
+            wall_skips: Vec::new(),
         }
     }
 }
@@ -130,12 +134,6 @@ fn num(x: f64) -> String {
     format!("{x:e}")
 }
 
-/// The deck for a model: the running state is made first, so that the time step, density
-/// scaling and bonds' reference distances are the ones our engines would use.
-pub fn deck_from_model(model: &Model, opts: &LammpsOptions) -> Result<LammpsDeck> {
-    deck_from_world(&World::new(model)?, opts)
-}
-
 /// The deck for a running state (any moment of a run: a consolidated specimen, say). Its
 /// disks start with their current velocities (ours are at the half step, `t - dt/2`) and
 /// the contacts without shear history.
@@ -167,11 +165,4 @@ fn substitute_atoms(expr: &str, n: usize) -> Result<String> {
     }
     out.push_str(rest);
     Ok(out)
-}
-
-/// Writes the deck of `model` into `dir`; returns the deck (its notes say what differs).
-pub fn export_model(model: &Model, opts: &LammpsOptions, dir: &Path) -> Result<LammpsDeck> {
-    let deck = deck_from_model(model, opts)?;
-    deck.write(dir)?;
-    Ok(deck)
 }

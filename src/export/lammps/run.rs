@@ -61,3 +61,33 @@ pub fn column(header: &[String], rows: &[Vec<f64>], name: &str) -> Result<Vec<f6
         .ok_or_else(|| Error::invalid("column", name, format!("one of {header:?}")))?;
     Ok(rows.iter().map(|r| r[k]).collect())
 }
+
+/// The step at which the deck's `fix halt` stopped the run (its first bond break), read from
+/// `dir/log.lammps`; `None` when it ran to its end. The break lies between two rows of
+/// `history.csv`, which only this step places.
+pub fn halt_step(dir: &Path) -> Result<Option<u64>> {
+    let path = dir.join("log.lammps");
+    let log = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+    Ok(parse_halt_step(&log))
+}
+
+/// The step of `Fix halt condition for fix-id ID met on step N with value V` in a log.
+fn parse_halt_step(log: &str) -> Option<u64> {
+    log.lines()
+        .filter(|l| l.contains("Fix halt condition"))
+        .find_map(|l| l.split(" on step ").nth(1)?.split_whitespace().next()?.parse().ok())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_halt_step;
+
+    #[test]
+    fn the_halt_step_is_read_from_the_log() {
+        let log = "Step v_out2\n  114900 97.1\n\
+                   Fix halt condition for fix-id halt met on step 114941 with value 16549 (src/fix_halt.cpp:240)\n\
+                   Loop time of 80.2 on 1 procs";
+        assert_eq!(parse_halt_step(log), Some(114941));
+        assert_eq!(parse_halt_step("Loop time of 80.2 on 1 procs for 2000 steps"), None);
+    }
+}

@@ -18,7 +18,7 @@ impl Mapping<'_> {
         let present = self.groups(&mut s);
         self.pair_table(&mut s);
         self.motion(&mut s);
-        self.walls(&mut s, &present);
+        self.walls(&mut s, &present, opts);
         let servo_cmds = self.servos(&mut s, opts);
         let header = self.outputs(&mut s, opts, &servo_cmds)?;
         Ok((s, header))
@@ -160,7 +160,7 @@ impl Mapping<'_> {
     }
 
     /// Each wall's region, its contacts with each type present, its force, span and stress.
-    fn walls(&self, s: &mut String, present: &[bool]) {
+    fn walls(&self, s: &mut String, present: &[bool], opts: &LammpsOptions) {
         let Mapping { w, type_group, .. } = self;
         let ntypes = type_group.len();
         // Walls.
@@ -183,13 +183,17 @@ impl Mapping<'_> {
                     );
                 }
                 WallControl::Servo(_) => {
-                    // Position = base + velocity (step - s0) dt; base, velocity, s0 updated by the servo.
+                    // Position = base + velocity (step - s0) dt; base, velocity, s0 updated by the
+                    // servo. It starts at the wall's velocity and integral of this state.
                     let _ = writeln!(
                         s,
-                        "variable {id}_bx equal 0\nvariable {id}_by equal 0\nvariable {id}_vx equal 0\n\
-                         variable {id}_vy equal 0\nvariable {id}_s0 equal 0\nvariable {id}_I equal 0\n\
+                        "variable {id}_bx equal 0\nvariable {id}_by equal 0\nvariable {id}_vx equal {}\n\
+                         variable {id}_vy equal {}\nvariable {id}_s0 equal 0\nvariable {id}_I equal {}\n\
                          variable {id}_dx equal v_{id}_bx+v_{id}_vx*(step-v_{id}_s0)*dt\n\
-                         variable {id}_dy equal v_{id}_by+v_{id}_vy*(step-v_{id}_s0)*dt"
+                         variable {id}_dy equal v_{id}_by+v_{id}_vy*(step-v_{id}_s0)*dt",
+                        num(wall.velocity.x),
+                        num(wall.velocity.y),
+                        num(wall.servo_integral)
                     );
                 }
             }
@@ -209,6 +213,16 @@ impl Mapping<'_> {
             let mut fsum = (Vec::new(), Vec::new(), Vec::new());
             for t in 0..ntypes {
                 if !present[t] {
+                    continue;
+                }
+                let group = crate::model::GroupId(type_group[t] as u16);
+                if opts.wall_skips.contains(&(k, group)) {
+                    let _ = writeln!(
+                        s,
+                        "# {id} does not touch t{} ({}): our wall is a segment it never reaches",
+                        t + 1,
+                        w.groups[type_group[t]].name
+                    );
                     continue;
                 }
                 let c = w.pairs.get(wall.group, crate::model::GroupId(type_group[t] as u16));
