@@ -1,7 +1,7 @@
 //! The soil specimen and the biaxial test at reduced size (docs/MODEL.md §4.1).
 
 use soilbag::lab::context::RunContext;
-use soilbag::lab::soil_biaxial::{run_biaxial, BiaxialConfig};
+use soilbag::lab::soil_biaxial::{consolidated_specimen, run_biaxial, BiaxialConfig};
 use soilbag::lab::specimen::{draw_diameters, pack, FractalGrading, SpecimenConfig};
 use soilbag::rng::Rng;
 use soilbag::{EngineKind, Error};
@@ -124,4 +124,25 @@ fn a_packing_with_overlapping_disks_is_refused_naming_their_rows() {
         }
         other => panic!("expected a refusal, got {other:?}"),
     }
+}
+
+/// `loading.consolidation_local_damping` damps the build and the consolidation only: the
+/// consolidated state is, bit for bit, that of a run damped throughout, and the
+/// compression then starts with the loading's own local damping.
+#[test]
+fn the_consolidation_damping_applies_until_the_compression_starts() {
+    let mut cfg = BiaxialConfig::quick(EngineKind::Reference);
+    let specimen = pack(&cfg.specimen).unwrap();
+    let damped = consolidated_specimen(&cfg, &specimen, 50.0, true).unwrap();
+    let alpha = cfg.loading.local_damping;
+    assert!(alpha > 0.0);
+    cfg.loading.consolidation_local_damping = Some(alpha);
+    cfg.loading.local_damping = 0.0;
+    let undamped = consolidated_specimen(&cfg, &specimen, 50.0, true).unwrap();
+    let (a, b) = (damped.engine.world(), undamped.engine.world());
+    assert_eq!(a.settings.local_damping, alpha);
+    assert_eq!(b.settings.local_damping, 0.0);
+    assert_eq!(damped.consolidation_steps, undamped.consolidation_steps);
+    assert_eq!(a.particles.pos, b.particles.pos);
+    assert_eq!(a.particles.vel, b.particles.vel);
 }

@@ -113,6 +113,7 @@ pub struct LoadingSection {
     /// Integral time of the servo (s); 0: proportional only.
     pub servo_integral_time: Option<f64>,
     pub local_damping: Option<f64>,
+    pub consolidation_local_damping: Option<f64>,
     pub consolidation_tolerance: Option<f64>,
     pub max_consolidation_steps: Option<u64>,
     pub record_strain: Option<f64>,
@@ -258,6 +259,9 @@ impl LoadingSection {
             l.servo_integral_time = (ti != 0.0).then_some(ti);
         }
         set!(l.local_damping, self.local_damping);
+        if let Some(a) = self.consolidation_local_damping {
+            l.consolidation_local_damping = Some(a);
+        }
         set!(l.consolidation_tolerance, self.consolidation_tolerance);
         set!(l.max_consolidation_steps, self.max_consolidation_steps);
         set!(l.record_strain, self.record_strain);

@@ -265,9 +265,10 @@ pub struct Consolidated<B> {
     pub schedule: Schedule,
 }
 
-/// Builds `test`'s specimen on `engine`, consolidates it to its target and sets the platens
-/// moving together at `loading.strain_rate` (the side walls keep their servo); `progress`
-/// shows each phase.
+/// Builds `test`'s specimen on `engine`, consolidates it to its target (at
+/// `loading.consolidation_damping()`, which the test's build sets) and sets the platens
+/// moving together at `loading.strain_rate` with `loading.local_damping` (the side walls
+/// keep their servo); `progress` shows each phase.
 pub fn consolidated<T: CompressionTest>(
     test: &T,
     engine: EngineKind,
@@ -285,6 +286,9 @@ pub fn consolidated<T: CompressionTest>(
     ));
     let servos = walls.all().map(|w| (w, servo));
     let consolidation_steps = consolidate(e.as_mut(), loading, target, &servos)?;
+    if e.world().settings.local_damping != loading.local_damping {
+        e.world_mut().settings.local_damping = loading.local_damping;
+    }
     progress.note(&format!("consolidated in {consolidation_steps} steps; compressing at {} /s", loading.strain_rate));
     let w = e.world();
     let h0 = w.wall_span(walls.left);

@@ -103,6 +103,11 @@ impl StudyCase {
         let mut c = SoilbagConfig::paper(engine);
         c.confining_kpa = vec![self.confining_kpa];
         c.loading.strain_rate = self.strain_rate;
+        // Without local damping nothing damps the bag's bonds: the specimen is built and
+        // consolidated with the preset's local damping, and compressed with dashpots only.
+        if self.contact_damping > 0.0 && self.local_damping != c.loading.local_damping {
+            c.loading.consolidation_local_damping = Some(c.loading.local_damping);
+        }
         c.loading.local_damping = self.local_damping;
         c.contact_damping = self.contact_damping;
         c.density_scaling = self.density_scaling;

@@ -43,6 +43,12 @@ pub struct Loading {
     pub servo_integral_time: Option<f64>,
     /// Local damping coefficient.
     pub local_damping: f64,
+    /// Local damping while the specimen is built and consolidated, if not `local_damping`:
+    /// a compression without local damping (contact dashpots only) starts from a specimen
+    /// that could settle, since the bag's bonds have no dashpot. Left out of the JSON when
+    /// `None`, so that configurations' fingerprints stay those of committed runs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub consolidation_local_damping: Option<f64>,
     /// Consolidation ends when every wall stress is within this fraction of the target.
     pub consolidation_tolerance: f64,
     /// Consolidation fails after this many steps.
@@ -63,6 +69,7 @@ impl Loading {
             servo_max_speed: 0.05,
             servo_integral_time: None,
             local_damping: paper::LOCAL_DAMPING,
+            consolidation_local_damping: None,
             consolidation_tolerance: 0.01,
             max_consolidation_steps: 400_000,
             record_strain: 0.0025,
@@ -82,8 +89,18 @@ impl Loading {
         if !(self.local_damping >= 0.0 && self.local_damping < 1.0) {
             return Err(Error::invalid("loading.local_damping", self.local_damping, "0 <= alpha < 1"));
         }
+        if let Some(a) = self.consolidation_local_damping {
+            if !(0.0..1.0).contains(&a) {
+                return Err(Error::invalid("loading.consolidation_local_damping", a, "0 <= alpha < 1"));
+            }
+        }
         check_positive("loading.consolidation_tolerance", self.consolidation_tolerance)?;
         check_positive("loading.record_strain", self.record_strain)
+    }
+
+    /// The local damping of the build and the consolidation.
+    pub fn consolidation_damping(&self) -> f64 {
+        self.consolidation_local_damping.unwrap_or(self.local_damping)
     }
 
     /// Servo control holding `target` (Pa).

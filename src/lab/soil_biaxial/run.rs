@@ -127,7 +127,7 @@ impl CompressionTest for SoilCompression<'_> {
 
     fn build(&self) -> Result<compression::Specimen<()>> {
         let mut model = self.specimen.model.clone();
-        model.settings.local_damping = self.cfg.loading.local_damping;
+        model.settings.local_damping = self.cfg.loading.consolidation_damping();
         Ok(compression::Specimen {
             model,
             walls: self.specimen.walls,

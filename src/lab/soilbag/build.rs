@@ -85,7 +85,7 @@ pub fn build_soilbag(cfg: &SoilbagConfig, sigma2: f64) -> Result<SoilbagModel> {
     soil_cfg.height = cfg.bag_h - 4.0 * rb;
     let specimen = pack(&soil_cfg)?;
     let mut m = specimen.model.clone();
-    m.settings.local_damping = cfg.loading.local_damping;
+    m.settings.local_damping = cfg.loading.consolidation_damping();
     let mut e = ReferenceEngine::new(&m)?;
     let servos = specimen.walls.all().map(|w| (w, cfg.loading.servo(sigma2)));
     consolidate(&mut e, &cfg.loading, sigma2, &servos)?;
