@@ -9,7 +9,7 @@ mod timestep;
 
 pub use bonds::{BondBreak, BondSet};
 pub(crate) use slots::PairSlots;
-pub use timestep::{critical_step, scale_density, stiffness_sums, DensityScaling};
+pub use timestep::{critical_step, dashpot_factor, scale_density, stiffness_sums, DensityScaling};
 
 use serde::{Deserialize, Serialize};
 
@@ -121,9 +121,10 @@ impl World {
         let k = stiffness_sums(&particles, &model.pairs, &bonds, &touching, &wall_touching);
         let (critical, critical_particle) = critical_step(&particles.mass, &k);
         let s = &model.settings;
+        let safety = s.safety * dashpot_factor(&model.pairs);
         let (dt, density_scaling) = match s.time_step {
-            TimeStep::Auto => (s.safety * critical, None),
-            TimeStep::Fixed(dt) if s.density_scaling => (dt, Some(scale_density(&mut particles, &k, dt, s.safety))),
+            TimeStep::Auto => (safety * critical, None),
+            TimeStep::Fixed(dt) if s.density_scaling => (dt, Some(scale_density(&mut particles, &k, dt, safety))),
             TimeStep::Fixed(dt) => {
                 if dt > critical {
                     return Err(Error::invalid(
@@ -132,7 +133,7 @@ impl World {
                         format!(
                             "<= the critical estimate {critical:.4e} s set by particle {critical_particle} \
                              (recommended {:.4e} s = safety x estimate), or enable density scaling",
-                            s.safety * critical
+                            safety * critical
                         ),
                     ));
                 }

@@ -91,6 +91,11 @@ impl PairTable {
             .fold(0.0, f64::max)
     }
 
+    /// The largest damping ratio of any pair's dashpots (0 without dashpots).
+    pub fn max_damping_ratio(&self) -> f64 {
+        self.entries.iter().flatten().map(|c| c.normal_damping.max(c.shear_damping)).fold(0.0, f64::max)
+    }
+
     /// True when some pair has a normal or shear dashpot.
     pub fn has_dashpots(&self) -> bool {
         self.entries.iter().flatten().any(|c| c.normal_damping > 0.0 || c.shear_damping > 0.0)

@@ -292,7 +292,10 @@ impl SoilbagConfig {
         t.set(SOIL, WALL, self.soil.wall);
         t.set(WALL, WALL, self.soil.wall);
         if self.contact_damping > 0.0 {
-            for (a, b) in [(SOIL, SOIL), (BAG, BAG), (BAG, SOIL), (BAG, WALL), (SOIL, WALL), (WALL, WALL)] {
+            // Disk pairs only: a servo wall meeting dashpots feels a force in proportion to its
+            // own speed, which its gain (set for springs) overcorrects, 2 alpha beta sqrt(m/k)/dt
+            // > 1 at these time steps; the walls' contacts stay elastic.
+            for (a, b) in [(SOIL, SOIL), (BAG, BAG), (BAG, SOIL)] {
                 let mut c = *t.get(a, b);
                 (c.normal_damping, c.shear_damping) = (self.contact_damping, self.contact_damping);
                 t.set(a, b, c);
