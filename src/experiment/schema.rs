@@ -184,7 +184,7 @@ pub struct SoilbagSection {
     pub strength_window: Option<f64>,
     pub snapshot_strain: Option<f64>,
     pub density_scaling: Option<bool>,
-    /// Critical damping ratio of dashpots on every contact (0: none).
+    /// Critical damping ratio of dashpots on every disk pair (0: none); walls stay elastic.
     pub contact_damping: Option<f64>,
     pub phi_deg: Option<f64>,
     /// The soil's friction angle per pressure, for the theory lines (b)-(d).

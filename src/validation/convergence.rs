@@ -55,6 +55,12 @@ pub struct StudyCase {
     pub bond_kn: f64,
 }
 
+/// The soil's porosity in the half-size bag: its smaller box keeps the grains looser by its
+/// walls, and at the paper's 0.16 they fit only with a mean overlap of 0.69% of their radius
+/// (0.5% allowed). The scaling group compares two half-size runs with each other, so both
+/// have it.
+pub const HALF_SIZE_POROSITY: f64 = 0.165;
+
 impl StudyCase {
     /// The paper preset's case at `confining_kpa`, bagged.
     fn base(group: &str, confining_kpa: f64) -> StudyCase {
@@ -117,6 +123,7 @@ impl StudyCase {
         if self.size == "half" {
             c.bag_b *= 0.5;
             c.bag_h *= 0.5;
+            c.soil.porosity = HALF_SIZE_POROSITY;
         }
         if self.specimen == "unbagged" {
             contrast_of(&c)

@@ -126,8 +126,9 @@ pub struct SoilbagConfig {
     pub snapshot_strain: f64,
     /// Scale the bag disks' masses so that the soil's time step is stable.
     pub density_scaling: bool,
-    /// Critical damping ratio of viscous dashpots on every contact, normal and shear (0:
-    /// none, the paper's model; with local damping off, the setting other codes share).
+    /// Critical damping ratio of viscous dashpots on every disk pair, normal and shear (0:
+    /// none, the paper's model; with local damping off, the setting other codes share); the
+    /// walls' contacts stay elastic (see [`SoilbagConfig::pairs`]).
     #[serde(default)]
     pub contact_damping: f64,
     /// Friction angle of the paper's theory line (degrees): line (a).
