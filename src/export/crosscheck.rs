@@ -103,9 +103,8 @@ pub fn tensile_check(cfg: &TensileConfig, name: &str, dir: &Path) -> Result<Vec<
     ])
 }
 
-/// A bond as LAMMPS's harmonic bond is: a central spring, its shear spring 1e-6 of the
-/// normal one (none would leave a free mode ours cannot time-step) and its shear strength
-/// never reached.
+/// A bond as near LAMMPS's harmonic bond, a central spring, as ours gets: its shear spring
+/// 1e-6 of the normal one and its shear strength never reached.
 fn central_bond(b: &mut BondParams) {
     b.ks = 1e-6 * b.kn;
     b.shear_strength = 1e12;
@@ -113,10 +112,9 @@ fn central_bond(b: &mut BondParams) {
 
 /// One push of the friction test of `cfg` (bag type `bag`, normal force `fn_n` N/m; local
 /// damping off and central bonds ([`central_bond`]) on both sides, the settling included):
-/// the largest pusher force among the
-/// curve's samples, which both sides take every `push_steps / curve_points` steps, ours
-/// against LAMMPS (0.5%, though the deck starts the push without the shear history the
-/// settling left in the contacts).
+/// the largest pusher force among the curve's samples, which both sides take every
+/// `push_steps / curve_points` steps, ours against LAMMPS (0.5%, though the deck starts the
+/// push without the shear history the settling left in the contacts).
 pub fn friction_check(cfg: &FrictionConfig, bag: BagSpacing, fn_n: f64, name: &str, dir: &Path) -> Result<Vec<Check>> {
     let mut cfg = cfg.clone();
     cfg.local_damping = 0.0;
@@ -187,8 +185,8 @@ pub fn soilbag_check(dir: &Path) -> Result<Vec<Check>> {
     let (h, rows) = read_csv(&dir.join("history.csv"))?;
     let (s1, eps, nb) =
         (column(&h, &rows, "sigma1_kpa")?, column(&h, &rows, "axial_strain")?, column(&h, &rows, "bonds_intact")?);
-    let (steps, intact) = (column(&h, &rows, "step")?, column(&h, &rows, "bonds_intact")?);
-    let all = intact.first().copied().unwrap_or(0.0);
+    let steps = column(&h, &rows, "step")?;
+    let all = nb.first().copied().unwrap_or(0.0);
     let not_reached = |detail: String| Error::NotReached {
         what: "a bond break in LAMMPS's quick soilbag".into(),
         detail,
