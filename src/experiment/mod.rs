@@ -39,7 +39,7 @@ use crate::lab::TestKind;
 use configure::configure;
 pub use configure::POROSITY_FLOOR;
 pub use error::{locate, stability_advice, toml_key, ExperimentError, InputError, RunFailure};
-pub use run::point_dir;
+pub use run::{point_dir, safe_name};
 use schema::ExperimentFile;
 pub use source::Source;
 use sweep::{set_path, sweep_keys};

@@ -178,12 +178,12 @@ pub fn point_dir(dir: &Path, exp: &Experiment, k: usize) -> PathBuf {
     if exp.sweep.is_empty() {
         return dir.to_path_buf();
     }
-    let label: String = exp.points[k]
-        .label
-        .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || "._=-+".contains(c) { c } else { '_' })
-        .collect();
-    dir.join("points").join(format!("{k:02}_{label}"))
+    dir.join("points").join(format!("{k:02}_{}", safe_name(&exp.points[k].label)))
+}
+
+/// A name safe in a path: letters, digits and `._=-+` kept, the rest `_`.
+pub fn safe_name(s: &str) -> String {
+    s.chars().map(|c| if c.is_ascii_alphanumeric() || "._=-+".contains(c) { c } else { '_' }).collect()
 }
 
 fn io_error(exp: &Experiment, path: &Path, e: impl std::fmt::Display) -> ExperimentError {

@@ -12,7 +12,7 @@ use std::path::PathBuf;
 
 use crate::dynamics::World;
 use crate::error::{Error, Result};
-use crate::experiment::{point_dir, Experiment, TestConfig};
+use crate::experiment::{point_dir, safe_name, Experiment, TestConfig};
 use crate::export::lammps::{deck_from_world, Column, LammpsDeck, LammpsOptions};
 use crate::lab::bag::BagSpacing;
 use crate::lab::bag_friction::{friction_model, FrictionConfig, LOWER};
@@ -20,7 +20,7 @@ use crate::lab::bag_tensile::{tensile_model, TensileConfig};
 use crate::lab::compression::Consolidated;
 use crate::lab::soil_biaxial::{consolidated_specimen, BiaxialConfig};
 use crate::lab::soilbag::{consolidated_soilbag, contrast_of, SoilbagConfig};
-use crate::lab::specimen::pack;
+use crate::lab::specimen::{pack, Specimen};
 use crate::math::vec2;
 use crate::model::{ContactParams, TimeStep, WallControl};
 use crate::scenes::{dense_box, SOIL, WALL};
@@ -102,13 +102,18 @@ fn compression_scene<B>(c: Consolidated<B>, name: &str, steps: u64) -> Scene {
     Scene { world, options: o }
 }
 
-/// The soil biaxial test of `cfg` at `confining_kpa` on the packed specimen of
-/// `cfg.specimen`, consolidated on our reference engine, compressed to `cfg.final_strain`.
-pub fn soil_biaxial_scene(cfg: &BiaxialConfig, confining_kpa: f64, name: &str, quiet: bool) -> Result<Scene> {
+/// The soil biaxial test of `cfg` at `confining_kpa` on `specimen` (packed from
+/// `cfg.specimen`), consolidated on our reference engine, compressed to `cfg.final_strain`.
+pub fn soil_biaxial_scene(
+    cfg: &BiaxialConfig,
+    specimen: &Specimen,
+    confining_kpa: f64,
+    name: &str,
+    quiet: bool,
+) -> Result<Scene> {
     let mut cfg = cfg.clone();
     cfg.engine = EngineKind::Reference;
-    let specimen = pack(&cfg.specimen)?;
-    let c = consolidated_specimen(&cfg, &specimen, confining_kpa, quiet)?;
+    let c = consolidated_specimen(&cfg, specimen, confining_kpa, quiet)?;
     let steps = c.schedule.max_steps;
     Ok(compression_scene(c, name, steps))
 }
@@ -162,11 +167,6 @@ pub fn scene(name: &str) -> Result<Scene> {
     }
 }
 
-/// A deck name from a case: letters, digits and `._-` kept, the rest `_`.
-fn deck_name(s: &str) -> String {
-    s.chars().map(|c| if c.is_ascii_alphanumeric() || "._-".contains(c) { c } else { '_' }).collect()
-}
-
 /// The cases of one lab test's configuration, each as its folder name and scene: the
 /// pressures of the compression tests (and the soilbag's unbagged contrast where the file
 /// asks for it), the strip of the tensile test, each bag type and normal force of the
@@ -174,20 +174,23 @@ fn deck_name(s: &str) -> String {
 pub fn config_scenes(config: &TestConfig, quiet: bool) -> Result<Vec<(String, Scene)>> {
     let named = |case: String, sc: Result<Scene>| sc.map(|s| (case, s));
     match config {
-        TestConfig::SoilBiaxial(cfg) => cfg
-            .confining_kpa
-            .iter()
-            .map(|&p| {
-                let case = deck_name(&format!("soil_biaxial_{p}kpa"));
-                named(case.clone(), soil_biaxial_scene(cfg, p, &case, quiet))
-            })
-            .collect(),
+        TestConfig::SoilBiaxial(cfg) => {
+            // One packing for every pressure, as the test packs it.
+            let specimen = pack(&cfg.specimen)?;
+            cfg.confining_kpa
+                .iter()
+                .map(|&p| {
+                    let case = safe_name(&format!("soil_biaxial_{p}kpa"));
+                    named(case.clone(), soil_biaxial_scene(cfg, &specimen, p, &case, quiet))
+                })
+                .collect()
+        }
         TestConfig::BagTensile(cfg) => Ok(vec![("bag_tensile".into(), tensile_scene(cfg, "bag_tensile")?)]),
         TestConfig::BagFriction(cfg) => {
             let mut out = Vec::new();
             for &bag in &cfg.bag_types {
                 for &f in &cfg.normal_forces {
-                    let case = deck_name(&format!("bag_friction_{}_fn{f}", bag.name()));
+                    let case = safe_name(&format!("bag_friction_{}_fn{f}", bag.name()));
                     out.push(named(case.clone(), friction_scene(cfg, bag, f, &case))?);
                 }
             }
@@ -196,10 +199,10 @@ pub fn config_scenes(config: &TestConfig, quiet: bool) -> Result<Vec<(String, Sc
         TestConfig::Soilbag(cfg, contrast) => {
             let mut out = Vec::new();
             for &p in &cfg.confining_kpa {
-                let case = deck_name(&format!("soilbag_{p}kpa"));
+                let case = safe_name(&format!("soilbag_{p}kpa"));
                 out.push(named(case.clone(), soilbag_scene(cfg, p, &case, quiet))?);
                 if *contrast {
-                    let case = deck_name(&format!("soilbag_nobag_{p}kpa"));
+                    let case = safe_name(&format!("soilbag_nobag_{p}kpa"));
                     out.push(named(case.clone(), soilbag_scene(&contrast_of(cfg), p, &case, quiet))?);
                 }
             }
