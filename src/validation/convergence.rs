@@ -61,8 +61,11 @@ pub struct StudyCase {
 /// have it.
 pub const HALF_SIZE_POROSITY: f64 = 0.165;
 
+/// The study's base rate (1/s), the paper's: every group but the rate group runs at it.
+pub const STUDY_BASE_RATE: f64 = 0.1;
+
 impl StudyCase {
-    /// The paper preset's case at `confining_kpa`, bagged.
+    /// The paper preset's case at `confining_kpa`, bagged, at the study's base rate.
     fn base(group: &str, confining_kpa: f64) -> StudyCase {
         let c = SoilbagConfig::paper(EngineKind::Reference);
         StudyCase {
@@ -71,7 +74,7 @@ impl StudyCase {
             specimen: "bagged".into(),
             size: "paper".into(),
             confining_kpa,
-            strain_rate: c.loading.strain_rate,
+            strain_rate: STUDY_BASE_RATE,
             local_damping: c.loading.local_damping,
             contact_damping: 0.0,
             density_scaling: c.density_scaling,

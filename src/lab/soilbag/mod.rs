@@ -149,11 +149,17 @@ fn default_strength_window() -> f64 {
 /// as the configuration used to carry it.
 const FINGERPRINT_TAIL: &str = ",\"parallel\":true,\"quiet\":false";
 
-/// Integral time of the paper soilbag's servo (s), 0.0005 of axial strain at its rate:
-/// long against the hundreds of steps the wall stress needs to answer a wall move (so the
-/// servo does not oscillate: 2,900 steps here), short against a record (0.0025 of strain),
-/// so the lag of a proportional servo is gone within one.
+/// Integral time of the paper soilbag's servo (s): long against the hundreds of steps the
+/// wall stress needs to answer a wall move (so the servo does not oscillate: 2,900 steps
+/// here), short against a record (0.0025 of strain, 0.1 s at the preset's rate), so the lag
+/// of a proportional servo is gone within one. Chosen at 0.1 /s (0.0005 of strain there) and
+/// kept at the slower rates of the convergence study, which ran with it.
 pub const SERVO_INTEGRAL_TIME: f64 = 5e-3;
+
+/// The paper preset's axial strain rate (1/s): the fastest of the convergence study's rates
+/// at which halving it changes sigma1 at the first break by less than 3% at 25 and 100 kPa
+/// (the paper's 0.1 /s is 14% too strong at 25 kPa).
+pub const PAPER_STRAIN_RATE: f64 = 0.025;
 
 impl SoilbagConfig {
     /// The paper's soilbag: B = 0.2 m, H = 0.1 m, 0.2 mm overlapping bag disks, 400 N/m,
@@ -164,6 +170,7 @@ impl SoilbagConfig {
         loading.servo_max_speed = 1.0;
         loading.servo_integral_time = Some(SERVO_INTEGRAL_TIME);
         loading.record_strain = 0.0025;
+        loading.strain_rate = PAPER_STRAIN_RATE;
         SoilbagConfig {
             preset: "paper".into(),
             bag_b: 0.2,
@@ -188,7 +195,7 @@ impl SoilbagConfig {
         }
     }
 
-    /// A small, fast version for tests and demonstrations, not for numbers (it is loaded ten
+    /// A small, fast version for tests and demonstrations, not for numbers (it is loaded 40
     /// times faster than the paper preset): B = 0.1 m, H = 0.05 m, bag disks of 0.5 mm (so a
     /// stiffer strip, kn x spacing = 2500 N/m, that breaks at 16% stretch), porosity 0.17.
     pub fn quick(engine: EngineKind) -> Self {
@@ -199,7 +206,7 @@ impl SoilbagConfig {
         c.bag_disk_radius = 0.25e-3;
         c.soil.porosity = 0.17;
         c.loading.strain_rate = 1.0;
-        // The same 0.0005 of axial strain as the paper preset's, at ten times the rate.
+        // 0.0005 of axial strain, as the paper preset's at 0.1 /s.
         c.loading.servo_integral_time = Some(0.1 * SERVO_INTEGRAL_TIME);
         c.loading.record_strain = 0.005;
         c.strength_window = 0.02;
