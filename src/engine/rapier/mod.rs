@@ -386,8 +386,9 @@ impl RapierEngine {
         let ref_pos = self.check.ref_pos(n);
         let mut max_disp2 = self.check.max_disp2();
         let mut all_ok = true;
-        for i in 0..n {
-            let rb = &self.dynamics.bodies[self.disk_bodies[i]];
+        // In the arena's order, which needs no handle lookups; each body knows its disk.
+        for (_, rb) in self.dynamics.bodies.iter() {
+            let i = rb.user_data as usize;
             let (x, v, w) = (from_rapier(rb.translation()), from_rapier(rb.linvel()), rb.angvel());
             p.pos[i] = x;
             p.vel[i] = v;

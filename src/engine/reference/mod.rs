@@ -6,6 +6,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use super::{Engine, EngineKind};
+use crate::contact::local_damping;
 use crate::dynamics::{PairSlots, World};
 use crate::error::Result;
 use crate::math::Vec2;
@@ -230,20 +231,6 @@ pub(crate) fn integrate_range(
     }
 }
 
-/// Local damping as [`crate::contact::local_damping`] computes it, bit for bit, with one
-/// select instead of its branches: `f - copysign(alpha |f|, v)` is `f - alpha |f|` for
-/// `v > 0` and `f + alpha |f|` for `v < 0` (IEEE `a - (-b)` is `a + b`), and `f` is kept
-/// when `v` is zero or NaN.
-#[inline(always)]
-fn damp(alpha: f64, f: f64, v: f64) -> f64 {
-    let g = f - (alpha * f.abs()).copysign(v);
-    if v.abs() > 0.0 {
-        g
-    } else {
-        f
-    }
-}
-
 /// The loop of [`integrate_range`]: `FIXED` when some degree of freedom may be prescribed
 /// (`fixity` then holds every disk's), `DAMPED` when the local damping is on, `TRACK` when
 /// displacements are tracked.
@@ -277,10 +264,10 @@ fn integrate_loop<const FIXED: bool, const DAMPED: bool, const TRACK: bool>(
         // one is not damped, its force is the reaction.
         let f = force[i] + external[i];
         let f = Vec2::new(
-            if DAMPED && !fix.x { damp(alpha, f.x, v0.x) } else { f.x },
-            if DAMPED && !fix.y { damp(alpha, f.y, v0.y) } else { f.y },
+            if DAMPED && !fix.x { local_damping(alpha, f.x, v0.x) } else { f.x },
+            if DAMPED && !fix.y { local_damping(alpha, f.y, v0.y) } else { f.y },
         );
-        let t = if DAMPED && !fix.rotation { damp(alpha, torque[i], w0) } else { torque[i] };
+        let t = if DAMPED && !fix.rotation { local_damping(alpha, torque[i], w0) } else { torque[i] };
         force[i] = f;
         torque[i] = t;
         let (inv_m, inv_i) = (inv_mass[i], inv_inertia[i]);
