@@ -63,14 +63,20 @@ fn bag_tensile_quick_matches_lammps() {
     assert_checks(&tensile_check(&TensileConfig::quick(), "bag_tensile_quick", &scratch("tensile")).unwrap());
 }
 
-// Minutes of CPU on each side (2012 disks to the first break): run it with --ignored.
+// Minutes of CPU per run (2012 disks to the first break), eight of ours and LAMMPS's on 1
+// and 2 ranks: run it with --ignored. Undamped, one run's break scatters by more than the
+// tolerance, so the means of the two ensembles are compared.
 #[test]
 #[ignore = "minutes of CPU: cargo test --release --test lammps -- --ignored"]
 fn soilbag_quick_first_break_matches_lammps() {
     if !lmp_found() {
         return;
     }
-    assert_checks(&soilbag_check(&scratch("soilbag")).unwrap());
+    let c = soilbag_check(&scratch("soilbag"), 8, &[1, 2]).unwrap();
+    assert_eq!((c.ours.len(), c.lammps.len()), (8, 2));
+    // The nudged runs are other runs: the ensemble has a scatter.
+    assert!(c.ours.iter().any(|b| b.sigma1_kpa != c.ours[0].sigma1_kpa), "{:?}", c.ours);
+    assert_checks(&c.checks);
 }
 
 /// The pusher's largest force in a deck's `history.csv`.

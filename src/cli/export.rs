@@ -7,7 +7,7 @@ use clap::{Parser, Subcommand};
 
 use super::options::parse_count;
 use super::{exit, CliError, CliResult, Runnable};
-use crate::export::crosscheck::{box_check, friction_check, soilbag_check, tensile_check, Check};
+use crate::export::crosscheck::{box_check, friction_check, lammps_dir, soilbag_check, tensile_check, Check};
 use crate::export::lammps::{column, read_csv, run_lmp};
 use crate::export::scenes::{experiment_scenes, scene, SCENES};
 use crate::lab::bag::BagSpacing;
@@ -59,9 +59,13 @@ pub struct LammpsArgs {
     /// quick friction test's two bags) in DIR/runs/ and write DIR/summary.json.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["plot", "run", "out", "experiment", "scene"])]
     pub check: Option<PathBuf>,
-    /// With --check: also the quick soilbag (minutes of CPU) and its figure.
+    /// With --check: also the quick soilbag (minutes of CPU per run: our ensemble of
+    /// --soilbag-runs runs, LAMMPS on 1, 2 and 3 ranks) and its figure.
     #[arg(long, requires = "check")]
     pub soilbag: bool,
+    /// With --soilbag: our runs, the first from the exported state, the others nudged.
+    #[arg(long, value_name = "N", default_value = "8", value_parser = parse_count, requires = "soilbag")]
+    pub soilbag_runs: usize,
     /// With --check: also the paper's strip.
     #[arg(long, requires = "check")]
     pub paper: bool,
@@ -92,7 +96,7 @@ impl Runnable for LammpsArgs {
             return plot_soilbag(dir);
         }
         if let Some(dir) = &self.check {
-            return check(dir, self.soilbag, self.paper);
+            return check(dir, self.soilbag, self.soilbag_runs, self.paper);
         }
         let (name, decks) = match &self.experiment {
             Some(arg) => {
@@ -165,43 +169,56 @@ fn write_run_all(path: &Path, decks: &[(PathBuf, String)]) -> CliResult {
     Ok(())
 }
 
-/// Draws sigma1 and sigma2 against axial strain of the quick soilbag, ours and LAMMPS's, up to
-/// the first break, from `dir/runs/soilbag_quick/` into `dir/soilbag_quick_50kpa.png`.
+/// The rank counts of LAMMPS's soilbag runs in the cross-check.
+const SOILBAG_RANKS: [usize; 3] = [1, 2, 3];
+
+/// Draws sigma1 and sigma2 against axial strain of the quick soilbag, our first run and
+/// LAMMPS's on each rank count, up to the first break, from `dir/runs/soilbag_quick/` into
+/// `dir/soilbag_quick_50kpa.png`.
 fn plot_soilbag(dir: &Path) -> CliResult {
     let runs = dir.join("runs/soilbag_quick");
-    let read = |f: &str| read_csv(&runs.join(f));
-    let (ours, theirs) = (read("ours_history.csv")?, read("history.csv")?);
-    let col = |t: &(Vec<String>, Vec<Vec<f64>>), c: &str| column(&t.0, &t.1, c);
-    let intact = col(&theirs, "bonds_intact")?;
-    let n = intact.iter().position(|&b| b < intact[0]).unwrap_or(intact.len());
-    let pts = |t: &(Vec<String>, Vec<Vec<f64>>), y: &str, n: usize| -> crate::Result<Vec<(f64, f64)>> {
+    type Table = (Vec<String>, Vec<Vec<f64>>);
+    let col = |t: &Table, c: &str| column(&t.0, &t.1, c);
+    let pts = |t: &Table, y: &str, n: usize| -> crate::Result<Vec<(f64, f64)>> {
         Ok(col(t, "axial_strain")?.into_iter().zip(col(t, y)?).take(n).skip(1).collect())
     };
+    let ours = read_csv(&runs.join("ours_history.csv"))?;
     let on = ours.1.len();
-    let (s1_ours, s1_theirs) = (pts(&ours, "sigma1_kpa", on)?, pts(&theirs, "sigma1_kpa", n)?);
-    let top = s1_ours.iter().chain(&s1_theirs).map(|p| p.1).fold(0.0, f64::max);
-    let png = dir.join("soilbag_quick_50kpa.png");
-    crate::plot::LinePlot::new(
+    let s1_ours = pts(&ours, "sigma1_kpa", on)?;
+    let mut top = s1_ours.iter().map(|p| p.1).fold(0.0, f64::max);
+    let mut plot = crate::plot::LinePlot::new(
         "Quick soilbag at 50 kPa to the first break, no damping",
         "axial strain (-)",
         "stress (kPa)",
     )
-    .line("sigma1, reference engine", s1_ours)
-    .line("sigma1, LAMMPS 2021", s1_theirs)
-    .dashed("sigma2, reference engine", pts(&ours, "sigma2_kpa", on)?)
-    .dashed("sigma2, LAMMPS 2021", pts(&theirs, "sigma2_kpa", n)?)
+    .line("sigma1, reference engine", s1_ours);
+    let mut sigma2 = vec![("sigma2, reference engine".to_string(), pts(&ours, "sigma2_kpa", on)?)];
+    for r in SOILBAG_RANKS {
+        let theirs = read_csv(&runs.join(lammps_dir(r)).join("history.csv"))?;
+        let intact = col(&theirs, "bonds_intact")?;
+        let n = intact.iter().position(|&b| b < intact[0]).unwrap_or(intact.len());
+        let s1 = pts(&theirs, "sigma1_kpa", n)?;
+        top = s1.iter().map(|p| p.1).fold(top, f64::max);
+        plot = plot.line(format!("sigma1, LAMMPS 2021, {r} rank(s)"), s1);
+        sigma2.push((format!("sigma2, LAMMPS 2021, {r} rank(s)"), pts(&theirs, "sigma2_kpa", n)?));
+    }
+    for (label, p) in sigma2 {
+        plot = plot.dashed(label, p);
+    }
+    let png = dir.join("soilbag_quick_50kpa.png");
     // From zero, so that the legend sits below sigma2 and covers no curve.
-    .y_range(0.0, 1.05 * top)
-    .legend(crate::plot::LegendPosition::LowerRight)
-    .save_png(&png, 900, 600)
-    .map_err(|e| CliError::file(format!("{}: {e}", png.display())))?;
+    plot.y_range(0.0, 1.05 * top)
+        .legend(crate::plot::LegendPosition::LowerRight)
+        .save_png(&png, 900, 600)
+        .map_err(|e| CliError::file(format!("{}: {e}", png.display())))?;
     println!("wrote {}", png.display());
     Ok(())
 }
 
 /// Runs the cross-checks into `dir` and writes `dir/summary.json`.
-fn check(dir: &Path, soilbag: bool, paper: bool) -> CliResult {
+fn check(dir: &Path, soilbag: bool, soilbag_runs: usize, paper: bool) -> CliResult {
     let mut errors: Vec<String> = Vec::new();
+    let mut soilbag_ensemble = None;
     let mut ok = |r: crate::Result<Vec<Check>>| match r {
         Ok(c) => c,
         Err(e) => {
@@ -224,11 +241,17 @@ fn check(dir: &Path, soilbag: bool, paper: bool) -> CliResult {
         checks.extend(ok(tensile_check(&TensileConfig::paper(), "bag_tensile_paper", &runs.join("tensile_paper"))));
     }
     if soilbag {
-        let c = ok(soilbag_check(&runs.join("soilbag_quick")));
-        if !c.is_empty() {
-            plot_soilbag(dir)?;
+        match soilbag_check(&runs.join("soilbag_quick"), soilbag_runs, &SOILBAG_RANKS) {
+            Ok(c) => {
+                plot_soilbag(dir)?;
+                checks.extend(c.checks.iter().cloned());
+                soilbag_ensemble = Some(c);
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                errors.push(e.to_string());
+            }
         }
-        checks.extend(c);
     }
     for c in &checks {
         println!(
@@ -242,8 +265,13 @@ fn check(dir: &Path, soilbag: bool, paper: bool) -> CliResult {
             if c.passed() { "ok" } else { "OVER" }
         );
     }
-    let json =
+    let mut json =
         serde_json::json!({ "lammps": "29 Sep 2021 - Update 2 (Debian lmp)", "checks": checks, "errors": errors });
+    if let Some(c) = &soilbag_ensemble {
+        // Every run of both ensembles, for their scatter.
+        json["soilbag_runs"] =
+            serde_json::json!({ "ours": c.ours, "lammps_ranks": c.lammps_ranks, "lammps": c.lammps });
+    }
     let path = dir.join("summary.json");
     write_json(&path, &json)?;
     println!("wrote {}", path.display());

@@ -1,21 +1,26 @@
 //! Cross-checks of our reference engine against LAMMPS on the exported scenes
 //! (validation/lammps/README.md): each runs the scene on both and compares one quantity.
+//! A finished LAMMPS run of the very same deck is kept ([`run_lmp_once`]), so that the
+//! checks can be made again without running LAMMPS again.
 
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::dynamics::World;
 use crate::engine::{Engine, ReferenceEngine};
 use crate::error::{Error, Result};
-use crate::export::lammps::{column, halt_step, read_csv, run_lmp};
+use crate::export::lammps::{column, deck_from_world, halt_step, read_csv, run_lmp_once};
 use crate::export::scenes::{box_scene, friction_scene, soilbag_scene, tensile_scene};
 use crate::lab::bag::BagSpacing;
 use crate::lab::bag_friction::{run_friction_case, FrictionConfig};
 use crate::lab::bag_tensile::{run_tensile, TensileConfig};
 use crate::lab::context::RunContext;
 use crate::lab::soilbag::SoilbagConfig;
+use crate::math::Vec2;
 use crate::model::BondParams;
 use crate::output::fit_line;
+use crate::rng::Rng;
 use crate::EngineKind;
 
 /// One compared quantity, as `validation/lammps/summary.json` lists them.
@@ -57,8 +62,8 @@ impl Check {
 /// at the end, ours against LAMMPS on `ranks` MPI ranks (0.5%).
 pub fn box_check(disks: usize, steps: u64, ranks: usize, dir: &Path) -> Result<Vec<Check>> {
     let sc = box_scene(disks, steps)?;
-    let deck = sc.write(dir)?;
-    run_lmp(dir, &deck, ranks)?;
+    let deck = deck_from_world(&sc.world, &sc.options)?;
+    run_lmp_once(dir, &deck, ranks)?;
     let (h, rows) = read_csv(&dir.join("final.csv"))?;
     let mut e = ReferenceEngine::from_world(sc.world);
     // Our wall loads after k steps come from the positions of step k-1 (leapfrog), LAMMPS's
@@ -80,8 +85,8 @@ pub fn box_check(disks: usize, steps: u64, ranks: usize, dir: &Path) -> Result<V
 /// ours against LAMMPS (0.5%).
 pub fn tensile_check(cfg: &TensileConfig, name: &str, dir: &Path) -> Result<Vec<Check>> {
     let sc = tensile_scene(cfg, name)?;
-    let deck = sc.write(dir)?;
-    run_lmp(dir, &deck, 1)?;
+    let deck = deck_from_world(&sc.world, &sc.options)?;
+    run_lmp_once(dir, &deck, 1)?;
     let (h, rows) = read_csv(&dir.join("history.csv"))?;
     let (strain, tension, bonds) =
         (column(&h, &rows, "strain")?, column(&h, &rows, "tension_n_per_m")?, column(&h, &rows, "bonds_intact")?);
@@ -120,8 +125,8 @@ pub fn friction_check(cfg: &FrictionConfig, bag: BagSpacing, fn_n: f64, name: &s
     cfg.local_damping = 0.0;
     central_bond(&mut cfg.bond);
     let sc = friction_scene(&cfg, bag, fn_n, name)?;
-    let deck = sc.write(dir)?;
-    run_lmp(dir, &deck, 1)?;
+    let deck = deck_from_world(&sc.world, &sc.options)?;
+    run_lmp_once(dir, &deck, 1)?;
     let (h, rows) = read_csv(&dir.join("history.csv"))?;
     let lmp = column(&h, &rows, "fs_n_per_m")?.into_iter().fold(f64::MIN, f64::max);
     let r = run_friction_case(&cfg, &RunContext::quiet(), bag, fn_n)?;
@@ -135,31 +140,132 @@ fn window_mean(pts: &[(f64, f64)], x_end: f64, window: f64) -> f64 {
     sel.iter().sum::<f64>() / sel.len() as f64
 }
 
-/// The quick soilbag at 50 kPa ([`soilbag_scene`]) to its first break, with
-/// the matched settings: no local damping on either side, and on ours a bond shear spring of
-/// 1e-6 kn_b and a shear strength never reached (set after the time step and the density
-/// scaling are chosen, so both sides have the same masses). Compares sigma1 at the first
-/// break (5%), as the soilbag test defines it at the quick preset: the mean over the 0.02 of
-/// axial strain before the break, of instantaneous values sampled every
-/// `output_every` steps on both sides; and the axial strain at the break (10%). LAMMPS's
-/// servo is the discrete one of docs/LAMMPS.md. Minutes of CPU on each side; our curve is
-/// written to `dir/ours_history.csv` beside LAMMPS's `history.csv`.
-pub fn soilbag_check(dir: &Path) -> Result<Vec<Check>> {
+/// Where a soilbag run's bag first broke: the axial strain there, and sigma1 averaged over
+/// the strength window before it (kPa).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FirstBreak {
+    /// Axial strain at the first break.
+    pub axial_strain: f64,
+    /// sigma1 averaged over the window before it (kPa).
+    pub sigma1_kpa: f64,
+}
+
+/// The soilbag cross-check: each side's runs and the checks made from them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SoilbagCheck {
+    /// Our runs: the first from the exported state, the others from it with every disk moved
+    /// by up to [`SOILBAG_NUDGE`] (a different seed each).
+    pub ours: Vec<FirstBreak>,
+    /// The rank counts LAMMPS ran the deck on, and its runs.
+    pub lammps_ranks: Vec<usize>,
+    /// LAMMPS's runs, one per rank count.
+    pub lammps: Vec<FirstBreak>,
+    /// The means compared.
+    pub checks: Vec<Check>,
+}
+
+/// How far each disk of our extra soilbag runs is moved from the exported state, at most, in
+/// x and in y (m): a few units in the last place of the coordinates, as a change of summation
+/// order perturbs a run.
+pub const SOILBAG_NUDGE: f64 = 1e-16;
+
+/// The quick soilbag at 50 kPa ([`soilbag_scene`]) to its first break, with the matched
+/// settings: no local damping on either side, and on ours a bond shear spring of 1e-6 kn_b
+/// and a shear strength never reached (set after the time step and the density scaling are
+/// chosen, so both sides have the same masses). sigma1 at the first break is taken as the
+/// soilbag test takes it at the quick preset, the mean over the 0.02 of axial strain before
+/// the break, of instantaneous values sampled every `output_every` steps on both sides.
+///
+/// Without damping, one run's first break hangs on the most stretched of 1,171 bonds and two
+/// runs that differ in the last bits drift apart: LAMMPS's 1-, 2- and 3-rank runs of one
+/// deck (validation/lammps/README.md) give 112.9, 94.8 and 85.0 kPa. So both sides run
+/// ensembles, ours of `members` runs (perturbed by [`SOILBAG_NUDGE`]) and LAMMPS's one per
+/// rank count of `ranks`, and the checks compare their means: sigma1 at the first break (5%)
+/// and the axial strain there (10%). LAMMPS's servo is the discrete one of docs/LAMMPS.md. A
+/// few minutes of CPU per run on each side; a finished LAMMPS run of the same deck is kept
+/// ([`run_lmp_once`]). Our first run's curve goes to `dir/ours_history.csv`, LAMMPS's to
+/// `dir/lammps_N_rank(s)/history.csv`.
+pub fn soilbag_check(dir: &Path, members: usize, ranks: &[usize]) -> Result<SoilbagCheck> {
     const WINDOW: f64 = 0.02;
-    let sc = soilbag_scene(&SoilbagConfig::quick(EngineKind::Reference), 50.0, "soilbag_quick", false)?;
-    let deck = sc.write(dir)?;
-    let mut e = ReferenceEngine::from_world(sc.world.clone());
-    {
-        let w = e.world_mut();
-        w.bonds.params.iter_mut().for_each(central_bond);
+    if members == 0 || ranks.is_empty() {
+        return Err(Error::invalid(
+            "soilbag check",
+            format!("{members} runs, ranks {ranks:?}"),
+            "at least one run on each side",
+        ));
     }
+    let sc = soilbag_scene(&SoilbagConfig::quick(EngineKind::Reference), 50.0, "soilbag_quick", false)?;
+    let mut ours = Vec::with_capacity(members);
+    for m in 0..members {
+        let mut world = sc.world.clone();
+        world.bonds.params.iter_mut().for_each(central_bond);
+        if m > 0 {
+            let mut rng = Rng::new(m as u64);
+            for x in world.particles.pos.iter_mut() {
+                *x += Vec2::new(rng.range(-SOILBAG_NUDGE, SOILBAG_NUDGE), rng.range(-SOILBAG_NUDGE, SOILBAG_NUDGE));
+            }
+        }
+        let history = (m == 0).then(|| dir.join("ours_history.csv"));
+        let b = ours_first_break(world, sc.options.steps, sc.options.output_every, WINDOW, history.as_deref())?;
+        eprintln!(
+            "ours, run {} of {members}: first break at axial strain {:.5}, sigma1 {:.3} kPa",
+            m + 1,
+            b.axial_strain,
+            b.sigma1_kpa
+        );
+        ours.push(b);
+    }
+    let mut lammps = Vec::with_capacity(ranks.len());
+    for &r in ranks {
+        let d = dir.join(lammps_dir(r));
+        let deck = deck_from_world(&sc.world, &sc.options)?;
+        if !run_lmp_once(&d, &deck, r)? {
+            eprintln!("kept LAMMPS's finished run of this deck on {r} rank(s) in {}", d.display());
+        }
+        let b = lammps_first_break(&d, WINDOW, ours[0])?;
+        eprintln!(
+            "LAMMPS, {r} rank(s): first break at axial strain {:.5}, sigma1 {:.3} kPa",
+            b.axial_strain, b.sigma1_kpa
+        );
+        lammps.push(b);
+    }
+    let mean = |v: &[FirstBreak], f: fn(&FirstBreak) -> f64| v.iter().map(f).sum::<f64>() / v.len() as f64;
+    let name = "soilbag_quick_50kpa_first_break";
+    let runs = format!("mean of {members} runs / of {} rank counts", ranks.len());
+    let checks = vec![
+        Check::new(
+            name,
+            &format!("sigma1_kpa_mean_0.02_before_break, {runs}"),
+            mean(&ours, |b| b.sigma1_kpa),
+            mean(&lammps, |b| b.sigma1_kpa),
+            0.05,
+        ),
+        Check::new(
+            name,
+            &format!("axial_strain_at_break, {runs}"),
+            mean(&ours, |b| b.axial_strain),
+            mean(&lammps, |b| b.axial_strain),
+            0.10,
+        ),
+    ];
+    Ok(SoilbagCheck { ours, lammps_ranks: ranks.to_vec(), lammps, checks })
+}
+
+/// The folder of LAMMPS's soilbag run on `ranks` ranks, inside the check's folder.
+pub fn lammps_dir(ranks: usize) -> String {
+    format!("lammps_{ranks}_rank{}", if ranks > 1 { "s" } else { "" })
+}
+
+/// Our reference engine on `world` to its first break (at most `steps` steps), sampling
+/// every `every` steps; the curve into `history` if given.
+fn ours_first_break(world: World, steps: u64, every: u64, window: f64, history: Option<&Path>) -> Result<FirstBreak> {
+    let mut e = ReferenceEngine::from_world(world);
     let (bottom, top, left, right) = (0usize, 1usize, 2usize, 3usize);
     let h0 = e.world().wall_span(left);
-    let every = sc.options.output_every;
-    let mut ours: Vec<(f64, f64)> = Vec::new();
+    let mut curve: Vec<(f64, f64)> = Vec::new();
     let mut rows: Vec<Vec<f64>> = Vec::new();
     let mut strain_at_break = f64::NAN;
-    for k in 1..=sc.options.steps {
+    for k in 1..=steps {
         e.step()?;
         let w = e.world();
         let strain = 1.0 - w.wall_span(left) / h0;
@@ -170,18 +276,26 @@ pub fn soilbag_check(dir: &Path) -> Result<Vec<Check>> {
         if k % every == 0 {
             let s1 = 0.5 * (w.wall_stress(bottom) + w.wall_stress(top)) / 1e3;
             let s2 = 0.5 * (w.wall_stress(left) + w.wall_stress(right)) / 1e3;
-            ours.push((strain, s1));
+            curve.push((strain, s1));
             rows.push(vec![k as f64, strain, s1, s2]);
         }
     }
-    crate::output::write_csv(
-        dir.join("ours_history.csv"),
-        &["step", "axial_strain", "sigma1_kpa", "sigma2_kpa"],
-        &rows,
-    )?;
-    let ours_s1 = window_mean(&ours, strain_at_break, WINDOW);
-    eprintln!("ours: first break at axial strain {strain_at_break:.5}, sigma1 {ours_s1:.3} kPa; now LAMMPS");
-    run_lmp(dir, &deck, 1)?;
+    if let Some(path) = history {
+        crate::output::write_csv(path, &["step", "axial_strain", "sigma1_kpa", "sigma2_kpa"], &rows)?;
+    }
+    if strain_at_break.is_nan() {
+        return Err(Error::NotReached {
+            what: "a bond break in our quick soilbag".into(),
+            detail: format!("none in {steps} steps"),
+            setting: None,
+        });
+    }
+    Ok(FirstBreak { axial_strain: strain_at_break, sigma1_kpa: window_mean(&curve, strain_at_break, window) })
+}
+
+/// The first break of LAMMPS's soilbag run in `dir` (`history.csv`, `log.lammps`); `ours` for
+/// the message when it has none.
+fn lammps_first_break(dir: &Path, window: f64, ours: FirstBreak) -> Result<FirstBreak> {
     let (h, rows) = read_csv(&dir.join("history.csv"))?;
     let (s1, eps, nb) =
         (column(&h, &rows, "sigma1_kpa")?, column(&h, &rows, "axial_strain")?, column(&h, &rows, "bonds_intact")?);
@@ -194,14 +308,16 @@ pub fn soilbag_check(dir: &Path) -> Result<Vec<Check>> {
     };
     // The deck halts at the first break, mostly between two rows: the log has its step, and
     // the platens' constant speed makes the strain linear in the step.
-    let (last, lmp_break) = match (0..rows.len()).find(|&k| nb[k] < all) {
+    let (last, at_break) = match (0..rows.len()).find(|&k| nb[k] < all) {
         Some(k) if k > 1 => (k - 1, 0.5 * (eps[k - 1] + eps[k])),
         Some(_) => return Err(not_reached("a bond was broken at the second row already".into())),
         None => {
             let Some(n) = halt_step(dir)? else {
                 return Err(not_reached(format!(
-                    "no bond broke by axial strain {:.4}; ours broke at {strain_at_break:.4} (sigma1 {ours_s1:.2} kPa)",
-                    eps.last().copied().unwrap_or(f64::NAN)
+                    "no bond broke by axial strain {:.4}; ours broke at {:.4} (sigma1 {:.2} kPa)",
+                    eps.last().copied().unwrap_or(f64::NAN),
+                    ours.axial_strain,
+                    ours.sigma1_kpa
                 )));
             };
             let k = rows.len() - 1;
@@ -212,11 +328,6 @@ pub fn soilbag_check(dir: &Path) -> Result<Vec<Check>> {
             (k, eps[k] + slope * (n as f64 - steps[k]))
         }
     };
-    let theirs: Vec<(f64, f64)> = (1..=last).map(|k| (eps[k], s1[k])).collect();
-    let lmp_s1 = window_mean(&theirs, lmp_break, WINDOW);
-    let name = "soilbag_quick_50kpa_first_break";
-    Ok(vec![
-        Check::new(name, "sigma1_kpa_mean_0.02_before_break", ours_s1, lmp_s1, 0.05),
-        Check::new(name, "axial_strain_at_break", strain_at_break, lmp_break, 0.10),
-    ])
+    let curve: Vec<(f64, f64)> = (1..=last).map(|k| (eps[k], s1[k])).collect();
+    Ok(FirstBreak { axial_strain: at_break, sigma1_kpa: window_mean(&curve, at_break, window) })
 }

@@ -34,7 +34,7 @@ use crate::dynamics::World;
 use crate::error::{Error, Result};
 use crate::model::GroupId;
 use mapping::Mapping;
-pub use run::{column, halt_step, lmp_on_path, read_csv, run_lmp};
+pub use run::{column, halt_step, lmp_on_path, read_csv, run_lmp, run_lmp_once};
 
 /// One extra column of the history CSV: a name and a LAMMPS equal-style expression, which may
 /// use `atom(K)` for the LAMMPS id of our disk `K` (e.g. `fx[atom(0)]`).

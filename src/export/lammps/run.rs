@@ -45,6 +45,30 @@ pub fn run_lmp(dir: &Path, deck: &LammpsDeck, ranks: usize) -> Result<()> {
     Ok(())
 }
 
+/// The file a finished run leaves beside the deck: the number of ranks it ran on.
+const FINISHED: &str = "finished_ranks.txt";
+
+/// Writes `deck` into `dir` and runs it on `ranks` ranks ([`run_lmp`]), unless `dir` already
+/// holds a finished run of this very deck (data file and input script byte for byte) on as
+/// many ranks: LAMMPS gives the same output for them, so that run is kept. Returns whether
+/// LAMMPS ran.
+pub fn run_lmp_once(dir: &Path, deck: &LammpsDeck, ranks: usize) -> Result<bool> {
+    let same = |name: String, text: &str| std::fs::read_to_string(dir.join(name)).is_ok_and(|t| t == text);
+    let finished = std::fs::read_to_string(dir.join(FINISHED)).is_ok_and(|t| t.trim() == ranks.to_string());
+    if finished && same(deck.data_file(), &deck.data) && same(deck.input_file(), &deck.input) {
+        return Ok(false);
+    }
+    // A run that may not finish must not be taken for a finished one.
+    let marker = dir.join(FINISHED);
+    if marker.exists() {
+        std::fs::remove_file(&marker).map_err(|e| Error::io(&marker, e))?;
+    }
+    deck.write(dir)?;
+    run_lmp(dir, deck, ranks)?;
+    std::fs::write(&marker, format!("{ranks}\n")).map_err(|e| Error::io(&marker, e))?;
+    Ok(true)
+}
+
 /// True when this process runs as root (uid 0, from /proc).
 fn running_as_root() -> bool {
     std::fs::read_to_string("/proc/self/status")
