@@ -206,10 +206,10 @@ fn plot_soilbag(dir: &Path) -> CliResult {
         plot = plot.dashed(label, p);
     }
     let png = dir.join("soilbag_quick_50kpa.png");
-    // From zero, so that the legend sits below sigma2 and covers no curve.
-    plot.y_range(0.0, 1.05 * top)
-        .legend(crate::plot::LegendPosition::LowerRight)
-        .save_png(&png, 900, 600)
+    // Room above the curves for the legend's eight lines, so that it covers none.
+    plot.y_range(0.0, 2.0 * top)
+        .legend(crate::plot::LegendPosition::UpperRight)
+        .save_png(&png, 900, 700)
         .map_err(|e| CliError::file(format!("{}: {e}", png.display())))?;
     println!("wrote {}", png.display());
     Ok(())
