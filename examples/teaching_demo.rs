@@ -446,6 +446,8 @@ fn draw_window(demo: &mut Demo, font: Option<&Font>) -> (bool, bool) {
         "- The dashed red line is the theory's σ1 at",
         "  failure: Kp σ2 + 2T/B (Kp B/H - 1).",
         "- Try: no bag; a weaker bag; more pressure.",
+        "- Loaded 40 times faster than the paper",
+        "  preset: the mechanics, not its numbers.",
     ];
     for (k, line) in notes.iter().enumerate() {
         text(line, x, 320.0 + 20.0 * k as f32, 15, font, if k == 0 { BLACK } else { DARKGRAY });
