@@ -414,9 +414,16 @@ mod tests {
         names.dedup();
         assert_eq!(names.len(), p.len(), "two runs share a name");
         let paper = SoilbagConfig::paper(EngineKind::Reference);
-        // The damping group's first run is the paper preset itself.
+        // The damping group's first run is the paper preset at the study's base rate.
+        let mut at_base_rate = paper.clone();
+        at_base_rate.loading.strain_rate = STUDY_BASE_RATE;
         let base = &p.iter().find(|c| c.group == "damping").unwrap();
-        assert_eq!(base.config(EngineKind::Reference).fingerprint(), paper.fingerprint());
+        assert_eq!(base.config(EngineKind::Reference).fingerprint(), at_base_rate.fingerprint());
+        // The preset is the rate group's converged run.
+        let rate = crate::lab::soilbag::PAPER_STRAIN_RATE;
+        let converged =
+            p.iter().find(|c| c.group == "rate" && c.specimen == "bagged" && c.strain_rate == rate).unwrap();
+        assert_eq!(converged.config(EngineKind::Reference).fingerprint(), paper.fingerprint());
         let half = p.iter().find(|c| c.size == "half").unwrap().config(EngineKind::Reference);
         assert_eq!((half.bag_b, half.bag_h, half.bag_disk_radius), (0.1, 0.05, paper.bag_disk_radius));
         let unbagged = p.iter().find(|c| c.specimen == "unbagged").unwrap().config(EngineKind::Reference);
