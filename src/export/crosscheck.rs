@@ -70,8 +70,7 @@ pub fn box_check(disks: usize, steps: u64, ranks: usize, dir: &Path) -> Result<V
     // from those of step k (velocity Verlet): one step more on our side.
     e.run(steps + 1)?;
     let w = e.world();
-    let name =
-        format!("box_{}_disks_{steps}_steps_{ranks}_rank{}", w.particles.len(), if ranks > 1 { "s" } else { "" });
+    let name = format!("box_{}_disks_{steps}_steps_{}", w.particles.len(), rank_label(ranks));
     let mut out = Vec::new();
     for (k, wall) in [(0, "bottom"), (1, "top")] {
         let ours = w.wall_stress(k) / 1e3;
@@ -215,10 +214,10 @@ pub fn soilbag_check(dir: &Path, members: usize, ranks: &[usize]) -> Result<Soil
         );
         ours.push(b);
     }
+    let deck = deck_from_world(&sc.world, &sc.options)?;
     let mut lammps = Vec::with_capacity(ranks.len());
     for &r in ranks {
         let d = dir.join(lammps_dir(r));
-        let deck = deck_from_world(&sc.world, &sc.options)?;
         if !run_lmp_once(&d, &deck, r)? {
             eprintln!("kept LAMMPS's finished run of this deck on {r} rank(s) in {}", d.display());
         }
@@ -253,7 +252,12 @@ pub fn soilbag_check(dir: &Path, members: usize, ranks: &[usize]) -> Result<Soil
 
 /// The folder of LAMMPS's soilbag run on `ranks` ranks, inside the check's folder.
 pub fn lammps_dir(ranks: usize) -> String {
-    format!("lammps_{ranks}_rank{}", if ranks > 1 { "s" } else { "" })
+    format!("lammps_{}", rank_label(ranks))
+}
+
+/// `1_rank`, `2_ranks`, ...: how the checks' names and folders say a rank count.
+fn rank_label(ranks: usize) -> String {
+    format!("{ranks}_rank{}", if ranks > 1 { "s" } else { "" })
 }
 
 /// Our reference engine on `world` to its first break (at most `steps` steps), sampling
