@@ -1,8 +1,6 @@
 //! Running the friction test: one push per bag type and normal force, its Fs against the
 //! pusher's travel and peak, and the line fitted through the peaks of each bag type.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
@@ -186,37 +184,24 @@ pub fn run_friction(cfg: &FrictionConfig, ctx: &RunContext) -> Result<FrictionRe
     let start = Instant::now();
     let jobs: Vec<(BagSpacing, f64)> =
         cfg.bag_types.iter().flat_map(|&b| cfg.normal_forces.iter().map(move |&f| (b, f))).collect();
-    let threads = ctx.threads().min(jobs.len());
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<FrictionRun>>>> = Mutex::new(vec![None; jobs.len()]);
-    std::thread::scope(|scope| {
-        for _ in 0..threads {
-            scope.spawn(|| loop {
-                let k = next.fetch_add(1, Ordering::Relaxed);
-                if k >= jobs.len() {
-                    break;
-                }
-                let (bag, fn_n) = jobs[k];
-                let run = run_friction_case(cfg, ctx, bag, fn_n);
-                if !ctx.quiet {
-                    match &run {
-                        Ok(r) => eprintln!(
-                            "[friction {}] {:?} Fn = {} N/m: peak Fs = {:.4} N/m ({:.1} s)",
-                            cfg.engine.name(),
-                            bag,
-                            fn_n,
-                            r.fs_peak_n,
-                            r.wall_seconds
-                        ),
-                        Err(e) => eprintln!("[friction] {bag:?} Fn = {fn_n} N/m failed: {e}"),
-                    }
-                }
-                results.lock().unwrap()[k] = Some(run);
-            });
+    let runs = crate::lab::jobs::run_jobs(ctx.threads(), &jobs, |&(bag, fn_n)| {
+        let run = run_friction_case(cfg, ctx, bag, fn_n);
+        if !ctx.quiet {
+            match &run {
+                Ok(r) => eprintln!(
+                    "[friction {}] {:?} Fn = {} N/m: peak Fs = {:.4} N/m ({:.1} s)",
+                    cfg.engine.name(),
+                    bag,
+                    fn_n,
+                    r.fs_peak_n,
+                    r.wall_seconds
+                ),
+                Err(e) => eprintln!("[friction] {bag:?} Fn = {fn_n} N/m failed: {e}"),
+            }
         }
+        run
     });
-    let runs: Vec<FrictionRun> =
-        results.into_inner().unwrap().into_iter().map(|r| r.expect("every job ran")).collect::<Result<_>>()?;
+    let runs: Vec<FrictionRun> = runs.into_iter().collect::<Result<_>>()?;
     let series = cfg
         .bag_types
         .iter()
