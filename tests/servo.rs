@@ -63,3 +63,27 @@ fn an_integral_term_removes_the_lag() {
         assert!((stress - TARGET).abs() < 1e-6 * TARGET, "{kind:?}: {stress} Pa, target {TARGET}");
     }
 }
+
+#[test]
+fn a_carried_servo_slides_along_itself_and_holds_its_stress_as_before() {
+    for kind in engines() {
+        let s = Servo::new(TARGET, ALPHA, 1.0);
+        let mut carried = s;
+        carried.carry_velocity = vec2(0.0, 0.02);
+        // The contact is frictionless: sliding along the wall changes nothing in its normal.
+        let (plain, moved) = (settled_stress(kind, s, 200), settled_stress(kind, carried, 200));
+        assert_eq!(plain, moved, "{kind:?}");
+        let mut m = soil_model(KN, KN, 0.0, 2160.0);
+        let mut wall = Wall::new("plate", vec2(0.0, -0.05), vec2(0.0, 0.05), vec2(-1.0, 0.0), WALL);
+        wall.control = WallControl::Servo(carried);
+        m.add_wall(wall);
+        m.add_disk(vec2(-0.5, 0.0), R, SOIL);
+        m.settings.time_step = TimeStep::Fixed(DT);
+        let mut e = kind.build(&m).unwrap();
+        e.run(1000).unwrap();
+        // No contact: the servo closes in at its top speed while it is carried.
+        let w = &e.world().walls[0];
+        assert!((w.a.y - (-0.05 + 0.02 * 1000.0 * DT)).abs() < 1e-12, "{kind:?}: {:?}", w.a);
+        assert!((w.a.x + 1.0 * 1000.0 * DT).abs() < 1e-12, "{kind:?}: {:?}", w.a);
+    }
+}

@@ -220,7 +220,13 @@ impl World {
                         self.walls[w].servo_integral += error * dt;
                     }
                     // Too much stress: move out, along -inward.
-                    -speed * self.walls[w].inward
+                    let v = -speed * self.walls[w].inward;
+                    // Only when carried, so that a plain servo's bits (zeros' signs) stay.
+                    if s.carry_velocity == Vec2::zeros() {
+                        v
+                    } else {
+                        v + s.carry_velocity
+                    }
                 }
             };
             self.walls[w].velocity = v;

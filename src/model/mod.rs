@@ -293,6 +293,13 @@ impl Model {
                 if let Some(ti) = s.integral_time {
                     check_positive(format!("walls[{k}].servo.integral_time"), ti)?;
                 }
+                if !(s.carry_velocity.x.is_finite() && s.carry_velocity.y.is_finite()) {
+                    return Err(Error::invalid(
+                        format!("walls[{k}].servo.carry_velocity"),
+                        format!("({}, {})", s.carry_velocity.x, s.carry_velocity.y),
+                        "a finite velocity",
+                    ));
+                }
             }
         }
         let s = &self.settings;

@@ -37,12 +37,23 @@ pub struct Servo {
     /// wall must keep moving (a dilating specimen, a widening bag) lags its target by
     /// `v / G`; the integral removes that lag. `None`: proportional only, as in PFC.
     pub integral_time: Option<f64>,
+    /// A velocity the wall moves at besides the servo's (m/s): a shear box's top cap, carried
+    /// along with its upper frame while it holds the normal stress. Zero for a plain servo.
+    #[serde(default)]
+    pub carry_velocity: Vec2,
 }
 
 impl Servo {
     /// A proportional servo with the gain from the wall's contacts.
     pub fn new(target_stress: f64, alpha: f64, max_speed: f64) -> Self {
-        Servo { target_stress, alpha, max_speed, stiffness_per_length: None, integral_time: None }
+        Servo {
+            target_stress,
+            alpha,
+            max_speed,
+            stiffness_per_length: None,
+            integral_time: None,
+            carry_velocity: Vec2::zeros(),
+        }
     }
 }
 

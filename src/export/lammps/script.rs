@@ -312,8 +312,9 @@ impl Mapping<'_> {
             servo_cmds.push(format!("variable {id}_bx equal $(v_{id}_dx)"));
             servo_cmds.push(format!("variable {id}_by equal $(v_{id}_dy)"));
             servo_cmds.push(format!("variable {id}_s0 equal $(step)"));
-            servo_cmds.push(format!("variable {id}_vx equal $(-v_{id}_speed*{})", num(wall.inward.x)));
-            servo_cmds.push(format!("variable {id}_vy equal $(-v_{id}_speed*{})", num(wall.inward.y)));
+            let carry = sv.carry_velocity;
+            servo_cmds.push(format!("variable {id}_vx equal $(-v_{id}_speed*{}+{})", num(wall.inward.x), num(carry.x)));
+            servo_cmds.push(format!("variable {id}_vy equal $(-v_{id}_speed*{}+{})", num(wall.inward.y), num(carry.y)));
             if sv.integral_time.is_some() {
                 servo_cmds
                     .push(format!("variable {id}_I equal $(v_{id}_I+(v_{id}_want==v_{id}_speed)*v_{id}_e*{m}*dt)"));
