@@ -13,6 +13,7 @@ use soilbag::lab::bag_friction::FrictionConfig;
 use soilbag::lab::bag_tensile::TensileConfig;
 use soilbag::lab::soil_biaxial::BiaxialConfig;
 use soilbag::lab::soilbag::SoilbagConfig;
+use soilbag::lab::stacked_shear::StackedShearConfig;
 use soilbag::EngineKind;
 
 fn bin() -> Command {
@@ -103,6 +104,14 @@ fn bundled_paper_and_quick_files_are_the_presets() {
         TestConfig::Soilbag(c, _) => assert_eq!(c, SoilbagConfig::quick(e)),
         other => panic!("{other:?}"),
     }
+    match config("stacked_shear_paper") {
+        TestConfig::StackedShear(c) => assert_eq!(c, StackedShearConfig::paper(e)),
+        other => panic!("{other:?}"),
+    }
+    match config("stacked_shear_quick") {
+        TestConfig::StackedShear(c) => assert_eq!(c, StackedShearConfig::quick(e)),
+        other => panic!("{other:?}"),
+    }
     let sweep = experiment::load("sweep_tensile_strength").unwrap();
     let strengths: Vec<f64> = sweep
         .points
@@ -178,6 +187,18 @@ fn bad_input_gets_file_line_key_and_what_is_allowed() {
         &["engine.toml:2:", "engine", "rapier"],
     );
     check_fails(&d, "no_test.toml", "preset = \"quick\"\n", &["no_test.toml", "missing key `test`"]);
+    check_fails(
+        &d,
+        "stacked_rate.toml",
+        "test = \"stacked_shear\"\n\n[stacked_shear.bag.loading]\nstrain_rate = 0.1\n",
+        &["stacked_rate.toml:4:", "stacked_shear.bag.loading.strain_rate", "shear_speed"],
+    );
+    check_fails(
+        &d,
+        "stacked_range.toml",
+        "test = \"stacked_shear\"\n\n[stacked_shear.bag]\nbag_b = -0.2\n",
+        &["stacked_range.toml:4:", "stacked_shear.bag.bag_b = -0.2", "allowed"],
+    );
     check_fails(&d, "syntax.toml", "test = \"soilbag\"\n[soilbag\n", &["syntax.toml:2:"]);
     check_fails(
         &d,

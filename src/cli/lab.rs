@@ -1,5 +1,5 @@
-//! The four lab tests of the paper as commands (`soilbag soil-biaxial`, ...), which the
-//! examples of the same names run too.
+//! The lab tests as commands (`soilbag soil-biaxial`, ...), which the examples of the same
+//! names run too: the paper's four, and the stacked shear beyond it.
 
 use std::path::{Path, PathBuf};
 
@@ -15,6 +15,7 @@ use crate::lab::checkpoint::Checkpoints;
 use crate::lab::context::RunContext;
 use crate::lab::soil_biaxial::{run_biaxial, write_biaxial_outputs, BiaxialSummary, SoilBiaxial};
 use crate::lab::soilbag::{run_soilbag_with_contrast, SoilPhi, Soilbag, SoilbagConfig};
+use crate::lab::stacked_shear::{run_stacked, write_stacked_outputs, StackedShear};
 use crate::lab::{LabTest, Preset};
 use crate::output::write_json;
 
@@ -194,6 +195,58 @@ impl Runnable for BagFrictionArgs {
         let on = r.runs.iter().all(|x| x.upper_stayed_on_lower);
         println!("  bonds broken: {broken}; upper strip stayed on the lower one: {on}");
         println!("  wall time {:.1} s; outputs in {}", r.wall_seconds, out.display());
+        Ok(())
+    }
+}
+
+/// Beyond the paper: two stacked soilbags under a vertical stress, the upper one pushed over
+/// the lower one; peak and residual interface friction of overlapping and non-overlapping
+/// bags, and their envelopes.
+#[derive(Debug, Parser)]
+pub struct StackedShearArgs {
+    /// The options of every lab test.
+    #[command(flatten)]
+    pub lab: LabArgs,
+}
+
+impl Runnable for StackedShearArgs {
+    fn run(self) -> CliResult {
+        let a = &self.lab;
+        let out = a.out("stacked_shear")?;
+        let cfg = StackedShear::preset(a.preset, a.engine);
+        let mut ctx = RunContext::default();
+        let pictures = a.pictures.options().attach(&mut ctx.observers);
+        let r = run_stacked(&cfg, &ctx)?;
+        pictures.finish()?;
+        write_stacked_outputs(&r, &out)?;
+        println!(
+            "stacked soilbags in shear, {} engine, preset {} (stresses over the bags' width as built)",
+            a.engine.name(),
+            a.preset.name()
+        );
+        for s in &r.series {
+            println!("  {}:", s.bag.name());
+            for c in r.curves.iter().filter(|c| c.bag == s.bag) {
+                println!(
+                    "    sigma_v = {:6.2} kPa  peak tau/sigma_v = {:.4} at {:.2} mm  residual {:.4}  sank {:.2} mm",
+                    c.sigma_v_target_kpa,
+                    c.peak_tau_over_sigma,
+                    1e3 * c.displacement_at_peak_m,
+                    c.residual_tau_over_sigma,
+                    1e3 * c.settlement_m
+                );
+            }
+            println!(
+                "    envelope: peak {:.2} deg (R^2 = {:.4}), residual {:.2} deg",
+                s.friction_angle_deg, s.friction_r2, s.residual_friction_angle_deg
+            );
+        }
+        println!(
+            "  interface mu = {}; wall time {:.1} s; outputs in {}",
+            cfg.interface_mu,
+            r.wall_seconds,
+            out.display()
+        );
         Ok(())
     }
 }

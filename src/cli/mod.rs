@@ -114,6 +114,8 @@ pub enum Commands {
     /// The soilbag biaxial test against the Matsuoka-Liu theory (Figs. 8-10): the main job.
     #[command(visible_alias = "soilbag")]
     SoilbagBiaxial(lab::SoilbagArgs),
+    /// Beyond the paper: two stacked soilbags, the upper one pushed over the lower one.
+    StackedShear(lab::StackedShearArgs),
     /// List the bundled experiment files.
     List(experiment::ListArgs),
     /// Check experiment files without running them: every key and sweep, the resolved
@@ -140,6 +142,7 @@ impl Runnable for Commands {
             Commands::BagTensile(a) => a.run(),
             Commands::BagFriction(a) => a.run(),
             Commands::SoilbagBiaxial(a) => a.run(),
+            Commands::StackedShear(a) => a.run(),
             Commands::List(a) => a.run(),
             Commands::Check(a) => a.run(),
             Commands::Run(a) => a.run(),

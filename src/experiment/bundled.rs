@@ -1,4 +1,4 @@
-//! The experiments that ship with the tool, one file per paper test in `experiments/`
+//! The experiments that ship with the tool, one file per lab test in `experiments/`
 //! (paper and quick versions) and sweep examples, built into the binary so that `soilbag
 //! list` and `soilbag run NAME` work from anywhere.
 
@@ -12,6 +12,8 @@ pub const BUNDLED: &[(&str, &str)] = &[
     ("soil_biaxial_quick", include_str!("../../experiments/soil_biaxial_quick.toml")),
     ("soilbag_paper", include_str!("../../experiments/soilbag_paper.toml")),
     ("soilbag_quick", include_str!("../../experiments/soilbag_quick.toml")),
+    ("stacked_shear_paper", include_str!("../../experiments/stacked_shear_paper.toml")),
+    ("stacked_shear_quick", include_str!("../../experiments/stacked_shear_quick.toml")),
     ("sweep_soil_confining", include_str!("../../experiments/sweep_soil_confining.toml")),
     ("sweep_soilbag_strength", include_str!("../../experiments/sweep_soilbag_strength.toml")),
     ("sweep_tensile_strength", include_str!("../../experiments/sweep_tensile_strength.toml")),

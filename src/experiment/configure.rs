@@ -9,6 +9,7 @@ use crate::lab::bag_friction::BagFriction;
 use crate::lab::bag_tensile::BagTensile;
 use crate::lab::soil_biaxial::SoilBiaxial;
 use crate::lab::soilbag::Soilbag;
+use crate::lab::stacked_shear::StackedShear;
 use crate::lab::LabTest;
 use crate::lab::{Preset, TestKind};
 
@@ -144,6 +145,43 @@ pub(super) fn configure(source: &Source, f: &ExperimentFile, sweep: &[SweepKey])
                 .map_err(lab)?;
             porosity_floor(c.soil.porosity, "specimen.porosity").map_err(lab)?;
             TestConfig::Soilbag(c, sec.contrast.unwrap_or(false))
+        }
+        TestKind::StackedShear => {
+            let mut c = StackedShear::preset(preset, engine);
+            let sec = f.stacked_shear.clone().unwrap_or_default();
+            if let Some(bag) = &sec.bag {
+                let soil = bag.soil.as_ref();
+                let loading = bag.loading.as_ref();
+                for (given, key, why) in [
+                    (soil.is_some_and(|s| s.width.is_some()), "soil.width", "the soil fills the bag"),
+                    (soil.is_some_and(|s| s.height.is_some()), "soil.height", "the soil fills the bag"),
+                    (
+                        loading.is_some_and(|l| l.strain_rate.is_some()),
+                        "loading.strain_rate",
+                        "the pusher's speed is shear_speed",
+                    ),
+                    (
+                        loading.is_some_and(|l| l.record_strain.is_some()),
+                        "loading.record_strain",
+                        "records follow record_displacement",
+                    ),
+                ] {
+                    if given {
+                        let k = format!("stacked_shear.bag.{key}");
+                        return Err(at(&k, format!("{k}: not a key of the stacked shear: {why}")));
+                    }
+                }
+                bag.apply(&mut c.bag);
+            }
+            sec.apply(&mut c);
+            if let Some(seed) = f.seed {
+                c.bag.soil.seed = seed;
+            }
+            c.engine = engine;
+            c.bag.engine = engine;
+            c.validate().map_err(lab)?;
+            porosity_floor(c.bag.soil.porosity, "bag.specimen.porosity").map_err(lab)?;
+            TestConfig::StackedShear(c)
         }
     })
 }

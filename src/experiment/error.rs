@@ -109,6 +109,9 @@ pub fn stability_advice(test: TestKind) -> String {
         ),
         TestKind::BagTensile => format!("lower {s}.pull_speed, or raise {s}.local_damping (< 1)"),
         TestKind::BagFriction => format!("lower {s}.push_speed, or raise {s}.local_damping (< 1)"),
+        TestKind::StackedShear => format!(
+            "lower {s}.shear_speed or {s}.bag.loading.servo_max_speed, or raise {s}.bag.loading.local_damping (< 1)"
+        ),
     }
 }
 
@@ -133,6 +136,15 @@ pub fn toml_key(test: TestKind, field: &str) -> String {
         }
         TestKind::BagTensile => field.strip_prefix("tensile.").unwrap_or(field).to_string(),
         TestKind::BagFriction => field.strip_prefix("friction.").unwrap_or(field).to_string(),
+        TestKind::StackedShear => {
+            if let Some(rest) = field.strip_prefix("bag.specimen.") {
+                format!("bag.soil.{rest}")
+            } else if let Some(rest) = field.strip_prefix("bag.grading.") {
+                format!("bag.soil.grading.{rest}")
+            } else {
+                field.to_string()
+            }
+        }
     };
     format!("{s}.{mapped}")
 }

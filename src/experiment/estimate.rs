@@ -10,6 +10,7 @@ use crate::lab::bag_tensile::BagTensile;
 use crate::lab::plan::{estimate, reset_peak_memory, CaseEstimate, CasePlan};
 use crate::lab::soil_biaxial::SoilBiaxial;
 use crate::lab::soilbag::{Soilbag, SoilbagPlan};
+use crate::lab::stacked_shear::StackedShear;
 use crate::lab::LabTest;
 
 /// One run of an experiment (a sweep point, or the whole file) and its cases' estimates.
@@ -32,6 +33,7 @@ pub fn plan_config(config: &TestConfig) -> crate::Result<(EngineKind, Vec<CasePl
         TestConfig::Soilbag(c, contrast) => {
             (c.engine, Soilbag::plan(&SoilbagPlan { config: c.clone(), contrast: *contrast })?)
         }
+        TestConfig::StackedShear(c) => (c.engine, StackedShear::plan(c)?),
     })
 }
 

@@ -35,6 +35,7 @@ use crate::lab::bag_friction::FrictionConfig;
 use crate::lab::bag_tensile::TensileConfig;
 use crate::lab::soil_biaxial::BiaxialConfig;
 use crate::lab::soilbag::SoilbagConfig;
+use crate::lab::stacked_shear::StackedShearConfig;
 use crate::lab::TestKind;
 use configure::configure;
 pub use configure::POROSITY_FLOOR;
@@ -56,6 +57,8 @@ pub enum TestConfig {
     BagFriction(FrictionConfig),
     /// The soilbag test, and whether to run the no-bag contrast too.
     Soilbag(SoilbagConfig, bool),
+    /// The stacked-shear test.
+    StackedShear(StackedShearConfig),
 }
 
 /// One run of an experiment: the whole file, or one combination of its sweep.
@@ -170,6 +173,7 @@ pub fn parse(name: &str, source: Source) -> Result<Experiment, InputError> {
             TestKind::BagTensile => file.bag_tensile.is_some(),
             TestKind::BagFriction => file.bag_friction.is_some(),
             TestKind::Soilbag => file.soilbag.is_some(),
+            TestKind::StackedShear => file.stacked_shear.is_some(),
         };
         if given && other != file.test {
             let line = source.key_line(other.name()).map(|l| l.0);

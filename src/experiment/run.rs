@@ -25,6 +25,7 @@ use crate::lab::checkpoint::{CheckpointStore, Checkpoints};
 use crate::lab::context::RunContext;
 use crate::lab::soil_biaxial::{map_maybe_parallel, SoilBiaxial};
 use crate::lab::soilbag::{Soilbag, SoilbagPlan};
+use crate::lab::stacked_shear::StackedShear;
 use crate::lab::{dispatch, LabTest, TestVisitor};
 use crate::output::write_json;
 
@@ -404,6 +405,7 @@ fn run_point(exp: &Experiment, p: &Point, pdir: &Path, every: f64, quiet: bool) 
             let plan = SoilbagPlan { config: c.clone(), contrast: *contrast };
             run_test::<Soilbag>(&plan, &plain, &guarded, pdir)
         }
+        TestConfig::StackedShear(c) => run_test::<StackedShear>(c, &plain, &guarded, pdir),
     }
     .map_err(fail)?;
     let cp = pdir.join("checkpoints");

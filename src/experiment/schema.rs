@@ -11,6 +11,7 @@ use crate::lab::bag_tensile::TensileConfig;
 use crate::lab::soil_biaxial::{BiaxialConfig, Loading};
 use crate::lab::soilbag::{SoilPhi, SoilbagConfig};
 use crate::lab::specimen::{FractalGrading, SpecimenConfig};
+use crate::lab::stacked_shear::StackedShearConfig;
 use crate::lab::{Preset, TestKind};
 use crate::model::{BondParams, ContactParams};
 
@@ -43,6 +44,8 @@ pub struct ExperimentFile {
     pub bag_friction: Option<FrictionSection>,
     /// Settings of the soilbag test.
     pub soilbag: Option<SoilbagSection>,
+    /// Settings of the stacked-shear test.
+    pub stacked_shear: Option<StackedShearSection>,
 }
 
 /// `[output]`.
@@ -193,6 +196,39 @@ pub struct SoilbagSection {
     pub contrast: Option<bool>,
 }
 
+/// `[stacked_shear]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StackedShearSection {
+    /// Each bag, its soil and the loading's servo and damping.
+    pub bag: Option<StackBagSection>,
+    pub bag_types: Option<Vec<BagSpacing>>,
+    pub sigma_v_kpa: Option<Vec<f64>>,
+    pub interface_mu: Option<f64>,
+    pub platen_mu: Option<f64>,
+    pub shear_speed: Option<f64>,
+    pub max_shear_displacement: Option<f64>,
+    pub record_displacement: Option<f64>,
+    pub peak_window: Option<f64>,
+}
+
+/// `[stacked_shear.bag]`: the keys of `[soilbag]` that shape one bag of the stack.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StackBagSection {
+    pub bag_b: Option<f64>,
+    pub bag_h: Option<f64>,
+    pub corner_radius: Option<f64>,
+    pub bag_disk_radius: Option<f64>,
+    pub bond: Option<BondSection>,
+    /// The soil; its width and height follow from the bag.
+    pub soil: Option<SpecimenSection>,
+    pub loading: Option<LoadingSection>,
+    pub density_scaling: Option<bool>,
+    /// Critical damping ratio of dashpots on every disk pair (0: none); walls stay elastic.
+    pub contact_damping: Option<f64>,
+}
+
 /// Sets `$dst` to the value of `$src` if it is given.
 macro_rules! set {
     ($dst:expr, $src:expr) => {
@@ -316,6 +352,44 @@ impl FrictionSection {
         set!(c.settle_steps, self.settle_steps);
         set!(c.curve_points, self.curve_points);
         set!(c.local_damping, self.local_damping);
+    }
+}
+
+impl StackedShearSection {
+    /// Changes `c` by the keys given.
+    pub fn apply(&self, c: &mut StackedShearConfig) {
+        if let Some(b) = &self.bag {
+            b.apply(&mut c.bag);
+        }
+        set!(c.bag_types, self.bag_types);
+        set!(c.sigma_v_kpa, self.sigma_v_kpa);
+        set!(c.interface_mu, self.interface_mu);
+        set!(c.platen_mu, self.platen_mu);
+        set!(c.shear_speed, self.shear_speed);
+        set!(c.max_shear_displacement, self.max_shear_displacement);
+        set!(c.record_displacement, self.record_displacement);
+        set!(c.peak_window, self.peak_window);
+    }
+}
+
+impl StackBagSection {
+    /// Changes `c` by the keys given.
+    pub fn apply(&self, c: &mut SoilbagConfig) {
+        set!(c.bag_b, self.bag_b);
+        set!(c.bag_h, self.bag_h);
+        set!(c.corner_radius, self.corner_radius);
+        set!(c.bag_disk_radius, self.bag_disk_radius);
+        if let Some(b) = &self.bond {
+            b.apply(&mut c.bond);
+        }
+        if let Some(s) = &self.soil {
+            s.apply(&mut c.soil);
+        }
+        if let Some(l) = &self.loading {
+            l.apply(&mut c.loading);
+        }
+        set!(c.density_scaling, self.density_scaling);
+        set!(c.contact_damping, self.contact_damping);
     }
 }
 

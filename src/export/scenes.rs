@@ -5,8 +5,8 @@
 //!
 //! The compression tests (soil biaxial, soilbag) start where their compression starts: the
 //! specimen built and consolidated on our reference engine, the platens moving together, the
-//! side walls on their servo. The friction test starts after its settling, the pusher
-//! moving. LAMMPS cannot carry on our contacts' shear history, so each deck starts with none.
+//! side walls on their servo. The friction test starts after its settling, the stacked
+//! shear after its loading, the pusher moving. LAMMPS cannot carry on our contacts' shear history, so each deck starts with none.
 
 use std::path::PathBuf;
 
@@ -21,6 +21,8 @@ use crate::lab::compression::Consolidated;
 use crate::lab::soil_biaxial::{consolidated_specimen, BiaxialConfig};
 use crate::lab::soilbag::{consolidated_soilbag, contrast_of, SoilbagConfig};
 use crate::lab::specimen::{pack, Specimen};
+use crate::lab::stacked_shear::run::case_name;
+use crate::lab::stacked_shear::{load_for_shear, StackedShearConfig, LOWER_BAG, LOWER_SOIL, UPPER_BAG, UPPER_SOIL};
 use crate::math::vec2;
 use crate::model::{ContactParams, TimeStep, WallControl};
 use crate::scenes::{dense_box, SOIL, WALL};
@@ -132,6 +134,42 @@ pub fn soilbag_scene(cfg: &SoilbagConfig, confining_kpa: f64, name: &str, quiet:
     Ok(sc)
 }
 
+/// One shear of the stacked-shear test of `cfg`: bag type `bag` at `sigma_v_kpa`, loaded on
+/// our reference engine, then the pusher at `cfg.shear_speed` to
+/// `cfg.max_shear_displacement`, undamped; columns `travel_m` (the pusher's), `tau_kpa` and
+/// `sigma_v_kpa` (the pusher's and the top plate's forces over the bags' width as built).
+pub fn stacked_scene(
+    cfg: &StackedShearConfig,
+    bag: BagSpacing,
+    sigma_v_kpa: f64,
+    name: &str,
+    quiet: bool,
+) -> Result<Scene> {
+    let mut cfg = cfg.clone();
+    cfg.engine = EngineKind::Reference;
+    let label = format!("export {name}");
+    let loaded = load_for_shear(&cfg, bag, sigma_v_kpa * 1e3, &crate::output::Progress::new(label, quiet))?;
+    let s = &loaded.stack;
+    let mut world = loaded.engine.world().clone();
+    world.settings.local_damping = 0.0;
+    let steps = (cfg.max_shear_displacement / (cfg.shear_speed * world.dt())).ceil() as u64;
+    let every = (cfg.record_displacement / (cfg.shear_speed * world.dt())).round().max(1.0) as u64;
+    let mut o = LammpsOptions::new(name, steps, every);
+    // The stop and the pusher are short segments beside one bag each; as planes they would
+    // meet the other bag.
+    for g in [UPPER_SOIL, UPPER_BAG] {
+        o.wall_skips.push((s.stop, g));
+    }
+    for g in [LOWER_SOIL, LOWER_BAG] {
+        o.wall_skips.push((s.pusher, g));
+    }
+    let (k, t, b) = (s.pusher, s.top, s.width);
+    o.columns.push(Column::new("travel_m", &format!("v_w{k}_dx")));
+    o.columns.push(Column::new("tau_kpa", &format!("v_w{k}_fx/{:e}", 1e3 * b)));
+    o.columns.push(Column::new("sigma_v_kpa", &format!("-v_w{t}_fy/{:e}", 1e3 * b)));
+    Ok(Scene { world, options: o })
+}
+
 /// One push of the friction test of `cfg`: bag type `bag` at normal force `fn_n` (N/m),
 /// seated for `cfg.settle_steps` on our reference engine, then the pusher at
 /// `cfg.push_speed` for `cfg.push_spacings` spacings; columns `travel_m` (the pusher's) and
@@ -204,6 +242,16 @@ pub fn config_scenes(config: &TestConfig, quiet: bool) -> Result<Vec<(String, Sc
                 if *contrast {
                     let case = safe_name(&format!("soilbag_nobag_{p}kpa"));
                     out.push(named(case.clone(), soilbag_scene(&contrast_of(cfg), p, &case, quiet))?);
+                }
+            }
+            Ok(out)
+        }
+        TestConfig::StackedShear(cfg) => {
+            let mut out = Vec::new();
+            for &bag in &cfg.bag_types {
+                for &kpa in &cfg.sigma_v_kpa {
+                    let case = safe_name(&format!("stacked_shear_{}", case_name(bag, kpa)));
+                    out.push(named(case.clone(), stacked_scene(cfg, bag, kpa, &case, quiet))?);
                 }
             }
             Ok(out)

@@ -18,11 +18,17 @@ pub enum TestKind {
     BagFriction,
     /// Soilbag biaxial compression (§4, Figs. 8-10; `[soilbag]`).
     Soilbag,
+    /// Two stacked soilbags in shear, beyond the paper (`[stacked_shear]`).
+    StackedShear,
 }
 
 impl TestKind {
-    /// All four, in the paper's order.
-    pub const ALL: [TestKind; 4] =
+    /// Every test: the paper's four in its order, then the stacked shear.
+    pub const ALL: [TestKind; 5] =
+        [TestKind::SoilBiaxial, TestKind::BagTensile, TestKind::BagFriction, TestKind::Soilbag, TestKind::StackedShear];
+
+    /// The paper's four, in its order: what the validation campaign runs.
+    pub const PAPER: [TestKind; 4] =
         [TestKind::SoilBiaxial, TestKind::BagTensile, TestKind::BagFriction, TestKind::Soilbag];
 
     /// The name in files, folders and command lines.
@@ -32,6 +38,7 @@ impl TestKind {
             TestKind::BagTensile => "bag_tensile",
             TestKind::BagFriction => "bag_friction",
             TestKind::Soilbag => "soilbag",
+            TestKind::StackedShear => "stacked_shear",
         }
     }
 

@@ -13,6 +13,7 @@ pub mod plan;
 pub mod soil_biaxial;
 pub mod soilbag;
 pub mod specimen;
+pub mod stacked_shear;
 pub mod test;
 pub mod theory;
 

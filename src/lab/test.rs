@@ -79,5 +79,6 @@ pub fn dispatch<V: TestVisitor>(kind: TestKind, v: V) -> V::Output {
         TestKind::BagTensile => v.visit::<super::bag_tensile::BagTensile>(),
         TestKind::BagFriction => v.visit::<super::bag_friction::BagFriction>(),
         TestKind::Soilbag => v.visit::<super::soilbag::Soilbag>(),
+        TestKind::StackedShear => v.visit::<super::stacked_shear::StackedShear>(),
     }
 }

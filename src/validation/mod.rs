@@ -34,12 +34,16 @@ fn expected_seconds(test: TestKind, preset: Preset, engine: EngineKind) -> f64 {
         (Preset::Quick, TestKind::BagTensile) => 0.6,
         (Preset::Quick, TestKind::BagFriction) => 6.4,
         (Preset::Quick, TestKind::Soilbag) => 140.0,
+        // Not in the validation campaign; measured for `soilbag run`'s estimates only.
+        (Preset::Paper, TestKind::StackedShear) => 40000.0,
+        (Preset::Quick, TestKind::StackedShear) => 800.0,
     };
     let rapier_factor = match test {
         TestKind::SoilBiaxial => 4.4,
         TestKind::BagTensile => 3.0,
         TestKind::BagFriction => 6.8,
         TestKind::Soilbag => 1.7,
+        TestKind::StackedShear => 3.0,
     };
     match engine {
         EngineKind::Reference => reference,
@@ -99,7 +103,7 @@ impl Campaign {
         Campaign {
             preset,
             engines: vec![EngineKind::Reference, EngineKind::Rapier],
-            tests: TestKind::ALL.to_vec(),
+            tests: TestKind::PAPER.to_vec(),
             root: root.into(),
             reuse: false,
             quiet: false,

@@ -1,0 +1,138 @@
+//! The stack: two bags filled as the soilbag test fills them, one laid on the other, and the
+//! four plates around them.
+
+use std::ops::Range;
+
+use super::{StackedShearConfig, LOWER_BAG, LOWER_SOIL, PLATES, SIDES, UPPER_BAG, UPPER_SOIL};
+use crate::error::Result;
+use crate::lab::bag::BagSpacing;
+use crate::lab::soilbag::{build_soilbag, SoilbagModel, BAG};
+use crate::math::{vec2, Vec2};
+use crate::model::{BondSpec, Group, GroupId, Model, Span, TimeStep, Wall};
+
+/// The stack as built, and where its parts are.
+#[derive(Clone, Debug)]
+pub struct StackedModel {
+    /// The model: the lower bag's soil and disks, the upper bag's, then the plates.
+    pub model: Model,
+    /// The lower bag's disks (soil, then skin).
+    pub lower: Range<usize>,
+    /// The lower bag's skin.
+    pub lower_skin: Range<usize>,
+    /// The upper bag's disks (soil, then skin).
+    pub upper: Range<usize>,
+    /// The upper bag's skin.
+    pub upper_skin: Range<usize>,
+    /// The fixed base under the lower bag.
+    pub base: usize,
+    /// The top plate on the upper bag, on its servo.
+    pub top: usize,
+    /// The stop at the lower bag's right side.
+    pub stop: usize,
+    /// The pusher at the upper bag's left side.
+    pub pusher: usize,
+    /// The bags' width as built (m): the span of the plates' stresses.
+    pub width: f64,
+    /// The mean diameter of the soil grains (m), for the servo's gain.
+    pub mean_diameter: f64,
+}
+
+/// Builds the stack of bag type `bag` for vertical stress `sigma_v` (Pa): two bags filled as
+/// the soilbag test fills them (their soil consolidated at `sigma_v`; the upper one from the
+/// next seed), the upper laid on the lower, a base under the lower and a top plate on the
+/// upper, both reaching far beyond the bags. The stop and the pusher stand clear while the
+/// top plate loads the stack (so that the bags flatten freely); [`place_side_plates`] then
+/// brings them to the bags.
+pub fn build_stack(cfg: &StackedShearConfig, bag: BagSpacing, sigma_v: f64) -> Result<StackedModel> {
+    cfg.validate()?;
+    let one = cfg.bag_config(bag, sigma_v);
+    let lower = build_soilbag(&one, sigma_v)?;
+    let mut other = one.clone();
+    other.soil.seed = one.soil.seed.wrapping_add(1);
+    let upper = build_soilbag(&other, sigma_v)?;
+    let box_of = |m: &SoilbagModel| {
+        let w = &m.model.walls;
+        (w[m.walls.left].a.x, w[m.walls.right].a.x, w[m.walls.bottom].a.y, w[m.walls.top].a.y)
+    };
+    let (x0, x1, y0, y1) = box_of(&lower);
+    let (u0, _, v0, _) = box_of(&upper);
+    // The upper bag's bottom on the lower bag's top, a tenth of a bag disk's radius apart.
+    let gap = 0.1 * one.bag_disk_radius;
+    let shift = vec2(x0 - u0, y1 - v0 + gap);
+    let density = one.soil.density;
+    let groups = [("lower_soil", density), ("lower_bag", density), ("upper_soil", density), ("upper_bag", density)]
+        .into_iter()
+        .map(|(name, density)| Group { name: name.into(), density })
+        .chain([Group { name: "plates".into(), density: 0.0 }, Group { name: "sides".into(), density: 0.0 }])
+        .collect();
+    let mut m = Model::new(groups, cfg.pairs());
+    // The soilbag test's settings: with its density scaling, the time step the soil allows
+    // and the bag disks made heavy enough for it when the world is made.
+    m.settings = lower.model.settings.clone();
+    if let (TimeStep::Fixed(a), TimeStep::Fixed(b)) = (lower.model.settings.time_step, upper.model.settings.time_step) {
+        m.settings.time_step = TimeStep::Fixed(a.min(b));
+    }
+    let mut add = |part: &SoilbagModel, d: Vec2, soil: GroupId, skin: GroupId| {
+        let start = m.particles.len();
+        let p = &part.model.particles;
+        for k in 0..p.len() {
+            m.add_disk(p.pos[k] + d, p.radius[k], if p.group[k] == BAG { skin } else { soil });
+        }
+        for b in &part.model.bonds {
+            m.bonds.push(BondSpec { i: b.i + start, j: b.j + start, params: b.params });
+        }
+        (start..m.particles.len(), start + part.n_soil..m.particles.len())
+    };
+    let (lower_range, lower_skin) = add(&lower, Vec2::zeros(), LOWER_SOIL, LOWER_BAG);
+    let (upper_range, upper_skin) = add(&upper, shift, UPPER_SOIL, UPPER_BAG);
+    let (h, width) = (y1 - y0, x1 - x0);
+    let top_y = y1 + h + gap;
+    let reach = 2.0 * width;
+    let mut wall = |name: &str, a: Vec2, b: Vec2, inward: Vec2, span: f64, group| {
+        let mut w = Wall::new(name, a, b, inward, group);
+        w.span = Span::Fixed(span);
+        m.add_wall(w)
+    };
+    let base = wall("base", vec2(x0 - reach, y0), vec2(x1 + reach, y0), vec2(0.0, 1.0), width, PLATES);
+    let top = wall("top", vec2(x0 - reach, top_y), vec2(x1 + reach, top_y), vec2(0.0, -1.0), width, PLATES);
+    let stop = wall("stop", vec2(x1 + reach, y0), vec2(x1 + reach, y0 + h), vec2(-1.0, 0.0), h, SIDES);
+    let pusher = wall("pusher", vec2(x0 - reach, y1), vec2(x0 - reach, top_y), vec2(1.0, 0.0), h, SIDES);
+    m.settings.domain = (vec2(x0 - 2.0 * reach, y0 - h), vec2(x1 + 2.0 * reach, top_y + h));
+    m.validate()?;
+    let mean_diameter = 0.5 * (lower.mean_diameter + upper.mean_diameter);
+    Ok(StackedModel {
+        model: m,
+        lower: lower_range,
+        lower_skin,
+        upper: upper_range,
+        upper_skin,
+        base,
+        top,
+        stop,
+        pusher,
+        width,
+        mean_diameter,
+    })
+}
+
+/// Brings the stop to the lower bag's right side, from the base to three quarters of the
+/// bag's height, and the pusher to the upper bag's left side, from a quarter of its height to
+/// the top plate: each meets its own bag only, touching it.
+pub fn place_side_plates(w: &mut crate::dynamics::World, s: &StackedModel) {
+    let p = &w.particles;
+    let extent = |r: Range<usize>| {
+        r.fold((f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY), |(x0, x1, y0, y1), i| {
+            let (x, rad) = (p.pos[i], p.radius[i]);
+            (x0.min(x.x - rad), x1.max(x.x + rad), y0.min(x.y - rad), y1.max(x.y + rad))
+        })
+    };
+    let (_, lower_right, lower_bottom, lower_top) = extent(s.lower.clone());
+    let (upper_left, _, upper_bottom, _) = extent(s.upper.clone());
+    let top_y = w.walls[s.top].a.y;
+    let stop = &mut w.walls[s.stop];
+    stop.a = vec2(lower_right, lower_bottom);
+    stop.b = vec2(lower_right, lower_bottom + 0.75 * (lower_top - lower_bottom));
+    let pusher = &mut w.walls[s.pusher];
+    pusher.a = vec2(upper_left, upper_bottom + 0.25 * (top_y - upper_bottom));
+    pusher.b = vec2(upper_left, top_y);
+}

@@ -1,0 +1,153 @@
+//! The stacked-shear test's CSV files and figures: `shear.csv` (one row per shear),
+//! `shear_<bag>_<sigma>kpa.csv` (each shear's records), `shear_curves.png` (`tau / sigma_v`
+//! against travel), `shear_envelope.png` (peak `tau` against `sigma_v` with the fitted
+//! envelopes and the interface's own `mu`), and `summary.json`.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use super::run::{case_name, StackedShearResult};
+use crate::error::{Error, Result};
+use crate::output::{ensure_dir, write_csv, write_json, write_rows};
+use crate::plot::{Colour, LegendPosition, LinePlot, Series, SeriesStyle};
+
+/// Size of the figures (pixels).
+const FIGURE_SIZE: (u32, u32) = (1000, 700);
+
+/// One row of `shear.csv`.
+#[derive(Clone, Debug, Default, Serialize)]
+struct ShearRow {
+    bag_type: String,
+    sigma_v_kpa: f64,
+    peak_tau_over_sigma: f64,
+    peak_tau_kpa: f64,
+    peak_sigma_v_kpa: f64,
+    displacement_at_peak_m: f64,
+    residual_tau_over_sigma: f64,
+    residual_energy_corrected: f64,
+    settlement_m: f64,
+    loaded_mean_tension_n_per_m: f64,
+    final_upper_dx_m: f64,
+    final_upper_dy_m: f64,
+    final_rotation_deg: f64,
+    bonds_broken: usize,
+    disks: usize,
+    loading_steps: u64,
+    shear_steps: u64,
+    wall_seconds: f64,
+}
+
+/// The columns of each shear's records.
+const RECORD_COLUMNS: [&str; 10] = [
+    "step",
+    "shear_displacement_m",
+    "tau_kpa",
+    "sigma_v_kpa",
+    "tau_over_sigma",
+    "upper_dx_m",
+    "upper_dy_m",
+    "upper_rotation_deg",
+    "top_dy_m",
+    "bonds_broken",
+];
+
+/// Writes the CSV files, the figures and `summary.json` of `r` into `dir`.
+pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> Result<()> {
+    let dir = ensure_dir(dir)?;
+    let rows: Vec<ShearRow> = r
+        .curves
+        .iter()
+        .map(|c| {
+            let last = c.records.last().copied().unwrap_or_else(|| c.records[0]);
+            ShearRow {
+                bag_type: c.bag.name().into(),
+                sigma_v_kpa: c.sigma_v_target_kpa,
+                peak_tau_over_sigma: c.peak_tau_over_sigma,
+                peak_tau_kpa: c.peak_tau_kpa,
+                peak_sigma_v_kpa: c.peak_sigma_v_kpa,
+                displacement_at_peak_m: c.displacement_at_peak_m,
+                residual_tau_over_sigma: c.residual_tau_over_sigma,
+                residual_energy_corrected: c.residual_energy_corrected,
+                settlement_m: c.settlement_m,
+                loaded_mean_tension_n_per_m: c.loaded_mean_tension_n_per_m,
+                final_upper_dx_m: last.upper_dx_m,
+                final_upper_dy_m: last.upper_dy_m,
+                final_rotation_deg: last.upper_rotation_deg,
+                bonds_broken: last.bonds_broken,
+                disks: c.disks,
+                loading_steps: c.loading_steps,
+                shear_steps: c.shear_steps,
+                wall_seconds: c.wall_seconds,
+            }
+        })
+        .collect();
+    write_rows(dir.join("shear.csv"), &rows)?;
+    for c in &r.curves {
+        let table: Vec<Vec<f64>> = c
+            .records
+            .iter()
+            .map(|q| {
+                vec![
+                    q.step as f64,
+                    q.shear_displacement_m,
+                    q.tau_kpa,
+                    q.sigma_v_kpa,
+                    q.tau_over_sigma,
+                    q.upper_dx_m,
+                    q.upper_dy_m,
+                    q.upper_rotation_deg,
+                    q.top_dy_m,
+                    q.bonds_broken as f64,
+                ]
+            })
+            .collect();
+        write_csv(dir.join(format!("shear_{}.csv", case_name(c.bag, c.sigma_v_target_kpa))), &RECORD_COLUMNS, &table)?;
+    }
+
+    let engine = r.engine.name();
+    let mut curves = LinePlot::new(
+        format!("Stacked soilbags in shear ({engine} engine)"),
+        "pusher travel (mm)",
+        "tau / sigma_v (-)",
+    )
+    .legend(LegendPosition::UpperRight);
+    for c in &r.curves {
+        curves = curves.line(
+            format!("{} {} kPa", c.bag.name().replace('_', "-"), c.sigma_v_target_kpa),
+            c.records.iter().skip(1).map(|q| (1e3 * q.shear_displacement_m, q.tau_over_sigma)),
+        );
+    }
+    let png = dir.join("shear_curves.png");
+    curves.save_png(&png, FIGURE_SIZE.0, FIGURE_SIZE.1).map_err(|e| Error::io(&png, e))?;
+
+    let smax = r.config.sigma_v_kpa.iter().cloned().fold(0.0, f64::max) * 1.1;
+    let mut envelope =
+        LinePlot::new(format!("Peak shear stress of stacked soilbags ({engine} engine)"), "sigma_v (kPa)", "tau (kPa)")
+            .legend(LegendPosition::UpperLeft)
+            .x_range(0.0, smax);
+    for (k, s) in r.series.iter().enumerate() {
+        let name = s.bag.name().replace('_', "-");
+        let peaks = r.curves.iter().filter(|c| c.bag == s.bag).map(|c| (c.peak_sigma_v_kpa, c.peak_tau_kpa));
+        let slope = s.friction_angle_deg.to_radians().tan();
+        envelope = envelope
+            .series(Series::new(format!("{name} peaks"), peaks, SeriesStyle::Markers).colour(Colour::Palette(k)))
+            .series(
+                Series::new(
+                    format!("{name} envelope: {:.1} deg (tau/sigma = {slope:.3})", s.friction_angle_deg),
+                    [(0.0, 0.0), (smax, slope * smax)],
+                    SeriesStyle::Line,
+                )
+                .colour(Colour::Palette(k)),
+            );
+    }
+    let mu = r.config.interface_mu;
+    envelope = envelope.series(
+        Series::new(format!("interface mu = {mu}"), [(0.0, 0.0), (smax, mu * smax)], SeriesStyle::Dashed)
+            .colour(Colour::Rgb(90, 90, 90)),
+    );
+    let png = dir.join("shear_envelope.png");
+    envelope.save_png(&png, FIGURE_SIZE.0, FIGURE_SIZE.1).map_err(|e| Error::io(&png, e))?;
+
+    write_json(dir.join("summary.json"), &r.summary())
+}

@@ -1,0 +1,457 @@
+//! Running the stacked-shear test: each bag type at each vertical stress loaded by the top
+//! plate, then sheared; each curve's peak and residual `tau / sigma_v`, and the envelopes'
+//! friction angles.
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::build::{build_stack, place_side_plates, StackedModel};
+use super::StackedShearConfig;
+use crate::dynamics::World;
+use crate::engine::EngineKind;
+use crate::error::{Error, Result};
+use crate::lab::bag::BagSpacing;
+use crate::lab::compression::consolidate;
+use crate::lab::context::RunContext;
+use crate::lab::jobs::run_jobs;
+use crate::lab::observe::Frame;
+use crate::math::{cross, vec2, Vec2};
+use crate::model::WallControl;
+use crate::output::{fit_through_origin, Progress};
+
+/// One record of a shear: the plates' forces averaged over the steps since the last record,
+/// the rest at the record's step.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShearRecord {
+    /// Shear step (0 when the pusher starts).
+    pub step: u64,
+    /// The pusher's travel (m).
+    pub shear_displacement_m: f64,
+    /// The horizontal force of the pusher and the top plate together over the bags' width
+    /// as built (kPa).
+    pub tau_kpa: f64,
+    /// The top plate's force over the same width (kPa).
+    pub sigma_v_kpa: f64,
+    /// `tau / sigma_v`: the ratio of the two forces.
+    pub tau_over_sigma: f64,
+    /// The upper bag's horizontal displacement (its disks' centroid, m).
+    pub upper_dx_m: f64,
+    /// The upper bag's vertical displacement (m).
+    pub upper_dy_m: f64,
+    /// The upper bag's rotation (degrees, anticlockwise): the least-squares turn of its skin
+    /// about its centroid.
+    pub upper_rotation_deg: f64,
+    /// The top plate's rise since the shear started (m; negative: it sank).
+    pub top_dy_m: f64,
+    /// Bonds broken so far, in both bags.
+    pub bonds_broken: usize,
+}
+
+/// One shear: a bag type at one vertical stress.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShearCurve {
+    /// The bag type.
+    pub bag: BagSpacing,
+    /// Target vertical stress (kPa).
+    pub sigma_v_target_kpa: f64,
+    /// The records, from the loaded state.
+    pub records: Vec<ShearRecord>,
+    /// The largest mean `tau / sigma_v` over the configuration's peak window.
+    pub peak_tau_over_sigma: f64,
+    /// The mean `tau` and `sigma_v` (kPa) over that window.
+    pub peak_tau_kpa: f64,
+    /// See `peak_tau_kpa`.
+    pub peak_sigma_v_kpa: f64,
+    /// The travel at the end of that window (m).
+    pub displacement_at_peak_m: f64,
+    /// `tau / sigma_v` over the last quarter of the travel: the mean pusher force over the
+    /// mean top plate force.
+    pub residual_tau_over_sigma: f64,
+    /// The same less the top plate's rise per travel over that quarter: the friction the
+    /// sliding dissipates, with the work done on (or by) the vertical load taken out.
+    pub residual_energy_corrected: f64,
+    /// How far the top plate sank while it loaded the stack (m).
+    pub settlement_m: f64,
+    /// The bags' mean bond tension when loaded (N/m).
+    pub loaded_mean_tension_n_per_m: f64,
+    /// Steps of the loading.
+    pub loading_steps: u64,
+    /// Steps of the shear.
+    pub shear_steps: u64,
+    /// Disks and bonds of the stack.
+    pub disks: usize,
+    /// See `disks`.
+    pub bonds: usize,
+    /// Time step (s).
+    pub dt_s: f64,
+    /// Wall-clock time of the build, loading and shear (s).
+    pub wall_seconds: f64,
+}
+
+/// The shears of one bag type and the envelopes through their peaks and residuals.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShearSeries {
+    /// The bag type.
+    pub bag: BagSpacing,
+    /// Target vertical stresses (kPa).
+    pub sigma_v_kpa: Vec<f64>,
+    /// Peak and residual `tau / sigma_v`, one per vertical stress.
+    pub peak_tau_over_sigma: Vec<f64>,
+    /// See `peak_tau_over_sigma`.
+    pub residual_tau_over_sigma: Vec<f64>,
+    /// The angle of the line through the origin fitted to the peaks (`tau` against
+    /// `sigma_v`, both the window's means), degrees.
+    pub friction_angle_deg: f64,
+    /// Its centred R².
+    pub friction_r2: f64,
+    /// The same through the residuals (`tau / sigma_v` at the target stress), degrees.
+    pub residual_friction_angle_deg: f64,
+}
+
+/// What the stacked shears measured.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StackedShearResult {
+    /// The engine that ran them.
+    pub engine: EngineKind,
+    /// The configuration.
+    pub config: StackedShearConfig,
+    /// One series per bag type, in the order of `config.bag_types`.
+    pub series: Vec<ShearSeries>,
+    /// Every shear, bag type by bag type, the stresses in the order given.
+    pub curves: Vec<ShearCurve>,
+    /// Wall-clock time of all shears (s).
+    pub wall_seconds: f64,
+}
+
+impl StackedShearResult {
+    /// The series of bag type `bag`.
+    pub fn series_of(&self, bag: BagSpacing) -> Option<&ShearSeries> {
+        self.series.iter().find(|s| s.bag == bag)
+    }
+}
+
+/// The centroid of disks `r` of `pos`.
+fn centroid(pos: &[Vec2], r: std::ops::Range<usize>) -> Vec2 {
+    let n = r.len() as f64;
+    pos[r].iter().fold(Vec2::zeros(), |s, &x| s + x) / n
+}
+
+/// The case's name in files and frames: `overlapping_5kpa`.
+pub fn case_name(bag: BagSpacing, sigma_v_kpa: f64) -> String {
+    format!("{}_{}kpa", bag.name(), sigma_v_kpa)
+}
+
+/// Loads the stack of `s` by the top plate's servo at `sigma_v` (Pa) until it settles, as
+/// the soilbag test consolidates with one servo wall; fails if a bond breaks on the way.
+fn load_stack(
+    e: &mut dyn crate::engine::Engine,
+    cfg: &StackedShearConfig,
+    s: &StackedModel,
+    sigma_v: f64,
+) -> Result<u64> {
+    e.world_mut().settings.local_damping = cfg.bag.loading.local_damping;
+    let servo = cfg.bag.servo(sigma_v, s.mean_diameter);
+    let loaded = consolidate(e, &cfg.bag.loading, sigma_v, &[(s.top, servo)]);
+    let broken = e.world().bonds.breaks.len();
+    if broken > 0 {
+        return Err(Error::NotReached {
+            what: format!("a stack of two bags under {:.1} kPa", sigma_v / 1e3),
+            detail: format!(
+                "{broken} bonds broke while the top plate loaded it: the bags burst before they were sheared"
+            ),
+            setting: Some("sigma_v_kpa"),
+        });
+    }
+    loaded
+}
+
+/// The mean bond tension of the world's intact bonds (N/m; tension positive).
+fn mean_tension(w: &World) -> f64 {
+    let b = &w.bonds;
+    let (sum, n) = (0..b.fn_.len()).filter(|&k| !b.broken[k]).fold((0.0, 0usize), |(s, n), k| (s - b.fn_[k], n + 1));
+    sum / n.max(1) as f64
+}
+
+/// The peak of `records`: the largest ratio of mean `tau` to mean `sigma_v` over `window` of
+/// travel, with those means and the travel at the window's end.
+fn peak_of(records: &[ShearRecord], window: f64) -> (f64, f64, f64, f64) {
+    let mut best = (f64::NAN, 0.0, 0.0, 0.0);
+    let mut start = 1;
+    for end in 1..records.len() {
+        let d = records[end].shear_displacement_m;
+        while start < end && records[start].shear_displacement_m <= d - window {
+            start += 1;
+        }
+        let span = &records[start..=end];
+        let (tau, sv) = span.iter().fold((0.0, 0.0), |(t, s), r| (t + r.tau_kpa, s + r.sigma_v_kpa));
+        let n = span.len() as f64;
+        if !(tau / sv <= best.0) {
+            best = (tau / sv, tau / n, sv / n, d);
+        }
+    }
+    best
+}
+
+/// `tau / sigma_v` over the last quarter of the travel of `records`, and the same less the
+/// top plate's rise per travel there.
+fn residual_of(records: &[ShearRecord]) -> (f64, f64) {
+    let end = records.last().map_or(0.0, |r| r.shear_displacement_m);
+    let tail: Vec<&ShearRecord> = records.iter().skip(1).filter(|r| r.shear_displacement_m >= 0.75 * end).collect();
+    let (tau, sv) = tail.iter().fold((0.0, 0.0), |(t, s), r| (t + r.tau_kpa, s + r.sigma_v_kpa));
+    let ratio = tau / sv;
+    match (tail.first(), tail.last()) {
+        (Some(a), Some(b)) if b.shear_displacement_m > a.shear_displacement_m => {
+            (ratio, ratio - (b.top_dy_m - a.top_dy_m) / (b.shear_displacement_m - a.shear_displacement_m))
+        }
+        _ => (ratio, ratio),
+    }
+}
+
+/// A stack loaded and ready to shear: the engine, the stack as built, and what the loading
+/// did.
+pub struct LoadedStack {
+    /// The engine, its pusher set moving.
+    pub engine: Box<dyn crate::engine::Engine>,
+    /// The stack as built.
+    pub stack: StackedModel,
+    /// Steps of the loading.
+    pub loading_steps: u64,
+    /// How far the top plate sank (m).
+    pub settlement_m: f64,
+    /// The bags' mean bond tension when loaded (N/m).
+    pub mean_tension_n_per_m: f64,
+}
+
+/// Builds the stack of bag type `bag` for `sigma_v` (Pa), loads it by the top plate's servo
+/// until it settles, brings the stop and the pusher to the bags and sets the pusher and the
+/// top plate moving at `shear_speed`, with the shear's local damping.
+pub fn load_for_shear(
+    cfg: &StackedShearConfig,
+    bag: BagSpacing,
+    sigma_v: f64,
+    progress: &Progress,
+) -> Result<LoadedStack> {
+    progress.note("building the stack");
+    let s = build_stack(cfg, bag, sigma_v)?;
+    let mut e = cfg.engine.build(&s.model)?;
+    let top0 = e.world().walls[s.top].a.y;
+    progress.note(&format!(
+        "loading {} disks to {} kPa (dt = {:.3e} s)",
+        e.world().particles.len(),
+        sigma_v / 1e3,
+        e.world().dt()
+    ));
+    let loading_steps = load_stack(e.as_mut(), cfg, &s, sigma_v)?;
+    let (settlement_m, mean_tension_n_per_m) = (top0 - e.world().walls[s.top].a.y, mean_tension(e.world()));
+    progress.note(&format!(
+        "loaded in {loading_steps} steps: sank {:.2} mm, mean bond tension {mean_tension_n_per_m:.1} N/m; shearing at {} m/s",
+        1e3 * settlement_m,
+        cfg.shear_speed
+    ));
+    place_side_plates(e.world_mut(), &s);
+    let carry = vec2(cfg.shear_speed, 0.0);
+    e.world_mut().set_wall_control(s.pusher, WallControl::Velocity(carry));
+    // The top plate goes with the pusher, holding its stress (its servo's integral kept).
+    if let WallControl::Servo(servo) = &mut e.world_mut().walls[s.top].control {
+        servo.carry_velocity = carry;
+    }
+    Ok(LoadedStack { engine: e, stack: s, loading_steps, settlement_m, mean_tension_n_per_m })
+}
+
+/// Shears the stack of bag type `bag` at `sigma_v` (Pa): loads it ([`load_for_shear`]), then
+/// moves the pusher at `shear_speed` to `max_shear_displacement`, recording every
+/// `record_displacement`.
+pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, sigma_v: f64) -> Result<ShearCurve> {
+    let start = Instant::now();
+    let kpa = sigma_v / 1e3;
+    let label = format!("{} stacked shear {} {kpa} kPa", cfg.engine.name(), bag.name());
+    let mut progress = Progress::new(label, ctx.quiet);
+    let LoadedStack {
+        engine: mut e,
+        stack: s,
+        loading_steps,
+        settlement_m: settlement,
+        mean_tension_n_per_m: loaded_tension,
+    } = load_for_shear(cfg, bag, sigma_v, &progress)?;
+    let dt = e.world().dt();
+    let steps_per_record = ((cfg.record_displacement / (cfg.shear_speed * dt)).round() as u64).max(1);
+    let records_wanted = (cfg.max_shear_displacement / cfg.record_displacement).round() as u64;
+    let w = e.world();
+    let (c0, x_push0, y_top0) =
+        (centroid(&w.particles.pos, s.upper.clone()), w.walls[s.pusher].a.x, w.walls[s.top].a.y);
+    let skin0: Vec<Vec2> = w.particles.pos[s.upper_skin.clone()].iter().map(|&x| x - c0).collect();
+    // The frame's horizontal force (pusher and top plate) and the top plate's normal force,
+    // on the disks.
+    let forces = |w: &World| {
+        let (push, top) = (&w.wall_loads[s.pusher], &w.wall_loads[s.top]);
+        (-(push.force.x + top.force.x), -top.force.dot(&w.walls[s.top].inward))
+    };
+    let record = |w: &World, step: u64, (fx, fy): (f64, f64)| {
+        let c = centroid(&w.particles.pos, s.upper.clone());
+        let (mut sin, mut cos) = (0.0, 0.0);
+        for (k, i) in s.upper_skin.clone().enumerate() {
+            let r = w.particles.pos[i] - c;
+            sin += cross(skin0[k], r);
+            cos += skin0[k].dot(&r);
+        }
+        ShearRecord {
+            step,
+            shear_displacement_m: w.walls[s.pusher].a.x - x_push0,
+            tau_kpa: fx / s.width / 1e3,
+            sigma_v_kpa: fy / s.width / 1e3,
+            tau_over_sigma: fx / fy,
+            upper_dx_m: c.x - c0.x,
+            upper_dy_m: c.y - c0.y,
+            upper_rotation_deg: sin.atan2(cos).to_degrees(),
+            top_dy_m: w.walls[s.top].a.y - y_top0,
+            bonds_broken: w.bonds.breaks.len(),
+        }
+    };
+    let case = case_name(bag, kpa);
+    let observe = |w: &World, r: &ShearRecord| {
+        ctx.observers.observe(&Frame {
+            test: "stacked_shear",
+            case: &case,
+            world: w,
+            strain: r.shear_displacement_m / s.width,
+            sigma1_kpa: r.sigma_v_kpa,
+            sigma2_kpa: 0.0,
+        })
+    };
+    let first = record(e.world(), 0, forces(e.world()));
+    observe(e.world(), &first)?;
+    let mut records = vec![first];
+    progress.starting_at(0.0);
+    for k in 1..=records_wanted {
+        let (mut fx, mut fy) = (0.0, 0.0);
+        for _ in 0..steps_per_record {
+            e.step()?;
+            let f = forces(e.world());
+            fx += f.0;
+            fy += f.1;
+        }
+        let n = steps_per_record as f64;
+        let r = record(e.world(), k * steps_per_record, (fx / n, fy / n));
+        observe(e.world(), &r)?;
+        progress.update(k as f64 / records_wanted as f64, || {
+            format!(
+                "travel {:.2} mm, tau/sigma_v = {:.3}, sigma_v = {:.2} kPa, rotation {:.2} deg",
+                1e3 * r.shear_displacement_m,
+                r.tau_over_sigma,
+                r.sigma_v_kpa,
+                r.upper_rotation_deg
+            )
+        });
+        records.push(r);
+    }
+    let (peak, peak_tau, peak_sv, at_peak) = peak_of(&records, cfg.peak_window);
+    let (residual, residual_corrected) = residual_of(&records);
+    let w = e.world();
+    Ok(ShearCurve {
+        bag,
+        sigma_v_target_kpa: kpa,
+        peak_tau_over_sigma: peak,
+        peak_tau_kpa: peak_tau,
+        peak_sigma_v_kpa: peak_sv,
+        displacement_at_peak_m: at_peak,
+        residual_tau_over_sigma: residual,
+        residual_energy_corrected: residual_corrected,
+        records,
+        settlement_m: settlement,
+        loaded_mean_tension_n_per_m: loaded_tension,
+        loading_steps,
+        shear_steps: records_wanted * steps_per_record,
+        disks: w.particles.len(),
+        bonds: w.bonds.i.len(),
+        dt_s: dt,
+        wall_seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Runs every bag type at every vertical stress (on the run context's threads when it runs
+/// cases in parallel; each shear is deterministic) and fits the envelopes.
+pub fn run_stacked(cfg: &StackedShearConfig, ctx: &RunContext) -> Result<StackedShearResult> {
+    cfg.validate()?;
+    let start = Instant::now();
+    let jobs: Vec<(BagSpacing, f64)> =
+        cfg.bag_types.iter().flat_map(|&b| cfg.sigma_v_kpa.iter().map(move |&s| (b, s))).collect();
+    let threads = if ctx.parallel { ctx.threads() } else { 1 };
+    let curves: Vec<ShearCurve> = run_jobs(threads, &jobs, |&(bag, kpa)| run_shear(cfg, ctx, bag, kpa * 1e3))
+        .into_iter()
+        .collect::<Result<_>>()?;
+    let series = cfg
+        .bag_types
+        .iter()
+        .map(|&bag| {
+            let cs: Vec<&ShearCurve> = curves.iter().filter(|c| c.bag == bag).collect();
+            let peaks: Vec<(f64, f64)> = cs.iter().map(|c| (c.peak_sigma_v_kpa, c.peak_tau_kpa)).collect();
+            let residuals: Vec<(f64, f64)> =
+                cs.iter().map(|c| (c.sigma_v_target_kpa, c.residual_tau_over_sigma * c.sigma_v_target_kpa)).collect();
+            let (slope, r2) = fit_through_origin(&peaks);
+            ShearSeries {
+                bag,
+                sigma_v_kpa: cs.iter().map(|c| c.sigma_v_target_kpa).collect(),
+                peak_tau_over_sigma: cs.iter().map(|c| c.peak_tau_over_sigma).collect(),
+                residual_tau_over_sigma: cs.iter().map(|c| c.residual_tau_over_sigma).collect(),
+                friction_angle_deg: slope.atan().to_degrees(),
+                friction_r2: r2,
+                residual_friction_angle_deg: fit_through_origin(&residuals).0.atan().to_degrees(),
+            }
+        })
+        .collect();
+    Ok(StackedShearResult {
+        engine: cfg.engine,
+        config: cfg.clone(),
+        series,
+        curves,
+        wall_seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn records(ratios: &[f64]) -> Vec<ShearRecord> {
+        let mut r: Vec<ShearRecord> = ratios
+            .iter()
+            .enumerate()
+            .map(|(k, &q)| ShearRecord {
+                step: k as u64,
+                shear_displacement_m: 1e-3 * k as f64,
+                tau_kpa: 10.0 * q,
+                sigma_v_kpa: 10.0,
+                tau_over_sigma: q,
+                upper_dx_m: 0.0,
+                upper_dy_m: 0.0,
+                upper_rotation_deg: 0.0,
+                top_dy_m: -1e-3 * k as f64 * 0.05,
+                bonds_broken: 0,
+            })
+            .collect();
+        // The loaded state's record carries no averaged force.
+        r[0].tau_kpa = 0.0;
+        r
+    }
+
+    #[test]
+    fn the_peak_is_the_largest_mean_over_the_window_not_one_spike() {
+        let r = records(&[0.0, 0.2, 0.1, 0.9, 0.1, 0.6, 0.6, 0.6, 0.4, 0.4]);
+        // One record: the spike.
+        let (p, tau, sv, at) = peak_of(&r, 0.5e-3);
+        assert_eq!((p, tau, sv, at), (0.9, 9.0, 10.0, 3e-3));
+        // Three records: 0.6, 0.6, 0.6 beats 0.1, 0.9, 0.1 and 0.9, 0.1, 0.6.
+        let (p, _, _, at) = peak_of(&r, 2.5e-3);
+        assert!((p - 0.6).abs() < 1e-12 && (at - 7e-3).abs() < 1e-12, "{p} at {at}");
+    }
+
+    #[test]
+    fn the_residual_is_the_mean_over_the_last_quarter_of_the_travel() {
+        // Travel 0..8 mm: the last quarter is 6, 7, 8 mm.
+        let r = records(&[0.0, 0.9, 0.9, 0.9, 0.9, 0.9, 0.3, 0.4, 0.5]);
+        // The top plate sinks 0.05 mm per mm: the sliding dissipates 0.05 more than the ratio.
+        let (ratio, corrected) = residual_of(&r);
+        assert!((ratio - 0.4).abs() < 1e-12 && (corrected - 0.45).abs() < 1e-12, "{ratio} {corrected}");
+    }
+}

@@ -1,0 +1,129 @@
+//! The stacked-shear test's `summary.json`: per bag type, each vertical stress's peak and
+//! residual `tau / sigma_v`, and the envelopes' friction angles.
+
+use serde::{Deserialize, Serialize};
+
+use super::run::{ShearCurve, StackedShearResult};
+use crate::lab::bag::BagSpacing;
+
+/// The summary of one bag type in `summary.json`; its lists follow `sigma_v_kpa`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShearBagSummary {
+    /// Peak `tau / sigma_v`: the largest mean over the peak window.
+    pub peak_tau_over_sigma: Vec<f64>,
+    /// Residual `tau / sigma_v`: over the last quarter of the travel.
+    pub residual_tau_over_sigma: Vec<f64>,
+    /// The residual less the top plate's rise per travel (the friction the sliding
+    /// dissipates, the vertical load's work taken out).
+    pub residual_energy_corrected: Vec<f64>,
+    /// Angle of the peak envelope (line through the origin), degrees.
+    pub friction_angle_deg: f64,
+    /// Its centred R².
+    pub friction_r2: f64,
+    /// Angle of the residual envelope, degrees.
+    pub residual_friction_angle_deg: f64,
+    /// Pusher travel at the peak (m).
+    pub displacement_at_peak_m: Vec<f64>,
+    /// How far the top plate sank while it loaded the stack (m).
+    pub settlement_m: Vec<f64>,
+    /// The bags' mean bond tension when loaded (N/m).
+    pub loaded_mean_tension_n_per_m: Vec<f64>,
+    /// The upper bag's rotation at the end (degrees, anticlockwise).
+    pub final_rotation_deg: Vec<f64>,
+    /// Its horizontal displacement at the end (m).
+    pub final_upper_dx_m: Vec<f64>,
+    /// Bonds broken by the end.
+    pub bonds_broken: Vec<usize>,
+    /// Disks of each stack.
+    pub disks: Vec<usize>,
+    /// Steps of the loading and of the shear.
+    pub loading_steps: Vec<u64>,
+    /// See `loading_steps`.
+    pub shear_steps: Vec<u64>,
+    /// Time step (s).
+    pub dt_s: f64,
+    /// Wall-clock time of each shear (s).
+    pub wall_seconds: Vec<f64>,
+}
+
+impl ShearBagSummary {
+    fn of(curves: &[&ShearCurve], series: &super::run::ShearSeries) -> Self {
+        let last = |c: &ShearCurve| c.records.last().copied();
+        ShearBagSummary {
+            peak_tau_over_sigma: series.peak_tau_over_sigma.clone(),
+            residual_tau_over_sigma: series.residual_tau_over_sigma.clone(),
+            residual_energy_corrected: curves.iter().map(|c| c.residual_energy_corrected).collect(),
+            friction_angle_deg: series.friction_angle_deg,
+            friction_r2: series.friction_r2,
+            residual_friction_angle_deg: series.residual_friction_angle_deg,
+            displacement_at_peak_m: curves.iter().map(|c| c.displacement_at_peak_m).collect(),
+            settlement_m: curves.iter().map(|c| c.settlement_m).collect(),
+            loaded_mean_tension_n_per_m: curves.iter().map(|c| c.loaded_mean_tension_n_per_m).collect(),
+            final_rotation_deg: curves.iter().map(|c| last(c).map_or(0.0, |r| r.upper_rotation_deg)).collect(),
+            final_upper_dx_m: curves.iter().map(|c| last(c).map_or(0.0, |r| r.upper_dx_m)).collect(),
+            bonds_broken: curves.iter().map(|c| last(c).map_or(0, |r| r.bonds_broken)).collect(),
+            disks: curves.iter().map(|c| c.disks).collect(),
+            loading_steps: curves.iter().map(|c| c.loading_steps).collect(),
+            shear_steps: curves.iter().map(|c| c.shear_steps).collect(),
+            dt_s: curves.first().map_or(0.0, |c| c.dt_s),
+            wall_seconds: curves.iter().map(|c| c.wall_seconds).collect(),
+        }
+    }
+}
+
+/// The summary written as `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StackedShearSummary {
+    /// Engine name.
+    pub engine: String,
+    /// Preset name.
+    pub preset: String,
+    /// The vertical stresses (kPa).
+    pub sigma_v_kpa: Vec<f64>,
+    /// The friction coefficient between the bags' disks.
+    pub interface_mu_input: f64,
+    /// Pusher speed (m/s).
+    pub shear_speed_m_per_s: f64,
+    /// The pusher's travel at the end (m).
+    pub max_shear_displacement_m: f64,
+    /// The travel the peak is averaged over (m).
+    pub peak_window_m: f64,
+    /// Local damping of the loading and the shear.
+    pub local_damping: f64,
+    /// The bags' width as built, over which the forces are taken as stresses (m).
+    pub bag_b_m: f64,
+    /// The non-overlapping bags, if they were run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub non_overlapping: Option<ShearBagSummary>,
+    /// The overlapping bags, if they were run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub overlapping: Option<ShearBagSummary>,
+    /// Wall-clock time of all shears (s).
+    pub wall_seconds: f64,
+}
+
+impl StackedShearResult {
+    /// The summary of the runs.
+    pub fn summary(&self) -> StackedShearSummary {
+        let c = &self.config;
+        let of = |bag: BagSpacing| {
+            let series = self.series_of(bag)?;
+            let curves: Vec<&ShearCurve> = self.curves.iter().filter(|x| x.bag == bag).collect();
+            Some(ShearBagSummary::of(&curves, series))
+        };
+        StackedShearSummary {
+            engine: self.engine.name().into(),
+            preset: c.preset.clone(),
+            sigma_v_kpa: c.sigma_v_kpa.clone(),
+            interface_mu_input: c.interface_mu,
+            shear_speed_m_per_s: c.shear_speed,
+            max_shear_displacement_m: c.max_shear_displacement,
+            peak_window_m: c.peak_window,
+            local_damping: c.bag.loading.local_damping,
+            bag_b_m: c.bag.bag_b,
+            non_overlapping: of(BagSpacing::NonOverlapping),
+            overlapping: of(BagSpacing::Overlapping),
+            wall_seconds: self.wall_seconds,
+        }
+    }
+}

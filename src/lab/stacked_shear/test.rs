@@ -1,0 +1,73 @@
+//! The stacked-shear test as the experiments run it.
+
+use std::path::Path;
+
+use super::build::build_stack;
+use super::figures::write_stacked_outputs;
+use super::run::run_stacked;
+use super::summary::StackedShearSummary;
+use super::StackedShearConfig;
+use crate::engine::EngineKind;
+use crate::error::Result;
+use crate::lab::context::RunContext;
+use crate::lab::plan::{CasePlan, WallSpeed};
+use crate::lab::{LabTest, Preset, TestKind};
+
+/// Two stacked soilbags in shear, as a [`LabTest`].
+pub struct StackedShear;
+
+impl LabTest for StackedShear {
+    const KIND: TestKind = TestKind::StackedShear;
+    const CHECKPOINTED: bool = false;
+    const HEADLINE: &'static [&'static str] = &["overlapping_friction_angle_deg", "non_overlapping_friction_angle_deg"];
+    type Config = StackedShearConfig;
+    type Summary = StackedShearSummary;
+
+    fn preset(preset: Preset, engine: EngineKind) -> StackedShearConfig {
+        match preset {
+            Preset::Paper => StackedShearConfig::paper(engine),
+            Preset::Quick => StackedShearConfig::quick(engine),
+        }
+    }
+
+    /// Every shear: each bag type at each vertical stress, loaded then pushed.
+    fn plan(cfg: &StackedShearConfig) -> Result<Vec<CasePlan>> {
+        cfg.validate()?;
+        let mut cases = Vec::new();
+        for &bag in &cfg.bag_types {
+            for &kpa in &cfg.sigma_v_kpa {
+                let s = build_stack(cfg, bag, kpa * 1e3)?;
+                let dt = crate::dynamics::World::new(&s.model)?.dt();
+                let shear = (cfg.max_shear_displacement / (cfg.shear_speed * dt)).ceil() as u64;
+                cases.push(CasePlan {
+                    label: format!("stacked shear {} {kpa} kPa", bag.name()),
+                    model: s.model,
+                    steps: shear,
+                    max_steps: shear + cfg.bag.loading.max_consolidation_steps,
+                    steps_note: "the shear; the loading adds the steps the bags take to settle under the top plate \
+                                 (176,000 for the quick stack at 5 kPa)"
+                        .into(),
+                    speeds: vec![WallSpeed { field: "shear_speed", value: cfg.shear_speed, speed: cfg.shear_speed }],
+                });
+            }
+        }
+        Ok(cases)
+    }
+
+    fn run(cfg: &StackedShearConfig, ctx: &RunContext, dir: &Path) -> Result<StackedShearSummary> {
+        let r = run_stacked(cfg, ctx)?;
+        write_stacked_outputs(&r, dir)?;
+        Ok(r.summary())
+    }
+
+    /// The summary with each bag type's envelope angle also as `<bag>_friction_angle_deg`.
+    fn table_summary(summary: &StackedShearSummary) -> serde_json::Value {
+        let mut v = serde_json::to_value(summary).unwrap_or(serde_json::Value::Null);
+        for bag in ["overlapping", "non_overlapping"] {
+            if let Some(a) = v.get(bag).and_then(|b| b.get("friction_angle_deg")).cloned() {
+                v[format!("{bag}_friction_angle_deg")] = a;
+            }
+        }
+        v
+    }
+}

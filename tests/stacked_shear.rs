@@ -1,0 +1,122 @@
+//! The stacked-shear test: two quick soilbags under a top plate, one pushed over the other.
+
+use soilbag::lab::bag::BagSpacing;
+use soilbag::lab::context::RunContext;
+use soilbag::lab::stacked_shear::{
+    build_stack, load_for_shear, run_shear, StackedShearConfig, LOWER_BAG, LOWER_SOIL, PLATES, SIDES, UPPER_BAG,
+    UPPER_SOIL,
+};
+use soilbag::output::Progress;
+use soilbag::EngineKind;
+
+#[test]
+fn the_interface_between_bags_takes_the_friction_test_mu_and_each_bag_keeps_its_own() {
+    let cfg = StackedShearConfig::quick(EngineKind::Reference);
+    let (t, one) = (cfg.pairs(), cfg.bag.pairs());
+    let mu = |a, b| t.get(a, b).mu;
+    assert_eq!(mu(LOWER_BAG, UPPER_BAG), cfg.interface_mu);
+    assert_eq!(mu(LOWER_SOIL, UPPER_BAG), cfg.interface_mu);
+    assert_eq!(mu(UPPER_SOIL, LOWER_BAG), cfg.interface_mu);
+    use soilbag::lab::soilbag::{BAG, SOIL, WALL};
+    for (a, b, sa, sb) in [
+        (LOWER_SOIL, LOWER_SOIL, SOIL, SOIL),
+        (UPPER_SOIL, UPPER_BAG, SOIL, BAG),
+        (LOWER_BAG, LOWER_BAG, BAG, BAG),
+        (UPPER_BAG, SIDES, BAG, WALL),
+    ] {
+        assert_eq!(t.get(a, b), one.get(sa, sb), "{a:?}-{b:?}");
+    }
+    // The base and the top plate are rough, the stop and the pusher frictionless, as the
+    // soilbag test's walls are.
+    assert_eq!(mu(UPPER_BAG, PLATES), cfg.platen_mu);
+    assert_eq!(mu(PLATES, LOWER_BAG), cfg.platen_mu);
+    assert!(cfg.platen_mu > 2.0 * cfg.interface_mu);
+    assert_eq!(mu(UPPER_BAG, SIDES), 0.0);
+}
+
+#[test]
+fn the_upper_bag_is_built_on_the_lower_one_without_overlap() {
+    let cfg = StackedShearConfig::quick(EngineKind::Reference);
+    let s = build_stack(&cfg, BagSpacing::Overlapping, 5e3).unwrap();
+    let p = &s.model.particles;
+    let (lo, up) = (s.lower.clone(), s.upper.clone());
+    assert_eq!(s.lower_skin.len(), s.upper_skin.len(), "two bags of one build");
+    let top_of_lower = lo.clone().map(|i| p.pos[i].y + p.radius[i]).fold(f64::NEG_INFINITY, f64::max);
+    let bottom_of_upper = up.clone().map(|i| p.pos[i].y - p.radius[i]).fold(f64::INFINITY, f64::min);
+    assert!(bottom_of_upper > top_of_lower, "the bags overlap: {bottom_of_upper} <= {top_of_lower}");
+    assert!(bottom_of_upper - top_of_lower < cfg.bag.bag_disk_radius, "a gap between the bags");
+    // Each bag's skin is a closed bonded chain of its own disks.
+    for skin in [s.lower_skin.clone(), s.upper_skin.clone()] {
+        let bonds = s.model.bonds.iter().filter(|b| skin.contains(&b.i) && skin.contains(&b.j)).count();
+        assert_eq!(bonds, skin.len(), "a closed chain has as many bonds as disks");
+    }
+}
+
+#[test]
+fn the_loaded_stack_is_in_vertical_equilibrium_and_its_skins_carry_the_load() {
+    let cfg = StackedShearConfig::quick(EngineKind::Reference);
+    let sigma_v = 5e3;
+    let loaded = load_for_shear(&cfg, BagSpacing::Overlapping, sigma_v, &Progress::new("test", true)).unwrap();
+    let (w, s) = (loaded.engine.world(), &loaded.stack);
+    let (top, base) = (w.wall_stress(s.top), w.wall_stress(s.base));
+    eprintln!(
+        "loaded in {} steps: top {top:.1} Pa, base {base:.1} Pa, sank {:.2} mm, mean tension {:.1} N/m",
+        loaded.loading_steps,
+        1e3 * loaded.settlement_m,
+        loaded.mean_tension_n_per_m
+    );
+    // The servo holds its target, and with no gravity the base carries what the top plate
+    // puts on: the stack is at rest.
+    assert!((top - sigma_v).abs() < cfg.bag.loading.consolidation_tolerance * sigma_v, "top plate at {top} Pa");
+    assert!((base - top).abs() < 0.02 * top, "base {base} Pa against top {top} Pa");
+    // With no side support, only the skins' tension holds the soil in: the bags flattened
+    // until it did, and no bond broke.
+    assert!(loaded.settlement_m > 0.1 * cfg.bag.bag_h, "sank only {} m", loaded.settlement_m);
+    assert!(loaded.mean_tension_n_per_m > 0.05 * cfg.bag.bond.tensile_strength);
+    assert!(w.bonds.breaks.is_empty());
+}
+
+#[test]
+fn a_shear_of_the_quick_stack_pushes_the_upper_bag_along_the_interface() {
+    let mut cfg = StackedShearConfig::quick(EngineKind::Reference);
+    cfg.max_shear_displacement = 0.05 * cfg.bag.bag_b;
+    cfg.peak_window = 0.2 * cfg.max_shear_displacement;
+    let c = run_shear(&cfg, &RunContext::quiet(), BagSpacing::Overlapping, 5e3).unwrap();
+    let last = c.records.last().unwrap();
+    eprintln!("peak {:.3} residual {:.3}; last {last:?}", c.peak_tau_over_sigma, c.residual_tau_over_sigma);
+    // The top plate holds its stress through the shear, the upper bag goes with the pusher,
+    // nothing breaks.
+    assert!((last.sigma_v_kpa - 5.0).abs() < 0.25, "{last:?}");
+    assert!(last.upper_dx_m > 0.3 * last.shear_displacement_m, "{last:?}");
+    assert_eq!(last.bonds_broken, 0);
+    // The frame pushes the upper bag forward against the lower one; the peak is a mean over
+    // the window, so it is no larger than the largest record.
+    let largest = c.records.iter().map(|r| r.tau_over_sigma).fold(f64::MIN, f64::max);
+    assert!(c.peak_tau_over_sigma > 0.0 && c.peak_tau_over_sigma <= largest, "peak {}", c.peak_tau_over_sigma);
+    assert!(c.residual_tau_over_sigma > 0.0, "residual {}", c.residual_tau_over_sigma);
+}
+
+#[test]
+fn both_engines_load_and_shear_the_stack_to_the_same_bits() {
+    use soilbag::lab::stacked_shear::build::place_side_plates;
+    use soilbag::math::vec2;
+    use soilbag::model::WallControl;
+    let cfg = StackedShearConfig::quick(EngineKind::Reference);
+    let s = build_stack(&cfg, BagSpacing::NonOverlapping, 5e3).unwrap();
+    let states: Vec<_> = [EngineKind::Reference, EngineKind::Rapier]
+        .into_iter()
+        .map(|kind| {
+            let mut e = kind.build(&s.model).unwrap();
+            e.world_mut().settings.local_damping = cfg.bag.loading.local_damping;
+            e.world_mut().set_wall_control(s.top, cfg.bag.servo(5e3, s.mean_diameter));
+            e.run(1500).unwrap();
+            place_side_plates(e.world_mut(), &s);
+            e.world_mut().set_wall_control(s.pusher, WallControl::Velocity(vec2(cfg.shear_speed, 0.0)));
+            e.run(500).unwrap();
+            let w = e.world();
+            (w.particles.pos.clone(), w.particles.omega.clone(), w.walls[s.top].a, w.wall_loads[s.pusher].force)
+        })
+        .collect();
+    assert!(states[0].3.x.abs() > 0.0, "the pusher does not touch the bag");
+    assert_eq!(states[0], states[1], "the engines differ");
+}
