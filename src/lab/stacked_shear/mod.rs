@@ -112,7 +112,8 @@ fn stack_damping(bag: &mut SoilbagConfig) {
 
 impl StackedShearConfig {
     /// The paper's bags (B = 0.2 m, H = 0.1 m, 0.2 mm disks, 400 N/m bonds, the soil of the
-    /// biaxial test), both bag types, pushed at 2.5 mm/s to 0.03 m (15% of B).
+    /// biaxial test), both bag types, pushed at 12.5 mm/s (the slowest speed tried on the
+    /// quick stack, not yet shown quasi-static) to 0.03 m (15% of B).
     pub fn paper(engine: EngineKind) -> Self {
         let mut bag = SoilbagConfig::paper(engine);
         stack_damping(&mut bag);
@@ -123,7 +124,7 @@ impl StackedShearConfig {
             sigma_v_kpa: vec![5.0, 10.0, 15.0, 20.0],
             interface_mu: paper::BAG_INTERFACE_MU,
             platen_mu: 1.0,
-            shear_speed: 2.5e-3,
+            shear_speed: 0.0125,
             max_shear_displacement: 0.03,
             record_displacement: 5e-4,
             peak_window: 2e-3,
