@@ -205,7 +205,10 @@ mod tests {
     fn the_walk_finds_the_top_keys_the_sections_and_their_nested_keys() {
         let keys = schema_keys();
         let kind = |p: &str| keys.iter().find(|k| k.path == p).map(|k| k.kind.clone());
-        assert_eq!(kind("test"), Some(KeyKind::OneOf(vec!["soil_biaxial", "bag_tensile", "bag_friction", "soilbag"])));
+        assert_eq!(
+            kind("test"),
+            Some(KeyKind::OneOf(vec!["soil_biaxial", "bag_tensile", "bag_friction", "soilbag", "stacked_shear"]))
+        );
         assert_eq!(kind("seed"), Some(KeyKind::Integer));
         assert_eq!(kind("parallel"), Some(KeyKind::Boolean));
         assert_eq!(kind("sweep"), Some(KeyKind::FreeTable));
@@ -215,6 +218,7 @@ mod tests {
         assert_eq!(kind("soilbag.confining_kpa"), Some(KeyKind::List));
         assert_eq!(kind("soilbag.confining_kpa[]"), Some(KeyKind::Number));
         assert_eq!(kind("bag_friction.bag_types[]"), Some(KeyKind::OneOf(vec!["overlapping", "non_overlapping"])));
+        assert_eq!(kind("stacked_shear.bag.soil.grading.dmax"), Some(KeyKind::Number));
         // No key twice.
         let mut paths: Vec<&str> = keys.iter().map(|k| k.path.as_str()).collect();
         paths.sort_unstable();

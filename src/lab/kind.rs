@@ -109,7 +109,7 @@ mod tests {
     fn an_unknown_name_names_the_field_and_the_allowed_values() {
         assert_eq!(
             TestKind::parse("triaxial").unwrap_err(),
-            Error::invalid("test", "triaxial", "soil_biaxial, bag_tensile, bag_friction or soilbag")
+            Error::invalid("test", "triaxial", "soil_biaxial, bag_tensile, bag_friction, soilbag or stacked_shear")
         );
         assert_eq!(Preset::parse("long").unwrap_err(), Error::invalid("preset", "long", "paper or quick"));
     }
