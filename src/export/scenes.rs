@@ -136,8 +136,9 @@ pub fn soilbag_scene(cfg: &SoilbagConfig, confining_kpa: f64, name: &str, quiet:
 
 /// One shear of the stacked-shear test of `cfg`: bag type `bag` at `sigma_v_kpa`, loaded on
 /// our reference engine, then the pusher at `cfg.shear_speed` to
-/// `cfg.max_shear_displacement`, undamped; columns `travel_m` (the pusher's), `tau_kpa` and
-/// `sigma_v_kpa` (the pusher's and the top plate's forces over the bags' width as built).
+/// `cfg.max_shear_displacement`, undamped; columns `travel_m` (the pusher's), `tau_kpa` (the
+/// horizontal force of the pusher and the top plate together) and `sigma_v_kpa` (the top
+/// plate's normal force), over the bags' width as built.
 pub fn stacked_scene(
     cfg: &StackedShearConfig,
     bag: BagSpacing,
@@ -165,7 +166,7 @@ pub fn stacked_scene(
     }
     let (k, t, b) = (s.pusher, s.top, s.width);
     o.columns.push(Column::new("travel_m", &format!("v_w{k}_dx")));
-    o.columns.push(Column::new("tau_kpa", &format!("v_w{k}_fx/{:e}", 1e3 * b)));
+    o.columns.push(Column::new("tau_kpa", &format!("(v_w{k}_fx+v_w{t}_fx)/{:e}", 1e3 * b)));
     o.columns.push(Column::new("sigma_v_kpa", &format!("-v_w{t}_fy/{:e}", 1e3 * b)));
     Ok(Scene { world, options: o })
 }
