@@ -216,7 +216,7 @@ impl Runnable for StackedShearArgs {
         let cfg = StackedShear::preset(a.preset, a.engine);
         let mut ctx = RunContext::default();
         let pictures = a.pictures.options().attach(&mut ctx.observers);
-        let r = run_stacked(&cfg, &ctx)?;
+        let r = run_stacked(&cfg, &ctx, Some(&out))?;
         pictures.finish()?;
         write_stacked_outputs(&r, &out)?;
         println!(

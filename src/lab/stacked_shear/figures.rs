@@ -7,7 +7,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::run::{case_name, StackedShearResult};
+use super::run::{case_name, ShearCurve, StackedShearResult};
 use crate::error::{Error, Result};
 use crate::output::{ensure_dir, write_csv, write_json, write_rows};
 use crate::plot::{Colour, LegendPosition, LinePlot, Series, SeriesStyle};
@@ -52,6 +52,31 @@ const RECORD_COLUMNS: [&str; 10] = [
     "bonds_broken",
 ];
 
+/// Writes the records of one shear as `shear_<bag>_<sigma>kpa.csv` into `dir` (made if
+/// missing).
+pub fn write_curve(c: &ShearCurve, dir: &Path) -> Result<()> {
+    let table: Vec<Vec<f64>> = c
+        .records
+        .iter()
+        .map(|q| {
+            vec![
+                q.step as f64,
+                q.shear_displacement_m,
+                q.tau_kpa,
+                q.sigma_v_kpa,
+                q.tau_over_sigma,
+                q.upper_dx_m,
+                q.upper_dy_m,
+                q.upper_rotation_deg,
+                q.top_dy_m,
+                q.bonds_broken as f64,
+            ]
+        })
+        .collect();
+    let dir = ensure_dir(dir)?;
+    write_csv(dir.join(format!("shear_{}.csv", case_name(c.bag, c.sigma_v_target_kpa))), &RECORD_COLUMNS, &table)
+}
+
 /// Writes the CSV files, the figures and `summary.json` of `r` into `dir`.
 pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> Result<()> {
     let dir = ensure_dir(dir)?;
@@ -84,25 +109,7 @@ pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> R
         .collect();
     write_rows(dir.join("shear.csv"), &rows)?;
     for c in &r.curves {
-        let table: Vec<Vec<f64>> = c
-            .records
-            .iter()
-            .map(|q| {
-                vec![
-                    q.step as f64,
-                    q.shear_displacement_m,
-                    q.tau_kpa,
-                    q.sigma_v_kpa,
-                    q.tau_over_sigma,
-                    q.upper_dx_m,
-                    q.upper_dy_m,
-                    q.upper_rotation_deg,
-                    q.top_dy_m,
-                    q.bonds_broken as f64,
-                ]
-            })
-            .collect();
-        write_csv(dir.join(format!("shear_{}.csv", case_name(c.bag, c.sigma_v_target_kpa))), &RECORD_COLUMNS, &table)?;
+        write_curve(c, &dir)?;
     }
 
     let engine = r.engine.name();
@@ -150,4 +157,82 @@ pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> R
     envelope.save_png(&png, FIGURE_SIZE.0, FIGURE_SIZE.1).map_err(|e| Error::io(&png, e))?;
 
     write_json(dir.join("summary.json"), &r.summary())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::EngineKind;
+    use crate::lab::bag::BagSpacing;
+    use crate::lab::stacked_shear::{ShearRecord, ShearSeries, StackedShearConfig, StackedShearSummary};
+    use crate::lab::test::read_json;
+
+    #[test]
+    fn the_outputs_are_written_and_the_summary_reads_back() {
+        let records: Vec<ShearRecord> = (0..6)
+            .map(|k| ShearRecord {
+                step: 100 * k,
+                shear_displacement_m: 1e-3 * k as f64,
+                tau_kpa: 0.2 * k as f64,
+                sigma_v_kpa: 5.0,
+                tau_over_sigma: 0.04 * k as f64,
+                upper_dx_m: 0.9e-3 * k as f64,
+                upper_dy_m: 0.0,
+                upper_rotation_deg: -0.1 * k as f64,
+                top_dy_m: -1e-5 * k as f64,
+                bonds_broken: 0,
+            })
+            .collect();
+        let curve = ShearCurve {
+            bag: BagSpacing::Overlapping,
+            sigma_v_target_kpa: 5.0,
+            records,
+            peak_tau_over_sigma: 0.2,
+            peak_tau_kpa: 1.0,
+            peak_sigma_v_kpa: 5.0,
+            displacement_at_peak_m: 5e-3,
+            residual_tau_over_sigma: 0.19,
+            residual_energy_corrected: 0.2,
+            settlement_m: 0.012,
+            loaded_mean_tension_n_per_m: 60.0,
+            loading_steps: 1000,
+            shear_steps: 500,
+            disks: 4000,
+            bonds: 2000,
+            dt_s: 1.7e-6,
+            wall_seconds: 1.0,
+        };
+        let series = ShearSeries {
+            bag: BagSpacing::Overlapping,
+            sigma_v_kpa: vec![5.0],
+            peak_tau_over_sigma: vec![0.2],
+            residual_tau_over_sigma: vec![0.19],
+            friction_angle_deg: 11.3,
+            friction_r2: 1.0,
+            residual_friction_angle_deg: 10.8,
+        };
+        let mut config = StackedShearConfig::quick(EngineKind::Reference);
+        (config.bag_types, config.sigma_v_kpa) = (vec![BagSpacing::Overlapping], vec![5.0]);
+        let r = StackedShearResult {
+            engine: EngineKind::Reference,
+            config,
+            series: vec![series],
+            curves: vec![curve],
+            wall_seconds: 1.0,
+        };
+        let dir = std::env::temp_dir().join(format!("soilbag_stacked_outputs_{}", std::process::id()));
+        write_stacked_outputs(&r, &dir).unwrap();
+        let back: StackedShearSummary = read_json(&dir.join("summary.json")).unwrap();
+        assert_eq!(back, r.summary());
+        assert!(back.non_overlapping.is_none());
+        let curve = std::fs::read_to_string(dir.join("shear_overlapping_5kpa.csv")).unwrap();
+        assert_eq!(curve.lines().next().unwrap(), RECORD_COLUMNS.join(","));
+        assert_eq!(curve.lines().count(), 7, "a header and six records");
+        let table = std::fs::read_to_string(dir.join("shear.csv")).unwrap();
+        assert!(table.starts_with("bag_type,sigma_v_kpa,peak_tau_over_sigma,"), "{table}");
+        for png in ["shear_curves.png", "shear_envelope.png"] {
+            assert!(std::fs::metadata(dir.join(png)).unwrap().len() > 10_000, "{png}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -2,6 +2,7 @@
 //! plate, then sheared; each curve's peak and residual `tau / sigma_v`, and the envelopes'
 //! friction angles.
 
+use std::path::Path;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
@@ -370,16 +371,24 @@ pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, si
 }
 
 /// Runs every bag type at every vertical stress (on the run context's threads when it runs
-/// cases in parallel; each shear is deterministic) and fits the envelopes.
-pub fn run_stacked(cfg: &StackedShearConfig, ctx: &RunContext) -> Result<StackedShearResult> {
+/// cases in parallel; each shear is deterministic) and fits the envelopes. With `dir`, each
+/// shear's records are written there as soon as it ends, so that an interrupted campaign
+/// keeps the shears it finished.
+pub fn run_stacked(cfg: &StackedShearConfig, ctx: &RunContext, dir: Option<&Path>) -> Result<StackedShearResult> {
     cfg.validate()?;
     let start = Instant::now();
     let jobs: Vec<(BagSpacing, f64)> =
         cfg.bag_types.iter().flat_map(|&b| cfg.sigma_v_kpa.iter().map(move |&s| (b, s))).collect();
     let threads = if ctx.parallel { ctx.threads() } else { 1 };
-    let curves: Vec<ShearCurve> = run_jobs(threads, &jobs, |&(bag, kpa)| run_shear(cfg, ctx, bag, kpa * 1e3))
-        .into_iter()
-        .collect::<Result<_>>()?;
+    let curves: Vec<ShearCurve> = run_jobs(threads, &jobs, |&(bag, kpa)| {
+        let c = run_shear(cfg, ctx, bag, kpa * 1e3)?;
+        if let Some(dir) = dir {
+            super::figures::write_curve(&c, dir)?;
+        }
+        Ok(c)
+    })
+    .into_iter()
+    .collect::<Result<_>>()?;
     let series = cfg
         .bag_types
         .iter()

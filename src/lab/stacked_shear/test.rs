@@ -55,7 +55,7 @@ impl LabTest for StackedShear {
     }
 
     fn run(cfg: &StackedShearConfig, ctx: &RunContext, dir: &Path) -> Result<StackedShearSummary> {
-        let r = run_stacked(cfg, ctx)?;
+        let r = run_stacked(cfg, ctx, Some(dir))?;
         write_stacked_outputs(&r, dir)?;
         Ok(r.summary())
     }
