@@ -608,3 +608,43 @@ fn malformed_and_random_toml_never_panics() {
         assert!(matches!(o.status.code(), Some(0) | Some(2)), "{:?}: {}", o.status, stderr(&o));
     }
 }
+
+#[test]
+fn a_small_stacked_shear_runs_from_its_file_and_its_summary_has_the_issue_s_keys() {
+    let d = scratch("stacked_run");
+    let text = r#"test = "stacked_shear"
+preset = "quick"
+
+[stacked_shear]
+bag_types = ["overlapping"]
+sigma_v_kpa = [2.0]
+max_shear_displacement = 1e-3
+record_displacement = 2.5e-4
+peak_window = 5e-4
+
+[stacked_shear.bag]
+bag_b = 0.04
+bag_h = 0.02
+corner_radius = 2e-3
+
+[stacked_shear.bag.soil]
+porosity = 0.2
+"#;
+    let file = write(&d, "stacked.toml", text);
+    let out = d.join("out");
+    let o = run(&["run", &file, "--out", out.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["sigma_v_kpa"], serde_json::json!([2.0]));
+    let bag = &s["overlapping"];
+    for key in ["peak_tau_over_sigma", "residual_tau_over_sigma"] {
+        let v = bag[key].as_array().unwrap_or_else(|| panic!("{key}: {s}"));
+        assert_eq!(v.len(), 1, "{key}");
+        assert!(v[0].as_f64().unwrap().is_finite(), "{key}: {v:?}");
+    }
+    assert!(bag["friction_angle_deg"].as_f64().unwrap().is_finite());
+    assert!(s.get("non_overlapping").is_none());
+    let curve = std::fs::read_to_string(out.join("shear_overlapping_2kpa.csv")).unwrap();
+    assert_eq!(curve.lines().count(), 6, "a header and five records: {curve}");
+}
