@@ -1,5 +1,5 @@
-//! Checkpoints of the long lab tests: a compression resumed from any of its checkpoints ends
-//! with the same bits as the uninterrupted one, on both engines.
+//! Checkpoints of the long lab tests: a compression or a shear resumed from any of its
+//! checkpoints ends with the same bits as the uninterrupted one, on both engines.
 
 use std::sync::{Arc, Mutex};
 
@@ -7,6 +7,7 @@ use soilbag::lab::checkpoint::{CheckpointStore, Checkpoints};
 use soilbag::lab::context::RunContext;
 use soilbag::lab::soil_biaxial::{run_biaxial, BiaxialConfig};
 use soilbag::lab::soilbag::{run_soilbag, SoilbagConfig};
+use soilbag::lab::stacked_shear::{run_shear, StackedShearConfig};
 use soilbag::{EngineKind, Result};
 
 /// Keeps every checkpoint it is given; hands out the one chosen with `resume_from`.
@@ -108,4 +109,37 @@ fn soilbag_resumes_bit_identically() {
         strip(serde_json::to_value(plain.summary()).unwrap()),
         strip(serde_json::to_value(resumed.summary()).unwrap())
     );
+}
+
+#[test]
+fn a_stacked_shear_resumes_bit_identically_and_a_finished_one_is_not_run_again() {
+    use soilbag::lab::bag::BagSpacing;
+    let mut cfg = StackedShearConfig::quick(EngineKind::Reference);
+    cfg.bag.bag_b = 0.04;
+    cfg.bag.bag_h = 0.02;
+    cfg.bag.corner_radius = 2e-3;
+    cfg.bag.soil.porosity = 0.2;
+    cfg.max_shear_displacement = 2e-3;
+    cfg.record_displacement = 5e-4;
+    cfg.peak_window = 1e-3;
+    let shear = |ctx: &RunContext| {
+        let mut c = run_shear(&cfg, ctx, BagSpacing::Overlapping, 5e3).unwrap();
+        c.wall_seconds = 0.0;
+        c
+    };
+    let plain = shear(&RunContext::quiet());
+    let store = Arc::new(Memory::default());
+    let ctx = RunContext { checkpoints: Checkpoints::new(store.clone()), ..RunContext::quiet() };
+    assert_eq!(shear(&ctx), plain, "checkpointing changed the shear");
+    let saved = store.saved.lock().unwrap().clone();
+    assert_eq!(saved.len(), 4, "one checkpoint per record when the store always asks");
+    assert!(saved.iter().all(|(k, _)| k == "stacked_shear/overlapping_5kpa"));
+    for (key, bytes) in [&saved[0], &saved[2], &saved[3]] {
+        *store.resume_from.lock().unwrap() = Some((key.clone(), bytes.clone()));
+        store.saved.lock().unwrap().clear();
+        assert_eq!(shear(&ctx), plain);
+    }
+    // Resumed from the last record's checkpoint the shear had ended: nothing more was run
+    // or saved.
+    assert!(store.saved.lock().unwrap().is_empty());
 }

@@ -1,6 +1,6 @@
 //! Running an experiment: the output folder (refused if it holds results, unless forced),
-//! the runs of a sweep in parallel, results written as they go, checkpoints of the long
-//! compressions at intervals, a combined summary, and resuming an interrupted run.
+//! the runs of a sweep in parallel, results written as they go, checkpoints of the long tests
+//! (compressions, stacked shear) at intervals, a combined summary, and resuming an interrupted run.
 //!
 //! The folder holds `experiment.toml` (the file as run, which `--resume` reads back),
 //! `run.json`, and the lab test's outputs (`summary.json`, CSVs, plots) with its

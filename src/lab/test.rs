@@ -19,8 +19,9 @@ use crate::error::{Error, Result};
 pub trait LabTest {
     /// Which test this is.
     const KIND: TestKind;
-    /// Whether it is a long compression, which checkpoints, resumes and is watched for a
-    /// runaway wall; the short tests start again when interrupted.
+    /// Whether it is a long test (the compressions, the stacked shear), which checkpoints,
+    /// resumes and is watched for a runaway wall; the short tests start again when
+    /// interrupted.
     const CHECKPOINTED: bool;
     /// The summary keys an experiment's table shows, one column each.
     const HEADLINE: &'static [&'static str];

@@ -2,6 +2,7 @@
 //! plate, then sheared; each curve's peak and residual `tau / sigma_v`, and the envelopes'
 //! friction angles.
 
+use std::ops::Range;
 use std::path::Path;
 use std::time::Instant;
 
@@ -260,81 +261,160 @@ pub fn load_for_shear(
     Ok(LoadedStack { engine: e, stack: s, loading_steps, settlement_m, mean_tension_n_per_m })
 }
 
+/// The test's name in frames and checkpoints.
+const TEST: &str = "stacked_shear";
+
+/// What a shear measures from, fixed when the pusher starts: the parts of the stack the
+/// records read and where they stood.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct ShearOrigin {
+    /// The upper bag's disks and its skin.
+    upper: Range<usize>,
+    /// See `upper`.
+    upper_skin: Range<usize>,
+    /// The top plate and the pusher.
+    top: usize,
+    /// See `top`.
+    pusher: usize,
+    /// The bags' width as built (m).
+    width: f64,
+    /// The upper bag's centroid, the pusher's x and the top plate's y when the shear started.
+    c0: Vec2,
+    /// See `c0`.
+    x_push0: f64,
+    /// See `c0`.
+    y_top0: f64,
+    /// The upper bag's skin about its centroid when the shear started.
+    skin0: Vec<Vec2>,
+}
+
+impl ShearOrigin {
+    fn new(w: &World, s: &StackedModel) -> Self {
+        let c0 = centroid(&w.particles.pos, s.upper.clone());
+        ShearOrigin {
+            upper: s.upper.clone(),
+            upper_skin: s.upper_skin.clone(),
+            top: s.top,
+            pusher: s.pusher,
+            width: s.width,
+            c0,
+            x_push0: w.walls[s.pusher].a.x,
+            y_top0: w.walls[s.top].a.y,
+            skin0: w.particles.pos[s.upper_skin.clone()].iter().map(|&x| x - c0).collect(),
+        }
+    }
+
+    /// The frame's horizontal force (pusher and top plate) and the top plate's normal force,
+    /// on the disks.
+    fn forces(&self, w: &World) -> (f64, f64) {
+        let (push, top) = (&w.wall_loads[self.pusher], &w.wall_loads[self.top]);
+        (-(push.force.x + top.force.x), -top.force.dot(&w.walls[self.top].inward))
+    }
+
+    /// The record at shear step `step`, with the forces `(fx, fy)` averaged since the last.
+    fn record(&self, w: &World, step: u64, (fx, fy): (f64, f64)) -> ShearRecord {
+        let c = centroid(&w.particles.pos, self.upper.clone());
+        let (mut sin, mut cos) = (0.0, 0.0);
+        for (k, i) in self.upper_skin.clone().enumerate() {
+            let r = w.particles.pos[i] - c;
+            sin += cross(self.skin0[k], r);
+            cos += self.skin0[k].dot(&r);
+        }
+        ShearRecord {
+            step,
+            shear_displacement_m: w.walls[self.pusher].a.x - self.x_push0,
+            tau_kpa: fx / self.width / 1e3,
+            sigma_v_kpa: fy / self.width / 1e3,
+            tau_over_sigma: fx / fy,
+            upper_dx_m: c.x - self.c0.x,
+            upper_dy_m: c.y - self.c0.y,
+            upper_rotation_deg: sin.atan2(cos).to_degrees(),
+            top_dy_m: w.walls[self.top].a.y - self.y_top0,
+            bonds_broken: w.bonds.breaks.len(),
+        }
+    }
+}
+
+/// Where a shear stands at a record point: what its checkpoint keeps beside the world.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct ShearState {
+    origin: ShearOrigin,
+    /// Steps of the loading.
+    loading_steps: u64,
+    /// How far the top plate sank while it loaded the stack (m).
+    settlement_m: f64,
+    /// The bags' mean bond tension when loaded (N/m).
+    loaded_tension: f64,
+    /// Shear steps between records.
+    steps_per_record: u64,
+    /// The records so far, from the loaded state.
+    records: Vec<ShearRecord>,
+    /// Wall-clock time spent on this shear up to the checkpoint (s).
+    wall_seconds: f64,
+}
+
 /// Shears the stack of bag type `bag` at `sigma_v` (Pa): loads it ([`load_for_shear`]), then
 /// moves the pusher at `shear_speed` to `max_shear_displacement`, recording every
-/// `record_displacement`.
+/// `record_displacement`. With checkpoints in `ctx`, the shear saves its state at record
+/// points when the store asks and once more when it ends, and starts from the last saved
+/// state of this case if there is one (a shear interrupted while it was loaded starts
+/// again).
 pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, sigma_v: f64) -> Result<ShearCurve> {
     let start = Instant::now();
     let kpa = sigma_v / 1e3;
     let label = format!("{} stacked shear {} {kpa} kPa", cfg.engine.name(), bag.name());
     let mut progress = Progress::new(label, ctx.quiet);
-    let LoadedStack {
-        engine: mut e,
-        stack: s,
-        loading_steps,
-        settlement_m: settlement,
-        mean_tension_n_per_m: loaded_tension,
-    } = load_for_shear(cfg, bag, sigma_v, &progress)?;
-    let dt = e.world().dt();
-    let steps_per_record = ((cfg.record_displacement / (cfg.shear_speed * dt)).round() as u64).max(1);
-    let records_wanted = (cfg.max_shear_displacement / cfg.record_displacement).round() as u64;
-    let w = e.world();
-    let (c0, x_push0, y_top0) =
-        (centroid(&w.particles.pos, s.upper.clone()), w.walls[s.pusher].a.x, w.walls[s.top].a.y);
-    let skin0: Vec<Vec2> = w.particles.pos[s.upper_skin.clone()].iter().map(|&x| x - c0).collect();
-    // The frame's horizontal force (pusher and top plate) and the top plate's normal force,
-    // on the disks.
-    let forces = |w: &World| {
-        let (push, top) = (&w.wall_loads[s.pusher], &w.wall_loads[s.top]);
-        (-(push.force.x + top.force.x), -top.force.dot(&w.walls[s.top].inward))
-    };
-    let record = |w: &World, step: u64, (fx, fy): (f64, f64)| {
-        let c = centroid(&w.particles.pos, s.upper.clone());
-        let (mut sin, mut cos) = (0.0, 0.0);
-        for (k, i) in s.upper_skin.clone().enumerate() {
-            let r = w.particles.pos[i] - c;
-            sin += cross(skin0[k], r);
-            cos += skin0[k].dot(&r);
-        }
-        ShearRecord {
-            step,
-            shear_displacement_m: w.walls[s.pusher].a.x - x_push0,
-            tau_kpa: fx / s.width / 1e3,
-            sigma_v_kpa: fy / s.width / 1e3,
-            tau_over_sigma: fx / fy,
-            upper_dx_m: c.x - c0.x,
-            upper_dy_m: c.y - c0.y,
-            upper_rotation_deg: sin.atan2(cos).to_degrees(),
-            top_dy_m: w.walls[s.top].a.y - y_top0,
-            bonds_broken: w.bonds.breaks.len(),
-        }
-    };
     let case = case_name(bag, kpa);
-    let observe = |w: &World, r: &ShearRecord| {
+    let observe = |w: &World, r: &ShearRecord, width: f64| {
         ctx.observers.observe(&Frame {
-            test: "stacked_shear",
+            test: TEST,
             case: &case,
             world: w,
-            strain: r.shear_displacement_m / s.width,
+            strain: r.shear_displacement_m / width,
             sigma1_kpa: r.sigma_v_kpa,
             sigma2_kpa: 0.0,
         })
     };
-    let first = record(e.world(), 0, forces(e.world()));
-    observe(e.world(), &first)?;
-    let mut records = vec![first];
-    progress.starting_at(0.0);
-    for k in 1..=records_wanted {
+    let (mut e, mut st) = match ctx.checkpoints.load::<ShearState>(TEST, &case)? {
+        Some((world, st)) => {
+            progress.note(&format!("resumed from its checkpoint after {} records", st.records.len() - 1));
+            (cfg.engine.resume(world), st)
+        }
+        None => {
+            let loaded = load_for_shear(cfg, bag, sigma_v, &progress)?;
+            let e = loaded.engine;
+            let dt = e.world().dt();
+            let origin = ShearOrigin::new(e.world(), &loaded.stack);
+            let first = origin.record(e.world(), 0, origin.forces(e.world()));
+            observe(e.world(), &first, origin.width)?;
+            let st = ShearState {
+                origin,
+                loading_steps: loaded.loading_steps,
+                settlement_m: loaded.settlement_m,
+                loaded_tension: loaded.mean_tension_n_per_m,
+                steps_per_record: ((cfg.record_displacement / (cfg.shear_speed * dt)).round() as u64).max(1),
+                records: vec![first],
+                wall_seconds: 0.0,
+            };
+            (e, st)
+        }
+    };
+    let before = st.wall_seconds;
+    let records_wanted = (cfg.max_shear_displacement / cfg.record_displacement).round() as u64;
+    let steps_per_record = st.steps_per_record;
+    let done = st.records.len() as u64 - 1;
+    progress.starting_at(done as f64 / records_wanted as f64);
+    for k in done + 1..=records_wanted {
         let (mut fx, mut fy) = (0.0, 0.0);
         for _ in 0..steps_per_record {
             e.step()?;
-            let f = forces(e.world());
+            let f = st.origin.forces(e.world());
             fx += f.0;
             fy += f.1;
         }
         let n = steps_per_record as f64;
-        let r = record(e.world(), k * steps_per_record, (fx / n, fy / n));
-        observe(e.world(), &r)?;
+        let r = st.origin.record(e.world(), k * steps_per_record, (fx / n, fy / n));
+        observe(e.world(), &r, st.origin.width)?;
         progress.update(k as f64 / records_wanted as f64, || {
             format!(
                 "travel {:.2} mm, tau/sigma_v = {:.3}, sigma_v = {:.2} kPa, rotation {:.2} deg",
@@ -344,10 +424,15 @@ pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, si
                 r.upper_rotation_deg
             )
         });
-        records.push(r);
+        st.records.push(r);
+        // The last record always: a resumed campaign then skips the shears that ended.
+        if k == records_wanted || ctx.checkpoints.due(TEST, &case) {
+            st.wall_seconds = before + start.elapsed().as_secs_f64();
+            ctx.checkpoints.save(TEST, &case, e.world(), &st)?;
+        }
     }
-    let (peak, peak_tau, peak_sv, at_peak) = peak_of(&records, cfg.peak_window);
-    let (residual, residual_corrected) = residual_of(&records);
+    let (peak, peak_tau, peak_sv, at_peak) = peak_of(&st.records, cfg.peak_window);
+    let (residual, residual_corrected) = residual_of(&st.records);
     let w = e.world();
     Ok(ShearCurve {
         bag,
@@ -358,15 +443,15 @@ pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, si
         displacement_at_peak_m: at_peak,
         residual_tau_over_sigma: residual,
         residual_energy_corrected: residual_corrected,
-        records,
-        settlement_m: settlement,
-        loaded_mean_tension_n_per_m: loaded_tension,
-        loading_steps,
+        records: st.records,
+        settlement_m: st.settlement_m,
+        loaded_mean_tension_n_per_m: st.loaded_tension,
+        loading_steps: st.loading_steps,
         shear_steps: records_wanted * steps_per_record,
         disks: w.particles.len(),
         bonds: w.bonds.i.len(),
-        dt_s: dt,
-        wall_seconds: start.elapsed().as_secs_f64(),
+        dt_s: w.dt(),
+        wall_seconds: before + start.elapsed().as_secs_f64(),
     })
 }
 

@@ -18,7 +18,7 @@ pub struct StackedShear;
 
 impl LabTest for StackedShear {
     const KIND: TestKind = TestKind::StackedShear;
-    const CHECKPOINTED: bool = false;
+    const CHECKPOINTED: bool = true;
     const HEADLINE: &'static [&'static str] = &["overlapping_friction_angle_deg", "non_overlapping_friction_angle_deg"];
     type Config = StackedShearConfig;
     type Summary = StackedShearSummary;
