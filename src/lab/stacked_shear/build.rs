@@ -37,6 +37,33 @@ pub struct StackedModel {
     pub mean_diameter: f64,
 }
 
+/// The box a bag was filled in: left, right, bottom, top (m).
+pub(crate) fn box_of(b: &SoilbagModel) -> (f64, f64, f64, f64) {
+    let w = &b.model.walls;
+    (w[b.walls.left].a.x, w[b.walls.right].a.x, w[b.walls.bottom].a.y, w[b.walls.top].a.y)
+}
+
+/// Adds the disks and bonds of bag `part` (its soil, then its skin) to `m`, moved by `shift`,
+/// its soil in group `soil` and its skin in `skin`; returns the range of its disks and of its
+/// skin in `m`.
+pub(crate) fn add_bag(
+    m: &mut Model,
+    part: &SoilbagModel,
+    shift: Vec2,
+    soil: GroupId,
+    skin: GroupId,
+) -> (Range<usize>, Range<usize>) {
+    let start = m.particles.len();
+    let p = &part.model.particles;
+    for k in 0..p.len() {
+        m.add_disk(p.pos[k] + shift, p.radius[k], if p.group[k] == BAG { skin } else { soil });
+    }
+    for b in &part.model.bonds {
+        m.bonds.push(BondSpec { i: b.i + start, j: b.j + start, params: b.params });
+    }
+    (start..m.particles.len(), start + part.n_soil..m.particles.len())
+}
+
 /// Builds the stack of bag type `bag` for vertical stress `sigma_v` (Pa): two bags filled as
 /// the soilbag test fills them (their soil consolidated at `sigma_v`; the upper one from the
 /// next seed), the upper laid on the lower, a base under the lower and a top plate on the
@@ -50,10 +77,6 @@ pub fn build_stack(cfg: &StackedShearConfig, bag: BagSpacing, sigma_v: f64) -> R
     let mut other = one.clone();
     other.soil.seed = one.soil.seed.wrapping_add(1);
     let upper = build_soilbag(&other, sigma_v)?;
-    let box_of = |m: &SoilbagModel| {
-        let w = &m.model.walls;
-        (w[m.walls.left].a.x, w[m.walls.right].a.x, w[m.walls.bottom].a.y, w[m.walls.top].a.y)
-    };
     let (x0, x1, y0, y1) = box_of(&lower);
     let (u0, _, v0, _) = box_of(&upper);
     // The upper bag's bottom on the lower bag's top, a tenth of a bag disk's radius apart.
@@ -72,19 +95,8 @@ pub fn build_stack(cfg: &StackedShearConfig, bag: BagSpacing, sigma_v: f64) -> R
     if let (TimeStep::Fixed(a), TimeStep::Fixed(b)) = (lower.model.settings.time_step, upper.model.settings.time_step) {
         m.settings.time_step = TimeStep::Fixed(a.min(b));
     }
-    let mut add = |part: &SoilbagModel, d: Vec2, soil: GroupId, skin: GroupId| {
-        let start = m.particles.len();
-        let p = &part.model.particles;
-        for k in 0..p.len() {
-            m.add_disk(p.pos[k] + d, p.radius[k], if p.group[k] == BAG { skin } else { soil });
-        }
-        for b in &part.model.bonds {
-            m.bonds.push(BondSpec { i: b.i + start, j: b.j + start, params: b.params });
-        }
-        (start..m.particles.len(), start + part.n_soil..m.particles.len())
-    };
-    let (lower_range, lower_skin) = add(&lower, Vec2::zeros(), LOWER_SOIL, LOWER_BAG);
-    let (upper_range, upper_skin) = add(&upper, shift, UPPER_SOIL, UPPER_BAG);
+    let (lower_range, lower_skin) = add_bag(&mut m, &lower, Vec2::zeros(), LOWER_SOIL, LOWER_BAG);
+    let (upper_range, upper_skin) = add_bag(&mut m, &upper, shift, UPPER_SOIL, UPPER_BAG);
     let (h, width) = (y1 - y0, x1 - x0);
     let top_y = y1 + h + gap;
     let reach = 2.0 * width;

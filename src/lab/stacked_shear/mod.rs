@@ -202,29 +202,38 @@ impl StackedShearConfig {
     /// `interface_mu` between the disks of different bags, `platen_mu` between the bags'
     /// disks and the base and top plate.
     pub fn pairs(&self) -> PairTable {
-        let one = self.bag.pairs();
-        let of = |g: GroupId| match g {
-            LOWER_SOIL | UPPER_SOIL => SOIL,
-            LOWER_BAG | UPPER_BAG => BAG,
-            _ => WALL,
-        };
-        let lower = |g: GroupId| g == LOWER_SOIL || g == LOWER_BAG;
-        let upper = |g: GroupId| g == UPPER_SOIL || g == UPPER_BAG;
-        let skin = |g: GroupId| g == LOWER_BAG || g == UPPER_BAG;
-        let all = [LOWER_SOIL, LOWER_BAG, UPPER_SOIL, UPPER_BAG, PLATES, SIDES];
-        let mut t = PairTable::new(all.len());
-        for a in all {
-            for b in all {
-                let mut c: ContactParams = *one.get(of(a), of(b));
-                if (lower(a) && upper(b)) || (upper(a) && lower(b)) {
-                    c.mu = self.interface_mu;
-                }
-                if (skin(a) && b == PLATES) || (a == PLATES && skin(b)) {
-                    c.mu = self.platen_mu;
-                }
-                t.set(a, b, c);
-            }
-        }
-        t
+        bags_pairs(&self.bag.pairs(), 2, 2, self.interface_mu, self.platen_mu)
     }
+}
+
+/// The pair table of `bags` bags, bag `k`'s soil in group `2k` and its skin in `2k + 1`, then
+/// `wall_groups` groups of walls, the first of them the plates above and below: each bag's own
+/// pairs as `one` (the soilbag test's table) has them, `interface_mu` between the disks of
+/// different bags, `platen_mu` between the bags' skins and the plates above and below; the
+/// other walls are the soilbag test's.
+pub fn bags_pairs(one: &PairTable, bags: usize, wall_groups: usize, interface_mu: f64, platen_mu: f64) -> PairTable {
+    let (plates, n) = (2 * bags, 2 * bags + wall_groups);
+    let bag_of = |g: usize| (g < plates).then_some(g / 2);
+    let of = |g: usize| match bag_of(g) {
+        Some(_) if g % 2 == 0 => SOIL,
+        Some(_) => BAG,
+        None => WALL,
+    };
+    let mut t = PairTable::new(n);
+    for a in 0..n {
+        for b in 0..n {
+            let mut c: ContactParams = *one.get(of(a), of(b));
+            if let (Some(x), Some(y)) = (bag_of(a), bag_of(b)) {
+                if x != y {
+                    c.mu = interface_mu;
+                }
+            }
+            let skin_plate = |s: usize, p: usize| bag_of(s).is_some() && s % 2 == 1 && p == plates;
+            if skin_plate(a, b) || skin_plate(b, a) {
+                c.mu = platen_mu;
+            }
+            t.set(GroupId(a as u16), GroupId(b as u16), c);
+        }
+    }
+    t
 }
