@@ -143,3 +143,33 @@ fn a_stacked_shear_resumes_bit_identically_and_a_finished_one_is_not_run_again()
     // or saved.
     assert!(store.saved.lock().unwrap().is_empty());
 }
+
+#[test]
+fn a_wall_loading_resumes_bit_identically() {
+    use soilbag::lab::soilbag_wall::{run_wall_case, SoilbagWallConfig};
+    let mut cfg = SoilbagWallConfig::quick(EngineKind::Reference);
+    (cfg.rows, cfg.columns) = (2, 2);
+    cfg.bag.bag_b = 0.04;
+    cfg.bag.bag_h = 0.02;
+    cfg.bag.corner_radius = 2e-3;
+    cfg.bag.soil.porosity = 0.2;
+    cfg.record_steps = 2000;
+    // Three records' worth of loading: it ends unsettled, which is enough to compare.
+    cfg.bag.loading.max_consolidation_steps = 6000;
+    let load = |ctx: &RunContext| {
+        let mut c = run_wall_case(&cfg, ctx, 10e3).unwrap();
+        (c.build_seconds, c.loading_seconds, c.particle_steps_per_second) = (0.0, 0.0, 0.0);
+        c
+    };
+    let plain = load(&RunContext::quiet());
+    assert!(!plain.settled && plain.loading_steps == 6000, "{} steps", plain.loading_steps);
+    let store = Arc::new(Memory::default());
+    let ctx = RunContext { checkpoints: Checkpoints::new(store.clone()), ..RunContext::quiet() };
+    assert_eq!(load(&ctx), plain, "checkpointing changed the loading");
+    let saved = store.saved.lock().unwrap().clone();
+    assert_eq!(saved.len(), 2, "a checkpoint at each record but the last");
+    for (key, bytes) in &saved {
+        *store.resume_from.lock().unwrap() = Some((key.clone(), bytes.clone()));
+        assert_eq!(load(&ctx), plain);
+    }
+}

@@ -13,6 +13,7 @@ use soilbag::lab::bag_friction::FrictionConfig;
 use soilbag::lab::bag_tensile::TensileConfig;
 use soilbag::lab::soil_biaxial::BiaxialConfig;
 use soilbag::lab::soilbag::SoilbagConfig;
+use soilbag::lab::soilbag_wall::SoilbagWallConfig;
 use soilbag::lab::stacked_shear::StackedShearConfig;
 use soilbag::EngineKind;
 
@@ -106,6 +107,14 @@ fn bundled_paper_and_quick_files_are_the_presets() {
     }
     match config("stacked_shear_paper") {
         TestConfig::StackedShear(c) => assert_eq!(c, StackedShearConfig::paper(e)),
+        other => panic!("{other:?}"),
+    }
+    match config("soilbag_wall_paper") {
+        TestConfig::SoilbagWall(c) => assert_eq!(c, SoilbagWallConfig::paper(e)),
+        other => panic!("{other:?}"),
+    }
+    match config("soilbag_wall_quick") {
+        TestConfig::SoilbagWall(c) => assert_eq!(c, SoilbagWallConfig::quick(e)),
         other => panic!("{other:?}"),
     }
     match config("stacked_shear_quick") {

@@ -96,6 +96,7 @@ fn print_config(test: crate::lab::TestKind, p: &crate::experiment::Point) {
         TestConfig::BagFriction(c) => toml::Value::try_from(c),
         TestConfig::Soilbag(c, _) => toml::Value::try_from(c),
         TestConfig::StackedShear(c) => toml::Value::try_from(c),
+        TestConfig::SoilbagWall(c) => toml::Value::try_from(c),
     };
     let head = if p.label.is_empty() { "resolved configuration".to_string() } else { format!("run {}", p.label) };
     let text = value.and_then(|v| {

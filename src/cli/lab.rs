@@ -1,5 +1,5 @@
 //! The lab tests as commands (`soilbag soil-biaxial`, ...), which the examples of the same
-//! names run too: the paper's four, and the stacked shear beyond it.
+//! names run too: the paper's four, and the stacked shear and the wall beyond it.
 
 use std::path::{Path, PathBuf};
 
@@ -15,6 +15,7 @@ use crate::lab::checkpoint::Checkpoints;
 use crate::lab::context::RunContext;
 use crate::lab::soil_biaxial::{run_biaxial, write_biaxial_outputs, BiaxialSummary, SoilBiaxial};
 use crate::lab::soilbag::{run_soilbag_with_contrast, SoilPhi, Soilbag, SoilbagConfig};
+use crate::lab::soilbag_wall::{run_wall, write_wall_outputs, SoilbagWall};
 use crate::lab::stacked_shear::{run_stacked, write_stacked_outputs, StackedShear};
 use crate::lab::{LabTest, Preset};
 use crate::output::write_json;
@@ -247,6 +248,61 @@ impl Runnable for StackedShearArgs {
             r.wall_seconds,
             out.display()
         );
+        Ok(())
+    }
+}
+
+/// Beyond the paper: a wall of soilbags (three courses of three) loaded by a top plate;
+/// how the load spreads through it, and what one machine takes to run it. For a run that
+/// checkpoints, use `soilbag run soilbag_wall_paper`.
+#[derive(Debug, Parser)]
+pub struct SoilbagWallArgs {
+    /// The options of every lab test.
+    #[command(flatten)]
+    pub lab: LabArgs,
+}
+
+impl Runnable for SoilbagWallArgs {
+    fn run(self) -> CliResult {
+        let a = &self.lab;
+        let out = a.out("soilbag_wall")?;
+        let cfg = SoilbagWall::preset(a.preset, a.engine);
+        let mut ctx = RunContext::default();
+        let pictures = a.pictures.options().attach(&mut ctx.observers);
+        let r = run_wall(&cfg, &ctx, Some(&out))?;
+        pictures.finish()?;
+        write_wall_outputs(&r, &out)?;
+        println!(
+            "a {} x {} wall of soilbags, {} engine, preset {} (stresses over the wall's width as built)",
+            cfg.rows,
+            cfg.columns,
+            a.engine.name(),
+            a.preset.name()
+        );
+        for c in &r.cases {
+            let state = match (c.settled, c.burst) {
+                (_, Some((row, column))) => format!("a bag burst (course {row}, place {column})"),
+                (true, _) => "settled".to_string(),
+                _ => "not settled".to_string(),
+            };
+            println!(
+                "  sigma_v = {:.2} kPa: {state} after {} steps, sank {:.2} mm; {} disks at {:.3e} particle-steps/s \
+                 (build {:.0} s, loading {:.0} s)",
+                c.sigma_v_target_kpa,
+                c.loading_steps,
+                1e3 * c.settlement_m,
+                c.disks,
+                c.particle_steps_per_second,
+                c.build_seconds,
+                c.loading_seconds
+            );
+            for row in (0..cfg.rows).rev() {
+                let t: Vec<String> =
+                    c.bags.iter().filter(|b| b.row == row).map(|b| format!("{:6.1}", b.mean_tension_n_per_m)).collect();
+                println!("    course {row}: mean skin tension {} N/m", t.join(" "));
+            }
+        }
+        println!("  wall time {:.1} s; outputs in {}", r.wall_seconds, out.display());
         Ok(())
     }
 }

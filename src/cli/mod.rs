@@ -116,6 +116,8 @@ pub enum Commands {
     SoilbagBiaxial(lab::SoilbagArgs),
     /// Beyond the paper: two stacked soilbags, the upper one pushed over the lower one.
     StackedShear(lab::StackedShearArgs),
+    /// Beyond the paper: a wall of three courses of three soilbags under a top plate.
+    SoilbagWall(lab::SoilbagWallArgs),
     /// List the bundled experiment files.
     List(experiment::ListArgs),
     /// Check experiment files without running them: every key and sweep, the resolved
@@ -143,6 +145,7 @@ impl Runnable for Commands {
             Commands::BagFriction(a) => a.run(),
             Commands::SoilbagBiaxial(a) => a.run(),
             Commands::StackedShear(a) => a.run(),
+            Commands::SoilbagWall(a) => a.run(),
             Commands::List(a) => a.run(),
             Commands::Check(a) => a.run(),
             Commands::Run(a) => a.run(),

@@ -12,6 +12,8 @@ pub const BUNDLED: &[(&str, &str)] = &[
     ("soil_biaxial_quick", include_str!("../../experiments/soil_biaxial_quick.toml")),
     ("soilbag_paper", include_str!("../../experiments/soilbag_paper.toml")),
     ("soilbag_quick", include_str!("../../experiments/soilbag_quick.toml")),
+    ("soilbag_wall_paper", include_str!("../../experiments/soilbag_wall_paper.toml")),
+    ("soilbag_wall_quick", include_str!("../../experiments/soilbag_wall_quick.toml")),
     ("stacked_shear_paper", include_str!("../../experiments/stacked_shear_paper.toml")),
     ("stacked_shear_quick", include_str!("../../experiments/stacked_shear_quick.toml")),
     ("sweep_soil_confining", include_str!("../../experiments/sweep_soil_confining.toml")),

@@ -9,6 +9,7 @@ use crate::lab::bag_friction::BagFriction;
 use crate::lab::bag_tensile::BagTensile;
 use crate::lab::soil_biaxial::SoilBiaxial;
 use crate::lab::soilbag::Soilbag;
+use crate::lab::soilbag_wall::SoilbagWall;
 use crate::lab::stacked_shear::StackedShear;
 use crate::lab::LabTest;
 use crate::lab::{Preset, TestKind};
@@ -150,27 +151,13 @@ pub(super) fn configure(source: &Source, f: &ExperimentFile, sweep: &[SweepKey])
             let mut c = StackedShear::preset(preset, engine);
             let sec = f.stacked_shear.clone().unwrap_or_default();
             if let Some(bag) = &sec.bag {
-                let soil = bag.soil.as_ref();
-                let loading = bag.loading.as_ref();
-                for (given, key, why) in [
-                    (soil.is_some_and(|s| s.width.is_some()), "soil.width", "the soil fills the bag"),
-                    (soil.is_some_and(|s| s.height.is_some()), "soil.height", "the soil fills the bag"),
-                    (
-                        loading.is_some_and(|l| l.strain_rate.is_some()),
-                        "loading.strain_rate",
-                        "the pusher's speed is shear_speed",
-                    ),
-                    (
-                        loading.is_some_and(|l| l.record_strain.is_some()),
-                        "loading.record_strain",
-                        "records follow record_displacement",
-                    ),
-                ] {
-                    if given {
-                        let k = format!("stacked_shear.bag.{key}");
-                        return Err(at(&k, format!("{k}: not a key of the stacked shear: {why}")));
-                    }
-                }
+                refuse_bag_keys(
+                    bag,
+                    "stacked_shear",
+                    "the pusher's speed is shear_speed",
+                    "records follow record_displacement",
+                )
+                .map_err(|(k, m)| at(&k, m))?;
                 bag.apply(&mut c.bag);
             }
             sec.apply(&mut c);
@@ -183,5 +170,53 @@ pub(super) fn configure(source: &Source, f: &ExperimentFile, sweep: &[SweepKey])
             porosity_floor(c.bag.soil.porosity, "bag.specimen.porosity").map_err(lab)?;
             TestConfig::StackedShear(c)
         }
+        TestKind::SoilbagWall => {
+            let mut c = SoilbagWall::preset(preset, engine);
+            let sec = f.soilbag_wall.clone().unwrap_or_default();
+            if let Some(bag) = &sec.bag {
+                refuse_bag_keys(
+                    bag,
+                    "soilbag_wall",
+                    "the top plate's servo loads the wall",
+                    "records follow record_steps",
+                )
+                .map_err(|(k, m)| at(&k, m))?;
+            }
+            sec.apply(&mut c);
+            if let Some(seed) = f.seed {
+                c.bag.soil.seed = seed;
+            }
+            c.engine = engine;
+            c.bag.engine = engine;
+            c.validate().map_err(lab)?;
+            porosity_floor(c.bag.soil.porosity, "bag.specimen.porosity").map_err(lab)?;
+            TestConfig::SoilbagWall(c)
+        }
     })
+}
+
+/// Refuses the keys of `[<section>.bag]` that would do nothing there: the soil's width and
+/// height (the soil fills the bag), the strain rate (`rate`) and the record strain
+/// (`records`); gives the key and the message.
+fn refuse_bag_keys(
+    bag: &super::schema::StackBagSection,
+    section: &str,
+    rate: &str,
+    records: &str,
+) -> Result<(), (String, String)> {
+    let soil = bag.soil.as_ref();
+    let loading = bag.loading.as_ref();
+    for (given, key, why) in [
+        (soil.is_some_and(|s| s.width.is_some()), "soil.width", "the soil fills the bag"),
+        (soil.is_some_and(|s| s.height.is_some()), "soil.height", "the soil fills the bag"),
+        (loading.is_some_and(|l| l.strain_rate.is_some()), "loading.strain_rate", rate),
+        (loading.is_some_and(|l| l.record_strain.is_some()), "loading.record_strain", records),
+    ] {
+        if given {
+            let k = format!("{section}.bag.{key}");
+            let test = section.replace('_', " ");
+            return Err((k.clone(), format!("{k}: not a key of the {test}: {why}")));
+        }
+    }
+    Ok(())
 }

@@ -112,6 +112,9 @@ pub fn stability_advice(test: TestKind) -> String {
         TestKind::StackedShear => format!(
             "lower {s}.shear_speed or {s}.bag.loading.servo_max_speed, or raise {s}.bag.loading.local_damping (< 1)"
         ),
+        TestKind::SoilbagWall => {
+            format!("lower {s}.bag.loading.servo_max_speed, or raise {s}.bag.loading.local_damping (< 1)")
+        }
     }
 }
 
@@ -136,7 +139,7 @@ pub fn toml_key(test: TestKind, field: &str) -> String {
         }
         TestKind::BagTensile => field.strip_prefix("tensile.").unwrap_or(field).to_string(),
         TestKind::BagFriction => field.strip_prefix("friction.").unwrap_or(field).to_string(),
-        TestKind::StackedShear => {
+        TestKind::StackedShear | TestKind::SoilbagWall => {
             if let Some(rest) = field.strip_prefix("bag.specimen.") {
                 format!("bag.soil.{rest}")
             } else if let Some(rest) = field.strip_prefix("bag.grading.") {

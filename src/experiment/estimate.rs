@@ -10,6 +10,7 @@ use crate::lab::bag_tensile::BagTensile;
 use crate::lab::plan::{estimate, reset_peak_memory, CaseEstimate, CasePlan};
 use crate::lab::soil_biaxial::SoilBiaxial;
 use crate::lab::soilbag::{Soilbag, SoilbagPlan};
+use crate::lab::soilbag_wall::SoilbagWall;
 use crate::lab::stacked_shear::StackedShear;
 use crate::lab::LabTest;
 
@@ -34,6 +35,7 @@ pub fn plan_config(config: &TestConfig) -> crate::Result<(EngineKind, Vec<CasePl
             (c.engine, Soilbag::plan(&SoilbagPlan { config: c.clone(), contrast: *contrast })?)
         }
         TestConfig::StackedShear(c) => (c.engine, StackedShear::plan(c)?),
+        TestConfig::SoilbagWall(c) => (c.engine, SoilbagWall::plan(c)?),
     })
 }
 

@@ -35,6 +35,7 @@ use crate::lab::bag_friction::FrictionConfig;
 use crate::lab::bag_tensile::TensileConfig;
 use crate::lab::soil_biaxial::BiaxialConfig;
 use crate::lab::soilbag::SoilbagConfig;
+use crate::lab::soilbag_wall::SoilbagWallConfig;
 use crate::lab::stacked_shear::StackedShearConfig;
 use crate::lab::TestKind;
 use configure::configure;
@@ -59,6 +60,8 @@ pub enum TestConfig {
     Soilbag(SoilbagConfig, bool),
     /// The stacked-shear test.
     StackedShear(StackedShearConfig),
+    /// The wall of soilbags.
+    SoilbagWall(SoilbagWallConfig),
 }
 
 /// One run of an experiment: the whole file, or one combination of its sweep.
@@ -174,6 +177,7 @@ pub fn parse(name: &str, source: Source) -> Result<Experiment, InputError> {
             TestKind::BagFriction => file.bag_friction.is_some(),
             TestKind::Soilbag => file.soilbag.is_some(),
             TestKind::StackedShear => file.stacked_shear.is_some(),
+            TestKind::SoilbagWall => file.soilbag_wall.is_some(),
         };
         if given && other != file.test {
             let line = source.key_line(other.name()).map(|l| l.0);

@@ -1,6 +1,6 @@
 //! Running an experiment: the output folder (refused if it holds results, unless forced),
 //! the runs of a sweep in parallel, results written as they go, checkpoints of the long tests
-//! (compressions, stacked shear) at intervals, a combined summary, and resuming an interrupted run.
+//! (compressions, stacked shear, wall) at intervals, a combined summary, and resuming an interrupted run.
 //!
 //! The folder holds `experiment.toml` (the file as run, which `--resume` reads back),
 //! `run.json`, and the lab test's outputs (`summary.json`, CSVs, plots) with its
@@ -25,6 +25,7 @@ use crate::lab::checkpoint::{CheckpointStore, Checkpoints};
 use crate::lab::context::RunContext;
 use crate::lab::soil_biaxial::{map_maybe_parallel, SoilBiaxial};
 use crate::lab::soilbag::{Soilbag, SoilbagPlan};
+use crate::lab::soilbag_wall::SoilbagWall;
 use crate::lab::stacked_shear::StackedShear;
 use crate::lab::{dispatch, LabTest, TestVisitor};
 use crate::output::write_json;
@@ -406,6 +407,7 @@ fn run_point(exp: &Experiment, p: &Point, pdir: &Path, every: f64, quiet: bool) 
             run_test::<Soilbag>(&plan, &plain, &guarded, pdir)
         }
         TestConfig::StackedShear(c) => run_test::<StackedShear>(c, &plain, &guarded, pdir),
+        TestConfig::SoilbagWall(c) => run_test::<SoilbagWall>(c, &plain, &guarded, pdir),
     }
     .map_err(fail)?;
     let cp = pdir.join("checkpoints");

@@ -10,6 +10,7 @@ use crate::lab::bag_friction::FrictionConfig;
 use crate::lab::bag_tensile::TensileConfig;
 use crate::lab::soil_biaxial::{BiaxialConfig, Loading};
 use crate::lab::soilbag::{SoilPhi, SoilbagConfig};
+use crate::lab::soilbag_wall::SoilbagWallConfig;
 use crate::lab::specimen::{FractalGrading, SpecimenConfig};
 use crate::lab::stacked_shear::StackedShearConfig;
 use crate::lab::{Preset, TestKind};
@@ -46,6 +47,8 @@ pub struct ExperimentFile {
     pub soilbag: Option<SoilbagSection>,
     /// Settings of the stacked-shear test.
     pub stacked_shear: Option<StackedShearSection>,
+    /// Settings of the wall of soilbags.
+    pub soilbag_wall: Option<SoilbagWallSection>,
 }
 
 /// `[output]`.
@@ -54,7 +57,7 @@ pub struct ExperimentFile {
 pub struct OutputSection {
     /// The results folder (relative to the working directory); `--out` overrides it.
     pub dir: Option<String>,
-    /// Seconds of wall time between checkpoints of a long compression (default 60; 0 =
+    /// Seconds of wall time between checkpoints of a long test (default 60; 0 =
     /// at every record).
     pub checkpoint_seconds: Option<f64>,
 }
@@ -212,7 +215,23 @@ pub struct StackedShearSection {
     pub peak_window: Option<f64>,
 }
 
-/// `[stacked_shear.bag]`: the keys of `[soilbag]` that shape one bag of the stack.
+/// `[soilbag_wall]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoilbagWallSection {
+    /// Each bag, its soil and the loading's servo and damping.
+    pub bag: Option<StackBagSection>,
+    pub bag_spacing: Option<BagSpacing>,
+    pub rows: Option<usize>,
+    pub columns: Option<usize>,
+    pub sigma_v_kpa: Option<Vec<f64>>,
+    pub interface_mu: Option<f64>,
+    pub platen_mu: Option<f64>,
+    pub record_steps: Option<u64>,
+}
+
+/// `[stacked_shear.bag]` and `[soilbag_wall.bag]`: the keys of `[soilbag]` that shape one bag
+/// of the stack or the wall.
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StackBagSection {
@@ -369,6 +388,22 @@ impl StackedShearSection {
         set!(c.max_shear_displacement, self.max_shear_displacement);
         set!(c.record_displacement, self.record_displacement);
         set!(c.peak_window, self.peak_window);
+    }
+}
+
+impl SoilbagWallSection {
+    /// Changes `c` by the keys given.
+    pub fn apply(&self, c: &mut SoilbagWallConfig) {
+        if let Some(b) = &self.bag {
+            b.apply(&mut c.bag);
+        }
+        set!(c.bag.bag_spacing, self.bag_spacing);
+        set!(c.rows, self.rows);
+        set!(c.columns, self.columns);
+        set!(c.sigma_v_kpa, self.sigma_v_kpa);
+        set!(c.interface_mu, self.interface_mu);
+        set!(c.platen_mu, self.platen_mu);
+        set!(c.record_steps, self.record_steps);
     }
 }
 

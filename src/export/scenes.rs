@@ -20,6 +20,8 @@ use crate::lab::bag_tensile::{tensile_model, TensileConfig};
 use crate::lab::compression::Consolidated;
 use crate::lab::soil_biaxial::{consolidated_specimen, BiaxialConfig};
 use crate::lab::soilbag::{consolidated_soilbag, contrast_of, SoilbagConfig};
+use crate::lab::soilbag_wall::run::case_name as wall_case_name;
+use crate::lab::soilbag_wall::{build_wall, SoilbagWallConfig};
 use crate::lab::specimen::{pack, Specimen};
 use crate::lab::stacked_shear::run::case_name;
 use crate::lab::stacked_shear::{load_for_shear, StackedShearConfig, LOWER_BAG, LOWER_SOIL, UPPER_BAG, UPPER_SOIL};
@@ -171,6 +173,24 @@ pub fn stacked_scene(
     Ok(Scene { world, options: o })
 }
 
+/// The wall of `cfg` as built, its top plate on its servo toward `sigma_v_kpa`, undamped, for
+/// ten of its record intervals (LAMMPS has no local damping, so the wall does not settle
+/// there: the deck times the scene and follows the first of its loading); columns
+/// `settlement_m` and `sigma_v_kpa` (the top plate's), over the wall's width as built.
+pub fn wall_scene(cfg: &SoilbagWallConfig, sigma_v_kpa: f64, name: &str) -> Result<Scene> {
+    let mut cfg = cfg.clone();
+    cfg.engine = EngineKind::Reference;
+    let w = build_wall(&cfg, sigma_v_kpa * 1e3)?;
+    let mut world = World::new(&w.model)?;
+    world.settings.local_damping = 0.0;
+    world.set_wall_control(w.top, cfg.bag.servo(sigma_v_kpa * 1e3, w.mean_diameter));
+    let mut o = LammpsOptions::new(name, 10 * cfg.record_steps, cfg.record_steps / 10);
+    let t = w.top;
+    o.columns.push(Column::new("settlement_m", &format!("-v_w{t}_dy")));
+    o.columns.push(Column::new("sigma_v_kpa", &format!("-v_w{t}_fy/{:e}", 1e3 * w.width)));
+    Ok(Scene { world, options: o })
+}
+
 /// One push of the friction test of `cfg`: bag type `bag` at normal force `fn_n` (N/m),
 /// seated for `cfg.settle_steps` on our reference engine, then the pusher at
 /// `cfg.push_speed` for `cfg.push_spacings` spacings; columns `travel_m` (the pusher's) and
@@ -247,6 +267,14 @@ pub fn config_scenes(config: &TestConfig, quiet: bool) -> Result<Vec<(String, Sc
             }
             Ok(out)
         }
+        TestConfig::SoilbagWall(cfg) => cfg
+            .sigma_v_kpa
+            .iter()
+            .map(|&kpa| {
+                let case = safe_name(&format!("soilbag_wall_{}", wall_case_name(kpa)));
+                named(case.clone(), wall_scene(cfg, kpa, &case))
+            })
+            .collect(),
         TestConfig::StackedShear(cfg) => {
             let mut out = Vec::new();
             for &bag in &cfg.bag_types {

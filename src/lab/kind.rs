@@ -20,12 +20,20 @@ pub enum TestKind {
     Soilbag,
     /// Two stacked soilbags in shear, beyond the paper (`[stacked_shear]`).
     StackedShear,
+    /// A wall of soilbags under vertical load, beyond the paper (`[soilbag_wall]`).
+    SoilbagWall,
 }
 
 impl TestKind {
-    /// Every test: the paper's four in its order, then the stacked shear.
-    pub const ALL: [TestKind; 5] =
-        [TestKind::SoilBiaxial, TestKind::BagTensile, TestKind::BagFriction, TestKind::Soilbag, TestKind::StackedShear];
+    /// Every test: the paper's four in its order, then the stacked shear and the wall.
+    pub const ALL: [TestKind; 6] = [
+        TestKind::SoilBiaxial,
+        TestKind::BagTensile,
+        TestKind::BagFriction,
+        TestKind::Soilbag,
+        TestKind::StackedShear,
+        TestKind::SoilbagWall,
+    ];
 
     /// The paper's four, in its order: what the validation campaign runs.
     pub const PAPER: [TestKind; 4] =
@@ -39,6 +47,7 @@ impl TestKind {
             TestKind::BagFriction => "bag_friction",
             TestKind::Soilbag => "soilbag",
             TestKind::StackedShear => "stacked_shear",
+            TestKind::SoilbagWall => "soilbag_wall",
         }
     }
 

@@ -12,6 +12,7 @@ pub mod observe;
 pub mod plan;
 pub mod soil_biaxial;
 pub mod soilbag;
+pub mod soilbag_wall;
 pub mod specimen;
 pub mod stacked_shear;
 pub mod test;

@@ -81,5 +81,6 @@ pub fn dispatch<V: TestVisitor>(kind: TestKind, v: V) -> V::Output {
         TestKind::BagFriction => v.visit::<super::bag_friction::BagFriction>(),
         TestKind::Soilbag => v.visit::<super::soilbag::Soilbag>(),
         TestKind::StackedShear => v.visit::<super::stacked_shear::StackedShear>(),
+        TestKind::SoilbagWall => v.visit::<super::soilbag_wall::SoilbagWall>(),
     }
 }

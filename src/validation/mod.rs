@@ -37,13 +37,16 @@ fn expected_seconds(test: TestKind, preset: Preset, engine: EngineKind) -> f64 {
         // Not in the validation campaign; measured for `soilbag run`'s estimates only.
         (Preset::Paper, TestKind::StackedShear) => 40000.0,
         (Preset::Quick, TestKind::StackedShear) => 800.0,
+        // From the wall's disks, 200,000 steps of loading and 1.2e7 particle-steps/s.
+        (Preset::Paper, TestKind::SoilbagWall) => 1500.0,
+        (Preset::Quick, TestKind::SoilbagWall) => 250.0,
     };
     let rapier_factor = match test {
         TestKind::SoilBiaxial => 4.4,
         TestKind::BagTensile => 3.0,
         TestKind::BagFriction => 6.8,
         TestKind::Soilbag => 1.7,
-        TestKind::StackedShear => 3.0,
+        TestKind::StackedShear | TestKind::SoilbagWall => 3.0,
     };
     match engine {
         EngineKind::Reference => reference,

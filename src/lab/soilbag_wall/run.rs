@@ -1,0 +1,358 @@
+//! Loading the wall: the top plate's servo brings it to the vertical stress and holds it
+//! there until the wall has settled (the soilbag test's consolidation criterion), a bag
+//! bursts, or the step budget runs out; records on the way, each bag's state at the end,
+//! and what it cost.
+
+use std::path::Path;
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::build::{build_wall, WallBag};
+use super::SoilbagWallConfig;
+use crate::dynamics::World;
+use crate::engine::EngineKind;
+use crate::error::Result;
+use crate::lab::compression::{CONSOLIDATION_CHECK_STEPS, SETTLED_CHECKS, SETTLED_RMS_SPEED};
+use crate::lab::context::RunContext;
+use crate::lab::jobs::run_jobs;
+use crate::lab::observe::Frame;
+use crate::math::Vec2;
+use crate::output::Progress;
+
+/// The test's name in frames and checkpoints.
+const TEST: &str = "soilbag_wall";
+
+/// One record of the loading, at its step.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WallRecord {
+    /// Loading step.
+    pub step: u64,
+    /// The top plate's stress on the wall over its width as built (kPa).
+    pub sigma_v_kpa: f64,
+    /// The base's (kPa): the top plate's when the wall is at rest.
+    pub base_kpa: f64,
+    /// How far the top plate has sunk (m).
+    pub settlement_m: f64,
+    /// The mean and the largest tension of the skins' intact bonds (N/m).
+    pub mean_tension_n_per_m: f64,
+    /// See `mean_tension_n_per_m`.
+    pub max_tension_n_per_m: f64,
+    /// The disks' rms speed (m/s).
+    pub rms_speed_m_per_s: f64,
+    /// Bonds broken so far.
+    pub bonds_broken: usize,
+}
+
+/// One bag at the end of the loading.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BagState {
+    /// Its course, from the base (0).
+    pub row: usize,
+    /// Its place in the course, from the left (0).
+    pub column: usize,
+    /// The mean and the largest tension of its skin's intact bonds (N/m).
+    pub mean_tension_n_per_m: f64,
+    /// See `mean_tension_n_per_m`.
+    pub max_tension_n_per_m: f64,
+    /// Its skin's width and height (the disks' extent, m).
+    pub width_m: f64,
+    /// See `width_m`.
+    pub height_m: f64,
+    /// How far its disks' centroid moved since it was built (m).
+    pub dx_m: f64,
+    /// See `dx_m`.
+    pub dy_m: f64,
+    /// Its bonds that broke.
+    pub bonds_broken: usize,
+}
+
+/// The wall loaded at one vertical stress.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WallCase {
+    /// Target vertical stress (kPa).
+    pub sigma_v_target_kpa: f64,
+    /// The records of the loading.
+    pub records: Vec<WallRecord>,
+    /// Every bag at the end, course by course from the base.
+    pub bags: Vec<BagState>,
+    /// Whether the wall settled: the top plate within the consolidation tolerance of its
+    /// target and the disks at rest.
+    pub settled: bool,
+    /// The course and place of the bag whose bond broke first, if one did (the loading
+    /// stops there).
+    pub burst: Option<(usize, usize)>,
+    /// Steps of the loading.
+    pub loading_steps: u64,
+    /// How far the top plate sank (m).
+    pub settlement_m: f64,
+    /// Disks and bonds of the wall.
+    pub disks: usize,
+    /// See `disks`.
+    pub bonds: usize,
+    /// Time step (s).
+    pub dt_s: f64,
+    /// Wall-clock time of the build (the bag filled and copied, the engine made; s).
+    pub build_seconds: f64,
+    /// Wall-clock time of the loading (s), over every session it ran in.
+    pub loading_seconds: f64,
+    /// Disks times loading steps over `loading_seconds`: the engine's speed on this scene.
+    pub particle_steps_per_second: f64,
+}
+
+/// What the wall's loadings measured.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SoilbagWallResult {
+    /// The engine that ran them.
+    pub engine: EngineKind,
+    /// The configuration.
+    pub config: SoilbagWallConfig,
+    /// One loading per vertical stress, in the order given.
+    pub cases: Vec<WallCase>,
+    /// Wall-clock time of all of them (s).
+    pub wall_seconds: f64,
+}
+
+/// The case's name in files and frames: `10kpa`.
+pub fn case_name(sigma_v_kpa: f64) -> String {
+    format!("{sigma_v_kpa}kpa")
+}
+
+/// Where a loading stands at a record point: what its checkpoint keeps beside the world.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct WallState {
+    bags: Vec<WallBag>,
+    base: usize,
+    top: usize,
+    /// The world's step when the loading started.
+    start_step: u64,
+    /// The top plate's height when the loading started (m).
+    y_top0: f64,
+    /// Each bag's centroid as built.
+    centroids0: Vec<Vec2>,
+    /// Settled checks in a row so far.
+    settled_checks: u32,
+    records: Vec<WallRecord>,
+    build_seconds: f64,
+    /// Loading time before this session (s).
+    loading_seconds: f64,
+}
+
+/// The centroid of disks `r` of `pos`.
+fn centroid(pos: &[Vec2], r: std::ops::Range<usize>) -> Vec2 {
+    let n = r.len() as f64;
+    pos[r].iter().fold(Vec2::zeros(), |s, &x| s + x) / n
+}
+
+/// The mean and the largest tension of the intact bonds `r` of `w`, and how many broke.
+fn tensions(w: &World, r: std::ops::Range<usize>) -> (f64, f64, usize) {
+    let b = &w.bonds;
+    let (mut sum, mut max, mut n, mut broken) = (0.0, 0.0f64, 0usize, 0usize);
+    for k in r {
+        if b.broken[k] {
+            broken += 1;
+        } else {
+            sum -= b.fn_[k];
+            max = max.max(-b.fn_[k]);
+            n += 1;
+        }
+    }
+    (sum / n.max(1) as f64, max, broken)
+}
+
+impl WallState {
+    fn record(&self, w: &World) -> WallRecord {
+        let (mean, max, broken) = tensions(w, 0..w.bonds.fn_.len());
+        WallRecord {
+            step: w.step - self.start_step,
+            sigma_v_kpa: w.wall_stress(self.top) / 1e3,
+            base_kpa: w.wall_stress(self.base) / 1e3,
+            settlement_m: self.y_top0 - w.walls[self.top].a.y,
+            mean_tension_n_per_m: mean,
+            max_tension_n_per_m: max,
+            rms_speed_m_per_s: w.rms_speed(),
+            bonds_broken: broken,
+        }
+    }
+
+    fn bag_states(&self, w: &World) -> Vec<BagState> {
+        let p = &w.particles;
+        self.bags
+            .iter()
+            .zip(&self.centroids0)
+            .map(|(b, &c0)| {
+                let (mean, max, broken) = tensions(w, b.bonds.clone());
+                let (lo, hi) = b.skin.clone().fold(
+                    (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY)),
+                    |(lo, hi), i| {
+                        let r = Vec2::repeat(p.radius[i]);
+                        ((p.pos[i] - r).inf(&lo), (p.pos[i] + r).sup(&hi))
+                    },
+                );
+                let c = centroid(&p.pos, b.disks.clone());
+                BagState {
+                    row: b.row,
+                    column: b.column,
+                    mean_tension_n_per_m: mean,
+                    max_tension_n_per_m: max,
+                    width_m: hi.x - lo.x,
+                    height_m: hi.y - lo.y,
+                    dx_m: c.x - c0.x,
+                    dy_m: c.y - c0.y,
+                    bonds_broken: broken,
+                }
+            })
+            .collect()
+    }
+}
+
+/// Loads the wall of `cfg` at `sigma_v` (Pa): builds it, sets the top plate's servo and runs
+/// until the wall has settled, a bond breaks or `bag.loading.max_consolidation_steps` have
+/// run, recording every `record_steps`. With checkpoints in `ctx`, it saves its state at
+/// record points when the store asks, and starts from the last saved state of this case if
+/// there is one.
+pub fn run_wall_case(cfg: &SoilbagWallConfig, ctx: &RunContext, sigma_v: f64) -> Result<WallCase> {
+    let kpa = sigma_v / 1e3;
+    let case = case_name(kpa);
+    let mut progress = Progress::new(format!("{} soilbag wall {kpa} kPa", cfg.engine.name()), ctx.quiet);
+    let (mut e, mut st, height) = match ctx.checkpoints.load::<WallState>(TEST, &case)? {
+        Some((world, st)) => {
+            progress.note(&format!("resumed from its checkpoint after {} loading steps", world.step - st.start_step));
+            let height = world.walls[st.top].a.y - world.walls[st.base].a.y;
+            (cfg.engine.resume(world), st, height)
+        }
+        None => {
+            let clock = Instant::now();
+            progress.note(&format!("building a wall of {} x {} bags", cfg.rows, cfg.columns));
+            let wall = build_wall(cfg, sigma_v)?;
+            let mut e = cfg.engine.build(&wall.model)?;
+            let w = e.world_mut();
+            w.settings.local_damping = cfg.bag.loading.local_damping;
+            w.set_wall_control(wall.top, cfg.bag.servo(sigma_v, wall.mean_diameter));
+            let w = e.world();
+            progress.note(&format!(
+                "loading {} disks and {} bonds to {kpa} kPa (dt = {:.3e} s)",
+                w.particles.len(),
+                w.bonds.fn_.len(),
+                w.dt()
+            ));
+            let st = WallState {
+                centroids0: wall.bags.iter().map(|b| centroid(&w.particles.pos, b.disks.clone())).collect(),
+                bags: wall.bags,
+                base: wall.base,
+                top: wall.top,
+                start_step: w.step,
+                y_top0: w.walls[wall.top].a.y,
+                settled_checks: 0,
+                records: Vec::new(),
+                build_seconds: clock.elapsed().as_secs_f64(),
+                loading_seconds: 0.0,
+            };
+            (e, st, wall.height)
+        }
+    };
+    let observe = |w: &World, r: &WallRecord| {
+        ctx.observers.observe(&Frame {
+            test: TEST,
+            case: &case,
+            world: w,
+            strain: r.settlement_m / height,
+            sigma1_kpa: r.sigma_v_kpa,
+            sigma2_kpa: 0.0,
+        })
+    };
+    if st.records.is_empty() {
+        let first = st.record(e.world());
+        observe(e.world(), &first)?;
+        st.records.push(first);
+    }
+    let clock = Instant::now();
+    let loading = &cfg.bag.loading;
+    let budget = loading.max_consolidation_steps;
+    progress.starting_at((e.world().step - st.start_step) as f64 / budget as f64);
+    let (settled, burst) = loop {
+        e.run(CONSOLIDATION_CHECK_STEPS)?;
+        let w = e.world();
+        let steps = w.step - st.start_step;
+        let off = (w.wall_stress(st.top) - sigma_v).abs() / sigma_v;
+        if off <= loading.consolidation_tolerance && w.rms_speed() < SETTLED_RMS_SPEED {
+            st.settled_checks += 1;
+        } else {
+            st.settled_checks = 0;
+        }
+        let settled = st.settled_checks >= SETTLED_CHECKS;
+        let burst = w.bonds.breaks.first().map(|b| b.bond);
+        let end = settled || burst.is_some() || steps >= budget;
+        if steps % cfg.record_steps == 0 || end {
+            let r = st.record(w);
+            observe(w, &r)?;
+            progress.update(steps as f64 / budget as f64, || {
+                format!(
+                    "step {steps}: sigma_v {:.2} kPa, sank {:.2} mm, tension mean {:.0} max {:.0} N/m, rms speed {:.1e} m/s",
+                    r.sigma_v_kpa,
+                    1e3 * r.settlement_m,
+                    r.mean_tension_n_per_m,
+                    r.max_tension_n_per_m,
+                    r.rms_speed_m_per_s
+                )
+            });
+            st.records.push(r);
+            if !end && ctx.checkpoints.due(TEST, &case) {
+                let mut saved = st.clone();
+                saved.loading_seconds += clock.elapsed().as_secs_f64();
+                ctx.checkpoints.save(TEST, &case, w, &saved)?;
+            }
+        }
+        if end {
+            break (settled, burst);
+        }
+    };
+    let w = e.world();
+    let burst = burst.and_then(|k| st.bags.iter().find(|b| b.bonds.contains(&k)).map(|b| (b.row, b.column)));
+    match (settled, burst) {
+        (_, Some((row, column))) => progress.note(&format!("a bond of the bag in course {row}, place {column} broke")),
+        (true, _) => progress.note("settled"),
+        _ => progress.note(&format!("not settled after {budget} steps (bag.loading.max_consolidation_steps)")),
+    }
+    let loading_steps = w.step - st.start_step;
+    let loading_seconds = st.loading_seconds + clock.elapsed().as_secs_f64();
+    Ok(WallCase {
+        sigma_v_target_kpa: kpa,
+        bags: st.bag_states(w),
+        settled,
+        burst,
+        loading_steps,
+        settlement_m: st.y_top0 - w.walls[st.top].a.y,
+        disks: w.particles.len(),
+        bonds: w.bonds.fn_.len(),
+        dt_s: w.dt(),
+        build_seconds: st.build_seconds,
+        loading_seconds,
+        particle_steps_per_second: w.particles.len() as f64 * loading_steps as f64 / loading_seconds,
+        records: st.records,
+    })
+}
+
+/// Loads the wall at every vertical stress of `cfg` (on the run context's threads when it
+/// runs cases in parallel; each loading is deterministic). With `dir`, each loading's
+/// records are written there as soon as it ends.
+pub fn run_wall(cfg: &SoilbagWallConfig, ctx: &RunContext, dir: Option<&Path>) -> Result<SoilbagWallResult> {
+    cfg.validate()?;
+    let start = Instant::now();
+    let threads = if ctx.parallel { ctx.threads() } else { 1 };
+    let cases = run_jobs(threads, &cfg.sigma_v_kpa, |&kpa| {
+        let c = run_wall_case(cfg, ctx, kpa * 1e3)?;
+        if let Some(dir) = dir {
+            super::figures::write_case(&c, dir)?;
+        }
+        Ok(c)
+    })
+    .into_iter()
+    .collect::<Result<_>>()?;
+    Ok(SoilbagWallResult {
+        engine: cfg.engine,
+        config: cfg.clone(),
+        cases,
+        wall_seconds: start.elapsed().as_secs_f64(),
+    })
+}
