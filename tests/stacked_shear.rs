@@ -120,3 +120,21 @@ fn both_engines_load_and_shear_the_stack_to_the_same_bits() {
     assert!(states[0].3.x.abs() > 0.0, "the pusher does not touch the bag");
     assert_eq!(states[0], states[1], "the engines differ");
 }
+
+#[test]
+fn bags_too_weak_for_the_vertical_stress_burst_while_loaded_and_the_run_says_so() {
+    let mut cfg = StackedShearConfig::quick(EngineKind::Reference);
+    cfg.bag.bag_b = 0.04;
+    cfg.bag.bag_h = 0.02;
+    cfg.bag.corner_radius = 2e-3;
+    cfg.bag.soil.porosity = 0.2;
+    // A skin of 5 N/m at 5 kPa: the flattened bags of §4.5's estimate need tens of N/m.
+    cfg.bag.bond.tensile_strength = 5.0;
+    cfg.bag.bond.shear_strength = 5.0;
+    match run_shear(&cfg, &RunContext::quiet(), BagSpacing::Overlapping, 5e3) {
+        Err(e @ soilbag::Error::NotReached { setting: Some("sigma_v_kpa"), .. }) => {
+            assert!(e.to_string().contains("the bags burst before they were sheared"), "{e}")
+        }
+        other => panic!("{other:?}"),
+    }
+}

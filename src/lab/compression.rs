@@ -37,12 +37,15 @@ pub const SETTLED_CHECKS: u32 = 5;
 /// servo control and runs until every wall's stress is settled at the target: every wall
 /// within `loading.consolidation_tolerance` and the disks slower than
 /// [`SETTLED_RMS_SPEED`] on average, at [`SETTLED_CHECKS`] checks in a row, one every
-/// [`CONSOLIDATION_CHECK_STEPS`] steps. Returns the steps it took.
+/// [`CONSOLIDATION_CHECK_STEPS`] steps. `watch` sees the world and the steps so far at
+/// every check, and stops the consolidation with its error (a test's own reason to give
+/// up, or nothing: `&mut |_, _| Ok(())`). Returns the steps it took.
 pub fn consolidate(
     engine: &mut dyn Engine,
     loading: &Loading,
     target: f64,
     servos: &[(usize, WallControl)],
+    watch: &mut dyn FnMut(&World, u64) -> Result<()>,
 ) -> Result<u64> {
     for &(w, control) in servos {
         engine.world_mut().set_wall_control(w, control);
@@ -53,6 +56,7 @@ pub fn consolidate(
     loop {
         engine.run(CONSOLIDATION_CHECK_STEPS)?;
         let w = engine.world();
+        watch(w, w.step - start)?;
         let worst = walls.iter().map(|&k| (w.wall_stress(k) - target).abs() / target).fold(0.0, f64::max);
         let rms_speed = w.rms_speed();
         if worst <= loading.consolidation_tolerance && rms_speed < SETTLED_RMS_SPEED {
@@ -285,7 +289,7 @@ pub fn consolidated<T: CompressionTest>(
         e.world().dt()
     ));
     let servos = walls.all().map(|w| (w, servo));
-    let consolidation_steps = consolidate(e.as_mut(), loading, target, &servos)?;
+    let consolidation_steps = consolidate(e.as_mut(), loading, target, &servos, &mut |_, _| Ok(()))?;
     if e.world().settings.local_damping != loading.local_damping {
         e.world_mut().settings.local_damping = loading.local_damping;
     }

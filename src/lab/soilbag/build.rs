@@ -88,7 +88,7 @@ pub fn build_soilbag(cfg: &SoilbagConfig, sigma2: f64) -> Result<SoilbagModel> {
     m.settings.local_damping = cfg.loading.consolidation_damping();
     let mut e = ReferenceEngine::new(&m)?;
     let servos = specimen.walls.all().map(|w| (w, cfg.loading.servo(sigma2)));
-    consolidate(&mut e, &cfg.loading, sigma2, &servos)?;
+    consolidate(&mut e, &cfg.loading, sigma2, &servos, &mut |_, _| Ok(()))?;
     let w = e.world();
     let BoxWalls { bottom, top, left, right } = specimen.walls;
     let (x0, x1) = (w.walls[left].a.x, w.walls[right].a.x);

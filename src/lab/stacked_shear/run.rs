@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::build::{build_stack, place_side_plates, StackedModel};
 use super::StackedShearConfig;
+use crate::contact::BreakCause;
 use crate::dynamics::World;
 use crate::engine::EngineKind;
 use crate::error::{Error, Result};
@@ -144,28 +145,57 @@ pub fn case_name(bag: BagSpacing, sigma_v_kpa: f64) -> String {
     format!("{}_{}kpa", bag.name(), sigma_v_kpa)
 }
 
+/// Steps between the loading's progress lines.
+const LOADING_NOTE_STEPS: u64 = 50_000;
+
 /// Loads the stack of `s` by the top plate's servo at `sigma_v` (Pa) until it settles, as
-/// the soilbag test consolidates with one servo wall; fails if a bond breaks on the way.
+/// the soilbag test consolidates with one servo wall, with a line of progress every
+/// [`LOADING_NOTE_STEPS`]; fails as soon as a bond breaks.
 fn load_stack(
     e: &mut dyn crate::engine::Engine,
     cfg: &StackedShearConfig,
     s: &StackedModel,
     sigma_v: f64,
+    progress: &Progress,
 ) -> Result<u64> {
     e.world_mut().settings.local_damping = cfg.bag.loading.local_damping;
     let servo = cfg.bag.servo(sigma_v, s.mean_diameter);
-    let loaded = consolidate(e, &cfg.bag.loading, sigma_v, &[(s.top, servo)]);
-    let broken = e.world().bonds.breaks.len();
-    if broken > 0 {
-        return Err(Error::NotReached {
-            what: format!("a stack of two bags under {:.1} kPa", sigma_v / 1e3),
-            detail: format!(
-                "{broken} bonds broke while the top plate loaded it: the bags burst before they were sheared"
-            ),
-            setting: Some("sigma_v_kpa"),
-        });
-    }
-    loaded
+    let top0 = e.world().walls[s.top].a.y;
+    let mut watch = |w: &World, steps: u64| {
+        let sank = 1e3 * (top0 - w.walls[s.top].a.y);
+        if let Some(b) = w.bonds.breaks.first() {
+            return Err(Error::NotReached {
+                what: format!("a stack of two bags under {:.1} kPa", sigma_v / 1e3),
+                detail: format!(
+                    "a bond broke in {} after {steps} steps of loading (tension {:.1} N/m, shear {:.1} N/m; the top \
+                     plate at {:.2} kPa, sunk {sank:.2} mm): the bags burst before they were sheared",
+                    match b.cause {
+                        BreakCause::Tension => "tension",
+                        BreakCause::Shear => "shear",
+                    },
+                    -b.normal_force,
+                    b.shear_force.abs(),
+                    w.wall_stress(s.top) / 1e3
+                ),
+                setting: Some("sigma_v_kpa"),
+            });
+        }
+        if steps % LOADING_NOTE_STEPS == 0 {
+            progress.note(&format!(
+                "loading: {steps} steps, top plate at {:.2} kPa, sunk {sank:.2} mm, largest bond tension {:.0} N/m",
+                w.wall_stress(s.top) / 1e3,
+                max_tension(w)
+            ));
+        }
+        Ok(())
+    };
+    consolidate(e, &cfg.bag.loading, sigma_v, &[(s.top, servo)], &mut watch)
+}
+
+/// The largest bond tension of the world's intact bonds (N/m).
+fn max_tension(w: &World) -> f64 {
+    let b = &w.bonds;
+    (0..b.fn_.len()).filter(|&k| !b.broken[k]).map(|k| -b.fn_[k]).fold(0.0, f64::max)
 }
 
 /// The mean bond tension of the world's intact bonds (N/m; tension positive).
@@ -244,7 +274,7 @@ pub fn load_for_shear(
         sigma_v / 1e3,
         e.world().dt()
     ));
-    let loading_steps = load_stack(e.as_mut(), cfg, &s, sigma_v)?;
+    let loading_steps = load_stack(e.as_mut(), cfg, &s, sigma_v, progress)?;
     let (settlement_m, mean_tension_n_per_m) = (top0 - e.world().walls[s.top].a.y, mean_tension(e.world()));
     progress.note(&format!(
         "loaded in {loading_steps} steps: sank {:.2} mm, mean bond tension {mean_tension_n_per_m:.1} N/m; shearing at {} m/s",
