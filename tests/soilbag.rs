@@ -95,7 +95,7 @@ fn pressures_run_apart_merge_into_one_campaign() {
     };
     let (high, low, whole) = (run(&[50.0], "high"), run(&[25.0], "low"), run(&[25.0, 50.0], "whole"));
     let dest = root.join("merged");
-    let merged = merge_soilbag_outputs(&[&high, &low], &dest, None).unwrap();
+    let merged = merge_soilbag_outputs(&[&high, &low], &dest, None, &[]).unwrap();
     let without_wall = |dir: &std::path::Path| {
         let mut v = serde_json::to_value(read_soilbag_summary(dir).unwrap()).unwrap();
         v.as_object_mut().unwrap().remove("wall_seconds");
@@ -120,8 +120,24 @@ fn pressures_run_apart_merge_into_one_campaign() {
     assert_eq!(names(&dest), names(&whole));
     assert_eq!(names(&dest.join("no_bag")), names(&whole.join("no_bag")));
     assert!(dest.join("fig9_strength.png").exists() && dest.join("no_bag/fig9_strength.png").exists());
+    // Given a soil test's angles, the merge recomputes the lines (b)-(d) with them: those of
+    // the run of both pressures given the same angles.
+    use soilbag::lab::soilbag::SoilPhi;
+    let soil_phi = [
+        SoilPhi { confining_kpa: 25.0, residual_phi_deg: 18.0, peak_phi_deg: 24.0 },
+        SoilPhi { confining_kpa: 50.0, residual_phi_deg: 17.0, peak_phi_deg: 22.0 },
+    ];
+    let with_phi = merge_soilbag_outputs(&[&high, &low], &root.join("with_phi"), None, &soil_phi).unwrap();
+    let mut expected = read_soilbag_summary(&whole).unwrap();
+    expected.apply_soil_phi(&soil_phi);
+    assert_eq!((with_phi.phi_source.as_str(), &with_phi.phi_deg_per_pressure), ("soil test", &vec![18.0, 17.0]));
+    assert_eq!(with_phi.theory_failure_geometry_kpa, expected.theory_failure_geometry_kpa);
+    assert!(
+        with_phi.theory_failure_geometry_kpa[0] > merged.theory_failure_geometry_kpa[0],
+        "a larger phi, a larger line"
+    );
     // A pressure twice.
-    let e = merge_soilbag_outputs(&[&low, &whole], &root.join("twice"), None).unwrap_err().to_string();
+    let e = merge_soilbag_outputs(&[&low, &whole], &root.join("twice"), None, &[]).unwrap_err().to_string();
     assert!(e.contains("confining_kpa") && e.contains("25"), "{e}");
     // Another bag.
     let other = root.join("other");
@@ -130,7 +146,7 @@ fn pressures_run_apart_merge_into_one_campaign() {
     s.confining_kpa = vec![75.0];
     s.tensile_strength_n_per_m *= 2.0;
     std::fs::write(other.join("summary.json"), serde_json::to_string(&s).unwrap()).unwrap();
-    let e = merge_soilbag_outputs(&[&high, &other], &root.join("mixed"), None).unwrap_err().to_string();
+    let e = merge_soilbag_outputs(&[&high, &other], &root.join("mixed"), None, &[]).unwrap_err().to_string();
     assert!(e.contains("tensile_strength_n_per_m"), "{e}");
     // Another loading, which the summary's fields do not show.
     let mut faster = cfg.clone();
@@ -140,7 +156,7 @@ fn pressures_run_apart_merge_into_one_campaign() {
     s.confining_kpa = vec![75.0];
     s.config_fingerprint = faster.fingerprint();
     std::fs::write(other.join("summary.json"), serde_json::to_string(&s).unwrap()).unwrap();
-    let e = merge_soilbag_outputs(&[&high, &other], &root.join("mixed"), None).unwrap_err().to_string();
+    let e = merge_soilbag_outputs(&[&high, &other], &root.join("mixed"), None, &[]).unwrap_err().to_string();
     assert!(e.contains("config_fingerprint"), "{e}");
     std::fs::remove_dir_all(&root).unwrap();
 }

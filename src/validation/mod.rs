@@ -18,7 +18,9 @@ use crate::engine::EngineKind;
 use crate::error::{Error, Result};
 use crate::lab::context::RunContext;
 use crate::lab::soil_biaxial::map_maybe_parallel;
-use crate::lab::soilbag::{merge_soilbag_outputs, read_soilbag_summary};
+use crate::lab::soil_biaxial::BiaxialSummary;
+use crate::lab::soilbag::{merge_soilbag_outputs, read_soilbag_summary, SoilPhi};
+use crate::lab::test::read_json;
 use crate::lab::{dispatch, LabTest, Preset, TestKind, TestVisitor};
 use crate::output::{ensure_dir, write_json};
 
@@ -246,12 +248,13 @@ pub fn merge_soilbag_runs(root: &Path, parts: &[PathBuf]) -> Result<RunInfo> {
             })
         })
         .collect::<Result<Vec<_>>>()?;
-    let phi = std::fs::read_to_string(run_dir(root, preset, TestKind::SoilBiaxial, engine).join("summary.json"))
-        .ok()
-        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-        .and_then(|v| v.get("phi_deg").and_then(|p| p.as_f64()));
+    // The theory lines (b)-(d) take the campaign's own soil test's angles, per pressure,
+    // whatever the runs were given.
+    let soil =
+        read_json::<BiaxialSummary>(&run_dir(root, preset, TestKind::SoilBiaxial, engine).join("summary.json")).ok();
+    let soil_phi = soil.as_ref().map(SoilPhi::from_biaxial).unwrap_or_default();
     let refs: Vec<&Path> = dirs.iter().map(|d| d.as_path()).collect();
-    let merged = merge_soilbag_outputs(&refs, &dest, phi.map(|p| (p, "measured")))?;
+    let merged = merge_soilbag_outputs(&refs, &dest, soil.map(|s| (s.phi_deg, "measured")), &soil_phi)?;
     let info = RunInfo {
         test: TestKind::Soilbag.name().into(),
         engine: engine.name().into(),

@@ -7,6 +7,7 @@ use std::path::Path;
 use super::records::{SoilbagRecord, TensionSnapshot};
 use super::run::SoilbagResult;
 use super::summary::{read_soilbag_summary, SoilbagSummary};
+use super::SoilPhi;
 use crate::error::{Error, Result};
 use crate::lab::theory;
 use crate::output::{ensure_dir, write_csv, write_json, write_rows};
@@ -156,7 +157,7 @@ fn draw_fig9(s: &SoilbagSummary, dir: &Path, extra_phi: Option<(f64, &str)>) -> 
             .line("(d) as (c), measured mean tension for T", at(&s.theory_measured_tension_kpa));
     }
     let path = dir.join("fig9_strength.png");
-    fig9.legend(LegendPosition::UpperLeft)
+    fig9.legend(LegendPosition::LowerRight)
         .save_png(&path, FIGURE_SIZE.0, FIGURE_SIZE.1)
         .map_err(|e| Error::io(&path, e))
 }
@@ -172,10 +173,20 @@ fn of_pressure(name: &str, p: f64) -> bool {
 /// campaign run one pressure at a time) into `dest`, which may be one of them: the files of
 /// each pressure are copied, `summary.json` and Fig. 9 are made for all the pressures, and
 /// the unbagged contrasts in `no_bag/` are merged the same way when every part has them.
-pub fn merge_soilbag_outputs(parts: &[&Path], dest: &Path, extra_phi: Option<(f64, &str)>) -> Result<SoilbagSummary> {
+/// With `soil_phi` (a soil test's angles per pressure), the theory lines (b)-(d) are
+/// recomputed with them from the runs' measured fields; empty keeps the parts' own lines.
+pub fn merge_soilbag_outputs(
+    parts: &[&Path],
+    dest: &Path,
+    extra_phi: Option<(f64, &str)>,
+    soil_phi: &[SoilPhi],
+) -> Result<SoilbagSummary> {
     let named =
         parts.iter().map(|d| Ok((d.display().to_string(), read_soilbag_summary(d)?))).collect::<Result<Vec<_>>>()?;
-    let merged = SoilbagSummary::merge(&named)?;
+    let mut merged = SoilbagSummary::merge(&named)?;
+    if !soil_phi.is_empty() {
+        merged.apply_soil_phi(soil_phi);
+    }
     ensure_dir(dest)?;
     let dest_canon = dest.canonicalize().map_err(|e| Error::io(dest, e))?;
     for (dir, (_, s)) in parts.iter().zip(&named) {
@@ -197,7 +208,7 @@ pub fn merge_soilbag_outputs(parts: &[&Path], dest: &Path, extra_phi: Option<(f6
     let contrasts: Vec<std::path::PathBuf> = parts.iter().map(|d| d.join("no_bag")).collect();
     if contrasts.iter().all(|d| d.join("summary.json").exists()) {
         let refs: Vec<&Path> = contrasts.iter().map(|d| d.as_path()).collect();
-        merge_soilbag_outputs(&refs, &dest.join("no_bag"), None)?;
+        merge_soilbag_outputs(&refs, &dest.join("no_bag"), None, soil_phi)?;
     }
     Ok(merged)
 }

@@ -187,8 +187,9 @@ pub fn write_report(root: &Path, preset: Preset) -> Result<Report> {
          sigma2 within 2%; the dense specimen dilates.\n\
          - Bag strip stiffness within {:.0}% of `kn x spacing`, strength within {:.0}% of {} N/m, linear (R² ≥ 0.999), no premature break.\n\
          - Interface friction: both coefficients above the input {}, the overlapping bag's lower, Fs linear in Fn (R² ≥ 0.99). The paper gives no numbers.\n\
-         - Soilbag strength (sigma1 at bag breakage) within {:.0}% of the Matsuoka–Liu theory with the paper's phi at the target sigma2; \
-         the bag adds strength; the largest tension at breakage is the strength within {:.0}%; the bag breaks; the tension is not uniform.\n",
+         - Soilbag strength (sigma1 averaged just before the first bond break) within {:.0}% of the Matsuoka–Liu theory (c): the soil \
+         test's friction angle at that pressure, B and H at the break, the bond strength as T; the bag adds strength (over the unbagged \
+         soil's peak); the largest tension at breakage is the strength within {:.0}%; the bag breaks; the tension is not uniform.\n",
         100.0 * ENGINE_TOLERANCE,
         paper::PHI_DEG,
         100.0 * BAG_TOLERANCE,
