@@ -35,9 +35,9 @@ use serde::{Deserialize, Serialize};
 
 use super::bag::BagSpacing;
 use super::soilbag::SoilbagConfig;
-use super::stacked_shear::{bags_pairs, STACK_LOCAL_DAMPING};
+use super::stacked_shear::{bags_pairs, validate_bags, STACK_LOCAL_DAMPING};
 use crate::engine::EngineKind;
-use crate::error::{check_positive, Error, Result};
+use crate::error::{Error, Result};
 use crate::lab::compression::CONSOLIDATION_CHECK_STEPS;
 use crate::model::PairTable;
 use crate::paper;
@@ -118,29 +118,10 @@ impl SoilbagWallConfig {
 
     /// Checks the fields; a bag's field is named under `bag.`.
     pub fn validate(&self) -> Result<()> {
-        self.bag.validate().map_err(|e| match e {
-            Error::InvalidInput { field, value, allowed } => {
-                Error::InvalidInput { field: format!("bag.{field}"), value, allowed }
-            }
-            e => e,
-        })?;
-        if !self.bag.with_bag {
-            return Err(Error::invalid("bag.with_bag", false, "true: the wall is of bags"));
-        }
+        validate_bags(&self.bag, &self.sigma_v_kpa, self.interface_mu, self.platen_mu)?;
         for (field, n) in [("rows", self.rows), ("columns", self.columns)] {
             if !(1..=10).contains(&n) {
                 return Err(Error::invalid(field, n, "1 to 10"));
-            }
-        }
-        if self.sigma_v_kpa.is_empty() {
-            return Err(Error::invalid("sigma_v_kpa", "[]", "at least one vertical stress"));
-        }
-        for (k, v) in self.sigma_v_kpa.iter().enumerate() {
-            check_positive(format!("sigma_v_kpa[{k}]"), *v)?;
-        }
-        for (field, mu) in [("interface_mu", self.interface_mu), ("platen_mu", self.platen_mu)] {
-            if !(mu >= 0.0 && mu.is_finite()) {
-                return Err(Error::invalid(field, mu, "a friction coefficient >= 0"));
             }
         }
         if self.record_steps == 0 || self.record_steps % CONSOLIDATION_CHECK_STEPS != 0 {

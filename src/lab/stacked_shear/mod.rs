@@ -159,28 +159,9 @@ impl StackedShearConfig {
 
     /// Checks the fields; a bag's field is named under `bag.`.
     pub fn validate(&self) -> Result<()> {
-        self.bag.validate().map_err(|e| match e {
-            Error::InvalidInput { field, value, allowed } => {
-                Error::InvalidInput { field: format!("bag.{field}"), value, allowed }
-            }
-            e => e,
-        })?;
-        if !self.bag.with_bag {
-            return Err(Error::invalid("bag.with_bag", false, "true: the test shears bags"));
-        }
+        validate_bags(&self.bag, &self.sigma_v_kpa, self.interface_mu, self.platen_mu)?;
         if self.bag_types.is_empty() {
             return Err(Error::invalid("bag_types", "[]", "at least one of overlapping, non_overlapping"));
-        }
-        if self.sigma_v_kpa.is_empty() {
-            return Err(Error::invalid("sigma_v_kpa", "[]", "at least one vertical stress"));
-        }
-        for (k, v) in self.sigma_v_kpa.iter().enumerate() {
-            check_positive(format!("sigma_v_kpa[{k}]"), *v)?;
-        }
-        for (field, mu) in [("interface_mu", self.interface_mu), ("platen_mu", self.platen_mu)] {
-            if !(mu >= 0.0 && mu.is_finite()) {
-                return Err(Error::invalid(field, mu, "a friction coefficient >= 0"));
-            }
         }
         check_positive("shear_speed", self.shear_speed)?;
         check_positive("max_shear_displacement", self.max_shear_displacement)?;
@@ -204,6 +185,32 @@ impl StackedShearConfig {
     pub fn pairs(&self) -> PairTable {
         bags_pairs(&self.bag.pairs(), 2, 2, self.interface_mu, self.platen_mu)
     }
+}
+
+/// Checks what the tests of many bags share: the bag (its fields named under `bag.`, and
+/// with a bag), the vertical stresses and the friction coefficients.
+pub fn validate_bags(bag: &SoilbagConfig, sigma_v_kpa: &[f64], interface_mu: f64, platen_mu: f64) -> Result<()> {
+    bag.validate().map_err(|e| match e {
+        Error::InvalidInput { field, value, allowed } => {
+            Error::InvalidInput { field: format!("bag.{field}"), value, allowed }
+        }
+        e => e,
+    })?;
+    if !bag.with_bag {
+        return Err(Error::invalid("bag.with_bag", false, "true: the test is of bags"));
+    }
+    if sigma_v_kpa.is_empty() {
+        return Err(Error::invalid("sigma_v_kpa", "[]", "at least one vertical stress"));
+    }
+    for (k, v) in sigma_v_kpa.iter().enumerate() {
+        check_positive(format!("sigma_v_kpa[{k}]"), *v)?;
+    }
+    for (field, mu) in [("interface_mu", interface_mu), ("platen_mu", platen_mu)] {
+        if !(mu >= 0.0 && mu.is_finite()) {
+            return Err(Error::invalid(field, mu, "a friction coefficient >= 0"));
+        }
+    }
+    Ok(())
 }
 
 /// The pair table of `bags` bags, bag `k`'s soil in group `2k` and its skin in `2k + 1`, then
