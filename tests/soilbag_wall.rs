@@ -103,3 +103,20 @@ fn both_engines_load_the_wall_to_the_same_bits() {
     assert!(states[0].3.iter().any(|&f| f < 0.0), "no skin in tension after 2000 steps");
     assert_eq!(states[0], states[1], "the engines differ");
 }
+
+#[test]
+fn the_wall_exports_to_a_lammps_deck_within_its_32_groups() {
+    // Six bags take 6 x 8 atom types (each skin's disks take 7 in turn along the chain);
+    // LAMMPS allows 32 groups, so the walls' fixes group the types they meet alike.
+    let cfg = small(EngineKind::Reference);
+    let scene = soilbag::export::scenes::wall_scene(&cfg, 10.0, "wall").unwrap();
+    let dir = std::env::temp_dir().join(format!("soilbag_wall_deck_{}", std::process::id()));
+    scene.write(&dir).unwrap();
+    let script = std::fs::read_to_string(dir.join("in.wall")).unwrap();
+    let groups: Vec<&str> = script.lines().filter(|l| l.starts_with("group ")).collect();
+    assert!(groups.len() < 32, "{} groups besides all: {groups:#?}", groups.len());
+    // The soil of every bag in one group, every skin in another: the plates meet them alike.
+    assert!(groups.iter().any(|g| g.contains("bag_0_0_soil, bag_0_1_soil")), "{groups:#?}");
+    assert_eq!(script.lines().filter(|l| l.starts_with("fix w1_t")).count(), 2, "two fixes per plate");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -15,10 +15,10 @@ impl Mapping<'_> {
     pub(super) fn input_script(&self, opts: &LammpsOptions) -> Result<(String, Vec<String>)> {
         let mut s = String::new();
         self.header(&mut s, opts);
-        let present = self.groups(&mut s);
+        let classes = self.groups(&mut s, opts);
         self.pair_table(&mut s);
         self.motion(&mut s);
-        self.walls(&mut s, &present, opts);
+        self.walls(&mut s, &classes, opts);
         let servo_cmds = self.servos(&mut s, opts);
         let header = self.outputs(&mut s, opts, &servo_cmds)?;
         Ok((s, header))
@@ -81,20 +81,45 @@ impl Mapping<'_> {
         let _ = writeln!(s, "timestep {}\n", num(dt));
     }
 
-    /// A group per atom type present and per class of motion; returns which types are present.
-    fn groups(&self, s: &mut String) -> Vec<bool> {
+    /// The contact of wall `k` with the disks of type `t`: its `wall/gran/region` model, or
+    /// none where our wall is a segment that never reaches them.
+    fn wall_contact(&self, k: usize, t: usize, opts: &LammpsOptions) -> Option<String> {
+        let Mapping { w, type_group, .. } = self;
+        let group = crate::model::GroupId(type_group[t] as u16);
+        if opts.wall_skips.contains(&(k, group)) {
+            return None;
+        }
+        Some(granular(w.pairs.get(w.walls[k].group, group), mean_mass(w, type_group[t])))
+    }
+
+    /// A group per class of the types present that every wall meets alike (one fix per wall
+    /// and class: LAMMPS allows 32 groups, and a wall of nine bags has 45 types), and per
+    /// class of motion; returns the classes of types, each in order.
+    fn groups(&self, s: &mut String, opts: &LammpsOptions) -> Vec<Vec<usize>> {
         let Mapping { w, classes, type_group, type_of, .. } = self;
         let ntypes = type_group.len();
-        // Groups of types, for the walls' fixes.
         let mut present = vec![false; ntypes];
         for &t in type_of.iter() {
             present[t] = true;
         }
-        let _ = writeln!(s, "# groups: types (our groups) and classes of prescribed motion (molecule IDs)");
-        for t in 0..ntypes {
-            if present[t] {
-                let _ = writeln!(s, "group t{} type {}   # {}", t + 1, t + 1, w.groups[type_group[t]].name);
+        let mut alike: Vec<(Vec<Option<String>>, Vec<usize>)> = Vec::new();
+        for t in (0..ntypes).filter(|&t| present[t]) {
+            let seen: Vec<Option<String>> = (0..w.walls.len()).map(|k| self.wall_contact(k, t, opts)).collect();
+            match alike.iter_mut().find(|(sig, _)| *sig == seen) {
+                Some((_, types)) => types.push(t),
+                None => alike.push((seen, vec![t])),
             }
+        }
+        let type_classes: Vec<Vec<usize>> = alike.into_iter().map(|(_, types)| types).collect();
+        let _ = writeln!(
+            s,
+            "# groups: types the walls meet alike (our groups) and classes of prescribed motion (molecule IDs)"
+        );
+        for types in &type_classes {
+            let ids: Vec<String> = types.iter().map(|t| (t + 1).to_string()).collect();
+            let mut names: Vec<&str> = types.iter().map(|&t| w.groups[type_group[t]].name.as_str()).collect();
+            names.dedup();
+            let _ = writeln!(s, "group t{} type {}   # {}", types[0] + 1, ids.join(" "), names.join(", "));
         }
         let mut integrated = vec!["0".to_string()];
         for (k, c) in classes.iter().enumerate() {
@@ -104,7 +129,7 @@ impl Mapping<'_> {
             }
         }
         let _ = writeln!(s, "group integrated molecule {}", integrated.join(" "));
-        present
+        type_classes
     }
 
     /// The pair table, the excluded type pairs and the bond styles.
@@ -159,10 +184,9 @@ impl Mapping<'_> {
         }
     }
 
-    /// Each wall's region, its contacts with each type present, its force, span and stress.
-    fn walls(&self, s: &mut String, present: &[bool], opts: &LammpsOptions) {
+    /// Each wall's region, its contacts with each class of types, its force, span and stress.
+    fn walls(&self, s: &mut String, classes: &[Vec<usize>], opts: &LammpsOptions) {
         let Mapping { w, type_group, .. } = self;
-        let ntypes = type_group.len();
         // Walls.
         let nw = w.walls.len();
         if nw > 0 {
@@ -211,12 +235,9 @@ impl Mapping<'_> {
                 wall.name
             );
             let mut fsum = (Vec::new(), Vec::new(), Vec::new());
-            for t in 0..ntypes {
-                if !present[t] {
-                    continue;
-                }
-                let group = crate::model::GroupId(type_group[t] as u16);
-                if opts.wall_skips.contains(&(k, group)) {
+            for types in classes {
+                let t = types[0];
+                let Some(model) = self.wall_contact(k, t, opts) else {
                     let _ = writeln!(
                         s,
                         "# {id} does not touch t{} ({}): our wall is a segment it never reaches",
@@ -224,14 +245,13 @@ impl Mapping<'_> {
                         w.groups[type_group[t]].name
                     );
                     continue;
-                }
+                };
                 let c = w.pairs.get(wall.group, crate::model::GroupId(type_group[t] as u16));
                 let _ = writeln!(
                     s,
-                    "fix {id}_t{} t{} wall/gran/region granular {} region {id} contacts",
+                    "fix {id}_t{} t{} wall/gran/region granular {model} region {id} contacts",
                     t + 1,
-                    t + 1,
-                    granular(c, mean_mass(w, type_group[t]))
+                    t + 1
                 );
                 let _ = writeln!(
                     s,
