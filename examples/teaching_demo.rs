@@ -74,7 +74,7 @@ impl Sim {
         let mut engine = cfg.engine.build(&built.model)?;
         let mean_diameter = built.mean_diameter;
         let servos = built.walls.all().map(|w| (w, cfg.servo(sigma2, mean_diameter)));
-        consolidate(engine.as_mut(), &cfg.loading, sigma2, &servos)?;
+        consolidate(engine.as_mut(), &cfg.loading, sigma2, &servos, &mut |_, _| Ok(()))?;
         let walls = built.walls;
         let h0 = engine.world().wall_span(walls.left);
         let extent = Scene::from_world(engine.world(), "").extent();
