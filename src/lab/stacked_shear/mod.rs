@@ -103,11 +103,17 @@ pub struct StackedShearConfig {
 /// 0.0125 m/s.
 pub const STACK_LOCAL_DAMPING: f64 = 0.1;
 
+/// The most steps the top plate may take to load the stack: the paper's stack at 25 kPa,
+/// two bags flattening by 70 mm together until their skins hold the soil, settled in
+/// 577,600 steps, beyond the soilbag test's 400,000 for a consolidation.
+pub const STACK_LOADING_STEPS: u64 = 1_000_000;
+
 /// The bags' soil consolidated as the soilbag test does it, the stack damped at
-/// [`STACK_LOCAL_DAMPING`].
-fn stack_damping(bag: &mut SoilbagConfig) {
+/// [`STACK_LOCAL_DAMPING`] and loaded within [`STACK_LOADING_STEPS`].
+fn stack_loading(bag: &mut SoilbagConfig) {
     bag.loading.consolidation_local_damping = Some(bag.loading.consolidation_damping());
     bag.loading.local_damping = STACK_LOCAL_DAMPING;
+    bag.loading.max_consolidation_steps = STACK_LOADING_STEPS;
 }
 
 impl StackedShearConfig {
@@ -116,7 +122,7 @@ impl StackedShearConfig {
     /// quick stack, not yet shown quasi-static) to 0.03 m (15% of B).
     pub fn paper(engine: EngineKind) -> Self {
         let mut bag = SoilbagConfig::paper(engine);
-        stack_damping(&mut bag);
+        stack_loading(&mut bag);
         StackedShearConfig {
             preset: "paper".into(),
             bag,
@@ -139,7 +145,7 @@ impl StackedShearConfig {
         let mut c = Self::paper(engine);
         c.preset = "quick".into();
         c.bag = SoilbagConfig::quick(engine);
-        stack_damping(&mut c.bag);
+        stack_loading(&mut c.bag);
         c.sigma_v_kpa = vec![5.0, 10.0];
         c.shear_speed = 0.025;
         c.max_shear_displacement = 0.02;
