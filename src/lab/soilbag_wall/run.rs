@@ -128,6 +128,8 @@ struct WallState {
     start_step: u64,
     /// The top plate's height when the loading started (m).
     y_top0: f64,
+    /// The wall's height as built (m).
+    height: f64,
     /// Each bag's centroid as built.
     centroids0: Vec<Vec2>,
     /// Settled checks in a row so far.
@@ -215,11 +217,10 @@ pub fn run_wall_case(cfg: &SoilbagWallConfig, ctx: &RunContext, sigma_v: f64) ->
     let kpa = sigma_v / 1e3;
     let case = case_name(kpa);
     let mut progress = Progress::new(format!("{} soilbag wall {kpa} kPa", cfg.engine.name()), ctx.quiet);
-    let (mut e, mut st, height) = match ctx.checkpoints.load::<WallState>(TEST, &case)? {
+    let (mut e, mut st) = match ctx.checkpoints.load::<WallState>(TEST, &case)? {
         Some((world, st)) => {
             progress.note(&format!("resumed from its checkpoint after {} loading steps", world.step - st.start_step));
-            let height = world.walls[st.top].a.y - world.walls[st.base].a.y;
-            (cfg.engine.resume(world), st, height)
+            (cfg.engine.resume(world), st)
         }
         None => {
             let clock = Instant::now();
@@ -243,14 +244,16 @@ pub fn run_wall_case(cfg: &SoilbagWallConfig, ctx: &RunContext, sigma_v: f64) ->
                 top: wall.top,
                 start_step: w.step,
                 y_top0: w.walls[wall.top].a.y,
+                height: wall.height,
                 settled_checks: 0,
                 records: Vec::new(),
                 build_seconds: clock.elapsed().as_secs_f64(),
                 loading_seconds: 0.0,
             };
-            (e, st, wall.height)
+            (e, st)
         }
     };
+    let height = st.height;
     let observe = |w: &World, r: &WallRecord| {
         ctx.observers.observe(&Frame {
             test: TEST,
