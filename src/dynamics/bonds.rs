@@ -86,6 +86,23 @@ impl BondSet {
         self.broken.iter().filter(|b| !**b).count()
     }
 
+    /// The mean tension and the largest (N/m, positive in tension; the largest at least zero,
+    /// both zero when none is intact) of the intact bonds among `bonds`, and how many of them
+    /// broke.
+    pub fn tensions(&self, bonds: std::ops::Range<usize>) -> (f64, f64, usize) {
+        let (mut sum, mut max, mut n, mut broken) = (0.0, 0.0f64, 0usize, 0usize);
+        for k in bonds {
+            if self.broken[k] {
+                broken += 1;
+            } else {
+                sum -= self.fn_[k];
+                max = max.max(-self.fn_[k]);
+                n += 1;
+            }
+        }
+        (sum / n.max(1) as f64, max, broken)
+    }
+
     /// The tension (N/m, positive in tension) of bond `b`; zero once broken.
     pub fn tension(&self, b: usize) -> f64 {
         if self.broken[b] {
@@ -93,5 +110,25 @@ impl BondSet {
         } else {
             -self.fn_[b]
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::vec2;
+
+    #[test]
+    fn tensions_count_the_intact_bonds_of_a_range_and_the_broken_ones() {
+        let params = BondParams { kn: 1e7, ks: 1e7, tensile_strength: 400.0, shear_strength: 400.0 };
+        let pos: Vec<Vec2> = (0..5).map(|k| vec2(k as f64, 0.0)).collect();
+        let specs: Vec<BondSpec> = (0..4).map(|k| BondSpec { i: k, j: k + 1, params }).collect();
+        let mut b = BondSet::new(&specs, &pos);
+        // Tension is a negative normal force; bond 1 in compression, bond 3 broken.
+        b.fn_ = vec![-100.0, 20.0, -300.0, -999.0];
+        b.broken[3] = true;
+        assert_eq!(b.tensions(0..4), ((100.0 - 20.0 + 300.0) / 3.0, 300.0, 1));
+        assert_eq!(b.tensions(1..2), (-20.0, 0.0, 0), "a bond in compression has negative tension");
+        assert_eq!(b.tensions(3..4), (0.0, 0.0, 1), "none intact");
     }
 }

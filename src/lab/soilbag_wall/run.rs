@@ -146,25 +146,9 @@ fn centroid(pos: &[Vec2], r: std::ops::Range<usize>) -> Vec2 {
     pos[r].iter().fold(Vec2::zeros(), |s, &x| s + x) / n
 }
 
-/// The mean and the largest tension of the intact bonds `r` of `w`, and how many broke.
-fn tensions(w: &World, r: std::ops::Range<usize>) -> (f64, f64, usize) {
-    let b = &w.bonds;
-    let (mut sum, mut max, mut n, mut broken) = (0.0, 0.0f64, 0usize, 0usize);
-    for k in r {
-        if b.broken[k] {
-            broken += 1;
-        } else {
-            sum -= b.fn_[k];
-            max = max.max(-b.fn_[k]);
-            n += 1;
-        }
-    }
-    (sum / n.max(1) as f64, max, broken)
-}
-
 impl WallState {
     fn record(&self, w: &World) -> WallRecord {
-        let (mean, max, broken) = tensions(w, 0..w.bonds.fn_.len());
+        let (mean, max, broken) = w.bonds.tensions(0..w.bonds.len());
         WallRecord {
             step: w.step - self.start_step,
             sigma_v_kpa: w.wall_stress(self.top) / 1e3,
@@ -183,7 +167,7 @@ impl WallState {
             .iter()
             .zip(&self.centroids0)
             .map(|(b, &c0)| {
-                let (mean, max, broken) = tensions(w, b.bonds.clone());
+                let (mean, max, broken) = w.bonds.tensions(b.bonds.clone());
                 let (lo, hi) = b.skin.clone().fold(
                     (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY)),
                     |(lo, hi), i| {

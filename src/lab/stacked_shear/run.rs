@@ -184,25 +184,12 @@ fn load_stack(
             progress.note(&format!(
                 "loading: {steps} steps, top plate at {:.2} kPa, sunk {sank:.2} mm, largest bond tension {:.0} N/m",
                 w.wall_stress(s.top) / 1e3,
-                max_tension(w)
+                w.bonds.tensions(0..w.bonds.len()).1
             ));
         }
         Ok(())
     };
     consolidate(e, &cfg.bag.loading, sigma_v, &[(s.top, servo)], &mut watch)
-}
-
-/// The largest bond tension of the world's intact bonds (N/m).
-fn max_tension(w: &World) -> f64 {
-    let b = &w.bonds;
-    (0..b.fn_.len()).filter(|&k| !b.broken[k]).map(|k| -b.fn_[k]).fold(0.0, f64::max)
-}
-
-/// The mean bond tension of the world's intact bonds (N/m; tension positive).
-fn mean_tension(w: &World) -> f64 {
-    let b = &w.bonds;
-    let (sum, n) = (0..b.fn_.len()).filter(|&k| !b.broken[k]).fold((0.0, 0usize), |(s, n), k| (s - b.fn_[k], n + 1));
-    sum / n.max(1) as f64
 }
 
 /// The peak of `records`: the largest ratio of mean `tau` to mean `sigma_v` over `window` of
@@ -275,7 +262,8 @@ pub fn load_for_shear(
         e.world().dt()
     ));
     let loading_steps = load_stack(e.as_mut(), cfg, &s, sigma_v, progress)?;
-    let (settlement_m, mean_tension_n_per_m) = (top0 - e.world().walls[s.top].a.y, mean_tension(e.world()));
+    let (settlement_m, mean_tension_n_per_m) =
+        (top0 - e.world().walls[s.top].a.y, e.world().bonds.tensions(0..e.world().bonds.len()).0);
     progress.note(&format!(
         "loaded in {loading_steps} steps: sank {:.2} mm, mean bond tension {mean_tension_n_per_m:.1} N/m; shearing at {} m/s",
         1e3 * settlement_m,
