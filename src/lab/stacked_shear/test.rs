@@ -45,7 +45,7 @@ impl LabTest for StackedShear {
                     steps: shear,
                     max_steps: shear + cfg.bag.loading.max_consolidation_steps,
                     steps_note: "the shear; the loading adds the steps the bags take to settle under the top plate \
-                                 (176,000 for the quick stack at 5 kPa)"
+                                 (176,000 for the quick stack at 5 kPa, 577,600 for the paper stack at 25 kPa)"
                         .into(),
                     speeds: vec![WallSpeed { field: "shear_speed", value: cfg.shear_speed, speed: cfg.shear_speed }],
                 });
