@@ -207,7 +207,14 @@ mod tests {
         let kind = |p: &str| keys.iter().find(|k| k.path == p).map(|k| k.kind.clone());
         assert_eq!(
             kind("test"),
-            Some(KeyKind::OneOf(vec!["soil_biaxial", "bag_tensile", "bag_friction", "soilbag", "stacked_shear"]))
+            Some(KeyKind::OneOf(vec![
+                "soil_biaxial",
+                "bag_tensile",
+                "bag_friction",
+                "soilbag",
+                "stacked_shear",
+                "soilbag_wall"
+            ]))
         );
         assert_eq!(kind("seed"), Some(KeyKind::Integer));
         assert_eq!(kind("parallel"), Some(KeyKind::Boolean));

@@ -118,7 +118,11 @@ mod tests {
     fn an_unknown_name_names_the_field_and_the_allowed_values() {
         assert_eq!(
             TestKind::parse("triaxial").unwrap_err(),
-            Error::invalid("test", "triaxial", "soil_biaxial, bag_tensile, bag_friction, soilbag or stacked_shear")
+            Error::invalid(
+                "test",
+                "triaxial",
+                "soil_biaxial, bag_tensile, bag_friction, soilbag, stacked_shear or soilbag_wall"
+            )
         );
         assert_eq!(Preset::parse("long").unwrap_err(), Error::invalid("preset", "long", "paper or quick"));
     }
