@@ -12,7 +12,6 @@ mod soilbag;
 mod table;
 
 pub use checks::{Check, Status};
-pub use table::Table;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

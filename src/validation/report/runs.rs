@@ -3,11 +3,11 @@
 
 use std::path::{Path, PathBuf};
 
-use super::table::Table;
 use super::ENGINES;
 use crate::engine::EngineKind;
 use crate::error::Result;
 use crate::lab::{LabTest, Preset, TestKind};
+use crate::output::CsvTable;
 use crate::validation::{run_dir, RunInfo};
 
 /// One run found in the campaign folder, with its typed summary.
@@ -33,8 +33,8 @@ impl<S> Run<S> {
         Ok(Some(Run { dir, info, summary }))
     }
 
-    pub(super) fn table(&self, name: &str) -> Option<Table> {
-        Table::read(&self.dir.join(name)).ok()
+    pub(super) fn table(&self, name: &str) -> Option<CsvTable> {
+        CsvTable::read(&self.dir.join(name)).ok()
     }
 }
 

@@ -3,12 +3,13 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::{engine_markers, engine_series, fmt_list, Check, Pair, Run, Sections, Table, FIGURE_SIZE};
+use super::{engine_markers, engine_series, fmt_list, Check, Pair, Run, Sections, FIGURE_SIZE};
 use super::{BAG_TOLERANCE, SOILBAG_THEORY_TOLERANCE};
 use crate::engine::EngineKind;
 use crate::error::{Error, Result};
 use crate::lab::soilbag::SoilbagSummary;
 use crate::lab::theory;
+use crate::output::CsvTable;
 use crate::paper;
 use crate::plot::{Colour, LegendPosition, LinePlot, Series, SeriesStyle};
 
@@ -109,7 +110,7 @@ pub(super) fn section(out: &mut Sections, bag: &Pair<SoilbagSummary>, soil_phi: 
     for (k, &p) in confining.iter().enumerate() {
         let gain = bag.value(|r| {
             let with = at(r, |s| &s.sigma1_at_break_kpa, p)?;
-            let t = Table::read(&r.dir.join(format!("nobag_{p}kpa.csv"))).ok()?;
+            let t = CsvTable::read(&r.dir.join(format!("nobag_{p}kpa.csv"))).ok()?;
             let without = t.column("sigma1_kpa").into_iter().fold(f64::NAN, f64::max);
             Some(with - without)
         });
