@@ -477,6 +477,7 @@ record_strain = 0.002
     let out = stdout(&o);
     assert!(out.contains("bond.tensile_strength=300.0") && out.contains("sigma1_at_break_kpa"), "{out}");
     assert!(whole.join("summary.csv").is_file());
+    assert!(whole.join("sweep_soilbag_curves.png").is_file());
     interrupt_and_resume(&file, &cut);
     assert_eq!(summary_without_times(&whole), summary_without_times(&cut));
 }

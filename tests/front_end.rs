@@ -193,6 +193,8 @@ fn a_sweep_csv_keeps_small_values_exactly_and_a_column_per_list_element() {
     let mut rdr = csv::Reader::from_path(out.join("summary.csv")).unwrap();
     let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
     assert_eq!(header[0], "bag_tensile.disk_radius");
+    // And a figure with both points' curves.
+    assert!(std::fs::metadata(out.join("sweep_tensile_curves.png")).unwrap().len() > 10_000);
     let rows: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
     assert_eq!(rows.len(), 2);
     // The swept values come back exactly (they were 0.0000 and 0.0001 at 4 decimals).

@@ -27,7 +27,7 @@ use crate::lab::soil_biaxial::{map_maybe_parallel, SoilBiaxial};
 use crate::lab::soilbag::{Soilbag, SoilbagPlan};
 use crate::lab::soilbag_wall::SoilbagWall;
 use crate::lab::stacked_shear::StackedShear;
-use crate::lab::{dispatch, LabTest, TestVisitor};
+use crate::lab::{dispatch, LabTest, SweepPoint, TestVisitor};
 use crate::output::write_json;
 
 /// How to run.
@@ -308,6 +308,10 @@ fn execute(exp: &Experiment, dir: &Path, opts: &RunOptions, resuming: bool) -> R
         write_json(dir.join("summary.json"), &combined).map_err(|e| run_error(exp, None, e))?;
         let path = dir.join("summary.csv");
         write_sweep_csv(&path, &csv_rows).map_err(|e| io_error(exp, &path, e))?;
+        let points: Vec<SweepPoint> = (0..exp.points.len())
+            .map(|k| SweepPoint { label: exp.points[k].label.clone(), dir: point_dir(dir, exp, k) })
+            .collect();
+        dispatch(exp.test(), SweepFigures(&points, dir)).map_err(|e| run_error(exp, None, e))?;
         combined
     };
     Ok(RunReport { dir: dir.to_path_buf(), summary, table, skipped })
@@ -365,6 +369,16 @@ impl TestVisitor for Headline {
     type Output = &'static [&'static str];
     fn visit<T: LabTest>(self) -> Self::Output {
         T::HEADLINE
+    }
+}
+
+/// Draws the figures of a sweep.
+struct SweepFigures<'a>(&'a [SweepPoint], &'a Path);
+
+impl TestVisitor for SweepFigures<'_> {
+    type Output = crate::error::Result<()>;
+    fn visit<T: LabTest>(self) -> Self::Output {
+        T::sweep_figures(self.0, self.1)
     }
 }
 

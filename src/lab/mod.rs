@@ -15,8 +15,10 @@ pub mod soilbag;
 pub mod soilbag_wall;
 pub mod specimen;
 pub mod stacked_shear;
+pub mod sweep;
 pub mod test;
 pub mod theory;
 
 pub use kind::{Preset, TestKind};
+pub use sweep::SweepPoint;
 pub use test::{dispatch, LabTest, TestVisitor};

@@ -12,6 +12,7 @@ use serde::Serialize;
 use super::context::RunContext;
 use super::kind::{Preset, TestKind};
 use super::plan::CasePlan;
+use super::sweep::SweepPoint;
 use crate::engine::EngineKind;
 use crate::error::{Error, Result};
 
@@ -49,6 +50,12 @@ pub trait LabTest {
     /// error that names the file and the field.
     fn read_summary(dir: &Path) -> Result<Self::Summary> {
         read_json(&dir.join("summary.json"))
+    }
+
+    /// Figures that set the runs of a sweep side by side, written into the sweep's folder
+    /// `dir` from the points' output folders; none unless the test draws them.
+    fn sweep_figures(_points: &[SweepPoint], _dir: &Path) -> Result<()> {
+        Ok(())
     }
 
     /// The summary as the experiment runner shows it: the summary itself, plus any flat

@@ -57,4 +57,17 @@ impl crate::lab::LabTest for BagTensile {
         write_tensile_outputs(&r, dir)?;
         Ok(r.summary())
     }
+
+    /// `sweep_tensile_curves.png`: every point's tension against strain.
+    fn sweep_figures(points: &[crate::lab::SweepPoint], dir: &Path) -> Result<()> {
+        let plot = crate::plot::LinePlot::new("Bag tensile tests: the sweep's runs", "strain (-)", "tension T (N/m)");
+        let curves = crate::lab::sweep::SweepCurves {
+            prefix: "tensile",
+            suffix: ".csv",
+            case_label: str::to_string,
+            x: ("strain", 1.0),
+            y: "tension_n_per_m",
+        };
+        curves.save(points, plot, dir, "sweep_tensile_curves.png")
+    }
 }

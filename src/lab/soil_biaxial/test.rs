@@ -37,4 +37,22 @@ impl crate::lab::LabTest for SoilBiaxial {
         write_biaxial_outputs(&r, dir)?;
         Ok(r.summary())
     }
+
+    /// `sweep_deviator_curves.png`: every point's deviator stress against axial strain, at
+    /// each confining pressure.
+    fn sweep_figures(points: &[crate::lab::SweepPoint], dir: &Path) -> Result<()> {
+        let plot = crate::plot::LinePlot::new(
+            "Soil biaxial tests: the sweep's runs",
+            "axial strain (-)",
+            "deviator sigma1 - sigma2 (kPa)",
+        );
+        let curves = crate::lab::sweep::SweepCurves {
+            prefix: "biaxial_",
+            suffix: "kpa.csv",
+            case_label: crate::lab::sweep::kpa_label,
+            x: ("axial_strain", 1.0),
+            y: "deviator_kpa",
+        };
+        curves.save(points, plot, dir, "sweep_deviator_curves.png")
+    }
 }

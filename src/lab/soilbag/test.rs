@@ -9,7 +9,9 @@ use crate::engine::EngineKind;
 use crate::error::Result;
 use crate::lab::context::RunContext;
 use crate::lab::plan::CasePlan;
+use crate::lab::sweep::{kpa_label, SweepCurves, SweepPoint};
 use crate::lab::{LabTest, Preset, TestKind};
+use crate::plot::{LegendPosition, LinePlot};
 
 /// The pressures of the validation campaign's paper soilbag run (kPa), Fig. 9's points;
 /// the paper preset alone runs 50 kPa.
@@ -79,5 +81,20 @@ impl LabTest for Soilbag {
             r
         };
         Ok(r.summary())
+    }
+
+    /// `sweep_soilbag_curves.png`: every point's sigma1 against axial strain, at each
+    /// confining pressure (the bagged runs).
+    fn sweep_figures(points: &[SweepPoint], dir: &Path) -> Result<()> {
+        let plot = LinePlot::new("Soilbag biaxial tests: the sweep's runs", "axial strain (-)", "sigma1 (kPa)")
+            .legend(LegendPosition::LowerRight);
+        let curves = SweepCurves {
+            prefix: "soilbag_",
+            suffix: "kpa.csv",
+            case_label: kpa_label,
+            x: ("axial_strain", 1.0),
+            y: "sigma1_kpa",
+        };
+        curves.save(points, plot, dir, "sweep_soilbag_curves.png")
     }
 }

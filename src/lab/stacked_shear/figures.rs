@@ -9,6 +9,7 @@ use serde::Serialize;
 
 use super::run::{case_name, ShearCurve, StackedShearResult};
 use crate::error::{Error, Result};
+use crate::lab::sweep::{SweepCurves, SweepPoint};
 use crate::output::{ensure_dir, write_csv, write_json, write_rows};
 use crate::plot::{Colour, LegendPosition, LinePlot, Series, SeriesStyle};
 
@@ -159,6 +160,27 @@ pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> R
     write_json(dir.join("summary.json"), &r.summary())
 }
 
+/// A shear's case `overlapping_10` as `overlapping 10 kPa`.
+fn shear_label(case: &str) -> String {
+    let (bag, sigma) = case.rsplit_once('_').unwrap_or((case, "?"));
+    format!("{} {sigma} kPa", bag.replace('_', "-"))
+}
+
+/// `sweep_shear_curves.png` in `dir`: `tau / sigma_v` against travel for every shear of
+/// every point of a sweep.
+pub fn write_sweep_curves(points: &[SweepPoint], dir: &Path) -> Result<()> {
+    let plot = LinePlot::new("Stacked soilbags in shear: the sweep's runs", "pusher travel (mm)", "tau / sigma_v (-)")
+        .legend(LegendPosition::LowerRight);
+    let curves = SweepCurves {
+        prefix: "shear_",
+        suffix: "kpa.csv",
+        case_label: shear_label,
+        x: ("shear_displacement_m", 1e3),
+        y: "tau_over_sigma",
+    };
+    curves.save(points, plot, dir, "sweep_shear_curves.png")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -233,6 +255,26 @@ mod tests {
         for png in ["shear_curves.png", "shear_envelope.png"] {
             assert!(std::fs::metadata(dir.join(png)).unwrap().len() > 10_000, "{png}");
         }
+
+        // A sweep over two such runs, the second with a second shear: every shear found by
+        // its file, `shear.csv` left out, and drawn.
+        let mut second = r.curves[0].clone();
+        (second.bag, second.sigma_v_target_kpa) = (BagSpacing::NonOverlapping, 12.5);
+        let other = dir.join("points").join("01_b");
+        write_stacked_outputs(&r, &other).unwrap();
+        write_curve(&second, &other).unwrap();
+        let cases = |d: &Path| {
+            let files = crate::lab::sweep::curve_files(d, "shear_", "kpa.csv").unwrap();
+            files.into_iter().map(|(c, _)| shear_label(&c)).collect::<Vec<_>>()
+        };
+        assert_eq!(cases(&dir), ["overlapping 5 kPa"]);
+        assert_eq!(cases(&other), ["non-overlapping 12.5 kPa", "overlapping 5 kPa"]);
+        let points =
+            [SweepPoint { label: "a".into(), dir: dir.clone() }, SweepPoint { label: "b".into(), dir: other.clone() }];
+        write_sweep_curves(&points, &dir).unwrap();
+        assert!(std::fs::metadata(dir.join("sweep_shear_curves.png")).unwrap().len() > 10_000);
+        let missing = [SweepPoint { label: "c".into(), dir: dir.join("nowhere") }];
+        assert!(write_sweep_curves(&missing, &dir).is_err(), "a point without outputs is an error");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use super::build::build_stack;
-use super::figures::write_stacked_outputs;
+use super::figures::{write_stacked_outputs, write_sweep_curves};
 use super::run::run_stacked;
 use super::summary::StackedShearSummary;
 use super::StackedShearConfig;
@@ -11,7 +11,7 @@ use crate::engine::EngineKind;
 use crate::error::Result;
 use crate::lab::context::RunContext;
 use crate::lab::plan::{CasePlan, WallSpeed};
-use crate::lab::{LabTest, Preset, TestKind};
+use crate::lab::{LabTest, Preset, SweepPoint, TestKind};
 
 /// Two stacked soilbags in shear, as a [`LabTest`].
 pub struct StackedShear;
@@ -58,6 +58,11 @@ impl LabTest for StackedShear {
         let r = run_stacked(cfg, ctx, Some(dir))?;
         write_stacked_outputs(&r, dir)?;
         Ok(r.summary())
+    }
+
+    /// `sweep_shear_curves.png`: every point's shear curves in one figure.
+    fn sweep_figures(points: &[SweepPoint], dir: &Path) -> Result<()> {
+        write_sweep_curves(points, dir)
     }
 
     /// The summary with each bag type's envelope angle also as `<bag>_friction_angle_deg`.
