@@ -110,6 +110,7 @@ fn both_engines_load_and_shear_the_stack_to_the_same_bits() {
             e.world_mut().settings.local_damping = cfg.bag.loading.local_damping;
             e.world_mut().set_wall_control(s.top, cfg.bag.servo(5e3, s.mean_diameter));
             e.run(1500).unwrap();
+            e.world_mut().settings.local_damping = cfg.shear_local_damping;
             place_side_plates(e.world_mut(), &s);
             e.world_mut().set_wall_control(s.pusher, WallControl::Velocity(vec2(cfg.shear_speed, 0.0)));
             e.run(500).unwrap();

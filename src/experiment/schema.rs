@@ -210,6 +210,7 @@ pub struct StackedShearSection {
     pub interface_mu: Option<f64>,
     pub platen_mu: Option<f64>,
     pub shear_speed: Option<f64>,
+    pub shear_local_damping: Option<f64>,
     pub max_shear_displacement: Option<f64>,
     pub record_displacement: Option<f64>,
     pub peak_window: Option<f64>,
@@ -385,6 +386,7 @@ impl StackedShearSection {
         set!(c.interface_mu, self.interface_mu);
         set!(c.platen_mu, self.platen_mu);
         set!(c.shear_speed, self.shear_speed);
+        set!(c.shear_local_damping, self.shear_local_damping);
         set!(c.max_shear_displacement, self.max_shear_displacement);
         set!(c.record_displacement, self.record_displacement);
         set!(c.peak_window, self.peak_window);

@@ -68,8 +68,8 @@ pub struct StackedShearConfig {
     pub preset: String,
     /// Each bag and its soil as the soilbag test takes them (each bag's soil consolidated at
     /// the vertical stress, with `loading.consolidation_local_damping`), the top plate's
-    /// servo, and in `loading.local_damping` the damping of the stack while it is loaded and
-    /// sheared; its `bag_spacing` is replaced by each of `bag_types`, its pressures and
+    /// servo, and in `loading.local_damping` the damping of the stack while it is loaded;
+    /// its `bag_spacing` is replaced by each of `bag_types`, its pressures and
     /// strain settings are not used.
     pub bag: SoilbagConfig,
     /// The bag types to shear.
@@ -83,6 +83,8 @@ pub struct StackedShearConfig {
     pub platen_mu: f64,
     /// Speed of the pusher (m/s).
     pub shear_speed: f64,
+    /// Local damping while the upper bag is pushed (the loading's is `bag.loading`'s).
+    pub shear_local_damping: f64,
     /// The pusher's travel at the end (m).
     pub max_shear_displacement: f64,
     /// A record every this much travel (m); the plates' forces are averaged over it.
@@ -94,14 +96,23 @@ pub struct StackedShearConfig {
     pub engine: EngineKind,
 }
 
-/// Local damping of the stack while it is loaded and sheared. Local damping acts against
-/// every disk's unbalanced force in the direction of its velocity, so on bodies in steady
-/// motion it is a drag. Measured on the quick stack at 5 kPa between frictionless plates: at
-/// the soilbag test's 0.7 it still sank 0.8 mm per 100,000 steps after 600,000 (at 0.1 it
-/// settled in 120,000), and sheared over a frictionless interface its residual
-/// `tau / sigma_v` fell from 0.72 to 0.44 to 0.24 as the pusher slowed from 0.05 to 0.025 to
-/// 0.0125 m/s.
+/// Local damping of the stack while it is loaded. Local damping acts against every disk's
+/// unbalanced force in the direction of its velocity: it takes the kinetic energy out of the
+/// loading, so that the loaded state does not depend on how fast the top plate came down.
+/// Measured on the quick stack at 10 kPa (overlapping bags): at 0.1 it sank 15.10 mm with
+/// the servo at up to 1 m/s and 14.99 mm capped at 0.05 m/s; at 0.02, 17.02 and 16.50 mm,
+/// at 0.01 19.55 mm (skins at 105, 103, 139, 115 and 178 N/m); without local damping the
+/// servo's overshoot burst the bags. At the soilbag test's 0.7 the stack did not settle (it
+/// still sank 0.8 mm per 100,000 steps after 600,000).
 pub const STACK_LOCAL_DAMPING: f64 = 0.1;
+
+/// Local damping of the stack while it is sheared. On bodies in steady motion local damping
+/// is a drag that grows with their speed. Measured on the quick stack at 10 kPa (overlapping
+/// bags loaded at [`STACK_LOCAL_DAMPING`], the mean `tau / sigma_v` over 20 mm of travel):
+/// sheared at 0.1 it fell from 0.202 to 0.168, 0.154, 0.145 and 0.1445 as the pusher slowed
+/// from 0.05 to 0.025, 0.0125, 0.00625 and 0.003125 m/s; at 0.02 it was 0.151 at 0.025 m/s and
+/// 0.146 at 0.0125; at 0.01, 0.1441 and 0.1430: within 1% of the slowest run at 0.1.
+pub const SHEAR_LOCAL_DAMPING: f64 = 0.01;
 
 /// The most steps the top plate may take to load the stack: the paper's stack at 25 kPa,
 /// two bags flattening by 70 mm together until their skins hold the soil, settled in
@@ -118,8 +129,8 @@ fn stack_loading(bag: &mut SoilbagConfig) {
 
 impl StackedShearConfig {
     /// The paper's bags (B = 0.2 m, H = 0.1 m, 0.2 mm disks, 400 N/m bonds, the soil of the
-    /// biaxial test), both bag types, pushed at 12.5 mm/s (the slowest speed tried on the
-    /// quick stack, not yet shown quasi-static) to 0.03 m (15% of B).
+    /// biaxial test), both bag types, loaded at [`STACK_LOCAL_DAMPING`] and pushed at 25 mm/s
+    /// and [`SHEAR_LOCAL_DAMPING`] to 0.03 m (15% of B).
     pub fn paper(engine: EngineKind) -> Self {
         let mut bag = SoilbagConfig::paper(engine);
         stack_loading(&mut bag);
@@ -130,7 +141,8 @@ impl StackedShearConfig {
             sigma_v_kpa: vec![5.0, 10.0, 15.0, 20.0],
             interface_mu: paper::BAG_INTERFACE_MU,
             platen_mu: 1.0,
-            shear_speed: 0.0125,
+            shear_speed: 0.025,
+            shear_local_damping: SHEAR_LOCAL_DAMPING,
             max_shear_displacement: 0.03,
             record_displacement: 5e-4,
             peak_window: 2e-3,
@@ -147,7 +159,6 @@ impl StackedShearConfig {
         c.bag = SoilbagConfig::quick(engine);
         stack_loading(&mut c.bag);
         c.sigma_v_kpa = vec![5.0, 10.0];
-        c.shear_speed = 0.025;
         c.max_shear_displacement = 0.02;
         c.record_displacement = 2.5e-4;
         c.peak_window = 1e-3;
@@ -170,6 +181,9 @@ impl StackedShearConfig {
             return Err(Error::invalid("bag_types", "[]", "at least one of overlapping, non_overlapping"));
         }
         check_positive("shear_speed", self.shear_speed)?;
+        if !(0.0..1.0).contains(&self.shear_local_damping) {
+            return Err(Error::invalid("shear_local_damping", self.shear_local_damping, "0 <= alpha < 1"));
+        }
         check_positive("max_shear_displacement", self.max_shear_displacement)?;
         check_positive("record_displacement", self.record_displacement)?;
         check_positive("peak_window", self.peak_window)?;

@@ -269,6 +269,7 @@ pub fn load_for_shear(
         1e3 * settlement_m,
         cfg.shear_speed
     ));
+    e.world_mut().settings.local_damping = cfg.shear_local_damping;
     place_side_plates(e.world_mut(), &s);
     let carry = vec2(cfg.shear_speed, 0.0);
     e.world_mut().set_wall_control(s.pusher, WallControl::Velocity(carry));

@@ -88,8 +88,10 @@ pub struct StackedShearSummary {
     pub max_shear_displacement_m: f64,
     /// The travel the peak is averaged over (m).
     pub peak_window_m: f64,
-    /// Local damping of the loading and the shear.
+    /// Local damping of the loading.
     pub local_damping: f64,
+    /// Local damping of the shear.
+    pub shear_local_damping: f64,
     /// The bags' width as built, over which the forces are taken as stresses (m).
     pub bag_b_m: f64,
     /// The non-overlapping bags, if they were run.
@@ -120,6 +122,7 @@ impl StackedShearResult {
             max_shear_displacement_m: c.max_shear_displacement,
             peak_window_m: c.peak_window,
             local_damping: c.bag.loading.local_damping,
+            shear_local_damping: c.shear_local_damping,
             bag_b_m: c.bag.bag_b,
             non_overlapping: of(BagSpacing::NonOverlapping),
             overlapping: of(BagSpacing::Overlapping),
