@@ -121,6 +121,19 @@ fn bundled_paper_and_quick_files_are_the_presets() {
         TestConfig::StackedShear(c) => assert_eq!(c, StackedShearConfig::quick(e)),
         other => panic!("{other:?}"),
     }
+    // The strong-skin stack is the paper's with eight times the bonds' stiffness and
+    // strength, at the soilbag test's pressures.
+    match config("stacked_shear_strong") {
+        TestConfig::StackedShear(c) => {
+            let mut want = StackedShearConfig::paper(e);
+            want.sigma_v_kpa = vec![25.0, 50.0, 75.0, 100.0];
+            let b = &mut want.bag.bond;
+            (b.kn, b.ks, b.tensile_strength, b.shear_strength) =
+                (8.0 * b.kn, 8.0 * b.ks, 8.0 * b.tensile_strength, 8.0 * b.shear_strength);
+            assert_eq!(c, want);
+        }
+        other => panic!("{other:?}"),
+    }
     let sweep = experiment::load("sweep_tensile_strength").unwrap();
     let strengths: Vec<f64> = sweep
         .points

@@ -16,6 +16,7 @@ pub const BUNDLED: &[(&str, &str)] = &[
     ("soilbag_wall_quick", include_str!("../../experiments/soilbag_wall_quick.toml")),
     ("stacked_shear_paper", include_str!("../../experiments/stacked_shear_paper.toml")),
     ("stacked_shear_quick", include_str!("../../experiments/stacked_shear_quick.toml")),
+    ("stacked_shear_strong", include_str!("../../experiments/stacked_shear_strong.toml")),
     ("sweep_soil_confining", include_str!("../../experiments/sweep_soil_confining.toml")),
     ("sweep_soilbag_strength", include_str!("../../experiments/sweep_soilbag_strength.toml")),
     ("sweep_tensile_strength", include_str!("../../experiments/sweep_tensile_strength.toml")),
