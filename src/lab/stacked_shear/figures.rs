@@ -7,7 +7,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::run::{case_name, ShearCurve, StackedShearResult};
+use super::run::{case_name, mean_of, ShearCurve, StackedShearResult};
 use crate::error::{Error, Result};
 use crate::lab::sweep::{SweepCurves, SweepPoint};
 use crate::output::{ensure_dir, write_csv, write_json, write_rows};
@@ -25,6 +25,7 @@ struct ShearRow {
     peak_tau_kpa: f64,
     peak_sigma_v_kpa: f64,
     displacement_at_peak_m: f64,
+    mean_tau_over_sigma: f64,
     residual_tau_over_sigma: f64,
     residual_energy_corrected: f64,
     settlement_m: f64,
@@ -93,6 +94,7 @@ pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> R
                 peak_tau_kpa: c.peak_tau_kpa,
                 peak_sigma_v_kpa: c.peak_sigma_v_kpa,
                 displacement_at_peak_m: c.displacement_at_peak_m,
+                mean_tau_over_sigma: mean_of(&c.records),
                 residual_tau_over_sigma: c.residual_tau_over_sigma,
                 residual_energy_corrected: c.residual_energy_corrected,
                 settlement_m: c.settlement_m,

@@ -212,6 +212,14 @@ fn peak_of(records: &[ShearRecord], window: f64) -> (f64, f64, f64, f64) {
     best
 }
 
+/// `tau / sigma_v` over the whole travel of `records` (mean `tau` over mean `sigma_v`, the
+/// record at the start left out): where the curve keeps rising and its peak is its end,
+/// the steadiest measure of a shear, and the one its rate was chosen by.
+pub fn mean_of(records: &[ShearRecord]) -> f64 {
+    let (tau, sv) = records.iter().skip(1).fold((0.0, 0.0), |(t, s), r| (t + r.tau_kpa, s + r.sigma_v_kpa));
+    tau / sv
+}
+
 /// `tau / sigma_v` over the last quarter of the travel of `records`, and the same less the
 /// top plate's rise per travel there.
 fn residual_of(records: &[ShearRecord]) -> (f64, f64) {
@@ -566,5 +574,11 @@ mod tests {
         // The top plate sinks 0.05 mm per mm: the sliding dissipates 0.05 more than the ratio.
         let (ratio, corrected) = residual_of(&r);
         assert!((ratio - 0.4).abs() < 1e-12 && (corrected - 0.45).abs() < 1e-12, "{ratio} {corrected}");
+    }
+
+    #[test]
+    fn the_mean_is_over_the_whole_travel_without_the_start() {
+        let r = records(&[0.7, 0.1, 0.2, 0.3]);
+        assert!((mean_of(&r) - 0.2).abs() < 1e-12, "{}", mean_of(&r));
     }
 }

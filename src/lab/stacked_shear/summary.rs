@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::run::{ShearCurve, StackedShearResult};
+use super::run::{mean_of, ShearCurve, StackedShearResult};
 use crate::lab::bag::BagSpacing;
 
 /// The summary of one bag type in `summary.json`; its lists follow `sigma_v_kpa`.
@@ -11,6 +11,8 @@ use crate::lab::bag::BagSpacing;
 pub struct ShearBagSummary {
     /// Peak `tau / sigma_v`: the largest mean over the peak window.
     pub peak_tau_over_sigma: Vec<f64>,
+    /// Mean `tau / sigma_v` over the whole travel.
+    pub mean_tau_over_sigma: Vec<f64>,
     /// Residual `tau / sigma_v`: over the last quarter of the travel.
     pub residual_tau_over_sigma: Vec<f64>,
     /// The residual less the top plate's rise per travel (the friction the sliding
@@ -51,6 +53,7 @@ impl ShearBagSummary {
         let last = |c: &ShearCurve| c.records.last().copied();
         ShearBagSummary {
             peak_tau_over_sigma: series.peak_tau_over_sigma.clone(),
+            mean_tau_over_sigma: curves.iter().map(|c| mean_of(&c.records)).collect(),
             residual_tau_over_sigma: series.residual_tau_over_sigma.clone(),
             residual_energy_corrected: curves.iter().map(|c| c.residual_energy_corrected).collect(),
             friction_angle_deg: series.friction_angle_deg,
