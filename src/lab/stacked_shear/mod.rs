@@ -109,7 +109,7 @@ pub const STACK_LOCAL_DAMPING: f64 = 0.1;
 /// Local damping of the stack while it is sheared. On bodies in steady motion local damping
 /// is a drag that grows with their speed. Measured on the quick stack at 10 kPa (overlapping
 /// bags loaded at [`STACK_LOCAL_DAMPING`], the mean `tau / sigma_v` over 20 mm of travel):
-/// sheared at 0.1 it fell from 0.202 to 0.168, 0.154, 0.145 and 0.1445 as the pusher slowed
+/// sheared at 0.1 it fell from 0.203 to 0.168, 0.154, 0.146 and 0.1445 as the pusher slowed
 /// from 0.05 to 0.025, 0.0125, 0.00625 and 0.003125 m/s; at 0.02 it was 0.151 at 0.025 m/s and
 /// 0.146 at 0.0125; at 0.01, 0.1441 and 0.1430: within 1% of the slowest run at 0.1.
 pub const SHEAR_LOCAL_DAMPING: f64 = 0.01;
