@@ -74,6 +74,9 @@ fn the_loaded_stack_is_in_vertical_equilibrium_and_its_skins_carry_the_load() {
     assert!(loaded.settlement_m > 0.1 * cfg.bag.bag_h, "sank only {} m", loaded.settlement_m);
     assert!(loaded.mean_tension_n_per_m > 0.05 * cfg.bag.bond.tensile_strength);
     assert!(w.bonds.breaks.is_empty());
+    // Loaded at the loading's damping, handed over at the shear's (a drag on the moving bag).
+    assert_ne!(cfg.shear_local_damping, cfg.bag.loading.local_damping);
+    assert_eq!(w.settings.local_damping, cfg.shear_local_damping);
 }
 
 #[test]

@@ -32,7 +32,7 @@ pub mod summary;
 pub mod test;
 
 pub use build::{build_stack, StackedModel};
-pub use figures::{write_stacked_outputs, write_sweep_curves};
+pub use figures::write_stacked_outputs;
 pub use run::{
     load_for_shear, run_shear, run_stacked, LoadedStack, ShearCurve, ShearRecord, ShearSeries, StackedShearResult,
 };
