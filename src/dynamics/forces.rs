@@ -7,7 +7,7 @@ use crate::contact::store::{split_key, ContactStore};
 use crate::contact::{contact_bond, effective_mass, linear_contact, local_damping, BondForce, LinearForce};
 use crate::error::Result;
 use crate::math::{cross, perp, spin_velocity, Vec2};
-use crate::model::{GroupId, PairTable};
+use crate::model::{Fixity, GroupId, PairTable};
 
 /// Overlap beyond this fraction of the smaller radius means the run is unstable.
 pub(super) const MAX_OVERLAP_FRACTION: f64 = 0.5;
@@ -233,28 +233,26 @@ impl World {
         self.next_wall_contacts = std::mem::replace(&mut self.wall_contacts, next);
         Ok(())
     }
+}
 
-    pub(super) fn external_and_damping(&mut self) {
-        let alpha = self.settings.local_damping;
-        let p = &self.particles;
-        for i in 0..p.len() {
-            let mut f = self.force[i] + p.external_force[i];
-            // A prescribed degree of freedom is not damped: its force is the reaction.
-            let fix = p.fixity[i];
-            if alpha > 0.0 {
-                if !fix.x {
-                    f.x = local_damping(alpha, f.x, p.vel[i].x);
-                }
-                if !fix.y {
-                    f.y = local_damping(alpha, f.y, p.vel[i].y);
-                }
-                if !fix.rotation {
-                    self.torque[i] = local_damping(alpha, self.torque[i], p.omega[i]);
-                }
-            }
-            self.force[i] = f;
-        }
-    }
+/// What moves a disk this step: its contact force plus its external force, and its torque,
+/// each free degree of freedom locally damped against the velocity `v`, `w` (`DAMPED`, with
+/// `alpha`); a prescribed one is not damped, its force is the reaction. Both engines call
+/// this in their pass over the disks after the forces, so both move them by the same bits.
+#[inline(always)]
+pub(crate) fn disk_load<const DAMPED: bool>(
+    alpha: f64,
+    (force, external, torque): (Vec2, Vec2, f64),
+    (v, w): (Vec2, f64),
+    fix: Fixity,
+) -> (Vec2, f64) {
+    let f = force + external;
+    let f = Vec2::new(
+        if DAMPED && !fix.x { local_damping(alpha, f.x, v.x) } else { f.x },
+        if DAMPED && !fix.y { local_damping(alpha, f.y, v.y) } else { f.y },
+    );
+    let t = if DAMPED && !fix.rotation { local_damping(alpha, torque, w) } else { torque };
+    (f, t)
 }
 
 /// Applies equal and opposite `f` (on `j`) at `xc`.

@@ -8,6 +8,7 @@ mod slots;
 mod timestep;
 
 pub use bonds::{BondBreak, BondSet};
+pub(crate) use forces::disk_load;
 pub(crate) use slots::PairSlots;
 pub use timestep::{critical_step, dashpot_factor, scale_density, stiffness_sums, DensityScaling};
 

@@ -191,16 +191,14 @@ impl World {
     /// disk-disk candidates held in `slots` (prepared for the current disks, bonds and
     /// contact store) and `wall_pairs`, the sorted keys `(wall << 32) | i` of the disks that
     /// may touch a wall; in parallel on `pool` when given (the slots must then have been
-    /// prepared with chunks). Bonded pairs are handled by the bond loop. With
-    /// `external_and_damping` false, the external forces and the local damping are left for
-    /// the caller to add (the reference engine does it in its integration pass, in the same
-    /// arithmetic).
+    /// prepared with chunks). Bonded pairs are handled by the bond loop. The external forces
+    /// and the local damping are left to each engine's pass over the disks
+    /// ([`super::disk_load`]).
     pub(crate) fn compute_forces_slots(
         &mut self,
         slots: &mut PairSlots,
         wall_pairs: &[u64],
         pool: Option<&rayon::ThreadPool>,
-        external_and_damping: bool,
     ) -> Result<()> {
         assert!(!slots.needs_prepare(self.particles.len()), "pair slots not prepared for this world");
         match pool {
@@ -209,18 +207,12 @@ impl World {
                 self.bond_forces()?;
                 pool.install(|| self.disk_contacts_parallel(slots))?;
                 self.wall_contact_forces(wall_pairs)?;
-                if external_and_damping {
-                    self.external_and_damping();
-                }
             }
             _ => {
                 self.zero_forces();
                 self.bond_forces()?;
                 self.disk_contacts_serial(slots)?;
                 self.wall_contact_forces(wall_pairs)?;
-                if external_and_damping {
-                    self.external_and_damping();
-                }
             }
         }
         Ok(())

@@ -18,7 +18,7 @@ use rapier2d_f64::math::{Pose, Real, Vector};
 use rapier2d_f64::prelude::*;
 
 use super::{Engine, EngineKind};
-use crate::dynamics::{PairSlots, World};
+use crate::dynamics::{disk_load, PairSlots, World};
 use crate::error::Result;
 use crate::math::{vec2, Vec2};
 use crate::model::Model;
@@ -351,23 +351,35 @@ impl RapierEngine {
         self.wall_pairs.sort_unstable();
     }
 
-    /// Replaces every disk's user force and torque by ours; prescribed degrees of freedom
-    /// get none, so their velocity persists. `iter_mut` marks every body modified at once,
-    /// which is cheaper than one lookup (and one modified-list check) per disk.
+    /// Adds the external forces and the local damping to the contact forces (`disk_load`,
+    /// left in `World::force` as the reference engine leaves them) and replaces every disk's
+    /// user force and torque by the result, in one pass; prescribed degrees of freedom get
+    /// none, so their velocity persists. `iter_mut` marks every body modified at once, which
+    /// is cheaper than one lookup (and one modified-list check) per disk.
     fn write_forces(&mut self) {
-        let w = &self.world;
+        if self.world.settings.local_damping > 0.0 {
+            self.write_forces_with::<true>()
+        } else {
+            self.write_forces_with::<false>()
+        }
+    }
+
+    /// [`Self::write_forces`], with the local damping on (`DAMPED`) or off.
+    fn write_forces_with<const DAMPED: bool>(&mut self) {
+        let w = &mut self.world;
+        let alpha = w.settings.local_damping;
         let p = &w.particles;
+        let n = p.len();
+        let (vel, omega, external, fixity) = (&p.vel[..n], &p.omega[..n], &p.external_force[..n], &p.fixity[..n]);
+        let (force, torque) = (&mut w.force[..n], &mut w.torque[..n]);
         for (_, rb) in self.dynamics.bodies.iter_mut() {
             let i = rb.user_data as usize;
-            let fix = p.fixity[i];
-            let mut f = w.force[i];
-            if fix.x {
-                f.x = 0.0;
-            }
-            if fix.y {
-                f.y = 0.0;
-            }
-            let t = if fix.rotation { 0.0 } else { w.torque[i] };
+            let fix = fixity[i];
+            let (f, t) = disk_load::<DAMPED>(alpha, (force[i], external[i], torque[i]), (vel[i], omega[i]), fix);
+            force[i] = f;
+            torque[i] = t;
+            let f = vec2(if fix.x { 0.0 } else { f.x }, if fix.y { 0.0 } else { f.y });
+            let t = if fix.rotation { 0.0 } else { t };
             rb.reset_forces(false);
             rb.reset_torques(false);
             rb.add_force(to_rapier(f), false);
@@ -452,7 +464,7 @@ impl Engine for RapierEngine {
         if detected || self.slots.needs_prepare(n) {
             self.slots.prepare(&self.pairs, &w.bonds.sorted_keys, n, &w.contacts, 0);
         }
-        self.world.compute_forces_slots(&mut self.slots, &self.wall_pairs, None, true)?;
+        self.world.compute_forces_slots(&mut self.slots, &self.wall_pairs, None)?;
         self.write_forces();
         self.dynamics.step();
         self.read_back()?;

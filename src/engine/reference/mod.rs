@@ -6,8 +6,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use super::{Engine, EngineKind};
-use crate::contact::local_damping;
-use crate::dynamics::{PairSlots, World};
+use crate::dynamics::{disk_load, PairSlots, World};
 use crate::error::Result;
 use crate::math::Vec2;
 use crate::model::{Fixity, Model};
@@ -120,8 +119,7 @@ impl ReferenceEngine {
     /// `force * inv_mass * dt` and `inv_inertia * torque * dt`, adds them to the velocities,
     /// then `x += v * dt`), so both engines produce the same bits from the same forces.
     /// The same pass adds the external forces and the local damping to the contact forces
-    /// (what `World::compute_forces_slots` leaves out for this engine, and leaves in
-    /// `World::force` as it would), checks the disks and tracks their displacement for the
+    /// (`disk_load`, left in `World::force`), checks the disks and tracks their displacement for the
     /// neighbour list.
     fn integrate(&mut self) -> Result<()> {
         let dt = self.world.dt();
@@ -260,14 +258,7 @@ fn integrate_loop<const FIXED: bool, const DAMPED: bool, const TRACK: bool>(
     for i in 0..n {
         let fix = if FIXED { fixity[i] } else { Fixity::FREE };
         let (v0, w0) = (vel[i], omega[i]);
-        // External force, then local damping of every free degree of freedom: a prescribed
-        // one is not damped, its force is the reaction.
-        let f = force[i] + external[i];
-        let f = Vec2::new(
-            if DAMPED && !fix.x { local_damping(alpha, f.x, v0.x) } else { f.x },
-            if DAMPED && !fix.y { local_damping(alpha, f.y, v0.y) } else { f.y },
-        );
-        let t = if DAMPED && !fix.rotation { local_damping(alpha, torque[i], w0) } else { torque[i] };
+        let (f, t) = disk_load::<DAMPED>(alpha, (force[i], external[i], torque[i]), (v0, w0), fix);
         force[i] = f;
         torque[i] = t;
         let (inv_m, inv_i) = (inv_mass[i], inv_inertia[i]);
@@ -328,7 +319,7 @@ impl Engine for ReferenceEngine {
             self.slots.prepare(&self.list.pairs, &w.bonds.sorted_keys, n, &w.contacts, chunks);
         }
         let pool = self.pool.as_deref();
-        self.world.compute_forces_slots(&mut self.slots, &self.list.wall_pairs, pool, false)?;
+        self.world.compute_forces_slots(&mut self.slots, &self.list.wall_pairs, pool)?;
         self.integrate()?;
         self.world.advance_walls_and_clock();
         Ok(())
