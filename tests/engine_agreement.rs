@@ -1,8 +1,9 @@
 //! The two engines run the same scenes and must agree: positions after 500 steps of a small
 //! mixed scene, and the wall-stress curves of a short biaxial-style compression.
 
+use soilbag::model::Fixity;
 use soilbag::scenes::{biaxial_box, mixed_scene};
-use soilbag::{Engine, EngineKind, Model};
+use soilbag::{vec2, Engine, EngineKind, Model, Vec2};
 
 fn build(kind: EngineKind, m: &Model) -> Box<dyn Engine> {
     kind.build(m).unwrap()
@@ -83,7 +84,7 @@ fn biaxial_compression_wall_stresses_agree_within_two_percent() {
 #[test]
 fn a_disk_faster_than_the_skin_still_collides() {
     use soilbag::scenes::{soil_model, SOIL};
-    use soilbag::{vec2, RapierEngine, ReferenceEngine};
+    use soilbag::{RapierEngine, ReferenceEngine};
     let r = 1e-3;
     let mut m = soil_model(1e8, 1e8, 0.0, 2160.0);
     let a = m.add_disk(vec2(0.0, 0.0), r, SOIL);
@@ -125,4 +126,46 @@ fn changes_through_world_mut_reach_both_engines() {
     }
     let diff = max_position_difference(engines[0].as_ref(), engines[1].as_ref());
     assert!(diff < 1e-9, "positions differ by {diff:e} m");
+}
+
+/// Local damping acts on the free degrees of freedom only: a prescribed one keeps its
+/// reaction undamped and its velocity. One step of a scene with external forces and two
+/// partly fixed disks, damped and undamped from the same state, on both engines (each adds
+/// the damping in its own pass over the disks), which must give the same bits.
+#[test]
+fn damping_spares_prescribed_degrees_of_freedom_alike_on_both_engines() {
+    let mut m = mixed_scene(3).unwrap();
+    m.particles.external_force.iter_mut().for_each(|f| *f = vec2(1e-3, -1e-3));
+    let (sx, sy) = (0, 1);
+    m.particles.fixity[sx] = Fixity { x: true, y: false, rotation: false };
+    m.particles.fixity[sy] = Fixity { x: false, y: true, rotation: true };
+    assert!(m.particles.vel[sx].x != 0.0 && m.particles.vel[sy].y != 0.0, "damping would not show");
+    let step = |kind: EngineKind, alpha: f64| {
+        let mut m = m.clone();
+        m.settings.local_damping = alpha;
+        let mut e = build(kind, &m);
+        e.step().unwrap();
+        let w = e.world();
+        (w.force.clone(), w.torque.clone(), w.particles.vel.clone(), w.particles.omega.clone())
+    };
+    let bits = |v: &[Vec2]| v.iter().map(|x| (x.x.to_bits(), x.y.to_bits())).collect::<Vec<_>>();
+    let runs = [EngineKind::Reference, EngineKind::Rapier].map(|k| (step(k, 0.7), step(k, 0.0)));
+    for (a, b) in [(&runs[0].0, &runs[1].0), (&runs[0].1, &runs[1].1)] {
+        assert_eq!(bits(&a.0), bits(&b.0), "forces differ between the engines");
+        assert_eq!(bits(&a.2), bits(&b.2), "velocities differ between the engines");
+        assert!(a.1.iter().zip(&b.1).all(|(x, y)| x.to_bits() == y.to_bits()), "torques differ");
+        assert!(a.3.iter().zip(&b.3).all(|(x, y)| x.to_bits() == y.to_bits()), "spins differ");
+    }
+    for (damped, undamped) in &runs {
+        // The prescribed components: the reaction, undamped; the velocity as prescribed.
+        assert_eq!(damped.0[sx].x, undamped.0[sx].x);
+        assert_eq!(damped.0[sy].y, undamped.0[sy].y);
+        assert_eq!(damped.1[sy], undamped.1[sy]);
+        assert_eq!(damped.2[sx].x, m.particles.vel[sx].x);
+        assert_eq!(damped.2[sy].y, m.particles.vel[sy].y);
+        assert_eq!(damped.3[sy], m.particles.omega[sy]);
+        // The free ones are damped.
+        assert_ne!(damped.0[sx].y, undamped.0[sx].y);
+        assert_ne!(damped.0[sy].x, undamped.0[sy].x);
+    }
 }
