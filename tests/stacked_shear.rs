@@ -3,10 +3,11 @@
 use soilbag::lab::bag::BagSpacing;
 use soilbag::lab::context::RunContext;
 use soilbag::lab::stacked_shear::{
-    build_stack, load_for_shear, run_shear, StackedShearConfig, LOWER_BAG, LOWER_SOIL, PLATES, SIDES, UPPER_BAG,
-    UPPER_SOIL,
+    build_stack, load_for_shear, read_stack, run_shear, StackedShearConfig, LOWER_BAG, LOWER_SOIL, PLATES, SIDES,
+    UPPER_BAG, UPPER_SOIL,
 };
 use soilbag::output::Progress;
+use soilbag::paper;
 use soilbag::EngineKind;
 
 #[test]
@@ -74,6 +75,23 @@ fn the_loaded_stack_is_in_vertical_equilibrium_and_its_skins_carry_the_load() {
     assert!(loaded.settlement_m > 0.1 * cfg.bag.bag_h, "sank only {} m", loaded.settlement_m);
     assert!(loaded.mean_tension_n_per_m > 0.05 * cfg.bag.bond.tensile_strength);
     assert!(w.bonds.breaks.is_empty());
+    // The upper bag at rest: its interface with the lower one carries the top plate's load
+    // and no horizontal force; neither soil is at failure under the skin's confinement (its
+    // mobilised friction below the paper's 15.84 degrees, the soil test's peak 16.1).
+    let r = read_stack(w, [&s.lower_skin, &s.upper_skin]);
+    let top_force = top * s.width;
+    eprintln!(
+        "interface: {} N/m, friction {:.4} normal {:.4}, sliding share {:.3}, soils {:?} deg",
+        r.vertical_force, r.friction_part, r.normal_part, r.sliding_share, r.soil_phi_deg
+    );
+    assert!((r.vertical_force - top_force).abs() < 0.02 * top_force, "{} N/m against {top_force}", r.vertical_force);
+    assert!((r.friction_part + r.normal_part).abs() < 0.02, "{} + {}", r.friction_part, r.normal_part);
+    assert!((0.0..=1.0).contains(&r.sliding_share), "{}", r.sliding_share);
+    assert!(!r.upper_contacts.is_empty() && r.upper_contacts.iter().all(|q| s.upper_skin.contains(q)));
+    assert!(!r.lower_contacts.is_empty() && r.lower_contacts.iter().all(|q| s.lower_skin.contains(q)));
+    for phi in r.soil_phi_deg {
+        assert!(phi > 0.0 && phi < paper::PHI_DEG, "mobilised {phi} degrees");
+    }
     // Loaded at the loading's damping, handed over at the shear's (a drag on the moving bag).
     assert_ne!(cfg.shear_local_damping, cfg.bag.loading.local_damping);
     assert_eq!(w.settings.local_damping, cfg.shear_local_damping);
@@ -97,6 +115,12 @@ fn a_shear_of_the_quick_stack_pushes_the_upper_bag_along_the_interface() {
     let largest = c.records.iter().map(|r| r.tau_over_sigma).fold(f64::MIN, f64::max);
     assert!(c.peak_tau_over_sigma > 0.0 && c.peak_tau_over_sigma <= largest, "peak {}", c.peak_tau_over_sigma);
     assert!(c.residual_tau_over_sigma > 0.0, "residual {}", c.residual_tau_over_sigma);
+    // The rough top plate drags the upper bag's top ahead of its bottom, which the lower bag
+    // holds back: the lower bag's top goes along less than the upper's bottom.
+    assert!(last.upper_top_dx_m > last.upper_bottom_dx_m, "{last:?}");
+    assert!(last.upper_bottom_dx_m > last.lower_top_dx_m, "{last:?}");
+    assert!(last.lower_top_dx_m > -1e-4, "{last:?}");
+    assert!((0.0..=1.0).contains(&last.interface_sliding_share), "{last:?}");
 }
 
 #[test]

@@ -41,7 +41,7 @@ struct ShearRow {
 }
 
 /// The columns of each shear's records.
-const RECORD_COLUMNS: [&str; 10] = [
+const RECORD_COLUMNS: [&str; 18] = [
     "step",
     "shear_displacement_m",
     "tau_kpa",
@@ -52,6 +52,14 @@ const RECORD_COLUMNS: [&str; 10] = [
     "upper_rotation_deg",
     "top_dy_m",
     "bonds_broken",
+    "upper_top_dx_m",
+    "upper_bottom_dx_m",
+    "lower_top_dx_m",
+    "interface_sliding_share",
+    "interface_friction_part",
+    "interface_normal_part",
+    "upper_soil_phi_deg",
+    "lower_soil_phi_deg",
 ];
 
 /// Writes the records of one shear as `shear_<bag>_<sigma>kpa.csv` into `dir` (made if
@@ -72,6 +80,14 @@ pub fn write_curve(c: &ShearCurve, dir: &Path) -> Result<()> {
                 q.upper_rotation_deg,
                 q.top_dy_m,
                 q.bonds_broken as f64,
+                q.upper_top_dx_m,
+                q.upper_bottom_dx_m,
+                q.lower_top_dx_m,
+                q.interface_sliding_share,
+                q.interface_friction_part,
+                q.interface_normal_part,
+                q.upper_soil_phi_deg,
+                q.lower_soil_phi_deg,
             ]
         })
         .collect();
@@ -205,6 +221,14 @@ mod tests {
                 upper_rotation_deg: -0.1 * k as f64,
                 top_dy_m: -1e-5 * k as f64,
                 bonds_broken: 0,
+                upper_top_dx_m: 1e-3 * k as f64,
+                upper_bottom_dx_m: 0.8e-3 * k as f64,
+                lower_top_dx_m: 0.3e-3 * k as f64,
+                interface_sliding_share: 0.5,
+                interface_friction_part: 0.03 * k as f64,
+                interface_normal_part: 0.01 * k as f64,
+                upper_soil_phi_deg: 5.0,
+                lower_soil_phi_deg: 6.0,
             })
             .collect();
         let curve = ShearCurve {

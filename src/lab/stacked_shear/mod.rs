@@ -27,12 +27,14 @@
 
 pub mod build;
 pub mod figures;
+pub mod measure;
 pub mod run;
 pub mod summary;
 pub mod test;
 
 pub use build::{build_stack, StackedModel};
 pub use figures::write_stacked_outputs;
+pub use measure::{read_stack, StackReading};
 pub use run::{
     load_for_shear, run_shear, run_stacked, LoadedStack, ShearCurve, ShearRecord, ShearSeries, StackedShearResult,
 };

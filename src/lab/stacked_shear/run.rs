@@ -9,7 +9,9 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::build::{build_stack, place_side_plates, StackedModel};
+use super::measure::{mean_dx, read_stack};
 use super::StackedShearConfig;
+use crate::contact::store::split_key;
 use crate::contact::BreakCause;
 use crate::dynamics::World;
 use crate::engine::EngineKind;
@@ -49,6 +51,27 @@ pub struct ShearRecord {
     pub top_dy_m: f64,
     /// Bonds broken so far, in both bags.
     pub bonds_broken: usize,
+    /// The mean horizontal displacement since the shear started of the upper bag's skin
+    /// disks that touch the top plate, of those that touch the lower bag, and of the lower
+    /// bag's that touch the upper (m): the second less the third is the interface's slip.
+    pub upper_top_dx_m: f64,
+    /// See `upper_top_dx_m`.
+    pub upper_bottom_dx_m: f64,
+    /// See `upper_top_dx_m`.
+    pub lower_top_dx_m: f64,
+    /// The share of the interface's normal force carried by contacts at the Coulomb limit.
+    pub interface_sliding_share: f64,
+    /// The lower bag's horizontal force against the upper bag through the interface's
+    /// friction, and through its contacts' normals, each over the interface's vertical
+    /// force: their sum is the interface's `tau / sigma_v`.
+    pub interface_friction_part: f64,
+    /// See `interface_friction_part`.
+    pub interface_normal_part: f64,
+    /// The mobilised friction angle of the upper and of the lower bag's soil (degrees):
+    /// `asin` of its mean stress's Mohr radius over centre.
+    pub upper_soil_phi_deg: f64,
+    /// See `upper_soil_phi_deg`.
+    pub lower_soil_phi_deg: f64,
 }
 
 /// One shear: a bag type at one vertical stress.
@@ -220,11 +243,17 @@ pub fn mean_of(records: &[ShearRecord]) -> f64 {
     tau / sv
 }
 
+/// The records of the last quarter of the travel of `records` (the one at the start left
+/// out).
+pub(super) fn residual_window(records: &[ShearRecord]) -> Vec<&ShearRecord> {
+    let end = records.last().map_or(0.0, |r| r.shear_displacement_m);
+    records.iter().skip(1).filter(|r| r.shear_displacement_m >= 0.75 * end).collect()
+}
+
 /// `tau / sigma_v` over the last quarter of the travel of `records`, and the same less the
 /// top plate's rise per travel there.
 fn residual_of(records: &[ShearRecord]) -> (f64, f64) {
-    let end = records.last().map_or(0.0, |r| r.shear_displacement_m);
-    let tail: Vec<&ShearRecord> = records.iter().skip(1).filter(|r| r.shear_displacement_m >= 0.75 * end).collect();
+    let tail = residual_window(records);
     let (tau, sv) = tail.iter().fold((0.0, 0.0), |(t, s), r| (t + r.tau_kpa, s + r.sigma_v_kpa));
     let ratio = tau / sv;
     match (tail.first(), tail.last()) {
@@ -295,10 +324,12 @@ const TEST: &str = "stacked_shear";
 /// records read and where they stood.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct ShearOrigin {
-    /// The upper bag's disks and its skin.
+    /// The upper bag's disks and its skin, and the lower bag's skin.
     upper: Range<usize>,
     /// See `upper`.
     upper_skin: Range<usize>,
+    /// See `upper`.
+    lower_skin: Range<usize>,
     /// The top plate and the pusher.
     top: usize,
     /// See `top`.
@@ -313,6 +344,8 @@ struct ShearOrigin {
     y_top0: f64,
     /// The upper bag's skin about its centroid when the shear started.
     skin0: Vec<Vec2>,
+    /// The lower bag's skin when the shear started.
+    lower_skin0: Vec<Vec2>,
 }
 
 impl ShearOrigin {
@@ -321,6 +354,7 @@ impl ShearOrigin {
         ShearOrigin {
             upper: s.upper.clone(),
             upper_skin: s.upper_skin.clone(),
+            lower_skin: s.lower_skin.clone(),
             top: s.top,
             pusher: s.pusher,
             width: s.width,
@@ -328,6 +362,7 @@ impl ShearOrigin {
             x_push0: w.walls[s.pusher].a.x,
             y_top0: w.walls[s.top].a.y,
             skin0: w.particles.pos[s.upper_skin.clone()].iter().map(|&x| x - c0).collect(),
+            lower_skin0: w.particles.pos[s.lower_skin.clone()].to_vec(),
         }
     }
 
@@ -347,6 +382,17 @@ impl ShearOrigin {
             sin += cross(self.skin0[k], r);
             cos += self.skin0[k].dot(&r);
         }
+        let stack = read_stack(w, [&self.lower_skin, &self.upper_skin]);
+        let under_top: Vec<usize> = w
+            .wall_contacts
+            .keys
+            .iter()
+            .map(|&k| split_key(k))
+            .filter(|&(wall, q)| wall == self.top && self.upper_skin.contains(&q))
+            .map(|(_, q)| q)
+            .collect();
+        let pos = &w.particles.pos;
+        let upper_dx = |which: &[usize]| mean_dx(pos, which, &self.skin0, self.upper_skin.start) - self.c0.x;
         ShearRecord {
             step,
             shear_displacement_m: w.walls[self.pusher].a.x - self.x_push0,
@@ -358,6 +404,14 @@ impl ShearOrigin {
             upper_rotation_deg: sin.atan2(cos).to_degrees(),
             top_dy_m: w.walls[self.top].a.y - self.y_top0,
             bonds_broken: w.bonds.breaks.len(),
+            upper_top_dx_m: upper_dx(&under_top),
+            upper_bottom_dx_m: upper_dx(&stack.upper_contacts),
+            lower_top_dx_m: mean_dx(pos, &stack.lower_contacts, &self.lower_skin0, self.lower_skin.start),
+            interface_sliding_share: stack.sliding_share,
+            interface_friction_part: stack.friction_part,
+            interface_normal_part: stack.normal_part,
+            upper_soil_phi_deg: stack.soil_phi_deg[1],
+            lower_soil_phi_deg: stack.soil_phi_deg[0],
         }
     }
 }
@@ -549,6 +603,14 @@ mod tests {
                 upper_rotation_deg: 0.0,
                 top_dy_m: -1e-3 * k as f64 * 0.05,
                 bonds_broken: 0,
+                upper_top_dx_m: 0.0,
+                upper_bottom_dx_m: 0.0,
+                lower_top_dx_m: 0.0,
+                interface_sliding_share: 0.0,
+                interface_friction_part: 0.0,
+                interface_normal_part: 0.0,
+                upper_soil_phi_deg: 0.0,
+                lower_soil_phi_deg: 0.0,
             })
             .collect();
         // The loaded state's record carries no averaged force.

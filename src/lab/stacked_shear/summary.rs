@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::run::{mean_of, ShearCurve, StackedShearResult};
+use super::run::{mean_of, residual_window, ShearCurve, ShearRecord, StackedShearResult};
 use crate::lab::bag::BagSpacing;
 
 /// The summary of one bag type in `summary.json`; its lists follow `sigma_v_kpa`.
@@ -36,6 +36,18 @@ pub struct ShearBagSummary {
     pub final_upper_dx_m: Vec<f64>,
     /// Bonds broken by the end.
     pub bonds_broken: Vec<usize>,
+    /// How far the bags' surfaces slid on one another by the end (m): the upper skin's
+    /// displacement where it touches the lower bag less the lower skin's where it touches
+    /// the upper.
+    pub final_interface_slip_m: Vec<f64>,
+    /// Over the last quarter of the travel, the mean share of the interface's normal force
+    /// at the Coulomb limit.
+    pub residual_interface_sliding_share: Vec<f64>,
+    /// Over the same quarter, the mean of the interface's resistance through its contacts'
+    /// friction and through their normals, each over its vertical force.
+    pub residual_interface_friction_part: Vec<f64>,
+    /// See `residual_interface_friction_part`.
+    pub residual_interface_normal_part: Vec<f64>,
     /// Disks of each stack.
     pub disks: Vec<usize>,
     /// Steps of the loading and of the shear.
@@ -46,6 +58,18 @@ pub struct ShearBagSummary {
     pub dt_s: f64,
     /// Wall-clock time of each shear (s).
     pub wall_seconds: Vec<f64>,
+}
+
+/// The mean of `f` over the records of the last quarter of each curve's travel, the window
+/// of its residual.
+fn tail_means(curves: &[&ShearCurve], f: impl Fn(&ShearRecord) -> f64) -> Vec<f64> {
+    curves
+        .iter()
+        .map(|c| {
+            let tail = residual_window(&c.records);
+            tail.iter().map(|r| f(r)).sum::<f64>() / tail.len() as f64
+        })
+        .collect()
 }
 
 impl ShearBagSummary {
@@ -65,6 +89,13 @@ impl ShearBagSummary {
             final_rotation_deg: curves.iter().map(|c| last(c).map_or(0.0, |r| r.upper_rotation_deg)).collect(),
             final_upper_dx_m: curves.iter().map(|c| last(c).map_or(0.0, |r| r.upper_dx_m)).collect(),
             bonds_broken: curves.iter().map(|c| last(c).map_or(0, |r| r.bonds_broken)).collect(),
+            final_interface_slip_m: curves
+                .iter()
+                .map(|c| last(c).map_or(f64::NAN, |r| r.upper_bottom_dx_m - r.lower_top_dx_m))
+                .collect(),
+            residual_interface_sliding_share: tail_means(curves, |r| r.interface_sliding_share),
+            residual_interface_friction_part: tail_means(curves, |r| r.interface_friction_part),
+            residual_interface_normal_part: tail_means(curves, |r| r.interface_normal_part),
             disks: curves.iter().map(|c| c.disks).collect(),
             loading_steps: curves.iter().map(|c| c.loading_steps).collect(),
             shear_steps: curves.iter().map(|c| c.shear_steps).collect(),
