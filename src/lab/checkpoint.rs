@@ -99,7 +99,15 @@ pub fn encode<D: Serialize>(test: &str, case: &str, world: &World, driver: &D) -
 /// A checkpoint from its bytes, checked to be of `case` of `test`.
 pub fn decode<D: DeserializeOwned>(test: &str, case: &str, bytes: &[u8]) -> Result<(World, D)> {
     let what = format!("checkpoint of {test} {case}");
-    let c: In<D> = serde_json::from_slice(bytes).map_err(|e| Error::io(&what, format!("unreadable: {e}")))?;
+    let c: In<D> = serde_json::from_slice(bytes).map_err(|e| {
+        Error::io(
+            &what,
+            format!(
+                "unreadable: {e} (a checkpoint of another version of the test does not resume: delete it and the \
+                 case starts again)"
+            ),
+        )
+    })?;
     if c.format != FORMAT || c.test != test || c.case != case {
         return Err(Error::io(
             &what,
