@@ -121,6 +121,11 @@ fn a_shear_of_the_quick_stack_pushes_the_upper_bag_along_the_interface() {
     assert!(last.upper_bottom_dx_m > last.lower_top_dx_m, "{last:?}");
     assert!(last.lower_top_dx_m > -1e-4, "{last:?}");
     assert!((0.0..=1.0).contains(&last.interface_sliding_share), "{last:?}");
+    // The upper bag moves slowly: what the interface puts against it is what the frame
+    // pushes with. The frame's force is averaged over the record's steps, the interface's
+    // read at its last step, and neighbouring records differ by about 0.02.
+    let interface = last.interface_friction_part + last.interface_normal_part;
+    assert!((interface - last.tau_over_sigma).abs() < 0.02, "interface {interface} against {last:?}");
 }
 
 #[test]
