@@ -9,6 +9,7 @@ use std::ops::Range;
 use super::{LOWER_BAG, LOWER_SOIL, UPPER_BAG, UPPER_SOIL};
 use crate::contact::store::split_key;
 use crate::dynamics::World;
+use crate::lab::soilbag::build::inner_area;
 use crate::math::{perp, Vec2};
 use crate::model::GroupId;
 
@@ -43,13 +44,6 @@ fn bag_of(g: GroupId) -> Option<usize> {
     }
 }
 
-/// The area inside a closed chain of disk centres (m²).
-fn enclosed_area(pos: &[Vec2], chain: Range<usize>) -> f64 {
-    let p = &pos[chain];
-    let twice: f64 = p.iter().zip(p.iter().cycle().skip(1)).map(|(a, b)| a.x * b.y - b.x * a.y).sum();
-    0.5 * twice.abs()
-}
-
 /// The mobilised friction angle of a mean stress `s` (the sums of `f ⊗ l`, tension
 /// positive; degrees): `asin` of the Mohr circle's radius over its centre, compression
 /// positive; NaN when the soil carries no compression.
@@ -67,7 +61,7 @@ fn mobilised_phi_deg(s: [[f64; 2]; 2]) -> f64 {
 /// Reads the interface and the soils of the stack in `w`, whose bags' skins are `skins`
 /// (lower, upper), from the contact forces of its last force computation. The soils'
 /// stresses are the grains' contact forces times their arms (`sum f ⊗ (x_c - x)`) over the
-/// area inside each skin; their friction angle does not depend on that area.
+/// area inside each skin's inner surface; their friction angle does not depend on that area.
 pub fn read_stack(w: &World, skins: [&Range<usize>; 2]) -> StackReading {
     let (pos, radius, group) = (&w.particles.pos, &w.particles.radius, &w.particles.group);
     let soils = [LOWER_SOIL, UPPER_SOIL];
@@ -129,7 +123,7 @@ pub fn read_stack(w: &World, skins: [&Range<usize>; 2]) -> StackReading {
     r.normal_part = fx_normal / fy;
     r.vertical_force = fy;
     for (k, skin) in skins.iter().enumerate() {
-        let area = enclosed_area(pos, (*skin).clone());
+        let area = inner_area(&pos[(*skin).clone()], radius[skin.start]);
         r.soil_phi_deg[k] = mobilised_phi_deg(stress[k].map(|row| row.map(|s| s / area)));
     }
     r
@@ -144,7 +138,6 @@ pub(super) fn mean_dx(pos: &[Vec2], which: &[usize], origin: &[Vec2], first: usi
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::vec2;
 
     #[test]
     fn an_isotropic_stress_mobilises_no_friction_and_a_deviator_its_mohr_angle() {
@@ -154,14 +147,5 @@ mod tests {
         // The same circle turned by 45 degrees: centre 2, shear 1.
         assert!((mobilised_phi_deg([[-2.0, 1.0], [1.0, -2.0]]) - 30.0).abs() < 1e-12);
         assert!(mobilised_phi_deg([[1.0, 0.0], [0.0, 1.0]]).is_nan());
-    }
-
-    #[test]
-    fn the_area_inside_a_chain_is_its_polygons() {
-        let square = [vec2(0.0, 0.0), vec2(2.0, 0.0), vec2(2.0, 1.0), vec2(0.0, 1.0)];
-        assert!((enclosed_area(&square, 0..4) - 2.0).abs() < 1e-15);
-        assert!(
-            (enclosed_area(&[vec2(9.0, 9.0), square[3], square[2], square[1], square[0]], 1..5) - 2.0).abs() < 1e-15
-        );
     }
 }
