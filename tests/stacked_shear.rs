@@ -92,6 +92,15 @@ fn the_loaded_stack_is_in_vertical_equilibrium_and_its_skins_carry_the_load() {
     for phi in r.soil_phi_deg {
         assert!(phi > 0.0 && phi < paper::PHI_DEG, "mobilised {phi} degrees");
     }
+    // The flattened upper bag rests on the lower one along most of its bottom: the
+    // interface spans more than half the bags' width, and no more than the narrower skin.
+    let extent = |skin: &std::ops::Range<usize>| {
+        let x = || skin.clone().map(|q| w.particles.pos[q].x);
+        x().fold(f64::NEG_INFINITY, f64::max) - x().fold(f64::INFINITY, f64::min)
+    };
+    let narrower = extent(&s.lower_skin).min(extent(&s.upper_skin));
+    eprintln!("interface {:.4} m wide; skins {:.4} / {:.4} m", r.width, extent(&s.lower_skin), extent(&s.upper_skin));
+    assert!(r.width > 0.5 * s.width && r.width < narrower, "interface {} m, skins {narrower} m", r.width);
     // Loaded at the loading's damping, handed over at the shear's (a drag on the moving bag).
     assert_ne!(cfg.shear_local_damping, cfg.bag.loading.local_damping);
     assert_eq!(w.settings.local_damping, cfg.shear_local_damping);

@@ -41,7 +41,7 @@ struct ShearRow {
 }
 
 /// The columns of each shear's records.
-const RECORD_COLUMNS: [&str; 18] = [
+const RECORD_COLUMNS: [&str; 19] = [
     "step",
     "shear_displacement_m",
     "tau_kpa",
@@ -60,6 +60,7 @@ const RECORD_COLUMNS: [&str; 18] = [
     "interface_normal_part",
     "upper_soil_phi_deg",
     "lower_soil_phi_deg",
+    "interface_width_m",
 ];
 
 /// Writes the records of one shear as `shear_<bag>_<sigma>kpa.csv` into `dir` (made if
@@ -88,6 +89,7 @@ pub fn write_curve(c: &ShearCurve, dir: &Path) -> Result<()> {
                 q.interface_normal_part,
                 q.upper_soil_phi_deg,
                 q.lower_soil_phi_deg,
+                q.interface_width_m,
             ]
         })
         .collect();
@@ -229,6 +231,7 @@ mod tests {
                 interface_normal_part: 0.01 * k as f64,
                 upper_soil_phi_deg: 5.0,
                 lower_soil_phi_deg: 6.0,
+                interface_width_m: 0.1,
             })
             .collect();
         let curve = ShearCurve {

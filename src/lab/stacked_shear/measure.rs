@@ -31,6 +31,9 @@ pub struct StackReading {
     pub normal_part: f64,
     /// The vertical force the interface carries (N/m).
     pub vertical_force: f64,
+    /// The horizontal extent of the interface (m): from the first to the last contact point
+    /// between the bags, along x; NaN when they do not touch.
+    pub width: f64,
     /// The mobilised friction angle of the lower and of the upper bag's soil (degrees).
     pub soil_phi_deg: [f64; 2],
 }
@@ -68,6 +71,7 @@ pub fn read_stack(w: &World, skins: [&Range<usize>; 2]) -> StackReading {
     let mut stress = [[[0.0; 2]; 2]; 2];
     let mut r = StackReading::default();
     let (mut normal_total, mut normal_sliding, mut fx_normal, mut fx_friction, mut fy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    let (mut x_first, mut x_last) = (f64::INFINITY, f64::NEG_INFINITY);
     let c = &w.contacts;
     for ((&key, &fn_), &fs) in c.keys.iter().zip(&c.fn_).zip(&c.fs) {
         let (i, j) = split_key(key);
@@ -85,6 +89,8 @@ pub fn read_stack(w: &World, skins: [&Range<usize>; 2]) -> StackReading {
         // The force on j, as the contact law applies it.
         let (f_normal, f_friction) = (fn_ * n, fs * t);
         let f = f_normal + f_friction;
+        let overlap = radius[i] + radius[j] - dist;
+        let xc = pos[i] + (radius[i] - 0.5 * overlap) * n;
         if crossing {
             // On the upper bag's disk.
             let (sign, upper, lower) = if bj == Some(1) { (1.0, j, i) } else { (-1.0, i, j) };
@@ -97,9 +103,9 @@ pub fn read_stack(w: &World, skins: [&Range<usize>; 2]) -> StackReading {
             }
             r.upper_contacts.push(upper);
             r.lower_contacts.push(lower);
+            x_first = x_first.min(xc.x);
+            x_last = x_last.max(xc.x);
         }
-        let overlap = radius[i] + radius[j] - dist;
-        let xc = pos[i] + (radius[i] - 0.5 * overlap) * n;
         for (k, q, fq) in [(si, i, -f), (sj, j, f)] {
             if let Some(k) = k {
                 let arm = xc - pos[q];
@@ -122,6 +128,7 @@ pub fn read_stack(w: &World, skins: [&Range<usize>; 2]) -> StackReading {
     r.friction_part = fx_friction / fy;
     r.normal_part = fx_normal / fy;
     r.vertical_force = fy;
+    r.width = if x_last >= x_first { x_last - x_first } else { f64::NAN };
     for (k, skin) in skins.iter().enumerate() {
         let area = inner_area(&pos[(*skin).clone()], radius[skin.start]);
         r.soil_phi_deg[k] = mobilised_phi_deg(stress[k].map(|row| row.map(|s| s / area)));

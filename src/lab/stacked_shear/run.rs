@@ -72,6 +72,9 @@ pub struct ShearRecord {
     pub upper_soil_phi_deg: f64,
     /// See `upper_soil_phi_deg`.
     pub lower_soil_phi_deg: f64,
+    /// The interface's horizontal extent (m): from the first to the last contact point
+    /// between the bags.
+    pub interface_width_m: f64,
 }
 
 /// One shear: a bag type at one vertical stress.
@@ -412,6 +415,7 @@ impl ShearOrigin {
             interface_normal_part: stack.normal_part,
             upper_soil_phi_deg: stack.soil_phi_deg[1],
             lower_soil_phi_deg: stack.soil_phi_deg[0],
+            interface_width_m: stack.width,
         }
     }
 }
@@ -611,6 +615,7 @@ mod tests {
                 interface_normal_part: 0.0,
                 upper_soil_phi_deg: 0.0,
                 lower_soil_phi_deg: 0.0,
+                interface_width_m: 0.0,
             })
             .collect();
         // The loaded state's record carries no averaged force.

@@ -48,6 +48,10 @@ pub struct ShearBagSummary {
     pub residual_interface_friction_part: Vec<f64>,
     /// See `residual_interface_friction_part`.
     pub residual_interface_normal_part: Vec<f64>,
+    /// The interface's horizontal extent when loaded and at the end (m).
+    pub loaded_interface_width_m: Vec<f64>,
+    /// See `loaded_interface_width_m`.
+    pub final_interface_width_m: Vec<f64>,
     /// Disks of each stack.
     pub disks: Vec<usize>,
     /// Steps of the loading and of the shear.
@@ -96,6 +100,11 @@ impl ShearBagSummary {
             residual_interface_sliding_share: tail_means(curves, |r| r.interface_sliding_share),
             residual_interface_friction_part: tail_means(curves, |r| r.interface_friction_part),
             residual_interface_normal_part: tail_means(curves, |r| r.interface_normal_part),
+            loaded_interface_width_m: curves
+                .iter()
+                .map(|c| c.records.first().map_or(f64::NAN, |r| r.interface_width_m))
+                .collect(),
+            final_interface_width_m: curves.iter().map(|c| last(c).map_or(f64::NAN, |r| r.interface_width_m)).collect(),
             disks: curves.iter().map(|c| c.disks).collect(),
             loading_steps: curves.iter().map(|c| c.loading_steps).collect(),
             shear_steps: curves.iter().map(|c| c.shear_steps).collect(),
