@@ -447,8 +447,7 @@ struct ShearState {
 pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, sigma_v: f64) -> Result<ShearCurve> {
     let start = Instant::now();
     let kpa = sigma_v / 1e3;
-    let label = format!("{} stacked shear {} {kpa} kPa", cfg.engine.name(), bag.name());
-    let mut progress = Progress::new(label, ctx.quiet);
+    let mut progress = Progress::new(shear_label(cfg, bag, kpa), ctx.quiet);
     let case = case_name(bag, kpa);
     let observe = |w: &World, r: &ShearRecord, width: f64| {
         ctx.observers.observe(&Frame {
@@ -540,6 +539,11 @@ pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, si
     })
 }
 
+/// The progress lines' label of the shear of `bag` at `kpa`.
+fn shear_label(cfg: &StackedShearConfig, bag: BagSpacing, kpa: f64) -> String {
+    format!("{} stacked shear {} {kpa} kPa", cfg.engine.name(), bag.name())
+}
+
 /// Runs every bag type at every vertical stress (on the run context's threads when it runs
 /// cases in parallel; each shear is deterministic) and fits the envelopes. With `dir`, each
 /// shear's records are written there as soon as it ends, so that an interrupted campaign
@@ -551,7 +555,11 @@ pub fn run_stacked(cfg: &StackedShearConfig, ctx: &RunContext, dir: Option<&Path
         cfg.bag_types.iter().flat_map(|&b| cfg.sigma_v_kpa.iter().map(move |&s| (b, s))).collect();
     let threads = if ctx.parallel { ctx.threads() } else { 1 };
     let curves: Vec<ShearCurve> = run_jobs(threads, &jobs, |&(bag, kpa)| {
-        let c = run_shear(cfg, ctx, bag, kpa * 1e3)?;
+        // Said when it happens, not hours later when the other shears have run.
+        let c = run_shear(cfg, ctx, bag, kpa * 1e3).inspect_err(|e| {
+            let others = if jobs.len() > 1 { "; the other shears go on" } else { "" };
+            Progress::new(shear_label(cfg, bag, kpa), ctx.quiet).note(&format!("failed: {e}{others}"));
+        })?;
         if let Some(dir) = dir {
             super::figures::write_curve(&c, dir)?;
         }
