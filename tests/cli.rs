@@ -122,11 +122,12 @@ fn bundled_paper_and_quick_files_are_the_presets() {
         other => panic!("{other:?}"),
     }
     // The strong-skin stack is the paper's with eight times the bonds' stiffness and
-    // strength, at the soilbag test's pressures.
+    // strength, at the soilbag test's pressures, its top plate's servo at a third of the gain.
     match config("stacked_shear_strong") {
         TestConfig::StackedShear(c) => {
             let mut want = StackedShearConfig::paper(e);
             want.sigma_v_kpa = vec![25.0, 50.0, 75.0, 100.0];
+            want.bag.loading.servo_alpha = 0.3;
             let b = &mut want.bag.bond;
             (b.kn, b.ks, b.tensile_strength, b.shear_strength) =
                 (8.0 * b.kn, 8.0 * b.ks, 8.0 * b.tensile_strength, 8.0 * b.shear_strength);
