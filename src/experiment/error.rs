@@ -140,12 +140,18 @@ pub fn toml_key(test: TestKind, field: &str) -> String {
         TestKind::BagTensile => field.strip_prefix("tensile.").unwrap_or(field).to_string(),
         TestKind::BagFriction => field.strip_prefix("friction.").unwrap_or(field).to_string(),
         TestKind::StackedShear | TestKind::SoilbagWall => {
+            // The bag's own build and loading name their fields as the soilbag test does,
+            // without the `bag.` they sit under here.
+            let field = match field.split('.').next() {
+                Some("specimen" | "grading" | "loading") => format!("bag.{field}"),
+                _ => field.to_string(),
+            };
             if let Some(rest) = field.strip_prefix("bag.specimen.") {
                 format!("bag.soil.{rest}")
             } else if let Some(rest) = field.strip_prefix("bag.grading.") {
                 format!("bag.soil.grading.{rest}")
             } else {
-                field.to_string()
+                field
             }
         }
     };
@@ -189,4 +195,21 @@ pub fn locate(source: &Source, test: TestKind, sweep: &[SweepKey], error: &Error
         },
     };
     Some(InputError { file: source.file.clone(), line, key: Some(field), message })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_bag_fields_of_the_stacked_tests_are_found_under_their_bag() {
+        // A consolidation's step budget, as `lab::compression::consolidate` names it.
+        let budget = "loading.max_consolidation_steps";
+        assert_eq!(toml_key(TestKind::Soilbag, budget), "soilbag.loading.max_consolidation_steps");
+        assert_eq!(toml_key(TestKind::StackedShear, budget), "stacked_shear.bag.loading.max_consolidation_steps");
+        assert_eq!(toml_key(TestKind::SoilbagWall, budget), "soilbag_wall.bag.loading.max_consolidation_steps");
+        assert_eq!(toml_key(TestKind::StackedShear, "specimen.porosity"), "stacked_shear.bag.soil.porosity");
+        assert_eq!(toml_key(TestKind::StackedShear, "bag.grading.dmin"), "stacked_shear.bag.soil.grading.dmin");
+        assert_eq!(toml_key(TestKind::StackedShear, "sigma_v_kpa[2]"), "stacked_shear.sigma_v_kpa");
+    }
 }
