@@ -73,7 +73,7 @@ pub struct ShearRecord {
     /// See `upper_soil_phi_deg`.
     pub lower_soil_phi_deg: f64,
     /// The interface's horizontal extent (m): from the first to the last contact point
-    /// between the bags.
+    /// between the bags; NaN when they do not touch.
     pub interface_width_m: f64,
 }
 
