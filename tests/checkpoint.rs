@@ -145,6 +145,31 @@ fn a_stacked_shear_resumes_bit_identically_and_a_finished_one_is_not_run_again()
 }
 
 #[test]
+fn a_stack_that_burst_while_loaded_is_kept_as_the_outcome_and_not_loaded_again() {
+    use soilbag::lab::bag::BagSpacing;
+    let mut cfg = StackedShearConfig::quick(EngineKind::Reference);
+    cfg.bag.bag_b = 0.04;
+    cfg.bag.bag_h = 0.02;
+    cfg.bag.corner_radius = 2e-3;
+    cfg.bag.soil.porosity = 0.2;
+    // A skin of 5 N/m at 5 kPa: it bursts (tests/stacked_shear.rs).
+    cfg.bag.bond.tensile_strength = 5.0;
+    let store = Arc::new(Memory::default());
+    let ctx = RunContext { checkpoints: Checkpoints::new(store.clone()), ..RunContext::quiet() };
+    let burst = run_shear(&cfg, &ctx, BagSpacing::Overlapping, 5e3).unwrap();
+    assert!(burst.burst.is_some());
+    let saved = store.saved.lock().unwrap().clone();
+    assert_eq!(saved.len(), 1, "one checkpoint, of the burst");
+    *store.resume_from.lock().unwrap() = Some(saved[0].clone());
+    store.saved.lock().unwrap().clear();
+    // The same curve to the bit, its wall time the first run's: read, not loaded again.
+    let again = run_shear(&cfg, &ctx, BagSpacing::Overlapping, 5e3).unwrap();
+    assert_eq!(serde_json::to_string(&again).unwrap(), serde_json::to_string(&burst).unwrap());
+    assert_eq!(again.wall_seconds.to_bits(), burst.wall_seconds.to_bits());
+    assert!(store.saved.lock().unwrap().is_empty());
+}
+
+#[test]
 fn a_wall_loading_resumes_bit_identically() {
     use soilbag::lab::soilbag_wall::{run_wall_case, SoilbagWallConfig};
     let mut cfg = SoilbagWallConfig::quick(EngineKind::Reference);

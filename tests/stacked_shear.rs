@@ -163,20 +163,36 @@ fn both_engines_load_and_shear_the_stack_to_the_same_bits() {
     assert_eq!(states[0], states[1], "the engines differ");
 }
 
-#[test]
-fn bags_too_weak_for_the_vertical_stress_burst_while_loaded_and_the_run_says_so() {
+/// A stack of small bags whose skin holds 5 N/m in tension: at 5 kPa the flattened bags of
+/// §4.5's estimate need tens of N/m (these reach 30 when their skin holds).
+fn weak_stack() -> StackedShearConfig {
     let mut cfg = StackedShearConfig::quick(EngineKind::Reference);
     cfg.bag.bag_b = 0.04;
     cfg.bag.bag_h = 0.02;
     cfg.bag.corner_radius = 2e-3;
     cfg.bag.soil.porosity = 0.2;
-    // A skin of 5 N/m at 5 kPa: the flattened bags of §4.5's estimate need tens of N/m.
     cfg.bag.bond.tensile_strength = 5.0;
-    cfg.bag.bond.shear_strength = 5.0;
-    match run_shear(&cfg, &RunContext::quiet(), BagSpacing::Overlapping, 5e3) {
+    cfg
+}
+
+#[test]
+fn bags_too_weak_for_the_vertical_stress_burst_while_loaded_and_that_is_the_outcome() {
+    let cfg = weak_stack();
+    let c = run_shear(&cfg, &RunContext::quiet(), BagSpacing::Overlapping, 5e3).unwrap();
+    let b = c.burst.expect("the bags held");
+    assert!(b.bonds_broken >= 1 && b.loading_steps > 0 && b.loading_steps == c.loading_steps, "{b:?}");
+    // The first bond broke in tension, beyond the strength.
+    assert_eq!(b.cause, soilbag::contact::BreakCause::Tension);
+    assert!(b.tension_n_per_m >= 5.0 && b.top_plate_kpa.is_finite() && b.sunk_m.is_finite(), "{b:?}");
+    assert!(c.records.is_empty() && c.shear_steps == 0);
+    assert!(c.peak_tau_over_sigma.is_nan() && c.residual_tau_over_sigma.is_nan() && c.peak_tau_kpa.is_nan());
+    // Whoever needs the stack loaded (the LAMMPS export) is told why it is not.
+    match load_for_shear(&cfg, BagSpacing::Overlapping, 5e3, &Progress::new("test", true)) {
         Err(e @ soilbag::Error::NotReached { setting: Some("sigma_v_kpa"), .. }) => {
-            assert!(e.to_string().contains("the bags burst before they were sheared"), "{e}")
+            assert!(e.to_string().contains("the bags burst before they were sheared"), "{e}");
+            assert!(e.to_string().contains(&format!("after {} steps of loading", b.loading_steps)), "{e}");
         }
-        other => panic!("{other:?}"),
+        Err(e) => panic!("{e}"),
+        Ok(_) => panic!("loaded"),
     }
 }

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::run::{case_name, mean_of, ShearCurve, StackedShearResult};
+use super::run::{case_name, mean_of, ShearCurve, ShearRecord, StackedShearResult};
 use crate::error::{Error, Result};
 use crate::lab::sweep::{SweepCurves, SweepPoint};
 use crate::output::{ensure_dir, write_csv, write_json, write_rows};
@@ -34,6 +34,7 @@ struct ShearRow {
     final_upper_dy_m: f64,
     final_rotation_deg: f64,
     bonds_broken: usize,
+    burst_while_loaded: bool,
     disks: usize,
     loading_steps: u64,
     shear_steps: u64,
@@ -64,8 +65,12 @@ const RECORD_COLUMNS: [&str; 19] = [
 ];
 
 /// Writes the records of one shear as `shear_<bag>_<sigma>kpa.csv` into `dir` (made if
-/// missing).
+/// missing); none for a stack that burst while loaded (it has no records: `shear.csv` says
+/// so).
 pub fn write_curve(c: &ShearCurve, dir: &Path) -> Result<()> {
+    if c.burst.is_some() {
+        return Ok(());
+    }
     let table: Vec<Vec<f64>> = c
         .records
         .iter()
@@ -104,7 +109,7 @@ pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> R
         .curves
         .iter()
         .map(|c| {
-            let last = c.records.last().copied().unwrap_or_else(|| c.records[0]);
+            let last = |f: fn(&ShearRecord) -> f64| c.records.last().map_or(f64::NAN, f);
             ShearRow {
                 bag_type: c.bag.name().into(),
                 sigma_v_kpa: c.sigma_v_target_kpa,
@@ -117,10 +122,11 @@ pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> R
                 residual_energy_corrected: c.residual_energy_corrected,
                 settlement_m: c.settlement_m,
                 loaded_mean_tension_n_per_m: c.loaded_mean_tension_n_per_m,
-                final_upper_dx_m: last.upper_dx_m,
-                final_upper_dy_m: last.upper_dy_m,
-                final_rotation_deg: last.upper_rotation_deg,
-                bonds_broken: last.bonds_broken,
+                final_upper_dx_m: last(|r| r.upper_dx_m),
+                final_upper_dy_m: last(|r| r.upper_dy_m),
+                final_rotation_deg: last(|r| r.upper_rotation_deg),
+                bonds_broken: c.records.last().map_or(c.burst.map_or(0, |b| b.bonds_broken), |r| r.bonds_broken),
+                burst_while_loaded: c.burst.is_some(),
                 disks: c.disks,
                 loading_steps: c.loading_steps,
                 shear_steps: c.shear_steps,
@@ -140,7 +146,7 @@ pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> R
         "tau / sigma_v (-)",
     )
     .legend(LegendPosition::UpperRight);
-    for c in &r.curves {
+    for c in r.curves.iter().filter(|c| c.burst.is_none()) {
         curves = curves.line(
             format!("{} {} kPa", c.bag.name().replace('_', "-"), c.sigma_v_target_kpa),
             c.records.iter().skip(1).map(|q| (1e3 * q.shear_displacement_m, q.tau_over_sigma)),
@@ -156,7 +162,11 @@ pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> R
             .x_range(0.0, smax);
     for (k, s) in r.series.iter().enumerate() {
         let name = s.bag.name().replace('_', "-");
-        let peaks = r.curves.iter().filter(|c| c.bag == s.bag).map(|c| (c.peak_sigma_v_kpa, c.peak_tau_kpa));
+        let peaks = r
+            .curves
+            .iter()
+            .filter(|c| c.bag == s.bag && c.burst.is_none())
+            .map(|c| (c.peak_sigma_v_kpa, c.peak_tau_kpa));
         let slope = s.friction_angle_deg.to_radians().tan();
         envelope = envelope
             .series(Series::new(format!("{name} peaks"), peaks, SeriesStyle::Markers).colour(Colour::Palette(k)))
@@ -209,8 +219,8 @@ mod tests {
     use crate::lab::stacked_shear::{ShearRecord, ShearSeries, StackedShearConfig, StackedShearSummary};
     use crate::lab::test::read_json;
 
-    #[test]
-    fn the_outputs_are_written_and_the_summary_reads_back() {
+    /// A made-up shear of overlapping bags at 5 kPa, six records.
+    fn a_curve() -> ShearCurve {
         let records: Vec<ShearRecord> = (0..6)
             .map(|k| ShearRecord {
                 step: 100 * k,
@@ -234,7 +244,7 @@ mod tests {
                 interface_width_m: 0.1,
             })
             .collect();
-        let curve = ShearCurve {
+        ShearCurve {
             bag: BagSpacing::Overlapping,
             sigma_v_target_kpa: 5.0,
             records,
@@ -252,7 +262,13 @@ mod tests {
             bonds: 2000,
             dt_s: 1.7e-6,
             wall_seconds: 1.0,
-        };
+            burst: None,
+        }
+    }
+
+    #[test]
+    fn the_outputs_are_written_and_the_summary_reads_back() {
+        let curve = a_curve();
         let series = ShearSeries {
             bag: BagSpacing::Overlapping,
             sigma_v_kpa: vec![5.0],
@@ -304,6 +320,65 @@ mod tests {
         assert!(std::fs::metadata(dir.join("sweep_shear_curves.png")).unwrap().len() > 10_000);
         let missing = [SweepPoint { label: "c".into(), dir: dir.join("nowhere") }];
         assert!(write_sweep_curves(&missing, &dir).is_err(), "a point without outputs is an error");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_stack_that_burst_while_loaded_is_told_and_left_out_of_the_envelopes() {
+        let mut config = StackedShearConfig::quick(EngineKind::Reference);
+        config.bag_types = vec![BagSpacing::Overlapping];
+        let sheared = a_curve();
+        let mut burst = a_curve();
+        burst.sigma_v_target_kpa = 10.0;
+        burst.records.clear();
+        (burst.peak_tau_over_sigma, burst.peak_tau_kpa, burst.peak_sigma_v_kpa) = (f64::NAN, f64::NAN, f64::NAN);
+        (burst.residual_tau_over_sigma, burst.residual_energy_corrected) = (f64::NAN, f64::NAN);
+        burst.burst = Some(crate::lab::stacked_shear::StackBurst {
+            loading_steps: 400,
+            cause: crate::contact::BreakCause::Tension,
+            tension_n_per_m: 400.0,
+            shear_n_per_m: 3.0,
+            top_plate_kpa: 9.0,
+            sunk_m: 0.02,
+            mean_tension_n_per_m: 250.0,
+            bonds_broken: 1,
+        });
+        let curves = vec![sheared.clone(), burst];
+        let series = ShearSeries::of(BagSpacing::Overlapping, &curves);
+        let alone = ShearSeries::of(BagSpacing::Overlapping, &curves[..1]);
+        assert_eq!(series.friction_angle_deg, alone.friction_angle_deg, "the burst stack is in the envelope");
+        assert_eq!(series.residual_friction_angle_deg, alone.residual_friction_angle_deg);
+        assert!((series.friction_angle_deg - 0.2f64.atan().to_degrees()).abs() < 1e-12);
+        let r = StackedShearResult {
+            engine: EngineKind::Reference,
+            config,
+            series: vec![series],
+            curves,
+            wall_seconds: 2.0,
+        };
+        let dir = std::env::temp_dir().join(format!("soilbag_stacked_burst_{}", std::process::id()));
+        write_stacked_outputs(&r, &dir).unwrap();
+        let s = r.summary();
+        let o = s.overlapping.as_ref().unwrap();
+        assert_eq!(o.burst_while_loaded, [false, true]);
+        assert_eq!(o.bonds_broken, [0, 1]);
+        assert!(
+            o.peak_tau_over_sigma[1].is_nan() && o.final_rotation_deg[1].is_nan() && o.mean_tau_over_sigma[1].is_nan()
+        );
+        assert_eq!(o.peak_tau_over_sigma[0], 0.2);
+        // NaN is `null` in the file and NaN again when read back.
+        let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+        assert!(text.contains("null"), "{text}");
+        let back: StackedShearSummary = read_json(&dir.join("summary.json")).unwrap();
+        assert_eq!(serde_json::to_string(&back).unwrap(), serde_json::to_string(&s).unwrap());
+        assert!(back.overlapping.unwrap().peak_tau_over_sigma[1].is_nan());
+        // No records, no file; `shear.csv` says why.
+        assert!(dir.join("shear_overlapping_5kpa.csv").exists());
+        assert!(!dir.join("shear_overlapping_10kpa.csv").exists());
+        let table = crate::output::CsvTable::read(&dir.join("shear.csv")).unwrap();
+        let flags = std::fs::read_to_string(dir.join("shear.csv")).unwrap();
+        assert!(flags.lines().nth(2).unwrap().contains(",true,"), "{flags}");
+        assert!(table.column("peak_tau_over_sigma")[1].is_nan());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

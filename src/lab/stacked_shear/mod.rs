@@ -36,7 +36,8 @@ pub use build::{build_stack, StackedModel};
 pub use figures::write_stacked_outputs;
 pub use measure::{read_stack, StackReading};
 pub use run::{
-    load_for_shear, run_shear, run_stacked, LoadedStack, ShearCurve, ShearRecord, ShearSeries, StackedShearResult,
+    load_for_shear, run_shear, run_stacked, LoadedStack, ShearCurve, ShearRecord, ShearSeries, StackBurst,
+    StackedShearResult,
 };
 pub use summary::{ShearBagSummary, StackedShearSummary};
 pub use test::StackedShear;

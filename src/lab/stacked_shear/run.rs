@@ -23,10 +23,12 @@ use crate::lab::jobs::run_jobs;
 use crate::lab::observe::Frame;
 use crate::math::{cross, vec2, Vec2};
 use crate::model::WallControl;
-use crate::output::{fit_through_origin, Progress};
+use crate::output::{fit_through_origin, nan, Progress};
 
 /// One record of a shear: the plates' forces averaged over the steps since the last record,
 /// the rest at the record's step.
+/// What reads the interface or a soil is NaN when there is nothing to read (the bags do not
+/// touch); the interface's width is NaN too in the checkpoints of runs that did not record it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ShearRecord {
     /// Shear step (0 when the pusher starts).
@@ -39,6 +41,7 @@ pub struct ShearRecord {
     /// The top plate's force over the same width (kPa).
     pub sigma_v_kpa: f64,
     /// `tau / sigma_v`: the ratio of the two forces.
+    #[serde(deserialize_with = "nan::f64")]
     pub tau_over_sigma: f64,
     /// The upper bag's horizontal displacement (its disks' centroid, m).
     pub upper_dx_m: f64,
@@ -54,26 +57,35 @@ pub struct ShearRecord {
     /// The mean horizontal displacement since the shear started of the upper bag's skin
     /// disks that touch the top plate, of those that touch the lower bag, and of the lower
     /// bag's that touch the upper (m): the second less the third is the interface's slip.
+    #[serde(deserialize_with = "nan::f64")]
     pub upper_top_dx_m: f64,
     /// See `upper_top_dx_m`.
+    #[serde(deserialize_with = "nan::f64")]
     pub upper_bottom_dx_m: f64,
     /// See `upper_top_dx_m`.
+    #[serde(deserialize_with = "nan::f64")]
     pub lower_top_dx_m: f64,
     /// The share of the interface's normal force carried by contacts at the Coulomb limit.
+    #[serde(deserialize_with = "nan::f64")]
     pub interface_sliding_share: f64,
     /// The lower bag's horizontal force against the upper bag through the interface's
     /// friction, and through its contacts' normals, each over the interface's vertical
     /// force: their sum is the interface's `tau / sigma_v`.
+    #[serde(deserialize_with = "nan::f64")]
     pub interface_friction_part: f64,
     /// See `interface_friction_part`.
+    #[serde(deserialize_with = "nan::f64")]
     pub interface_normal_part: f64,
     /// The mobilised friction angle of the upper and of the lower bag's soil (degrees):
     /// `asin` of its mean stress's Mohr radius over centre.
+    #[serde(deserialize_with = "nan::f64")]
     pub upper_soil_phi_deg: f64,
     /// See `upper_soil_phi_deg`.
+    #[serde(deserialize_with = "nan::f64")]
     pub lower_soil_phi_deg: f64,
     /// The interface's horizontal extent (m): from the first to the last contact point
     /// between the bags; NaN when they do not touch.
+    #[serde(default = "nan::absent", deserialize_with = "nan::f64")]
     pub interface_width_m: f64,
 }
 
@@ -116,6 +128,56 @@ pub struct ShearCurve {
     pub dt_s: f64,
     /// Wall-clock time of the build, loading and shear (s).
     pub wall_seconds: f64,
+    /// How the bags burst while the top plate loaded them, if they did: then there are no
+    /// records, the peak and residual are NaN and the envelopes leave the shear out, and
+    /// `loading_steps`, `settlement_m` and `loaded_mean_tension_n_per_m` are at the burst.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub burst: Option<StackBurst>,
+}
+
+/// How a stack burst while the top plate loaded it: its first broken bond, and where the
+/// loading stood when the break was seen.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StackBurst {
+    /// Steps of the loading.
+    pub loading_steps: u64,
+    /// Why the bond broke.
+    pub cause: BreakCause,
+    /// Its tension and shear force when it broke (N/m).
+    pub tension_n_per_m: f64,
+    /// See `tension_n_per_m`.
+    pub shear_n_per_m: f64,
+    /// The top plate's stress (kPa).
+    pub top_plate_kpa: f64,
+    /// How far the top plate had sunk (m).
+    pub sunk_m: f64,
+    /// The bags' mean bond tension (N/m).
+    pub mean_tension_n_per_m: f64,
+    /// Bonds broken by then.
+    pub bonds_broken: usize,
+}
+
+impl StackBurst {
+    /// The burst as an error, for those who need the stack loaded (the LAMMPS export).
+    pub fn error(&self, sigma_v: f64) -> Error {
+        Error::NotReached {
+            what: format!("a stack of two bags under {:.1} kPa", sigma_v / 1e3),
+            detail: format!(
+                "a bond broke in {} after {} steps of loading (tension {:.1} N/m, shear {:.1} N/m; the top plate at \
+                 {:.2} kPa, sunk {:.2} mm): the bags burst before they were sheared",
+                match self.cause {
+                    BreakCause::Tension => "tension",
+                    BreakCause::Shear => "shear",
+                },
+                self.loading_steps,
+                self.tension_n_per_m,
+                self.shear_n_per_m,
+                self.top_plate_kpa,
+                1e3 * self.sunk_m
+            ),
+            setting: Some("sigma_v_kpa"),
+        }
+    }
 }
 
 /// The shears of one bag type and the envelopes through their peaks and residuals.
@@ -153,6 +215,28 @@ pub struct StackedShearResult {
     pub wall_seconds: f64,
 }
 
+impl ShearSeries {
+    /// The series of bag type `bag` among `curves`, its envelopes through the stacks that did
+    /// not burst while loaded (a burst stack has neither peak nor residual).
+    pub fn of(bag: BagSpacing, curves: &[ShearCurve]) -> Self {
+        let cs: Vec<&ShearCurve> = curves.iter().filter(|c| c.bag == bag).collect();
+        let sheared = || cs.iter().filter(|c| c.burst.is_none());
+        let peaks: Vec<(f64, f64)> = sheared().map(|c| (c.peak_sigma_v_kpa, c.peak_tau_kpa)).collect();
+        let residuals: Vec<(f64, f64)> =
+            sheared().map(|c| (c.sigma_v_target_kpa, c.residual_tau_over_sigma * c.sigma_v_target_kpa)).collect();
+        let (slope, r2) = fit_through_origin(&peaks);
+        ShearSeries {
+            bag,
+            sigma_v_kpa: cs.iter().map(|c| c.sigma_v_target_kpa).collect(),
+            peak_tau_over_sigma: cs.iter().map(|c| c.peak_tau_over_sigma).collect(),
+            residual_tau_over_sigma: cs.iter().map(|c| c.residual_tau_over_sigma).collect(),
+            friction_angle_deg: slope.atan().to_degrees(),
+            friction_r2: r2,
+            residual_friction_angle_deg: fit_through_origin(&residuals).0.atan().to_degrees(),
+        }
+    }
+}
+
 impl StackedShearResult {
     /// The series of bag type `bag`.
     pub fn series_of(&self, bag: BagSpacing) -> Option<&ShearSeries> {
@@ -176,35 +260,35 @@ const LOADING_NOTE_STEPS: u64 = 50_000;
 
 /// Loads the stack of `s` by the top plate's servo at `sigma_v` (Pa) until it settles, as
 /// the soilbag test consolidates with one servo wall, with a line of progress every
-/// [`LOADING_NOTE_STEPS`]; fails as soon as a bond breaks.
+/// [`LOADING_NOTE_STEPS`]: its steps, or how it burst if a bond broke (the loading stops
+/// there).
 fn load_stack(
     e: &mut dyn crate::engine::Engine,
     cfg: &StackedShearConfig,
     s: &StackedModel,
     sigma_v: f64,
     progress: &Progress,
-) -> Result<u64> {
+) -> Result<std::result::Result<u64, StackBurst>> {
     e.world_mut().settings.local_damping = cfg.bag.loading.local_damping;
     let servo = cfg.bag.servo(sigma_v, s.mean_diameter);
     let top0 = e.world().walls[s.top].a.y;
+    let mut burst = None;
     let mut watch = |w: &World, steps: u64| {
         let sank = 1e3 * (top0 - w.walls[s.top].a.y);
         if let Some(b) = w.bonds.breaks.first() {
-            return Err(Error::NotReached {
-                what: format!("a stack of two bags under {:.1} kPa", sigma_v / 1e3),
-                detail: format!(
-                    "a bond broke in {} after {steps} steps of loading (tension {:.1} N/m, shear {:.1} N/m; the top \
-                     plate at {:.2} kPa, sunk {sank:.2} mm): the bags burst before they were sheared",
-                    match b.cause {
-                        BreakCause::Tension => "tension",
-                        BreakCause::Shear => "shear",
-                    },
-                    -b.normal_force,
-                    b.shear_force.abs(),
-                    w.wall_stress(s.top) / 1e3
-                ),
-                setting: Some("sigma_v_kpa"),
-            });
+            let b = StackBurst {
+                loading_steps: steps,
+                cause: b.cause,
+                tension_n_per_m: -b.normal_force,
+                shear_n_per_m: b.shear_force.abs(),
+                top_plate_kpa: w.wall_stress(s.top) / 1e3,
+                sunk_m: top0 - w.walls[s.top].a.y,
+                mean_tension_n_per_m: w.bonds.tensions(0..w.bonds.len()).0,
+                bonds_broken: w.bonds.breaks.len(),
+            };
+            burst = Some(b);
+            // Stops the loading; told apart from a failure below.
+            return Err(b.error(sigma_v));
         }
         if steps % LOADING_NOTE_STEPS == 0 {
             progress.note(&format!(
@@ -215,13 +299,17 @@ fn load_stack(
         }
         Ok(())
     };
-    consolidate(e, &cfg.bag.loading, sigma_v, &[(s.top, servo)], &mut watch)
+    let loaded = consolidate(e, &cfg.bag.loading, sigma_v, &[(s.top, servo)], &mut watch);
+    match (loaded, burst) {
+        (Err(_), Some(b)) => Ok(Err(b)),
+        (loaded, _) => loaded.map(Ok),
+    }
 }
 
 /// The peak of `records`: the largest ratio of mean `tau` to mean `sigma_v` over `window` of
 /// travel, with those means and the travel at the window's end.
 fn peak_of(records: &[ShearRecord], window: f64) -> (f64, f64, f64, f64) {
-    let mut best = (f64::NAN, 0.0, 0.0, 0.0);
+    let mut best = (f64::NAN, f64::NAN, f64::NAN, f64::NAN);
     let mut start = 1;
     for end in 1..records.len() {
         let d = records[end].shear_displacement_m;
@@ -282,15 +370,31 @@ pub struct LoadedStack {
     pub mean_tension_n_per_m: f64,
 }
 
+/// A stack under the top plate: loaded and ready to shear, or burst (the engine as the
+/// burst left it).
+enum StackLoading {
+    Loaded(LoadedStack),
+    Burst(Box<dyn crate::engine::Engine>, StackedModel, StackBurst),
+}
+
 /// Builds the stack of bag type `bag` for `sigma_v` (Pa), loads it by the top plate's servo
 /// until it settles, brings the stop and the pusher to the bags and sets the pusher and the
-/// top plate moving at `shear_speed`, with the shear's local damping.
+/// top plate moving at `shear_speed`, with the shear's local damping. Bags that burst while
+/// they are loaded are an error here (`Error::NotReached`, naming `sigma_v_kpa`).
 pub fn load_for_shear(
     cfg: &StackedShearConfig,
     bag: BagSpacing,
     sigma_v: f64,
     progress: &Progress,
 ) -> Result<LoadedStack> {
+    match load_or_burst(cfg, bag, sigma_v, progress)? {
+        StackLoading::Loaded(l) => Ok(l),
+        StackLoading::Burst(_, _, b) => Err(b.error(sigma_v)),
+    }
+}
+
+/// [`load_for_shear`], a burst told as an outcome.
+fn load_or_burst(cfg: &StackedShearConfig, bag: BagSpacing, sigma_v: f64, progress: &Progress) -> Result<StackLoading> {
     progress.note("building the stack");
     let s = build_stack(cfg, bag, sigma_v)?;
     let mut e = cfg.engine.build(&s.model)?;
@@ -301,7 +405,10 @@ pub fn load_for_shear(
         sigma_v / 1e3,
         e.world().dt()
     ));
-    let loading_steps = load_stack(e.as_mut(), cfg, &s, sigma_v, progress)?;
+    let loading_steps = match load_stack(e.as_mut(), cfg, &s, sigma_v, progress)? {
+        Ok(steps) => steps,
+        Err(b) => return Ok(StackLoading::Burst(e, s, b)),
+    };
     let (settlement_m, mean_tension_n_per_m) =
         (top0 - e.world().walls[s.top].a.y, e.world().bonds.tensions(0..e.world().bonds.len()).0);
     progress.note(&format!(
@@ -317,7 +424,7 @@ pub fn load_for_shear(
     if let WallControl::Servo(servo) = &mut e.world_mut().walls[s.top].control {
         servo.carry_velocity = carry;
     }
-    Ok(LoadedStack { engine: e, stack: s, loading_steps, settlement_m, mean_tension_n_per_m })
+    Ok(StackLoading::Loaded(LoadedStack { engine: e, stack: s, loading_steps, settlement_m, mean_tension_n_per_m }))
 }
 
 /// The test's name in frames and checkpoints.
@@ -436,14 +543,18 @@ struct ShearState {
     records: Vec<ShearRecord>,
     /// Wall-clock time spent on this shear up to the checkpoint (s).
     wall_seconds: f64,
+    /// How the bags burst while loaded, if they did: the shear's outcome, no records.
+    #[serde(default)]
+    burst: Option<StackBurst>,
 }
 
 /// Shears the stack of bag type `bag` at `sigma_v` (Pa): loads it ([`load_for_shear`]), then
 /// moves the pusher at `shear_speed` to `max_shear_displacement`, recording every
-/// `record_displacement`. With checkpoints in `ctx`, the shear saves its state at record
-/// points when the store asks and once more when it ends, and starts from the last saved
-/// state of this case if there is one (a shear interrupted while it was loaded starts
-/// again).
+/// `record_displacement`. Bags that burst while they are loaded give a curve without records
+/// that says how ([`ShearCurve::burst`]). With checkpoints in `ctx`, the shear saves its state
+/// at record points when the store asks and once more when it ends or bursts, and starts
+/// from the last saved state of this case if there is one (a shear interrupted while it was
+/// loaded starts again).
 pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, sigma_v: f64) -> Result<ShearCurve> {
     let start = Instant::now();
     let kpa = sigma_v / 1e3;
@@ -459,29 +570,52 @@ pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, si
             sigma2_kpa: 0.0,
         })
     };
+    let burst_note = |b: &StackBurst| format!("{}; that is this shear's outcome", b.error(sigma_v));
     let (mut e, mut st) = match ctx.checkpoints.load::<ShearState>(TEST, &case)? {
         Some((world, st)) => {
+            if let Some(b) = &st.burst {
+                progress.note(&format!("from its checkpoint: {}", burst_note(b)));
+                return Ok(st.curve(cfg, bag, kpa, &world, 0));
+            }
             progress.note(&format!("resumed from its checkpoint after {} records", st.records.len() - 1));
             (cfg.engine.resume(world), st)
         }
-        None => {
-            let loaded = load_for_shear(cfg, bag, sigma_v, &progress)?;
-            let e = loaded.engine;
-            let dt = e.world().dt();
-            let origin = ShearOrigin::new(e.world(), &loaded.stack);
-            let first = origin.record(e.world(), 0, origin.forces(e.world()));
-            observe(e.world(), &first, origin.width)?;
-            let st = ShearState {
-                origin,
-                loading_steps: loaded.loading_steps,
-                settlement_m: loaded.settlement_m,
-                loaded_tension: loaded.mean_tension_n_per_m,
-                steps_per_record: ((cfg.record_displacement / (cfg.shear_speed * dt)).round() as u64).max(1),
-                records: vec![first],
-                wall_seconds: 0.0,
-            };
-            (e, st)
-        }
+        None => match load_or_burst(cfg, bag, sigma_v, &progress)? {
+            StackLoading::Loaded(loaded) => {
+                let e = loaded.engine;
+                let dt = e.world().dt();
+                let origin = ShearOrigin::new(e.world(), &loaded.stack);
+                let first = origin.record(e.world(), 0, origin.forces(e.world()));
+                observe(e.world(), &first, origin.width)?;
+                let st = ShearState {
+                    origin,
+                    loading_steps: loaded.loading_steps,
+                    settlement_m: loaded.settlement_m,
+                    loaded_tension: loaded.mean_tension_n_per_m,
+                    steps_per_record: ((cfg.record_displacement / (cfg.shear_speed * dt)).round() as u64).max(1),
+                    records: vec![first],
+                    wall_seconds: 0.0,
+                    burst: None,
+                };
+                (e, st)
+            }
+            StackLoading::Burst(e, stack, b) => {
+                progress.note(&burst_note(&b));
+                let st = ShearState {
+                    origin: ShearOrigin::new(e.world(), &stack),
+                    loading_steps: b.loading_steps,
+                    settlement_m: b.sunk_m,
+                    loaded_tension: b.mean_tension_n_per_m,
+                    steps_per_record: 0,
+                    records: Vec::new(),
+                    wall_seconds: start.elapsed().as_secs_f64(),
+                    burst: Some(b),
+                };
+                // A resumed campaign then knows this shear's outcome without loading it again.
+                ctx.checkpoints.save(TEST, &case, e.world(), &st)?;
+                return Ok(st.curve(cfg, bag, kpa, e.world(), 0));
+            }
+        },
     };
     let before = st.wall_seconds;
     let records_wanted = (cfg.max_shear_displacement / cfg.record_displacement).round() as u64;
@@ -515,28 +649,37 @@ pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, si
             ctx.checkpoints.save(TEST, &case, e.world(), &st)?;
         }
     }
-    let (peak, peak_tau, peak_sv, at_peak) = peak_of(&st.records, cfg.peak_window);
-    let (residual, residual_corrected) = residual_of(&st.records);
-    let w = e.world();
-    Ok(ShearCurve {
-        bag,
-        sigma_v_target_kpa: kpa,
-        peak_tau_over_sigma: peak,
-        peak_tau_kpa: peak_tau,
-        peak_sigma_v_kpa: peak_sv,
-        displacement_at_peak_m: at_peak,
-        residual_tau_over_sigma: residual,
-        residual_energy_corrected: residual_corrected,
-        records: st.records,
-        settlement_m: st.settlement_m,
-        loaded_mean_tension_n_per_m: st.loaded_tension,
-        loading_steps: st.loading_steps,
-        shear_steps: records_wanted * steps_per_record,
-        disks: w.particles.len(),
-        bonds: w.bonds.i.len(),
-        dt_s: w.dt(),
-        wall_seconds: before + start.elapsed().as_secs_f64(),
-    })
+    st.wall_seconds = before + start.elapsed().as_secs_f64();
+    Ok(st.curve(cfg, bag, kpa, e.world(), records_wanted * steps_per_record))
+}
+
+impl ShearState {
+    /// The curve of this shear in `w` after `shear_steps`: its peak and residual from the
+    /// records (NaN without them).
+    fn curve(self, cfg: &StackedShearConfig, bag: BagSpacing, kpa: f64, w: &World, shear_steps: u64) -> ShearCurve {
+        let (peak, peak_tau, peak_sv, at_peak) = peak_of(&self.records, cfg.peak_window);
+        let (residual, residual_corrected) = residual_of(&self.records);
+        ShearCurve {
+            bag,
+            sigma_v_target_kpa: kpa,
+            peak_tau_over_sigma: peak,
+            peak_tau_kpa: peak_tau,
+            peak_sigma_v_kpa: peak_sv,
+            displacement_at_peak_m: at_peak,
+            residual_tau_over_sigma: residual,
+            residual_energy_corrected: residual_corrected,
+            records: self.records,
+            settlement_m: self.settlement_m,
+            loaded_mean_tension_n_per_m: self.loaded_tension,
+            loading_steps: self.loading_steps,
+            shear_steps,
+            disks: w.particles.len(),
+            bonds: w.bonds.i.len(),
+            dt_s: w.dt(),
+            wall_seconds: self.wall_seconds,
+            burst: self.burst,
+        }
+    }
 }
 
 /// The progress lines' label of the shear of `bag` at `kpa`.
@@ -567,26 +710,7 @@ pub fn run_stacked(cfg: &StackedShearConfig, ctx: &RunContext, dir: Option<&Path
     })
     .into_iter()
     .collect::<Result<_>>()?;
-    let series = cfg
-        .bag_types
-        .iter()
-        .map(|&bag| {
-            let cs: Vec<&ShearCurve> = curves.iter().filter(|c| c.bag == bag).collect();
-            let peaks: Vec<(f64, f64)> = cs.iter().map(|c| (c.peak_sigma_v_kpa, c.peak_tau_kpa)).collect();
-            let residuals: Vec<(f64, f64)> =
-                cs.iter().map(|c| (c.sigma_v_target_kpa, c.residual_tau_over_sigma * c.sigma_v_target_kpa)).collect();
-            let (slope, r2) = fit_through_origin(&peaks);
-            ShearSeries {
-                bag,
-                sigma_v_kpa: cs.iter().map(|c| c.sigma_v_target_kpa).collect(),
-                peak_tau_over_sigma: cs.iter().map(|c| c.peak_tau_over_sigma).collect(),
-                residual_tau_over_sigma: cs.iter().map(|c| c.residual_tau_over_sigma).collect(),
-                friction_angle_deg: slope.atan().to_degrees(),
-                friction_r2: r2,
-                residual_friction_angle_deg: fit_through_origin(&residuals).0.atan().to_degrees(),
-            }
-        })
-        .collect();
+    let series = cfg.bag_types.iter().map(|&bag| ShearSeries::of(bag, &curves)).collect();
     Ok(StackedShearResult {
         engine: cfg.engine,
         config: cfg.clone(),

@@ -5,53 +5,78 @@ use serde::{Deserialize, Serialize};
 
 use super::run::{mean_of, residual_window, ShearCurve, ShearRecord, StackedShearResult};
 use crate::lab::bag::BagSpacing;
+use crate::output::nan;
 
-/// The summary of one bag type in `summary.json`; its lists follow `sigma_v_kpa`.
+/// The summary of one bag type in `summary.json`; its lists follow `sigma_v_kpa`. Where a
+/// stack burst while loaded, its settlement, tension and loading steps are those at the
+/// burst.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ShearBagSummary {
     /// Peak `tau / sigma_v`: the largest mean over the peak window.
+    #[serde(deserialize_with = "nan::list")]
     pub peak_tau_over_sigma: Vec<f64>,
     /// Mean `tau / sigma_v` over the whole travel.
+    #[serde(deserialize_with = "nan::list")]
     pub mean_tau_over_sigma: Vec<f64>,
     /// Residual `tau / sigma_v`: over the last quarter of the travel.
+    #[serde(deserialize_with = "nan::list")]
     pub residual_tau_over_sigma: Vec<f64>,
     /// The residual less the top plate's rise per travel (the friction the sliding
     /// dissipates, the vertical load's work taken out).
+    #[serde(deserialize_with = "nan::list")]
     pub residual_energy_corrected: Vec<f64>,
     /// Angle of the peak envelope (line through the origin), degrees.
+    #[serde(deserialize_with = "nan::f64")]
     pub friction_angle_deg: f64,
     /// Its centred R².
+    #[serde(deserialize_with = "nan::f64")]
     pub friction_r2: f64,
     /// Angle of the residual envelope, degrees.
+    #[serde(deserialize_with = "nan::f64")]
     pub residual_friction_angle_deg: f64,
     /// Pusher travel at the peak (m).
+    #[serde(deserialize_with = "nan::list")]
     pub displacement_at_peak_m: Vec<f64>,
     /// How far the top plate sank while it loaded the stack (m).
+    #[serde(deserialize_with = "nan::list")]
     pub settlement_m: Vec<f64>,
     /// The bags' mean bond tension when loaded (N/m).
+    #[serde(deserialize_with = "nan::list")]
     pub loaded_mean_tension_n_per_m: Vec<f64>,
     /// The upper bag's rotation at the end (degrees, anticlockwise).
+    #[serde(deserialize_with = "nan::list")]
     pub final_rotation_deg: Vec<f64>,
     /// Its horizontal displacement at the end (m).
+    #[serde(deserialize_with = "nan::list")]
     pub final_upper_dx_m: Vec<f64>,
     /// Bonds broken by the end.
     pub bonds_broken: Vec<usize>,
     /// How far the bags' surfaces slid on one another by the end (m): the upper skin's
     /// displacement where it touches the lower bag less the lower skin's where it touches
     /// the upper.
+    #[serde(deserialize_with = "nan::list")]
     pub final_interface_slip_m: Vec<f64>,
     /// Over the last quarter of the travel, the mean share of the interface's normal force
     /// at the Coulomb limit.
+    #[serde(deserialize_with = "nan::list")]
     pub residual_interface_sliding_share: Vec<f64>,
     /// Over the same quarter, the mean of the interface's resistance through its contacts'
     /// friction and through their normals, each over its vertical force.
+    #[serde(deserialize_with = "nan::list")]
     pub residual_interface_friction_part: Vec<f64>,
     /// See `residual_interface_friction_part`.
+    #[serde(deserialize_with = "nan::list")]
     pub residual_interface_normal_part: Vec<f64>,
     /// The interface's horizontal extent when loaded and at the end (m).
+    #[serde(deserialize_with = "nan::list")]
     pub loaded_interface_width_m: Vec<f64>,
     /// See `loaded_interface_width_m`.
+    #[serde(deserialize_with = "nan::list")]
     pub final_interface_width_m: Vec<f64>,
+    /// Whether each stack burst while the top plate loaded it: then its measures of the shear
+    /// are NaN (`null`) and the envelopes leave it out.
+    #[serde(default)]
+    pub burst_while_loaded: Vec<bool>,
     /// Disks of each stack.
     pub disks: Vec<usize>,
     /// Steps of the loading and of the shear.
@@ -61,6 +86,7 @@ pub struct ShearBagSummary {
     /// Time step (s).
     pub dt_s: f64,
     /// Wall-clock time of each shear (s).
+    #[serde(deserialize_with = "nan::list")]
     pub wall_seconds: Vec<f64>,
 }
 
@@ -90,9 +116,12 @@ impl ShearBagSummary {
             displacement_at_peak_m: curves.iter().map(|c| c.displacement_at_peak_m).collect(),
             settlement_m: curves.iter().map(|c| c.settlement_m).collect(),
             loaded_mean_tension_n_per_m: curves.iter().map(|c| c.loaded_mean_tension_n_per_m).collect(),
-            final_rotation_deg: curves.iter().map(|c| last(c).map_or(0.0, |r| r.upper_rotation_deg)).collect(),
-            final_upper_dx_m: curves.iter().map(|c| last(c).map_or(0.0, |r| r.upper_dx_m)).collect(),
-            bonds_broken: curves.iter().map(|c| last(c).map_or(0, |r| r.bonds_broken)).collect(),
+            final_rotation_deg: curves.iter().map(|c| last(c).map_or(f64::NAN, |r| r.upper_rotation_deg)).collect(),
+            final_upper_dx_m: curves.iter().map(|c| last(c).map_or(f64::NAN, |r| r.upper_dx_m)).collect(),
+            bonds_broken: curves
+                .iter()
+                .map(|c| last(c).map_or(c.burst.map_or(0, |b| b.bonds_broken), |r| r.bonds_broken))
+                .collect(),
             final_interface_slip_m: curves
                 .iter()
                 .map(|c| last(c).map_or(f64::NAN, |r| r.upper_bottom_dx_m - r.lower_top_dx_m))
@@ -105,6 +134,7 @@ impl ShearBagSummary {
                 .map(|c| c.records.first().map_or(f64::NAN, |r| r.interface_width_m))
                 .collect(),
             final_interface_width_m: curves.iter().map(|c| last(c).map_or(f64::NAN, |r| r.interface_width_m)).collect(),
+            burst_while_loaded: curves.iter().map(|c| c.burst.is_some()).collect(),
             disks: curves.iter().map(|c| c.disks).collect(),
             loading_steps: curves.iter().map(|c| c.loading_steps).collect(),
             shear_steps: curves.iter().map(|c| c.shear_steps).collect(),
