@@ -158,23 +158,28 @@ pub struct StackBurst {
 }
 
 impl StackBurst {
+    /// What happened, in words.
+    pub fn describe(&self) -> String {
+        format!(
+            "a bond broke in {} after {} steps of loading (tension {:.1} N/m, shear {:.1} N/m; the top plate at {:.2} \
+             kPa, sunk {:.2} mm): the bags burst before they were sheared",
+            match self.cause {
+                BreakCause::Tension => "tension",
+                BreakCause::Shear => "shear",
+            },
+            self.loading_steps,
+            self.tension_n_per_m,
+            self.shear_n_per_m,
+            self.top_plate_kpa,
+            1e3 * self.sunk_m
+        )
+    }
+
     /// The burst as an error, for those who need the stack loaded (the LAMMPS export).
     pub fn error(&self, sigma_v: f64) -> Error {
         Error::NotReached {
             what: format!("a stack of two bags under {:.1} kPa", sigma_v / 1e3),
-            detail: format!(
-                "a bond broke in {} after {} steps of loading (tension {:.1} N/m, shear {:.1} N/m; the top plate at \
-                 {:.2} kPa, sunk {:.2} mm): the bags burst before they were sheared",
-                match self.cause {
-                    BreakCause::Tension => "tension",
-                    BreakCause::Shear => "shear",
-                },
-                self.loading_steps,
-                self.tension_n_per_m,
-                self.shear_n_per_m,
-                self.top_plate_kpa,
-                1e3 * self.sunk_m
-            ),
+            detail: self.describe(),
             setting: Some("sigma_v_kpa"),
         }
     }
@@ -570,7 +575,7 @@ pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, si
             sigma2_kpa: 0.0,
         })
     };
-    let burst_note = |b: &StackBurst| format!("{}; that is this shear's outcome", b.error(sigma_v));
+    let burst_note = |b: &StackBurst| format!("{}; that is this shear's outcome", b.describe());
     let (mut e, mut st) = match ctx.checkpoints.load::<ShearState>(TEST, &case)? {
         Some((world, st)) => {
             if let Some(b) = &st.burst {
