@@ -238,8 +238,14 @@ impl Runnable for StackedShearArgs {
                 );
             }
             println!(
-                "    envelope: peak {:.2} deg (R^2 = {:.4}), residual {:.2} deg",
-                s.friction_angle_deg, s.friction_r2, s.residual_friction_angle_deg
+                "    envelope: peak {:.2} deg (R^2 = {:.4}), residual {:.2} deg; peaks' line c = {:.3} kPa, phi = {:.2} \
+                 deg (R^2 = {:.4})",
+                s.friction_angle_deg,
+                s.friction_r2,
+                s.residual_friction_angle_deg,
+                s.coulomb_cohesion_kpa,
+                s.coulomb_friction_angle_deg,
+                s.coulomb_r2
             );
         }
         println!(

@@ -178,6 +178,17 @@ pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> R
                 )
                 .colour(Colour::Palette(k)),
             );
+        if s.coulomb_friction_angle_deg.is_finite() {
+            let (c, t) = (s.coulomb_cohesion_kpa, s.coulomb_friction_angle_deg.to_radians().tan());
+            envelope = envelope.series(
+                Series::new(
+                    format!("{name} line: c = {c:.2} kPa, {:.1} deg", s.coulomb_friction_angle_deg),
+                    [(0.0, c), (smax, c + t * smax)],
+                    SeriesStyle::Dashed,
+                )
+                .colour(Colour::Palette(k)),
+            );
+        }
     }
     let mu = r.config.interface_mu;
     envelope = envelope.series(
@@ -277,6 +288,9 @@ mod tests {
             friction_angle_deg: 11.3,
             friction_r2: 1.0,
             residual_friction_angle_deg: 10.8,
+            coulomb_cohesion_kpa: 0.0,
+            coulomb_friction_angle_deg: 11.3,
+            coulomb_r2: 1.0,
         };
         let mut config = StackedShearConfig::quick(EngineKind::Reference);
         (config.bag_types, config.sigma_v_kpa) = (vec![BagSpacing::Overlapping], vec![5.0]);
@@ -349,6 +363,13 @@ mod tests {
         assert_eq!(series.friction_angle_deg, alone.friction_angle_deg, "the burst stack is in the envelope");
         assert_eq!(series.residual_friction_angle_deg, alone.residual_friction_angle_deg);
         assert!((series.friction_angle_deg - 0.2f64.atan().to_degrees()).abs() < 1e-12);
+        // The peaks' line, through the two stacks that held: tau = 0.5 kPa + 0.1 sigma_v.
+        let mut third = a_curve();
+        (third.sigma_v_target_kpa, third.peak_tau_kpa, third.peak_sigma_v_kpa) = (15.0, 2.0, 15.0);
+        let line = ShearSeries::of(BagSpacing::Overlapping, &[sheared.clone(), curves[1].clone(), third]);
+        assert!((line.coulomb_cohesion_kpa - 0.5).abs() < 1e-12, "{}", line.coulomb_cohesion_kpa);
+        assert!((line.coulomb_friction_angle_deg - 0.1f64.atan().to_degrees()).abs() < 1e-12);
+        assert!(series.coulomb_friction_angle_deg.is_nan(), "one stack held: no line");
         let r = StackedShearResult {
             engine: EngineKind::Reference,
             config,

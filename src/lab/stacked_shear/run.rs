@@ -23,7 +23,7 @@ use crate::lab::jobs::run_jobs;
 use crate::lab::observe::Frame;
 use crate::math::{cross, vec2, Vec2};
 use crate::model::WallControl;
-use crate::output::{fit_through_origin, nan, Progress};
+use crate::output::{fit_line, fit_through_origin, nan, Progress};
 
 /// One record of a shear: the plates' forces averaged over the steps since the last record,
 /// the rest at the record's step.
@@ -203,6 +203,14 @@ pub struct ShearSeries {
     pub friction_r2: f64,
     /// The same through the residuals (`tau / sigma_v` at the target stress), degrees.
     pub residual_friction_angle_deg: f64,
+    /// The least-squares line `tau = c + sigma_v tan(phi)` through the peaks (kPa, degrees,
+    /// its R²): where `tau / sigma_v` falls as `sigma_v` grows, the bags resist distortion
+    /// with a part that does not grow with the load, which a line through the origin hides.
+    pub coulomb_cohesion_kpa: f64,
+    /// See `coulomb_cohesion_kpa`.
+    pub coulomb_friction_angle_deg: f64,
+    /// See `coulomb_cohesion_kpa`.
+    pub coulomb_r2: f64,
 }
 
 /// What the stacked shears measured.
@@ -230,6 +238,7 @@ impl ShearSeries {
         let residuals: Vec<(f64, f64)> =
             sheared().map(|c| (c.sigma_v_target_kpa, c.residual_tau_over_sigma * c.sigma_v_target_kpa)).collect();
         let (slope, r2) = fit_through_origin(&peaks);
+        let (c, tan_phi, coulomb_r2) = fit_line(&peaks);
         ShearSeries {
             bag,
             sigma_v_kpa: cs.iter().map(|c| c.sigma_v_target_kpa).collect(),
@@ -238,6 +247,9 @@ impl ShearSeries {
             friction_angle_deg: slope.atan().to_degrees(),
             friction_r2: r2,
             residual_friction_angle_deg: fit_through_origin(&residuals).0.atan().to_degrees(),
+            coulomb_cohesion_kpa: c,
+            coulomb_friction_angle_deg: tan_phi.atan().to_degrees(),
+            coulomb_r2,
         }
     }
 }

@@ -34,6 +34,16 @@ pub struct ShearBagSummary {
     /// Angle of the residual envelope, degrees.
     #[serde(deserialize_with = "nan::f64")]
     pub residual_friction_angle_deg: f64,
+    /// The least-squares line `tau = c + sigma_v tan(phi)` through the peaks: `c` (kPa),
+    /// `phi` (degrees) and its R² (NaN in runs before it was fitted).
+    #[serde(default = "nan::absent", deserialize_with = "nan::f64")]
+    pub coulomb_cohesion_kpa: f64,
+    /// See `coulomb_cohesion_kpa`.
+    #[serde(default = "nan::absent", deserialize_with = "nan::f64")]
+    pub coulomb_friction_angle_deg: f64,
+    /// See `coulomb_cohesion_kpa`.
+    #[serde(default = "nan::absent", deserialize_with = "nan::f64")]
+    pub coulomb_r2: f64,
     /// Pusher travel at the peak (m).
     #[serde(deserialize_with = "nan::list")]
     pub displacement_at_peak_m: Vec<f64>,
@@ -113,6 +123,9 @@ impl ShearBagSummary {
             friction_angle_deg: series.friction_angle_deg,
             friction_r2: series.friction_r2,
             residual_friction_angle_deg: series.residual_friction_angle_deg,
+            coulomb_cohesion_kpa: series.coulomb_cohesion_kpa,
+            coulomb_friction_angle_deg: series.coulomb_friction_angle_deg,
+            coulomb_r2: series.coulomb_r2,
             displacement_at_peak_m: curves.iter().map(|c| c.displacement_at_peak_m).collect(),
             settlement_m: curves.iter().map(|c| c.settlement_m).collect(),
             loaded_mean_tension_n_per_m: curves.iter().map(|c| c.loaded_mean_tension_n_per_m).collect(),
