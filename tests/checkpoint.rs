@@ -1,13 +1,15 @@
 //! Checkpoints of the long lab tests: a compression or a shear resumed from any of its
 //! checkpoints ends with the same bits as the uninterrupted one, on both engines.
 
+mod common;
+
 use std::sync::{Arc, Mutex};
 
 use soilbag::lab::checkpoint::{CheckpointStore, Checkpoints};
 use soilbag::lab::context::RunContext;
 use soilbag::lab::soil_biaxial::{run_biaxial, BiaxialConfig};
 use soilbag::lab::soilbag::{run_soilbag, SoilbagConfig};
-use soilbag::lab::stacked_shear::{run_shear, StackedShearConfig};
+use soilbag::lab::stacked_shear::run_shear;
 use soilbag::{EngineKind, Result};
 
 /// Keeps every checkpoint it is given; hands out the one chosen with `resume_from`.
@@ -78,10 +80,7 @@ fn biaxial_resumes_bit_identically_rapier() {
 #[test]
 fn soilbag_resumes_bit_identically() {
     let mut cfg = SoilbagConfig::quick(EngineKind::Reference);
-    cfg.bag_b = 0.04;
-    cfg.bag_h = 0.02;
-    cfg.corner_radius = 2e-3;
-    cfg.soil.porosity = 0.2;
+    common::small_bag(&mut cfg);
     cfg.max_strain = 0.05;
     cfg.loading.record_strain = 0.01;
     cfg.snapshot_strain = 0.01;
@@ -114,11 +113,7 @@ fn soilbag_resumes_bit_identically() {
 #[test]
 fn a_stacked_shear_resumes_bit_identically_and_a_finished_one_is_not_run_again() {
     use soilbag::lab::bag::BagSpacing;
-    let mut cfg = StackedShearConfig::quick(EngineKind::Reference);
-    cfg.bag.bag_b = 0.04;
-    cfg.bag.bag_h = 0.02;
-    cfg.bag.corner_radius = 2e-3;
-    cfg.bag.soil.porosity = 0.2;
+    let mut cfg = common::small_stack();
     cfg.max_shear_displacement = 2e-3;
     cfg.record_displacement = 5e-4;
     cfg.peak_window = 1e-3;
@@ -147,13 +142,7 @@ fn a_stacked_shear_resumes_bit_identically_and_a_finished_one_is_not_run_again()
 #[test]
 fn a_stack_that_burst_while_loaded_is_kept_as_the_outcome_and_not_loaded_again() {
     use soilbag::lab::bag::BagSpacing;
-    let mut cfg = StackedShearConfig::quick(EngineKind::Reference);
-    cfg.bag.bag_b = 0.04;
-    cfg.bag.bag_h = 0.02;
-    cfg.bag.corner_radius = 2e-3;
-    cfg.bag.soil.porosity = 0.2;
-    // A skin of 5 N/m at 5 kPa: it bursts (tests/stacked_shear.rs).
-    cfg.bag.bond.tensile_strength = 5.0;
+    let cfg = common::weak_stack();
     let store = Arc::new(Memory::default());
     let ctx = RunContext { checkpoints: Checkpoints::new(store.clone()), ..RunContext::quiet() };
     let burst = run_shear(&cfg, &ctx, BagSpacing::Overlapping, 5e3).unwrap();
@@ -174,10 +163,7 @@ fn a_wall_loading_resumes_bit_identically() {
     use soilbag::lab::soilbag_wall::{run_wall_case, SoilbagWallConfig};
     let mut cfg = SoilbagWallConfig::quick(EngineKind::Reference);
     (cfg.rows, cfg.columns) = (2, 2);
-    cfg.bag.bag_b = 0.04;
-    cfg.bag.bag_h = 0.02;
-    cfg.bag.corner_radius = 2e-3;
-    cfg.bag.soil.porosity = 0.2;
+    common::small_bag(&mut cfg.bag);
     cfg.record_steps = 2000;
     // Three records' worth of loading: it ends unsettled, which is enough to compare.
     cfg.bag.loading.max_consolidation_steps = 6000;

@@ -1,5 +1,7 @@
 //! The wall of soilbags: small bags, two courses of three, loaded by the top plate.
 
+mod common;
+
 use soilbag::lab::context::RunContext;
 use soilbag::lab::soilbag_wall::{build_wall, run_wall_case, SoilbagWallConfig};
 use soilbag::EngineKind;
@@ -8,10 +10,7 @@ use soilbag::EngineKind;
 fn small(engine: EngineKind) -> SoilbagWallConfig {
     let mut cfg = SoilbagWallConfig::quick(engine);
     cfg.rows = 2;
-    cfg.bag.bag_b = 0.04;
-    cfg.bag.bag_h = 0.02;
-    cfg.bag.corner_radius = 2e-3;
-    cfg.bag.soil.porosity = 0.2;
+    common::small_bag(&mut cfg.bag);
     cfg.record_steps = 2000;
     cfg
 }

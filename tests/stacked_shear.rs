@@ -1,5 +1,7 @@
 //! The stacked-shear test: two quick soilbags under a top plate, one pushed over the other.
 
+mod common;
+
 use soilbag::lab::bag::BagSpacing;
 use soilbag::lab::context::RunContext;
 use soilbag::lab::stacked_shear::{
@@ -163,21 +165,9 @@ fn both_engines_load_and_shear_the_stack_to_the_same_bits() {
     assert_eq!(states[0], states[1], "the engines differ");
 }
 
-/// A stack of small bags whose skin holds 5 N/m in tension: at 5 kPa the flattened bags of
-/// §4.5's estimate need tens of N/m (these reach 30 when their skin holds).
-fn weak_stack() -> StackedShearConfig {
-    let mut cfg = StackedShearConfig::quick(EngineKind::Reference);
-    cfg.bag.bag_b = 0.04;
-    cfg.bag.bag_h = 0.02;
-    cfg.bag.corner_radius = 2e-3;
-    cfg.bag.soil.porosity = 0.2;
-    cfg.bag.bond.tensile_strength = 5.0;
-    cfg
-}
-
 #[test]
 fn bags_too_weak_for_the_vertical_stress_burst_while_loaded_and_that_is_the_outcome() {
-    let cfg = weak_stack();
+    let cfg = common::weak_stack();
     let c = run_shear(&cfg, &RunContext::quiet(), BagSpacing::Overlapping, 5e3).unwrap();
     let b = c.burst.expect("the bags held");
     assert!(b.bonds_broken >= 1 && b.loading_steps > 0 && b.loading_steps == c.loading_steps, "{b:?}");
