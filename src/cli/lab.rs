@@ -228,6 +228,10 @@ impl Runnable for StackedShearArgs {
         for s in &r.series {
             println!("  {}:", s.bag.name());
             for c in r.curves.iter().filter(|c| c.bag == s.bag) {
+                if let Some(b) = &c.burst {
+                    println!("    sigma_v = {:6.2} kPa  burst while loaded: {}", c.sigma_v_target_kpa, b.describe());
+                    continue;
+                }
                 println!(
                     "    sigma_v = {:6.2} kPa  peak tau/sigma_v = {:.4} at {:.2} mm  residual {:.4}  sank {:.2} mm",
                     c.sigma_v_target_kpa,
