@@ -27,6 +27,7 @@ use crate::output::{fit_line, fit_through_origin, nan, Progress};
 
 /// One record of a shear: the plates' forces averaged over the steps since the last record,
 /// the rest at the record's step.
+///
 /// What reads the interface or a soil is NaN when there is nothing to read (the bags do not
 /// touch); the interface's width is NaN too in the checkpoints of runs that did not record it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
