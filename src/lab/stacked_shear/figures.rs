@@ -125,7 +125,7 @@ pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> R
                 final_upper_dx_m: last(|r| r.upper_dx_m),
                 final_upper_dy_m: last(|r| r.upper_dy_m),
                 final_rotation_deg: last(|r| r.upper_rotation_deg),
-                bonds_broken: c.records.last().map_or(c.burst.map_or(0, |b| b.bonds_broken), |r| r.bonds_broken),
+                bonds_broken: c.bonds_broken(),
                 burst_while_loaded: c.burst.is_some(),
                 disks: c.disks,
                 loading_steps: c.loading_steps,

@@ -158,6 +158,13 @@ pub struct StackBurst {
     pub bonds_broken: usize,
 }
 
+impl ShearCurve {
+    /// Bonds broken by the end of the shear, or by the burst of a stack that burst.
+    pub fn bonds_broken(&self) -> usize {
+        self.records.last().map_or(self.burst.map_or(0, |b| b.bonds_broken), |r| r.bonds_broken)
+    }
+}
+
 impl StackBurst {
     /// What happened, in words.
     pub fn describe(&self) -> String {

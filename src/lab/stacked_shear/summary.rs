@@ -131,10 +131,7 @@ impl ShearBagSummary {
             loaded_mean_tension_n_per_m: curves.iter().map(|c| c.loaded_mean_tension_n_per_m).collect(),
             final_rotation_deg: curves.iter().map(|c| last(c).map_or(f64::NAN, |r| r.upper_rotation_deg)).collect(),
             final_upper_dx_m: curves.iter().map(|c| last(c).map_or(f64::NAN, |r| r.upper_dx_m)).collect(),
-            bonds_broken: curves
-                .iter()
-                .map(|c| last(c).map_or(c.burst.map_or(0, |b| b.bonds_broken), |r| r.bonds_broken))
-                .collect(),
+            bonds_broken: curves.iter().map(|c| c.bonds_broken()).collect(),
             final_interface_slip_m: curves
                 .iter()
                 .map(|c| last(c).map_or(f64::NAN, |r| r.upper_bottom_dx_m - r.lower_top_dx_m))
