@@ -66,7 +66,7 @@ fn mixed_scene_with_bonds_is_identical_on_every_thread_count() {
 
 #[test]
 fn biaxial_box_with_chain_is_identical_on_every_thread_count() {
-    // Damping, servos, a bonded chain and enough disks for several parallel chunks.
+    // Damping, servos, a bonded chain and enough interactions for several parallel pieces.
     check(&biaxial_box(40, 30, 7, 0.5, 2e5, true).unwrap(), 400, 100);
 }
 
@@ -105,7 +105,7 @@ fn changes_between_steps_are_taken_up_on_every_thread_count() {
 #[test]
 fn a_too_deep_overlap_is_reported_alike_on_every_thread_count() {
     let (mut m, _) = dense_box(6_000, 3).unwrap();
-    // Two pairs pushed into each other, in different chunks: the first in key order is reported.
+    // Two pairs pushed into each other, in different pieces: the first in key order is reported.
     for k in [4_000, 1_500] {
         let x = m.particles.pos[k + 1];
         m.particles.pos[k] = x + vec2(0.3 * m.particles.radius[k], 0.0);
@@ -113,6 +113,23 @@ fn a_too_deep_overlap_is_reported_alike_on_every_thread_count() {
     let message = |mut e: Box<dyn Engine>| e.run(5).unwrap_err().to_string();
     let one = message(Box::new(ReferenceEngine::new(&m).unwrap()));
     assert!(one.contains("particle 1501") || one.contains("particle 1500"), "{one}");
+    for threads in [2, 3] {
+        assert_eq!(one, message(Box::new(ReferenceEngine::with_threads(&m, threads).unwrap())));
+    }
+    assert_eq!(one, message(EngineKind::Rapier.build(&m).unwrap()));
+}
+
+#[test]
+fn a_disk_too_deep_in_a_wall_is_reported_alike_on_every_thread_count() {
+    let (mut m, _) = dense_box(6_000, 3).unwrap();
+    // The bottom wall's lowest disk pushed into it, past half its radius.
+    let wall = &m.walls[0];
+    let y = wall.a.y.max(wall.b.y);
+    let k = (0..m.particles.len()).min_by(|&a, &b| m.particles.pos[a].y.total_cmp(&m.particles.pos[b].y)).unwrap();
+    m.particles.pos[k].y = y + 0.3 * m.particles.radius[k];
+    let message = |mut e: Box<dyn Engine>| e.run(5).unwrap_err().to_string();
+    let one = message(Box::new(ReferenceEngine::new(&m).unwrap()));
+    assert!(one.contains(&format!("particle {k}")) && one.contains("wall"), "{one}");
     for threads in [2, 3] {
         assert_eq!(one, message(Box::new(ReferenceEngine::with_threads(&m, threads).unwrap())));
     }

@@ -4,6 +4,7 @@
 
 mod bonds;
 mod forces;
+mod parallel;
 mod slots;
 mod timestep;
 

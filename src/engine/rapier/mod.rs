@@ -462,7 +462,7 @@ impl Engine for RapierEngine {
         let w = &self.world;
         let n = w.particles.len();
         if detected || self.slots.needs_prepare(n) {
-            self.slots.prepare(&self.pairs, &w.bonds.sorted_keys, n, &w.contacts, 0);
+            self.slots.prepare(&self.pairs, &w.bonds, &self.wall_pairs, n, &w.contacts, false);
         }
         self.world.compute_forces_slots(&mut self.slots, &self.wall_pairs, None)?;
         self.write_forces();

@@ -38,9 +38,6 @@ impl VerletList {
     }
 }
 
-/// Disks per chunk of the parallel contact loop's plan, at most.
-const CHUNK: usize = 4096;
-
 /// The reference engine.
 #[derive(Clone)]
 pub struct ReferenceEngine {
@@ -308,15 +305,35 @@ impl Engine for ReferenceEngine {
     }
 
     fn step(&mut self) -> Result<()> {
+        match self.pool.clone() {
+            // The whole step on the pool: the calling thread hands it over once, instead of
+            // once per parallel part (each hand-over wakes a sleeping thread).
+            Some(pool) => pool.install(|| self.step_here()),
+            None => self.step_here(),
+        }
+    }
+
+    fn run(&mut self, n: u64) -> Result<()> {
+        let steps = |e: &mut Self| (0..n).try_for_each(|_| e.step_here());
+        match self.pool.clone() {
+            Some(pool) => pool.install(|| steps(self)),
+            None => steps(self),
+        }
+    }
+}
+
+impl ReferenceEngine {
+    /// One step, on the calling thread or (inside the pool) on the pool.
+    fn step_here(&mut self) -> Result<()> {
         let rebuilt = self.list.needs_rebuild(&self.world);
         if rebuilt {
             self.list.rebuild(&self.world);
         }
         let n = self.world.particles.len();
         if rebuilt || self.slots.needs_prepare(n) {
-            let chunks = self.pool.as_ref().map_or(0, |p| (4 * p.current_num_threads()).max(n / CHUNK));
             let w = &self.world;
-            self.slots.prepare(&self.list.pairs, &w.bonds.sorted_keys, n, &w.contacts, chunks);
+            let parallel = self.pool.is_some();
+            self.slots.prepare(&self.list.pairs, &w.bonds, &self.list.wall_pairs, n, &w.contacts, parallel);
         }
         let pool = self.pool.as_deref();
         self.world.compute_forces_slots(&mut self.slots, &self.list.wall_pairs, pool)?;
