@@ -4,7 +4,7 @@
 //! serial step adds onto each disk its bonds (in bond order), then its contacts (in slot
 //! order), then its wall contacts (in key order). Here the same loops run over pieces of
 //! those lists in parallel, each interaction recording what it adds to its two disks
-//! ([`Push`]); then each disk, in parallel, sums its records in that same order, from a list
+//! ([`Share`]); then each disk, in parallel, sums its records in that same order, from a list
 //! made when the slots are prepared ([`Gather`]). Nothing depends on how the disks are
 //! numbered, so a bag's chain and a soil whose disks lie anywhere split equally well, and
 //! the result does not depend on the number of threads.
@@ -22,50 +22,54 @@ use crate::math::Vec2;
 /// soilbag, few enough that handing them out costs little.
 const PIECE: usize = 2048;
 
-/// What one interaction adds to its disks this step: `-f` and `ti` to its first disk, `f`
-/// and `tj` to its second (a wall contact: to its disk); nothing unless `on`.
-#[derive(Copy, Clone, Debug, Default)]
-pub(crate) struct Push {
+/// What one interaction adds to one of its disks this step: a force and a torque. Interaction
+/// `k` has two, at `2k` for its first disk (`-f`, as `x - f` is `x + (-f)` to the bit) and
+/// `2k + 1` for its second (`f`; a wall contact's disk). One that adds nothing holds `-0.0`,
+/// which leaves every sum as it is (`x + (-0.0)` is `x`, the sign of a zero included), so the
+/// sums need no branch.
+#[derive(Copy, Clone, Debug)]
+pub(crate) struct Share {
     f: Vec2,
-    ti: f64,
-    tj: f64,
-    on: bool,
+    t: f64,
 }
 
-/// The sink of the parallel loops: each interaction's push at its index, less `base`, the
-/// index of the first record of `out`.
+/// A share that adds nothing.
+const NOTHING: Share = Share { f: Vec2::new(-0.0, -0.0), t: -0.0 };
+
+/// The sink of the parallel loops: each interaction's shares at its index, less `base`, the
+/// index of the first interaction of `out`.
 struct Record<'a> {
-    out: &'a mut [Push],
+    out: &'a mut [[Share; 2]],
     base: usize,
 }
 
 impl Sink for Record<'_> {
     #[inline(always)]
     fn pair(&mut self, k: usize, _: (usize, usize), f: Vec2, (ti, tj): (f64, f64)) {
-        self.out[k - self.base] = Push { f, ti, tj, on: true };
+        self.out[k - self.base] = [Share { f: -f, t: ti }, Share { f, t: tj }];
     }
 
     #[inline(always)]
     fn disk(&mut self, k: usize, _: usize, f: Vec2, t: f64) {
-        self.out[k - self.base] = Push { f, ti: 0.0, tj: t, on: true };
+        self.out[k - self.base] = [NOTHING, Share { f, t }];
     }
 
     #[inline(always)]
     fn none(&mut self, k: usize) {
-        self.out[k - self.base].on = false;
+        self.out[k - self.base] = [NOTHING; 2];
     }
 }
 
 /// The plan of the parallel step for one set of slots, and its scratch.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Gather {
-    /// Disk `d` receives the records `entries[start[d]..start[d + 1]]`, in the serial
-    /// loops' order; an entry is `(k << 1) | 1` when the disk takes `+f` (second disk, or a
-    /// wall contact's disk) and `k << 1` when it takes `-f`.
+    /// Disk `d` receives the shares `entries[start[d]..start[d + 1]]`, in the serial loops'
+    /// order; an entry is `2k + 1` when the disk is interaction `k`'s second (or a wall
+    /// contact's disk) and `2k` when it is its first.
     start: Vec<u32>,
     entries: Vec<u32>,
-    /// The records of the step: bonds, then slots, then wall pairs.
-    out: Vec<Push>,
+    /// The shares of the step, two per interaction: bonds, then slots, then wall pairs.
+    out: Vec<[Share; 2]>,
     /// How many of each the plan was made for.
     counts: (usize, usize, usize),
     /// The slots' new contacts, at their pieces' places, before they are put together.
@@ -109,7 +113,7 @@ impl Gather {
             cursor[d] += 1;
         });
         self.out.clear();
-        self.out.resize(nb + ns + nw, Push::default());
+        self.out.resize(nb + ns + nw, [NOTHING; 2]);
         self.counts = (nb, ns, nw);
         self.scratch_keys.resize(ns, 0);
         self.scratch_fn.resize(ns, 0.0);
@@ -123,17 +127,17 @@ enum Piece<'a> {
     Bonds {
         b0: usize,
         bonds: BondRange<'a>,
-        out: &'a mut [Push],
+        out: &'a mut [[Share; 2]],
     },
     Slots {
         s0: usize,
         keys: &'a [u64],
         hist: &'a mut [f64],
         new: (&'a mut [u64], &'a mut [f64], &'a mut [f64]),
-        out: &'a mut [Push],
+        out: &'a mut [[Share; 2]],
     },
     Walls {
-        out: &'a mut [Push],
+        out: &'a mut [[Share; 2]],
         next: &'a mut ContactStore,
         loads: &'a mut [WallLoad],
     },
@@ -267,7 +271,7 @@ impl World {
                 (force, torque, d0) = (fr, tr, d0 + k);
             }
         }
-        let (out, start, entries) = (&out[..], &start[..], &entries[..]);
+        let (shares, start, entries) = (out.as_flattened(), &start[..], &entries[..]);
         let (scratch_keys, scratch_fn, scratch_fs) = (&scratch_keys[..], &scratch_fn[..], &scratch_fs[..]);
         sums.into_par_iter().for_each(|sum| match sum {
             Sum::Disks { d0, force, torque } => {
@@ -275,16 +279,9 @@ impl World {
                     let d = d0 + l;
                     let (mut f, mut t) = (Vec2::zeros(), 0.0);
                     for &e in &entries[start[d] as usize..start[d + 1] as usize] {
-                        let p = &out[(e >> 1) as usize];
-                        if p.on {
-                            if e & 1 == 0 {
-                                f -= p.f;
-                                t += p.ti;
-                            } else {
-                                f += p.f;
-                                t += p.tj;
-                            }
-                        }
+                        let share = &shares[e as usize];
+                        f += share.f;
+                        t += share.t;
                     }
                     *f_out = f;
                     *t_out = t;
