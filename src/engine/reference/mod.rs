@@ -149,9 +149,8 @@ impl ReferenceEngine {
                 self.list.check.max_disp2(),
             ),
             Some(pool) => pool.install(|| {
-                // A few chunks per thread, so that none waits long for the last (4096 disks
-                // made three chunks of the paper soilbag, two of them on one of two threads);
-                // each disk is integrated alone, so the cut does not change the result.
+                // A few chunks per thread, so that none waits long for the last; each disk is
+                // integrated alone, so the cut does not change the result.
                 let chunk = n.div_ceil(4 * pool.current_num_threads()).max(256);
                 (
                     pos.par_chunks_mut(chunk),
@@ -305,17 +304,14 @@ impl Engine for ReferenceEngine {
     }
 
     fn step(&mut self) -> Result<()> {
-        match self.pool.clone() {
-            // The whole step on the pool: the calling thread hands it over once, instead of
-            // once per parallel part (each hand-over wakes a sleeping thread).
-            Some(pool) => pool.install(|| self.step_here()),
-            None => self.step_here(),
-        }
+        self.run(1)
     }
 
     fn run(&mut self, n: u64) -> Result<()> {
         let steps = |e: &mut Self| (0..n).try_for_each(|_| e.step_here());
         match self.pool.clone() {
+            // The steps on the pool: the calling thread hands them over once, instead of
+            // once per parallel part (each hand-over wakes a sleeping thread).
             Some(pool) => pool.install(|| steps(self)),
             None => steps(self),
         }
