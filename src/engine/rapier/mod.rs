@@ -55,15 +55,18 @@ struct Physics {
 }
 
 impl Physics {
-    fn new(params: IntegrationParameters) -> Self {
+    /// An empty world with room for `bodies` bodies and `colliders` colliders: Rapier's
+    /// arenas double when full and write every free entry, so an arena grown one insert at
+    /// a time holds up to twice the memory it needs (16 MB at 100,000 disks).
+    fn new(params: IntegrationParameters, bodies: usize, colliders: usize) -> Self {
         Physics {
             params,
             pipeline: PhysicsPipeline::new(),
             islands: IslandManager::new(),
             broad_phase: BroadPhaseBvh::new(),
             narrow_phase: NarrowPhase::new(),
-            bodies: RigidBodySet::new(),
-            colliders: ColliderSet::new(),
+            bodies: RigidBodySet::with_capacity(bodies),
+            colliders: ColliderSet::with_capacity(colliders),
             impulse_joints: ImpulseJointSet::new(),
             multibody_joints: MultibodyJointSet::new(),
             soft_bodies: SoftBodySet::new(),
@@ -140,27 +143,35 @@ impl RapierEngine {
         let rmin = p.radius.iter().cloned().fold(f64::INFINITY, f64::min);
         let rmean = if n > 0 { p.radius.iter().sum::<f64>() / n as f64 } else { 1e-3 };
         let skin = world.settings.skin.unwrap_or(if rmin.is_finite() { 0.5 * rmin } else { 1e-3 });
-        let mut dynamics = Physics::new(IntegrationParameters {
-            dt: world.dt(),
-            // The number of substeps: one makes the step exactly symplectic Euler at dt.
-            num_solver_iterations: 1,
-            num_internal_pgs_iterations: 1,
-            max_ccd_substeps: 0,
-            // The default caps the speed at 400 L m/s, silently.
-            normalized_max_linear_velocity: Real::MAX,
-            length_unit: rmean,
-            ..IntegrationParameters::default()
-        });
-        let mut detection = Physics::new(IntegrationParameters {
-            dt: 0.0,
-            // Scales the BVH's fat margin (0.04 L): it must be the particle scale, or every
-            // disk becomes a candidate of hundreds of others.
-            length_unit: rmean,
-            // Each collider's box is loosened by half of it: two disks closer than the skin
-            // have overlapping boxes, so their pair is in the graph.
-            normalized_prediction_distance: skin / rmean,
-            ..IntegrationParameters::default()
-        });
+        let mut dynamics = Physics::new(
+            IntegrationParameters {
+                dt: world.dt(),
+                // The number of substeps: one makes the step exactly symplectic Euler at dt.
+                num_solver_iterations: 1,
+                num_internal_pgs_iterations: 1,
+                max_ccd_substeps: 0,
+                // The default caps the speed at 400 L m/s, silently.
+                normalized_max_linear_velocity: Real::MAX,
+                length_unit: rmean,
+                ..IntegrationParameters::default()
+            },
+            n,
+            0,
+        );
+        let mut detection = Physics::new(
+            IntegrationParameters {
+                dt: 0.0,
+                // Scales the BVH's fat margin (0.04 L): it must be the particle scale, or every
+                // disk becomes a candidate of hundreds of others.
+                length_unit: rmean,
+                // Each collider's box is loosened by half of it: two disks closer than the skin
+                // have overlapping boxes, so their pair is in the graph.
+                normalized_prediction_distance: skin / rmean,
+                ..IntegrationParameters::default()
+            },
+            0,
+            n + world.walls.len(),
+        );
         // A BVH leaf is refitted only when its disk leaves the leaf's margin: 12.5 % of the
         // disk's size instead of 0.04 L refits fewer leaves, for a few more candidates.
         detection.broad_phase.adaptive_change_detection_margin = true;
