@@ -468,14 +468,21 @@ fn print_estimates(cfg: &SoilbagConfig, engine: crate::engine::EngineKind) -> Cl
     use crate::lab::plan::{estimate, human_duration, reset_peak_memory};
     eprintln!("what it will do (each case built and timed for a few hundred steps here; --no-estimate skips this):");
     let plan = crate::lab::soilbag::SoilbagPlan { config: cfg.clone(), contrast: true };
-    let mut total = 0.0;
+    let (mut total, mut longest) = (0.0f64, 0.0f64);
     reset_peak_memory();
     for case in Soilbag::plan(&plan)? {
         let e = estimate(&case, engine)?;
         eprintln!("  {}: {}", e.label, e.details());
         total += e.seconds;
+        longest = longest.max(e.seconds);
     }
-    eprintln!("  in all about {} on this machine, now", human_duration(total));
+    // Every case runs on a thread of its own, side by side.
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    eprintln!(
+        "  in all about {} of one core; side by side on this machine's {cores} cores about {}, now",
+        human_duration(total),
+        human_duration(longest.max(total / cores as f64))
+    );
     Ok(())
 }
 

@@ -477,16 +477,27 @@ pub fn contrast_of(cfg: &SoilbagConfig) -> SoilbagConfig {
 
 /// Runs the soilbag campaign of `cfg` and its unbagged contrast, and writes both: the
 /// bagged outputs into `dir`, the unbagged into `dir/no_bag` (their curves are logged as
-/// `nobag_*.csv` in `dir` while they run). `extra_phi` adds a theory line with another
-/// friction angle to Fig. 9.
+/// `nobag_*.csv` in `dir` while they run). With `ctx.parallel` the contrast runs beside the
+/// bagged specimen, on a core of its own, instead of after it (each case is deterministic,
+/// so the results are the same). `extra_phi` adds a theory line with another friction angle
+/// to Fig. 9.
 pub fn run_soilbag_with_contrast(
     cfg: &SoilbagConfig,
     ctx: &RunContext,
     dir: &Path,
     extra_phi: Option<(f64, &str)>,
 ) -> Result<(SoilbagResult, SoilbagResult)> {
-    let bagged = run_soilbag(cfg, ctx, Some(dir))?;
-    let nobag = run_soilbag(&contrast_of(cfg), ctx, Some(dir))?;
+    let plain = contrast_of(cfg);
+    let (bagged, nobag) = if ctx.parallel {
+        std::thread::scope(|s| {
+            let nobag = s.spawn(|| run_soilbag(&plain, ctx, Some(dir)));
+            let bagged = run_soilbag(cfg, ctx, Some(dir));
+            (bagged, nobag.join().expect("the contrast's thread panicked"))
+        })
+    } else {
+        (run_soilbag(cfg, ctx, Some(dir)), run_soilbag(&plain, ctx, Some(dir)))
+    };
+    let (bagged, nobag) = (bagged?, nobag?);
     write_soilbag_outputs(&bagged, dir, extra_phi, Some(&nobag))?;
     write_soilbag_outputs(&nobag, &dir.join("no_bag"), None, None)?;
     Ok((bagged, nobag))
