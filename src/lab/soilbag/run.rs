@@ -4,6 +4,8 @@
 
 use std::ops::Range;
 use std::path::Path;
+use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
@@ -12,12 +14,13 @@ use super::figures::write_soilbag_outputs;
 use super::records::{SoilbagCurve, SoilbagRecord, TensionSnapshot};
 use super::SoilbagConfig;
 use crate::dynamics::World;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::lab::bag::Chain;
 use crate::lab::compression::{
     compress, consolidated, plan_compression, CompressionTest, Consolidated, Drive, Point, Schedule, Specimen,
 };
 use crate::lab::context::RunContext;
+use crate::lab::observe::{Frame, Observer};
 use crate::lab::plan::CasePlan;
 use crate::lab::soil_biaxial::map_maybe_parallel;
 use crate::math::vec2;
@@ -479,7 +482,8 @@ pub fn contrast_of(cfg: &SoilbagConfig) -> SoilbagConfig {
 /// bagged outputs into `dir`, the unbagged into `dir/no_bag` (their curves are logged as
 /// `nobag_*.csv` in `dir` while they run). With `ctx.parallel` the contrast runs beside the
 /// bagged specimen, on a core of its own, instead of after it (each case is deterministic,
-/// so the results are the same). `extra_phi` adds a theory line with another friction angle
+/// so the results are the same); if one fails, the other stops at its next record point and
+/// the first failure is returned. `extra_phi` adds a theory line with another friction angle
 /// to Fig. 9.
 pub fn run_soilbag_with_contrast(
     cfg: &SoilbagConfig,
@@ -489,18 +493,55 @@ pub fn run_soilbag_with_contrast(
 ) -> Result<(SoilbagResult, SoilbagResult)> {
     let plain = contrast_of(cfg);
     let (bagged, nobag) = if ctx.parallel {
-        std::thread::scope(|s| {
-            let nobag = s.spawn(|| run_soilbag(&plain, ctx, Some(dir)));
-            let bagged = run_soilbag(cfg, ctx, Some(dir));
+        let stop = Arc::new(StopOnFailure::default());
+        let ctx = {
+            let mut c = ctx.clone();
+            c.observers.push(stop.clone());
+            c
+        };
+        let run = |c: &SoilbagConfig, who: u8| {
+            let r = run_soilbag(c, &ctx, Some(dir));
+            if r.is_err() {
+                // Only the first failure is recorded: the other's is the stop it caused.
+                let _ = stop.first.compare_exchange(0, who, Ordering::SeqCst, Ordering::SeqCst);
+            }
+            r
+        };
+        let (bagged, nobag) = std::thread::scope(|s| {
+            let nobag = s.spawn(|| run(&plain, 2));
+            let bagged = run(cfg, 1);
             (bagged, nobag.join().expect("the contrast's thread panicked"))
-        })
+        });
+        match (stop.first.load(Ordering::SeqCst), bagged, nobag) {
+            (2, _, Err(e)) => return Err(e),
+            (_, bagged, nobag) => (bagged?, nobag?),
+        }
     } else {
-        (run_soilbag(cfg, ctx, Some(dir)), run_soilbag(&plain, ctx, Some(dir)))
+        (run_soilbag(cfg, ctx, Some(dir))?, run_soilbag(&plain, ctx, Some(dir))?)
     };
-    let (bagged, nobag) = (bagged?, nobag?);
     write_soilbag_outputs(&bagged, dir, extra_phi, Some(&nobag))?;
     write_soilbag_outputs(&nobag, &dir.join("no_bag"), None, None)?;
     Ok((bagged, nobag))
+}
+
+/// Stops a case at its next record point once the case beside it has failed: `first` is 0
+/// while both run, then 1 if the bagged specimen failed first, 2 if the contrast did.
+#[derive(Default)]
+struct StopOnFailure {
+    first: AtomicU8,
+}
+
+impl Observer for StopOnFailure {
+    fn observe(&self, frame: &Frame<'_>) -> Result<()> {
+        match self.first.load(Ordering::SeqCst) {
+            0 => Ok(()),
+            _ => Err(Error::NotReached {
+                what: format!("the end of case {}", frame.case),
+                detail: "stopped because the case beside it failed".into(),
+                setting: None,
+            }),
+        }
+    }
 }
 
 #[cfg(test)]
