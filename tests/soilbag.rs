@@ -1,6 +1,10 @@
 //! The soilbag biaxial test at the quick preset (docs/MODEL.md §4.4).
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+
 use soilbag::lab::context::RunContext;
+use soilbag::lab::observe::{Frame, Observer};
 use soilbag::lab::soilbag::{run_soilbag, SoilbagConfig};
 use soilbag::EngineKind;
 
@@ -164,13 +168,13 @@ fn pressures_run_apart_merge_into_one_campaign() {
 /// Fails the unbagged contrast at its first record point (its case names start with
 /// `nobag_`), and counts the bagged specimen's record points.
 struct FailContrast {
-    bagged_frames: std::sync::atomic::AtomicUsize,
+    bagged_frames: AtomicUsize,
 }
 
-impl soilbag::lab::observe::Observer for FailContrast {
-    fn observe(&self, frame: &soilbag::lab::observe::Frame<'_>) -> soilbag::Result<()> {
+impl Observer for FailContrast {
+    fn observe(&self, frame: &Frame<'_>) -> soilbag::Result<()> {
         if !frame.case.starts_with("nobag_") {
-            self.bagged_frames.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+            self.bagged_frames.fetch_add(1, Ordering::SeqCst);
             return Ok(());
         }
         Err(soilbag::Error::invalid("test.fail", frame.case, "the contrast fails on purpose"))
@@ -180,7 +184,7 @@ impl soilbag::lab::observe::Observer for FailContrast {
 #[test]
 fn when_the_contrast_fails_the_bagged_specimen_beside_it_stops_and_the_failure_is_reported() {
     let cfg = SoilbagConfig::quick(EngineKind::Reference);
-    let fail = std::sync::Arc::new(FailContrast { bagged_frames: Default::default() });
+    let fail = Arc::new(FailContrast { bagged_frames: Default::default() });
     let mut ctx = RunContext::quiet();
     ctx.observers.push(fail.clone());
     let dir = std::env::temp_dir().join(format!("soilbag_fail_beside_{}", std::process::id()));
@@ -190,7 +194,7 @@ fn when_the_contrast_fails_the_bagged_specimen_beside_it_stops_and_the_failure_i
     // about 60) with a stop of its own, and the contrast's failure is the one returned.
     let err = soilbag::lab::soilbag::run_soilbag_with_contrast(&cfg, &ctx, &dir, None).unwrap_err();
     assert!(err.to_string().contains("the contrast fails on purpose"), "{err}");
-    let frames = fail.bagged_frames.load(std::sync::atomic::Ordering::SeqCst);
+    let frames = fail.bagged_frames.load(Ordering::SeqCst);
     assert!(frames < 10, "the bagged specimen went on for {frames} record points");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -57,7 +57,7 @@ struct Physics {
 impl Physics {
     /// An empty world with room for `bodies` bodies and `colliders` colliders: Rapier's
     /// arenas double when full and write every free entry, so an arena grown one insert at
-    /// a time holds up to twice the memory it needs (16 MB at 100,000 disks).
+    /// a time holds up to twice the memory it needs (21 MB more at 100,000 disks).
     fn new(params: IntegrationParameters, bodies: usize, colliders: usize) -> Self {
         Physics {
             params,
