@@ -263,15 +263,37 @@ pub fn merge_soilbag_runs(root: &Path, parts: &[PathBuf]) -> Result<RunInfo> {
         dirty: infos.iter().any(|i| i.dirty),
         finished_utc: infos.iter().map(|i| i.finished_utc.clone()).max().unwrap_or_default(),
         wall_seconds: infos.iter().map(|i| i.wall_seconds).sum(),
-        command: format!(
-            "{} parts merged (pressures {:?} kPa): {}",
-            infos.len(),
-            merged.confining_kpa,
-            infos.iter().map(|i| format!("[{}] {}", i.commit, i.command)).collect::<Vec<_>>().join(" ; ")
-        ),
+        command: {
+            let mut pieces = Vec::new();
+            for i in &infos {
+                merged_parts(&i.commit, &i.command, &mut pieces);
+            }
+            format!("{} parts merged (pressures {:?} kPa): {}", pieces.len(), merged.confining_kpa, pieces.join(" ; "))
+        },
     };
     write_json(dest.join("run.json"), &info)?;
     Ok(info)
+}
+
+/// Appends the parts of one run record to `out`, each as `"[commit] command"`: a record that
+/// is itself a merge (`"N parts merged (pressures [..] kPa): [c] cmd ; [c] cmd"`) gives its own
+/// parts, so that merging into a merged folder lists every run once, not a merge inside a merge.
+fn merged_parts(commit: &str, command: &str, out: &mut Vec<String>) {
+    let body = command.split_once(" parts merged (pressures ").and_then(|(count, rest)| {
+        count.parse::<usize>().ok()?;
+        rest.split_once(" kPa): ").map(|(_, body)| body)
+    });
+    match body {
+        Some(body) => {
+            for piece in body.split(" ; ") {
+                match piece.strip_prefix('[').and_then(|p| p.split_once("] ")) {
+                    Some((c, cmd)) => merged_parts(c, cmd, out),
+                    None => out.push(piece.to_string()),
+                }
+            }
+        }
+        None => out.push(format!("[{commit}] {command}")),
+    }
 }
 
 /// The commits of merged parts, each once, in order of first appearance. A part that is
@@ -342,6 +364,16 @@ mod tests {
         let parts = ["6fee27a + b91f4db", "b91f4db", "b91f4db + 104ae16"];
         assert_eq!(merged_commits(parts.into_iter()), "6fee27a + b91f4db + 104ae16");
         assert_eq!(merged_commits(["e78588a"].into_iter()), "e78588a");
+    }
+
+    #[test]
+    fn a_merge_into_a_merge_lists_each_run_once() {
+        let mut pieces = Vec::new();
+        let nested = "2 parts merged (pressures [25.0, 50.0] kPa): [a1] 1 parts merged (pressures [25.0] kPa): \
+                      [a1] run 25 ; [b2] run 50";
+        merged_parts("a1 + b2", nested, &mut pieces);
+        merged_parts("c3", "run 75 (resumed at d4)", &mut pieces);
+        assert_eq!(pieces, ["[a1] run 25", "[b2] run 50", "[c3] run 75 (resumed at d4)"]);
     }
 
     #[test]
