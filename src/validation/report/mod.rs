@@ -137,14 +137,14 @@ pub fn write_report(root: &Path, preset: Preset) -> Result<Report> {
     let (commit, dirty) = super::git_state();
     let _ = writeln!(
         md,
-        "Built {} at commit {commit}{} by `cargo run --release --example validate{}` from the runs listed \
-         below; each run folder keeps its outputs and a `run.json` with the commit it was computed from. \
-         Reference engine lines are solid, Rapier engine lines dashed in the same colour; where the \
+        "Built {} at commit {commit}{} from the runs listed below; `cargo run --release --example \
+         validate{}` builds it again from them. Each run folder keeps its outputs and a `run.json` \
+         with the commit it was computed from. Reference engine lines are solid, Rapier engine lines dashed in the same colour; where the \
          engines agree exactly, the dashes lie on the solid line. What the numbers mean, and why some \
          rows fail or were not run, is in `validation/README.md`.\n",
         utc_now(),
         if dirty { " (with uncommitted changes)" } else { "" },
-        if preset == Preset::Quick { " -- --quick" } else { " -- --report-only" }
+        if preset == Preset::Quick { " -- --quick --report-only" } else { " -- --report-only" }
     );
     md.push_str(
         "## Runs\n\n| test | engine | commit | finished (UTC) | wall time (s) | folder |\n|---|---|---|---|---|---|\n",
