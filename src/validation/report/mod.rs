@@ -139,9 +139,10 @@ pub fn write_report(root: &Path, preset: Preset) -> Result<Report> {
         md,
         "Built {} at commit {commit}{} from the runs listed below; `cargo run --release --example \
          validate{}` builds it again from them. Each run folder keeps its outputs and a `run.json` \
-         with the commit it was computed from. Reference engine lines are solid, Rapier engine lines dashed in the same colour; where the \
-         engines agree exactly, the dashes lie on the solid line. What the numbers mean, and why some \
-         rows fail or were not run, is in `validation/README.md`.\n",
+         with the commit it was computed from. Reference engine lines are solid, Rapier engine \
+         lines dashed in the same colour; where the engines agree exactly, the dashes lie on the \
+         solid line. What the numbers mean, and why some rows fail or were not run, is in \
+         `validation/README.md`.\n",
         utc_now(),
         if dirty { " (with uncommitted changes)" } else { "" },
         if preset == Preset::Quick { " -- --quick --report-only" } else { " -- --report-only" }
