@@ -26,3 +26,20 @@ pub fn cross(a: Vec2, b: Vec2) -> f64 {
 pub fn spin_velocity(omega: f64, r: Vec2) -> Vec2 {
     Vec2::new(-omega * r.y, omega * r.x)
 }
+
+/// The two lanes of a [`Vec2`], for the per-disk passes: `x` and `y` computed by one
+/// instruction each, with the same bits as the scalar operations.
+pub type Lanes = wide::f64x2;
+
+/// `v` as two lanes.
+#[inline(always)]
+pub fn lanes(v: Vec2) -> Lanes {
+    Lanes::new([v.x, v.y])
+}
+
+/// Two lanes as a [`Vec2`].
+#[inline(always)]
+pub fn from_lanes(l: Lanes) -> Vec2 {
+    let [x, y] = l.to_array();
+    Vec2::new(x, y)
+}

@@ -56,7 +56,7 @@ pub fn add_bonded_chain(
 
 /// The bond of [`add_bonded_chain`] in the comparison scenes: stiff and strong enough not
 /// to break under these loads.
-pub const CHAIN_BOND: BondParams = BondParams { kn: 1e8, ks: 1e8, tensile_strength: 1e5, shear_strength: 1e5 };
+pub const CHAIN_BOND: BondParams = BondParams::new(1e8, 1e8, 1e5, 1e5);
 
 /// A dense box of `cols` x `rows` soil disks on a hexagonal lattice of pitch 2.4 mm,
 /// radii 1.2 mm +- 1 % (so neighbours touch or overlap by at most 12 um), inside four

@@ -139,7 +139,7 @@ fn spinning_disk_on_wall_gets_the_torque_of_its_shear_force() {
 
 fn bonded_pair(kind: EngineKind, along: bool) -> (Box<dyn Engine>, BondParams, f64) {
     let r = 1e-4;
-    let params = BondParams { kn: 1e7, ks: 1e7, tensile_strength: 400.0, shear_strength: 400.0 };
+    let params = BondParams::new(1e7, 1e7, 400.0, 400.0);
     let mut m = soil_model(1e7, 1e7, 0.0, RHO);
     let a = m.add_disk(vec2(0.0, 0.0), r, SOIL);
     let b = m.add_disk(vec2(r, 0.0), r, SOIL);
@@ -225,7 +225,7 @@ fn bond_breaks_in_shear_in_the_first_step_above_strength() {
 fn overlapping_bonded_chain_stays_at_rest() {
     for kind in engines() {
         let r = 1e-4;
-        let params = BondParams { kn: 1e7, ks: 1e7, tensile_strength: 400.0, shear_strength: 400.0 };
+        let params = BondParams::new(1e7, 1e7, 400.0, 400.0);
         let mut m = soil_model(1e7, 1e7, 0.0, RHO);
         for k in 0..60 {
             m.add_disk(vec2(k as f64 * r, 0.0), r, SOIL);

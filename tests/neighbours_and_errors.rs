@@ -102,7 +102,7 @@ fn bad_input_gets_an_error_naming_the_field() {
         assert_eq!(field_of(err), "settings.time_step");
 
         let mut m = two_disks();
-        let params = BondParams { kn: 1e7, ks: 1e7, tensile_strength: 400.0, shear_strength: 400.0 };
+        let params = BondParams::new(1e7, 1e7, 400.0, 400.0);
         m.bonds.push(BondSpec { i: 0, j: 7, params });
         assert_eq!(build(&m).as_deref(), Some("bonds[0]"));
 

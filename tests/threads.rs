@@ -1,6 +1,8 @@
 //! The reference engine on several threads gives the one-thread result bit for bit, and so
-//! does the Rapier engine (the shared force layer's loops and the two integrations agree).
+//! do the Rapier engine (the shared force layer's loops and the two integrations agree) and
+//! both engines' steps compiled for the baseline instruction set instead of AVX2.
 
+use soilbag::engine::{Isa, RapierEngine};
 use soilbag::scenes::{biaxial_box, dense_box, mixed_scene};
 use soilbag::{vec2, Engine, EngineKind, Model, ReferenceEngine, World};
 
@@ -32,6 +34,8 @@ fn fingerprint(w: &World) -> Vec<u64> {
     }
     out.push(w.bonds.breaks.len() as u64);
     out.extend(w.bonds.breaks.iter().flat_map(|b| [b.step, b.bond as u64, b.normal_force.to_bits()]));
+    let e = &w.energy;
+    out.extend([e.wall_work, e.external_work, e.slip, e.dashpot, e.damping, e.broken].map(f64::to_bits));
     out
 }
 
@@ -56,6 +60,19 @@ fn check(m: &Model, steps: u64, every: u64) {
     let rapier = run(EngineKind::Rapier.build(m).unwrap(), steps, every);
     for (k, (a, b)) in one.iter().zip(&rapier).enumerate() {
         assert!(a == b, "the Rapier engine differs from the reference after {} steps", (k as u64 + 1) * every);
+    }
+    if Isa::detect() != Isa::Baseline {
+        let mut reference = ReferenceEngine::new(m).unwrap();
+        reference.set_isa(Isa::Baseline);
+        let mut rapier = RapierEngine::new(m).unwrap();
+        rapier.set_isa(Isa::Baseline);
+        for (name, e) in [("reference", Box::new(reference) as Box<dyn Engine>), ("Rapier", Box::new(rapier))] {
+            let baseline = run(e, steps, every);
+            for (k, (a, b)) in one.iter().zip(&baseline).enumerate() {
+                let after = (k as u64 + 1) * every;
+                assert!(a == b, "the {name} engine on the baseline instruction set differs after {after} steps");
+            }
+        }
     }
 }
 
@@ -148,6 +165,16 @@ fn dashpots_are_identical_on_every_thread_count() {
 }
 
 #[test]
+fn bond_dashpots_are_identical_on_every_thread_count() {
+    // The bond loop has a variant for bonds with dashpots; the mixed scene's chain gets them.
+    let mut m = mixed_scene(5).unwrap();
+    for b in &mut m.bonds {
+        (b.params.normal_damping, b.params.shear_damping) = (0.2, 0.1);
+    }
+    check(&m, 400, 50);
+}
+
+#[test]
 fn breaking_chains_are_identical_on_every_thread_count() {
     // Long bonded chains stretched apart, with a jitter that makes their bonds break at
     // different steps, some pressed against a wall: the parallel bond and wall loops (over
@@ -155,7 +182,7 @@ fn breaking_chains_are_identical_on_every_thread_count() {
     use soilbag::model::BondParams;
     use soilbag::scenes::{add_bonded_chain, soil_model, SOIL, WALL};
     let mut m = soil_model(1e8, 1e8, 0.3, 2650.0);
-    let weak = BondParams { kn: 1e8, ks: 1e8, tensile_strength: 500.0, shear_strength: 1e3 };
+    let weak = BondParams::new(1e8, 1e8, 500.0, 1e3);
     let r = 1e-3;
     for c in 0..4 {
         add_bonded_chain(&mut m, vec2(0.01, 0.01 + 0.01 * c as f64), vec2(1.0, 0.0), 800, r, SOIL, weak);

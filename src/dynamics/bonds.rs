@@ -26,6 +26,9 @@ pub struct BondBreak {
     pub normal_force: f64,
     /// Shear force it would have carried (N/m).
     pub shear_force: f64,
+    /// The energy its springs held then, released by the break (J/m).
+    #[serde(default)]
+    pub energy: f64,
 }
 
 /// Bonds as a structure of arrays.
@@ -120,7 +123,7 @@ mod tests {
 
     #[test]
     fn tensions_count_the_intact_bonds_of_a_range_and_the_broken_ones() {
-        let params = BondParams { kn: 1e7, ks: 1e7, tensile_strength: 400.0, shear_strength: 400.0 };
+        let params = BondParams::new(1e7, 1e7, 400.0, 400.0);
         let pos: Vec<Vec2> = (0..5).map(|k| vec2(k as f64, 0.0)).collect();
         let specs: Vec<BondSpec> = (0..4).map(|k| BondSpec { i: k, j: k + 1, params }).collect();
         let mut b = BondSet::new(&specs, &pos);

@@ -3,18 +3,22 @@
 //! control and the stability checks.
 
 mod bonds;
+mod energy;
 mod forces;
 mod parallel;
 mod slots;
 mod timestep;
 
 pub use bonds::{BondBreak, BondSet};
-pub(crate) use forces::disk_load;
+pub use energy::{largest_balance_error, EnergyBudget, EnergyColumns, EnergyLedger};
+pub(crate) use energy::{BlockSum, BLOCK};
+pub(crate) use forces::{disk_energy, disk_load};
 pub(crate) use slots::PairSlots;
 pub use timestep::{critical_step, dashpot_factor, scale_density, stiffness_sums, DensityScaling};
 
 use serde::{Deserialize, Serialize};
 
+use crate::contact::spring_energy;
 use crate::contact::store::{split_key, ContactStore};
 use crate::error::{Error, Result};
 use crate::math::Vec2;
@@ -97,6 +101,21 @@ pub struct World {
     pub time: f64,
     /// Steps done.
     pub step: u64,
+    /// The energy exchanged so far (docs/MODEL.md §3.6).
+    #[serde(default)]
+    pub energy: EnergyLedger,
+    /// The force and torque the force loops add up on each disk this step: zero between
+    /// steps (the pass over the disks that reads them zeroes them), so no separate pass clears
+    /// them; empty until the first step.
+    #[serde(skip)]
+    pub(crate) acc_force: Vec<Vec2>,
+    #[serde(skip)]
+    pub(crate) acc_torque: Vec<f64>,
+    /// Set while the accumulators may hold a step's sums: from the force loops until the
+    /// pass over the disks has read them.
+    #[serde(skip)]
+    pub(crate) acc_dirty: bool,
+    /// The contact stores the next step writes, swapped with the current ones.
     #[serde(skip)]
     pub(crate) next_contacts: ContactStore,
     #[serde(skip)]
@@ -123,7 +142,7 @@ impl World {
         let k = stiffness_sums(&particles, &model.pairs, &bonds, &touching, &wall_touching);
         let (critical, critical_particle) = critical_step(&particles.mass, &k);
         let s = &model.settings;
-        let safety = s.safety * dashpot_factor(&model.pairs);
+        let safety = s.safety * dashpot_factor(&model.pairs, &model.bonds);
         let (dt, density_scaling) = match s.time_step {
             TimeStep::Auto => (safety * critical, None),
             TimeStep::Fixed(dt) if s.density_scaling => (dt, Some(scale_density(&mut particles, &k, dt, safety))),
@@ -158,6 +177,10 @@ impl World {
             step_info: StepInfo { dt, critical, critical_particle, density_scaling },
             time: 0.0,
             step: 0,
+            energy: EnergyLedger::default(),
+            acc_force: Vec::new(),
+            acc_torque: Vec::new(),
+            acc_dirty: false,
             next_contacts: ContactStore::default(),
             next_wall_contacts: ContactStore::default(),
         })
@@ -196,6 +219,7 @@ impl World {
 
     /// Applies the wall controls to the loads of this step and moves the walls by one step;
     /// then advances the clock. Both engines call this after integrating the disks.
+    #[inline]
     pub fn advance_walls_and_clock(&mut self) {
         let dt = self.dt();
         for w in 0..self.walls.len() {
@@ -232,6 +256,9 @@ impl World {
                 }
             };
             self.walls[w].velocity = v;
+            // The disks push the wall with the load's force; the wall does the opposite
+            // work on them as it moves.
+            self.energy.wall_work -= self.wall_loads[w].force.dot(&v) * dt;
             self.walls[w].translate(v * dt);
         }
         self.time += dt;
@@ -295,27 +322,39 @@ impl World {
         }
     }
 
-    /// Elastic energy stored in contacts and intact bonds (J/m).
+    /// Elastic energy stored in the springs (J/m): contacts, wall contacts, intact bonds, and
+    /// broken bonds pressed together as contacts. A dashpot's share of a normal force is not
+    /// the spring's, but at the moment of a record it is small and the normal force is
+    /// taken whole.
     pub fn elastic_energy(&self) -> f64 {
         let p = &self.particles;
         let mut e = 0.0;
         for (k, &key) in self.contacts.keys.iter().enumerate() {
             let (i, j) = split_key(key);
             let c = self.pairs.get(p.group[i], p.group[j]);
-            e += self.contacts.fn_[k].powi(2) / (2.0 * c.kn) + self.contacts.fs[k].powi(2) / (2.0 * c.ks);
+            e += spring_energy(c.kn, c.ks, self.contacts.fn_[k], self.contacts.fs[k]);
         }
         for (k, &key) in self.wall_contacts.keys.iter().enumerate() {
             let (w, i) = split_key(key);
             let c = self.pairs.get(p.group[i], self.walls[w].group);
-            e += self.wall_contacts.fn_[k].powi(2) / (2.0 * c.kn) + self.wall_contacts.fs[k].powi(2) / (2.0 * c.ks);
+            e += spring_energy(c.kn, c.ks, self.wall_contacts.fn_[k], self.wall_contacts.fs[k]);
         }
         let b = &self.bonds;
         for k in 0..b.len() {
-            if !b.broken[k] {
-                e += b.fn_[k].powi(2) / (2.0 * b.params[k].kn) + b.fs[k].powi(2) / (2.0 * b.params[k].ks);
-            }
+            let (kn, ks) = if b.broken[k] {
+                let c = self.pairs.get(p.group[b.i[k] as usize], p.group[b.j[k] as usize]);
+                (c.kn, c.ks)
+            } else {
+                (b.params[k].kn, b.params[k].ks)
+            };
+            e += spring_energy(kn, ks, b.fn_[k], b.fs[k]);
         }
         e
+    }
+
+    /// The energy budget now: the ledger with the kinetic and elastic energy.
+    pub fn energy_budget(&self) -> EnergyBudget {
+        EnergyBudget { ledger: self.energy, kinetic: self.kinetic_energy(), elastic: self.elastic_energy() }
     }
 
     /// The unbalanced-force ratio: the mean size of the disks' net force without damping

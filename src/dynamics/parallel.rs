@@ -11,16 +11,13 @@
 
 use rayon::prelude::*;
 
+use super::energy::{BlockSum, BLOCK};
 use super::forces::{bond_loop, wall_loop, BondRange, Kin, Sink};
-use super::slots::{contact_loop, PairSlots};
+use super::slots::{contact_loop, overwrite, ContactOut, PairSlots, SlotsDone};
 use super::{BondBreak, BondSet, WallLoad, World};
 use crate::contact::store::{split_key, ContactStore};
 use crate::error::Result;
 use crate::math::Vec2;
-
-/// Interactions (or disks) per piece of work: a few pieces per thread on the paper
-/// soilbag, few enough that handing them out costs little.
-const PIECE: usize = 2048;
 
 /// What one interaction adds to one of its disks this step: a force and a torque. Interaction
 /// `k` has two, at `2k` for its first disk (`-f`, as `x - f` is `x + (-f)` to the bit) and
@@ -72,10 +69,6 @@ pub(crate) struct Gather {
     out: Vec<[Share; 2]>,
     /// How many of each the plan was made for.
     counts: (usize, usize, usize),
-    /// The slots' new contacts, at their pieces' places, before they are put together.
-    scratch_keys: Vec<u64>,
-    scratch_fn: Vec<f64>,
-    scratch_fs: Vec<f64>,
 }
 
 impl Gather {
@@ -115,45 +108,29 @@ impl Gather {
         self.out.clear();
         self.out.resize(nb + ns + nw, [NOTHING; 2]);
         self.counts = (nb, ns, nw);
-        self.scratch_keys.resize(ns, 0);
-        self.scratch_fn.resize(ns, 0.0);
-        self.scratch_fs.resize(ns, 0.0);
     }
 }
 
-/// A piece of the first pass: some bonds, some slots, or every wall pair (one piece, since
-/// a wall's load sums its contacts in order).
+/// A piece of the first pass: a block of bonds, a block of slots, or every wall pair (one
+/// piece, since a wall's load sums its contacts in order).
 enum Piece<'a> {
-    Bonds {
-        b0: usize,
-        bonds: BondRange<'a>,
-        out: &'a mut [[Share; 2]],
-    },
-    Slots {
-        s0: usize,
-        keys: &'a [u64],
-        hist: &'a mut [f64],
-        new: (&'a mut [u64], &'a mut [f64], &'a mut [f64]),
-        out: &'a mut [[Share; 2]],
-    },
-    Walls {
-        out: &'a mut [[Share; 2]],
-        next: &'a mut ContactStore,
-        loads: &'a mut [WallLoad],
-    },
+    Bonds { b0: usize, bonds: BondRange<'a>, out: &'a mut [[Share; 2]] },
+    Slots { s0: usize, slots: (&'a [u64], &'a [u16], &'a mut [f64]), new: ContactOut<'a>, out: &'a mut [[Share; 2]] },
+    Walls { out: &'a mut [[Share; 2]], next: &'a mut ContactStore, loads: &'a mut [WallLoad] },
 }
 
-/// What a piece of the first pass reports.
+/// What a piece of the first pass reports, with the energy its slip and dashpots
+/// dissipated.
 enum Done {
-    Breaks(Vec<BondBreak>),
-    /// A slot piece's number of contacts, and the first pair too deep.
-    Contacts(usize, Option<(usize, usize, f64)>),
+    Breaks(Vec<BondBreak>, [f64; 2]),
+    /// A slot block's contacts.
+    Contacts(SlotsDone),
     /// The first wall contact too deep: `(disk, wall, overlap)`.
-    Walls(Option<(usize, usize, f64)>),
+    Walls(Option<(usize, usize, f64)>, [f64; 2]),
 }
 
-/// A piece of the second pass: some disks' sums, or a slot piece's contacts copied into the
-/// new store.
+/// A piece of the second pass: some disks' sums, or a slot block's contacts copied into the
+/// contact store.
 enum Sum<'a> {
     Disks { d0: usize, force: &'a mut [Vec2], torque: &'a mut [f64] },
     Copy { from: usize, keys: &'a mut [u64], fn_: &'a mut [f64], fs: &'a mut [f64] },
@@ -164,15 +141,14 @@ impl World {
     pub(super) fn forces_parallel(&mut self, slots: &mut PairSlots, wall_pairs: &[u64]) -> Result<()> {
         let n = self.particles.len();
         let (time, step) = (self.time, self.step);
-        let PairSlots { keys, hist, gather, .. } = &mut *slots;
+        let bond_dashpots = slots.bond_dashpots;
+        let PairSlots { keys, entry, hist, out_keys, out_fn, out_fs, gather, valid, .. } = &mut *slots;
         let gather = gather.as_mut().expect("parallel step without a plan");
         let (nb, ns, nw) = (self.bonds.i.len(), keys.len(), wall_pairs.len());
         assert!(gather.counts == (nb, ns, nw), "parallel plan made for other interactions");
-        let Gather { start, entries, out, scratch_keys, scratch_fn, scratch_fs, .. } = gather;
+        let Gather { start, entries, out, .. } = gather;
         let kin = Kin::of(&self.particles, &self.pairs, self.step_info.dt);
-        for load in self.wall_loads.iter_mut() {
-            *load = Default::default();
-        }
+        let (dashpots, bond_dashpots) = (kin.dashpots, kin.dashpots || bond_dashpots);
         let mut next_walls = std::mem::take(&mut self.next_wall_contacts);
         next_walls.clear();
 
@@ -180,29 +156,31 @@ impl World {
         let (bond_out, rest) = out.split_at_mut(nb);
         let (slot_out, wall_out) = rest.split_at_mut(ns);
         let mut pieces = vec![Piece::Walls { out: wall_out, next: &mut next_walls, loads: &mut self.wall_loads[..] }];
+        let first_break = self.bonds.breaks.len();
         let (mut bonds, breaks) = BondRange::of(&mut self.bonds);
         let mut bond_out = bond_out;
         let mut b0 = 0;
         while bonds.len() > 0 {
-            let k = PIECE.min(bonds.len());
+            let k = BLOCK.min(bonds.len());
             let (piece, rest) = bonds.split_at(k);
             let (o, o_rest) = std::mem::take(&mut bond_out).split_at_mut(k);
             pieces.push(Piece::Bonds { b0, bonds: piece, out: o });
             (bonds, bond_out, b0) = (rest, o_rest, b0 + k);
         }
-        let (mut keys, mut hist, mut slot_out) = (&keys[..ns], &mut hist[..ns], slot_out);
-        let (mut sk, mut sn, mut ss) = (&mut scratch_keys[..ns], &mut scratch_fn[..ns], &mut scratch_fs[..ns]);
+        let (mut keys, mut entry, mut hist, mut slot_out) = (&keys[..ns], &entry[..ns], &mut hist[..ns], slot_out);
+        let (mut sk, mut sn, mut ss) = (&mut out_keys[..ns], &mut out_fn[..ns], &mut out_fs[..ns]);
         let mut s0 = 0;
         while !keys.is_empty() {
-            let k = PIECE.min(keys.len());
+            let k = BLOCK.min(keys.len());
             let (kp, kr) = keys.split_at(k);
+            let (ep, er) = entry.split_at(k);
             let (hp, hr) = std::mem::take(&mut hist).split_at_mut(k);
             let (op, or) = std::mem::take(&mut slot_out).split_at_mut(k);
             let (skp, skr) = std::mem::take(&mut sk).split_at_mut(k);
             let (snp, snr) = std::mem::take(&mut sn).split_at_mut(k);
             let (ssp, ssr) = std::mem::take(&mut ss).split_at_mut(k);
-            pieces.push(Piece::Slots { s0, keys: kp, hist: hp, new: (skp, snp, ssp), out: op });
-            (keys, hist, slot_out, sk, sn, ss, s0) = (kr, hr, or, skr, snr, ssr, s0 + k);
+            pieces.push(Piece::Slots { s0, slots: (kp, ep, hp), new: overwrite(skp, snp, ssp), out: op });
+            (keys, entry, hist, slot_out, sk, sn, ss, s0) = (kr, er, hr, or, skr, snr, ssr, s0 + k);
         }
         let (walls, prev_walls) = (&self.walls[..], &self.wall_contacts);
         let done: Vec<Done> = pieces
@@ -211,42 +189,79 @@ impl World {
                 Piece::Bonds { b0, bonds, out } => {
                     let mut sink = Record { out, base: b0 };
                     let mut found = Vec::new();
-                    bond_loop(&kin, (time, step), bonds, b0, &mut sink, &mut found);
-                    Done::Breaks(found)
+                    // SAFETY: the slots were prepared for these disks and bonds.
+                    let energy = unsafe {
+                        if bond_dashpots {
+                            bond_loop::<_, true>(&kin, (time, step), bonds, b0, &mut sink, &mut found)
+                        } else {
+                            bond_loop::<_, false>(&kin, (time, step), bonds, b0, &mut sink, &mut found)
+                        }
+                    };
+                    Done::Breaks(found, energy)
                 }
-                Piece::Slots { s0, keys, hist, new, out } => {
+                Piece::Slots { s0, slots, new, out } => {
                     let k0 = nb + s0;
                     let mut sink = Record { out, base: k0 };
-                    let (count, too_deep) = contact_loop(&kin, (keys, hist), new, k0, &mut sink);
-                    Done::Contacts(count, too_deep)
+                    // SAFETY: the slots were prepared for these disks.
+                    Done::Contacts(unsafe {
+                        if dashpots {
+                            contact_loop::<_, true>(&kin, slots, new, k0, &mut sink)
+                        } else {
+                            contact_loop::<_, false>(&kin, slots, new, k0, &mut sink)
+                        }
+                    })
                 }
                 Piece::Walls { out, next, loads } => {
                     let k0 = nb + ns;
                     let mut sink = Record { out, base: k0 };
-                    Done::Walls(wall_loop(&kin, walls, wall_pairs, (prev_walls, next), loads, k0, &mut sink))
+                    let mut energy = [0.0; 2];
+                    let stores = (prev_walls, next);
+                    let e = &mut energy;
+                    let too_deep = if dashpots {
+                        wall_loop::<_, true>(&kin, walls, wall_pairs, stores, loads, k0, &mut sink, e)
+                    } else {
+                        wall_loop::<_, false>(&kin, walls, wall_pairs, stores, loads, k0, &mut sink, e)
+                    };
+                    Done::Walls(too_deep, energy)
                 }
             })
             .collect();
+        // The serial step's order: bonds block by block, slots block by block, walls.
         let (mut counts, mut contact_error, mut wall_error) = (Vec::new(), None, None);
+        let (mut bond_energy, mut slot_energy, mut wall_energy) =
+            (BlockSum::<2>::default(), BlockSum::<2>::default(), [0.0; 2]);
         for d in done {
             match d {
-                Done::Breaks(found) => breaks.extend(found),
-                Done::Contacts(count, too_deep) => {
-                    counts.push(count);
-                    contact_error = contact_error.or(too_deep);
+                Done::Breaks(found, energy) => {
+                    breaks.extend(found);
+                    bond_energy.add(energy);
+                    bond_energy.close();
                 }
-                Done::Walls(too_deep) => wall_error = too_deep,
+                Done::Contacts(slots_done) => {
+                    counts.push(slots_done.count);
+                    slot_energy.add(slots_done.energy);
+                    slot_energy.close();
+                    contact_error = contact_error.or(slots_done.too_deep);
+                }
+                Done::Walls(too_deep, energy) => (wall_error, wall_energy) = (too_deep, energy),
             }
         }
+        let [slip, dashpot] = bond_energy.total();
+        self.energy.slip += slip;
+        self.energy.dashpot += dashpot;
+        self.energy.broken += self.bonds.breaks[first_break..].iter().map(|b| b.energy).sum::<f64>();
         // The serial step fails at a disk pair before it reaches the walls.
         if let Some((i, j, overlap)) = contact_error {
             self.next_wall_contacts = next_walls;
-            slots.valid = false;
+            *valid = false;
             return Err(self.too_deep_error(i, j, overlap));
         }
+        let [slip, dashpot] = slot_energy.total();
+        self.energy.slip += slip;
+        self.energy.dashpot += dashpot;
 
         // Second pass: each disk's sum, and the new contact store put together.
-        let mut next = std::mem::take(&mut self.next_contacts);
+        let next = &mut self.contacts;
         let total: usize = counts.iter().sum();
         next.keys.resize(total, 0);
         next.fn_.resize(total, 0.0);
@@ -258,13 +273,13 @@ impl World {
                 let (ka, kr) = std::mem::take(&mut k).split_at_mut(count);
                 let (fa, fr) = std::mem::take(&mut f).split_at_mut(count);
                 let (sa, sr) = std::mem::take(&mut s).split_at_mut(count);
-                sums.push(Sum::Copy { from: c * PIECE, keys: ka, fn_: fa, fs: sa });
+                sums.push(Sum::Copy { from: c * BLOCK, keys: ka, fn_: fa, fs: sa });
                 (k, f, s) = (kr, fr, sr);
             }
-            let (mut force, mut torque) = (&mut self.force[..n], &mut self.torque[..n]);
+            let (mut force, mut torque) = (&mut self.acc_force[..n], &mut self.acc_torque[..n]);
             let mut d0 = 0;
             while !force.is_empty() {
-                let k = PIECE.min(force.len());
+                let k = BLOCK.min(force.len());
                 let (fa, fr) = std::mem::take(&mut force).split_at_mut(k);
                 let (ta, tr) = std::mem::take(&mut torque).split_at_mut(k);
                 sums.push(Sum::Disks { d0, force: fa, torque: ta });
@@ -272,7 +287,7 @@ impl World {
             }
         }
         let (shares, start, entries) = (out.as_flattened(), &start[..], &entries[..]);
-        let (scratch_keys, scratch_fn, scratch_fs) = (&scratch_keys[..], &scratch_fn[..], &scratch_fs[..]);
+        let (scratch_keys, scratch_fn, scratch_fs) = (&out_keys[..], &out_fn[..], &out_fs[..]);
         sums.into_par_iter().for_each(|sum| match sum {
             Sum::Disks { d0, force, torque } => {
                 for (l, (f_out, t_out)) in force.iter_mut().zip(torque.iter_mut()).enumerate() {
@@ -294,11 +309,12 @@ impl World {
                 fs.copy_from_slice(&scratch_fs[r]);
             }
         });
-        self.next_contacts = std::mem::replace(&mut self.contacts, next);
         if let Some((i, w, overlap)) = wall_error {
             self.next_wall_contacts = next_walls;
             return Err(self.wall_too_deep_error(i, w, overlap));
         }
+        self.energy.slip += wall_energy[0];
+        self.energy.dashpot += wall_energy[1];
         self.next_wall_contacts = std::mem::replace(&mut self.wall_contacts, next_walls);
         Ok(())
     }

@@ -1,7 +1,7 @@
 //! The critical time step estimate and density scaling (docs/MODEL.md §3.2, §3.3).
 
 use crate::contact::store::split_key;
-use crate::model::{PairTable, ParticleSet};
+use crate::model::{BondSpec, PairTable, ParticleSet};
 
 use super::bonds::BondSet;
 
@@ -55,12 +55,13 @@ pub fn critical_step(mass: &[f64], k: &[f64]) -> (f64, usize) {
 
 /// The factor dashpots take off the stable step (docs/MODEL.md §3.2): an explicit damped
 /// oscillator of damping ratio `b` is stable for `omega dt < 2 (sqrt(1 + b^2) - b)` instead
-/// of 2, with `b` sqrt(2) times the pair table's largest ratio (0.66 at 0.3); exactly 1
-/// without dashpots.
-pub fn dashpot_factor(pairs: &PairTable) -> f64 {
+/// of 2, with `b` sqrt(2) times the largest ratio of the pair table's and the bonds' dashpots
+/// (0.66 at 0.3); exactly 1 without dashpots.
+pub fn dashpot_factor(pairs: &PairTable, bonds: &[BondSpec]) -> f64 {
+    let bond_ratio = bonds.iter().map(|b| b.params.normal_damping.max(b.params.shear_damping)).fold(0.0, f64::max);
     // A shear dashpot acts on the disks' spin too, where the pair's mass is halved (inertia
     // m r^2 / 2 at the rim): its ratio there is sqrt(2) times the nominal one.
-    let beta = std::f64::consts::SQRT_2 * pairs.max_damping_ratio();
+    let beta = std::f64::consts::SQRT_2 * pairs.max_damping_ratio().max(bond_ratio);
     if beta > 0.0 {
         (1.0 + beta * beta).sqrt() - beta
     } else {
@@ -105,12 +106,12 @@ mod tests {
         let mut t = PairTable::new(2);
         t.set(GroupId(0), GroupId(0), ContactParams::linear(1e8, 1e8, 0.5));
         t.set(GroupId(0), GroupId(1), ContactParams::linear(1e7, 1e7, 0.0));
-        assert_eq!(dashpot_factor(&t), 1.0);
+        assert_eq!(dashpot_factor(&t, &[]), 1.0);
         let mut c = *t.get(GroupId(0), GroupId(1));
         c.shear_damping = 0.3;
         t.set(GroupId(0), GroupId(1), c);
         let b = 0.3 * std::f64::consts::SQRT_2;
-        assert_eq!(dashpot_factor(&t), (1.0 + b * b).sqrt() - b);
-        assert!((dashpot_factor(&t) - 0.6620).abs() < 1e-4);
+        assert_eq!(dashpot_factor(&t, &[]), (1.0 + b * b).sqrt() - b);
+        assert!((dashpot_factor(&t, &[]) - 0.6620).abs() < 1e-4);
     }
 }

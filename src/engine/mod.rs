@@ -3,9 +3,11 @@
 //! compute forces with the same force layer; they differ in neighbour search and
 //! integration.
 
+mod isa;
 pub mod rapier;
 mod reference;
 
+pub use isa::Isa;
 pub use rapier::RapierEngine;
 pub use reference::ReferenceEngine;
 

@@ -71,12 +71,12 @@ impl ChainSpec {
 
 /// The paper's bag bond: kn = ks = 1e7 N/m/m, tensile and shear strength 400 N/m.
 pub fn paper_bond() -> BondParams {
-    BondParams {
-        kn: paper::BAG_KN,
-        ks: paper::BAG_KN / paper::KN_OVER_KS,
-        tensile_strength: paper::BAG_TENSILE_STRENGTH,
-        shear_strength: paper::BAG_TENSILE_STRENGTH,
-    }
+    BondParams::new(
+        paper::BAG_KN,
+        paper::BAG_KN / paper::KN_OVER_KS,
+        paper::BAG_TENSILE_STRENGTH,
+        paper::BAG_TENSILE_STRENGTH,
+    )
 }
 
 /// A chain built into a model: disks `first .. first + count`, in order along the line.

@@ -39,15 +39,44 @@ impl ContactParams {
 
 /// An immutable symmetric table of [`ContactParams`] for every pair of groups.
 #[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(from = "PairTableRepr", into = "PairTableRepr")]
 pub struct PairTable {
     n: usize,
     entries: Vec<Option<ContactParams>>,
+    /// `entries` with every missing pair as [`MISSING`], for the force loops: one load
+    /// instead of a load and a test.
+    dense: Vec<ContactParams>,
+}
+
+/// What a missing pair reads as in [`PairTable::dense`]: NaN, so a model that skipped
+/// validation cannot compute a force from it unnoticed.
+const MISSING: ContactParams =
+    ContactParams { kn: f64::NAN, ks: f64::NAN, mu: f64::NAN, normal_damping: f64::NAN, shear_damping: f64::NAN };
+
+/// How a [`PairTable`] is written: its size and its entries, `null` for a missing pair.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct PairTableRepr {
+    n: usize,
+    entries: Vec<Option<ContactParams>>,
+}
+
+impl From<PairTableRepr> for PairTable {
+    fn from(r: PairTableRepr) -> Self {
+        let dense = r.entries.iter().map(|e| e.unwrap_or(MISSING)).collect();
+        PairTable { n: r.n, entries: r.entries, dense }
+    }
+}
+
+impl From<PairTable> for PairTableRepr {
+    fn from(t: PairTable) -> Self {
+        PairTableRepr { n: t.n, entries: t.entries }
+    }
 }
 
 impl PairTable {
     /// A table for `n_groups` groups with no entries yet.
     pub fn new(n_groups: usize) -> Self {
-        PairTable { n: n_groups, entries: vec![None; n_groups * n_groups] }
+        PairTable { n: n_groups, entries: vec![None; n_groups * n_groups], dense: vec![MISSING; n_groups * n_groups] }
     }
 
     /// The number of groups.
@@ -61,6 +90,8 @@ impl PairTable {
         assert!(a < self.n && b < self.n, "group out of the table");
         self.entries[a * self.n + b] = Some(p);
         self.entries[b * self.n + a] = Some(p);
+        self.dense[a * self.n + b] = p;
+        self.dense[b * self.n + a] = p;
         self
     }
 
@@ -72,6 +103,12 @@ impl PairTable {
         self.entries[a.index() * self.n + b.index()]
             .as_ref()
             .expect("pair table entry missing (validate the model first)")
+    }
+
+    /// Every pair's parameters, row by row (`a * n_groups() + b`), a missing pair as NaN.
+    #[inline]
+    pub fn dense(&self) -> &[ContactParams] {
+        &self.dense
     }
 
     /// The parameters of the pair `(a, b)`, if set.

@@ -65,6 +65,11 @@ impl ParticleSet {
         self.pos.len()
     }
 
+    /// True when some disk has a prescribed degree of freedom or an external force.
+    pub fn is_general(&self) -> bool {
+        self.fixity.iter().any(|f| !f.is_free()) || self.external_force.iter().any(|f| *f != Vec2::zeros())
+    }
+
     /// True when there are no disks.
     pub fn is_empty(&self) -> bool {
         self.pos.is_empty()

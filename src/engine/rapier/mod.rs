@@ -17,8 +17,8 @@
 use rapier2d_f64::math::{Pose, Real, Vector};
 use rapier2d_f64::prelude::*;
 
-use super::{Engine, EngineKind};
-use crate::dynamics::{disk_load, PairSlots, World};
+use super::{Engine, EngineKind, Isa};
+use crate::dynamics::{disk_energy, disk_load, BlockSum, PairSlots, World, BLOCK};
 use crate::error::Result;
 use crate::math::{vec2, Vec2};
 use crate::model::Model;
@@ -125,7 +125,11 @@ pub struct RapierEngine {
     known_radius: Vec<f64>,
     known_mass: Vec<f64>,
     known_inertia: Vec<f64>,
+    /// Whether some disk has a prescribed degree of freedom or an external force.
+    general: bool,
     detections: u64,
+    /// The instruction set our part of the step runs on.
+    isa: Isa,
 }
 
 impl RapierEngine {
@@ -236,8 +240,11 @@ impl RapierEngine {
             unsorted: Vec::new(),
             bucket: Vec::new(),
             dirty: false,
+            general: false,
             detections: 0,
+            isa: Isa::detect(),
         };
+        engine.general = engine.world.particles.is_general();
         engine.detect();
         engine
     }
@@ -388,10 +395,12 @@ impl RapierEngine {
         let n = p.len();
         let (vel, omega, external, fixity) = (&p.vel[..n], &p.omega[..n], &p.external_force[..n], &p.fixity[..n]);
         let (force, torque) = (&mut w.force[..n], &mut w.torque[..n]);
+        let (acc_force, acc_torque) = (&w.acc_force[..n], &w.acc_torque[..n]);
         for (h, rb) in self.dynamics.bodies.iter_mut() {
             let i = h.into_raw_parts().0 as usize;
             let fix = fixity[i];
-            let (f, t) = disk_load::<DAMPED>(alpha, (force[i], external[i], torque[i]), (vel[i], omega[i]), fix);
+            let sums = (acc_force[i], external[i], acc_torque[i]);
+            let (f, t) = disk_load::<DAMPED>(alpha, sums, (vel[i], omega[i]), fix);
             force[i] = f;
             torque[i] = t;
             let f = vec2(if fix.x { 0.0 } else { f.x }, if fix.y { 0.0 } else { f.y });
@@ -403,34 +412,73 @@ impl RapierEngine {
         }
     }
 
-    /// Reads the integrated disks back, checks them and tracks their displacement since the
-    /// last detection.
+    /// Reads the integrated disks back, checks them, tracks their displacement since the
+    /// last detection, and adds the step's damping and external work to the energy ledger
+    /// (`disk_energy`, block by block as the reference engine does); zeroes the force loops'
+    /// sums for the next step.
     fn read_back(&mut self) -> Result<()> {
-        let dt = self.world.dt();
-        let (lo, hi) = self.world.settings.domain;
-        let p = &mut self.world.particles;
+        match (self.general, self.world.settings.local_damping > 0.0) {
+            (false, false) => self.read_back_with::<false, false>(),
+            (false, true) => self.read_back_with::<false, true>(),
+            (true, false) => self.read_back_with::<true, false>(),
+            (true, true) => self.read_back_with::<true, true>(),
+        }
+    }
+
+    /// [`Self::read_back`], for disks with prescribed velocities or external forces
+    /// (`GENERAL`) or not, and with the local damping on (`DAMPED`) or off.
+    fn read_back_with<const GENERAL: bool, const DAMPED: bool>(&mut self) -> Result<()> {
+        let w = &mut self.world;
+        let dt = w.dt();
+        let (lo, hi) = w.settings.domain;
+        let p = &mut w.particles;
         let n = p.len();
         // Empty when stale: the displacement is then recomputed before the next step.
         let ref_pos = self.check.ref_pos(n);
         let mut max_disp2 = self.check.max_disp2();
         let mut all_ok = true;
+        let (force, torque) = (&w.force[..n], &w.torque[..n]);
+        let (acc_force, acc_torque) = (&mut w.acc_force[..n], &mut w.acc_torque[..n]);
+        let (external, fixity) = (&p.external_force[..n], &p.fixity[..n]);
+        let (mut energy, mut block) = (BlockSum::<2>::default(), [0.0; 2]);
         // In the arena's order, which needs no handle lookups; a body's index is its disk's.
         for (h, rb) in self.dynamics.bodies.iter() {
             let i = h.into_raw_parts().0 as usize;
-            let (x, v, w) = (from_rapier(rb.translation()), from_rapier(rb.linvel()), rb.angvel());
+            let (x, v, om) = (from_rapier(rb.translation()), from_rapier(rb.linvel()), rb.angvel());
+            let ext = if GENERAL { external[i] } else { Vec2::zeros() };
+            let sums = (acc_force[i], ext, acc_torque[i]);
+            let moved = (force[i], torque[i]);
+            let fix = if GENERAL { fixity[i] } else { crate::model::Fixity::FREE };
+            let [damping, input] = disk_energy::<GENERAL, DAMPED>(sums, moved, (p.vel[i], v), (p.omega[i], om), fix);
+            block[0] += damping;
+            block[1] += input;
+            if (i + 1) % BLOCK == 0 {
+                energy.add(std::mem::take(&mut block));
+                energy.close();
+            }
+            acc_force[i] = Vec2::zeros();
+            acc_torque[i] = 0.0;
             p.pos[i] = x;
             p.vel[i] = v;
-            p.omega[i] = w;
-            p.rot[i] += w * dt;
+            p.omega[i] = om;
+            p.rot[i] += om * dt;
             // The check of `World::check_particle`, without branches; the first failure is
             // reported by that check below.
             all_ok &= x.x >= lo.x && x.y >= lo.y && x.x <= hi.x && x.y <= hi.y;
             all_ok &= x.x.is_finite() && x.y.is_finite() && v.x.is_finite() && v.y.is_finite();
-            all_ok &= w.is_finite();
+            all_ok &= om.is_finite();
             if let Some(&x0) = ref_pos.get(i) {
                 max_disp2 = max_disp2.max((x - x0).norm_squared());
             }
         }
+        if n % BLOCK != 0 {
+            energy.add(block);
+            energy.close();
+        }
+        w.acc_dirty = false;
+        let [damping, input] = energy.total();
+        w.energy.damping += 0.5 * dt * damping;
+        w.energy.external_work += 0.5 * dt * input;
         self.check.record(max_disp2);
         if !all_ok {
             // Report exactly what the per-disk check says, for the first disk that fails it.
@@ -466,8 +514,31 @@ impl Engine for RapierEngine {
     }
 
     fn step(&mut self) -> Result<()> {
+        let isa = self.isa;
+        isa.run(
+            #[inline(always)]
+            || self.step_here(),
+        )
+    }
+}
+
+impl RapierEngine {
+    /// The instruction set our part of the step runs on.
+    pub fn isa(&self) -> Isa {
+        self.isa
+    }
+
+    /// Runs our part of the steps on `isa` (the baseline where this processor lacks it).
+    pub fn set_isa(&mut self, isa: Isa) {
+        self.isa = isa.or_baseline();
+    }
+
+    /// One step.
+    #[inline(always)]
+    fn step_here(&mut self) -> Result<()> {
         if std::mem::take(&mut self.dirty) {
             self.push_changes();
+            self.general = self.world.particles.is_general();
         }
         // Teleported or grown disks count as moved: the check recomputes after `world_mut`.
         let w = &self.world;
@@ -478,7 +549,7 @@ impl Engine for RapierEngine {
         let w = &self.world;
         let n = w.particles.len();
         if detected || self.slots.needs_prepare(n) {
-            self.slots.prepare(&self.pairs, &w.bonds, &self.wall_pairs, n, &w.contacts, false);
+            self.slots.prepare(&self.pairs, &self.wall_pairs, w, false);
         }
         self.world.compute_forces_slots(&mut self.slots, &self.wall_pairs, None)?;
         self.write_forces();

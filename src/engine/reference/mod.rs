@@ -5,10 +5,10 @@ use std::sync::Arc;
 
 use rayon::prelude::*;
 
-use super::{Engine, EngineKind};
-use crate::dynamics::{disk_load, PairSlots, World};
+use super::{Engine, EngineKind, Isa};
+use crate::dynamics::{disk_energy, disk_load, BlockSum, PairSlots, World, BLOCK};
 use crate::error::Result;
-use crate::math::Vec2;
+use crate::math::{from_lanes, lanes, Lanes, Vec2};
 use crate::model::{Fixity, Model};
 use crate::neighbour::{wall_pairs_within, CellGrid, SkinCheck};
 
@@ -50,13 +50,15 @@ pub struct ReferenceEngine {
     /// What the integration takes from the disks that does not change from step to step;
     /// `None` after the disks may have changed.
     statics: Option<Statics>,
+    /// The instruction set the steps run on.
+    isa: Isa,
 }
 
 /// The disks' constants of the integration, kept between steps.
 #[derive(Clone, Debug)]
 struct Statics {
-    /// Whether every disk is free (no prescribed degree of freedom).
-    all_free: bool,
+    /// Whether some disk has a prescribed degree of freedom or an external force.
+    general: bool,
     /// `1 / mass` of each disk, as Rapier keeps it (so the same bits as dividing each step).
     inv_mass: Vec<f64>,
     /// `1 / inertia` of each disk.
@@ -99,12 +101,24 @@ impl ReferenceEngine {
             slots: PairSlots::default(),
             pool: None,
             statics: None,
+            isa: Isa::detect(),
         }
     }
 
     /// The number of threads the engine runs on.
     pub fn threads(&self) -> usize {
         self.pool.as_ref().map_or(1, |p| p.current_num_threads())
+    }
+
+    /// The instruction set the steps run on.
+    pub fn isa(&self) -> Isa {
+        self.isa
+    }
+
+    /// Runs the steps on `isa` (the baseline where this processor lacks it): every
+    /// instruction set gives the same bits, which the tests check.
+    pub fn set_isa(&mut self, isa: Isa) {
+        self.isa = isa.or_baseline();
     }
 
     /// How many times the neighbour list was rebuilt.
@@ -118,6 +132,7 @@ impl ReferenceEngine {
     /// The same pass adds the external forces and the local damping to the contact forces
     /// (`disk_load`, left in `World::force`), checks the disks and tracks their displacement for the
     /// neighbour list.
+    #[inline(always)]
     fn integrate(&mut self) -> Result<()> {
         let dt = self.world.dt();
         let w = &mut self.world;
@@ -129,49 +144,66 @@ impl ReferenceEngine {
         let fixity = &p.fixity[..n];
         // Known until the disks may change.
         let statics = self.statics.get_or_insert_with(|| Statics {
-            all_free: fixity.iter().all(Fixity::is_free),
+            general: !fixity.iter().all(Fixity::is_free) || external.iter().any(|f| *f != Vec2::zeros()),
             inv_mass: p.mass.iter().map(|m| 1.0 / m).collect(),
             inv_inertia: p.inertia.iter().map(|i| 1.0 / i).collect(),
         });
         let (inv_mass, inv_inertia) = (&statics.inv_mass[..n], &statics.inv_inertia[..n]);
-        let fixity = if statics.all_free { None } else { Some(fixity) };
+        let fixity = if statics.general { Some(fixity) } else { None };
         let (force, torque) = (&mut w.force[..n], &mut w.torque[..n]);
+        let (acc_force, acc_torque) = (&mut w.acc_force[..n], &mut w.acc_torque[..n]);
         let domain = w.settings.domain;
         // Empty when the list is missing or stale: a rebuild or recomputation is due anyway.
         let ref_pos = self.list.check.ref_pos(n);
         let track = !ref_pos.is_empty();
-        let (max_disp2, all_ok) = match &self.pool {
-            None => integrate_range(
-                (dt, alpha, domain),
-                (pos, vel, omega, rot, force, torque),
-                (inv_mass, inv_inertia, fixity, external),
-                ref_pos,
-                self.list.check.max_disp2(),
-            ),
-            Some(pool) => pool.install(|| {
-                // A few chunks per thread, so that none waits long for the last; each disk is
-                // integrated alone, so the cut does not change the result.
-                let chunk = n.div_ceil(4 * pool.current_num_threads()).max(256);
-                (
-                    pos.par_chunks_mut(chunk),
-                    vel.par_chunks_mut(chunk),
-                    omega.par_chunks_mut(chunk),
-                    rot.par_chunks_mut(chunk),
-                    force.par_chunks_mut(chunk),
-                    torque.par_chunks_mut(chunk),
-                )
-                    .into_par_iter()
-                    .enumerate()
-                    .map(|(c, state)| {
-                        let r = c * chunk..(c * chunk + state.0.len());
-                        let ref_pos = if track { &ref_pos[r.clone()] } else { &[] };
-                        let fixity = fixity.map(|f| &f[r.clone()]);
-                        let consts = (&inv_mass[r.clone()], &inv_inertia[r.clone()], fixity, &external[r]);
-                        integrate_range((dt, alpha, domain), state, consts, ref_pos, 0.0)
-                    })
-                    .reduce(|| (self.list.check.max_disp2(), true), |a, b| (a.0.max(b.0), a.1 && b.1))
-            }),
+        let max0 = self.list.check.max_disp2();
+        // Block by block (each disk is integrated alone; the blocks fix the order of the
+        // energy sums), on the pool's threads if there is one.
+        let block = |b: usize, (pos, vel, omega, rot, force, torque): State<'_>, acc: Sums<'_>| {
+            let r = b * BLOCK..(b * BLOCK + pos.len());
+            let ref_pos = if track { &ref_pos[r.clone()] } else { &[] };
+            let fixity = fixity.map(|f| &f[r.clone()]);
+            let consts = (&inv_mass[r.clone()], &inv_inertia[r.clone()], fixity, &external[r]);
+            integrate_range((dt, alpha, domain), (pos, vel, omega, rot, force, torque), acc, consts, ref_pos, max0)
         };
+        let (mut max_disp2, mut all_ok, mut energy) = (max0, true, BlockSum::<2>::default());
+        let mut join = |b: Integrated| {
+            max_disp2 = max_disp2.max(b.max_disp2);
+            all_ok &= b.ok;
+            energy.add(b.energy);
+            energy.close();
+        };
+        match &self.pool {
+            None => {
+                for b in 0..n.div_ceil(BLOCK) {
+                    let r = b * BLOCK..((b + 1) * BLOCK).min(n);
+                    let state = (&mut pos[r.clone()], &mut vel[r.clone()], &mut omega[r.clone()]);
+                    let state =
+                        (state.0, state.1, state.2, &mut rot[r.clone()], &mut force[r.clone()], &mut torque[r.clone()]);
+                    join(block(b, state, (&mut acc_force[r.clone()], &mut acc_torque[r])));
+                }
+            }
+            Some(pool) => pool
+                .install(|| {
+                    (
+                        (pos.par_chunks_mut(BLOCK), vel.par_chunks_mut(BLOCK), omega.par_chunks_mut(BLOCK)),
+                        (rot.par_chunks_mut(BLOCK), force.par_chunks_mut(BLOCK), torque.par_chunks_mut(BLOCK)),
+                        (acc_force.par_chunks_mut(BLOCK), acc_torque.par_chunks_mut(BLOCK)),
+                    )
+                        .into_par_iter()
+                        .enumerate()
+                        .map(|(b, ((pos, vel, omega), (rot, force, torque), acc))| {
+                            block(b, (pos, vel, omega, rot, force, torque), acc)
+                        })
+                        .collect::<Vec<_>>()
+                })
+                .into_iter()
+                .for_each(join),
+        }
+        let [damping, input] = energy.total();
+        w.energy.damping += 0.5 * dt * damping;
+        w.energy.external_work += 0.5 * dt * input;
+        w.acc_dirty = false;
         self.list.check.record(max_disp2);
         if !all_ok {
             // Report exactly what the per-disk check says, for the first disk that fails it.
@@ -184,33 +216,45 @@ impl ReferenceEngine {
 }
 
 /// The disks' state an integration pass changes: positions, velocities, angular
-/// velocities, rotations, and forces and torques (damped in place).
+/// velocities, rotations, and the forces and torques that moved them (damped).
 type State<'a> = (&'a mut [Vec2], &'a mut [Vec2], &'a mut [f64], &'a mut [f64], &'a mut [Vec2], &'a mut [f64]);
+
+/// The force loops' sums on each disk (force, torque), read and zeroed by the pass.
+type Sums<'a> = (&'a mut [Vec2], &'a mut [f64]);
 
 /// What it reads: inverse masses and inertias, fixities (`None` when every disk is free)
 /// and external forces.
 type Consts<'a> = (&'a [f64], &'a [f64], Option<&'a [Fixity]>, &'a [Vec2]);
 
-/// The integration of [`ReferenceEngine::integrate`] over a range of disks, with the
-/// external forces and local damping `alpha`: returns the largest squared displacement
-/// from `ref_pos` (if tracked, i.e. not empty) with `max_disp2`, and whether every disk
-/// passed the check.
-#[inline]
-pub(crate) fn integrate_range(
+/// What the integration of one block of disks found: the largest squared displacement from
+/// the neighbour list's positions (at least the one it started with), whether every disk
+/// passed the check, and its `[damping, external]` energy sums (`disk_energy`).
+struct Integrated {
+    max_disp2: f64,
+    ok: bool,
+    energy: [f64; 2],
+}
+
+/// The integration of [`ReferenceEngine::integrate`] over one block of disks, with the
+/// external forces and local damping `alpha`; `ref_pos` empty when displacements are not
+/// tracked. `fixity` is `None` when every disk is free and none has an external force.
+#[inline(always)]
+fn integrate_range(
     params: (f64, f64, (Vec2, Vec2)),
     state: State<'_>,
+    sums: Sums<'_>,
     consts: Consts<'_>,
     ref_pos: &[Vec2],
     max_disp2: f64,
-) -> (f64, bool) {
+) -> Integrated {
     let n = state.0.len();
     let tracked = !ref_pos.is_empty();
     // One loop per case, so that none tests anything loop-invariant.
     let damped = params.1 > 0.0;
     let fix = consts.2.map_or(&[][..], |f| &f[..n]);
     macro_rules! run {
-        ($fixed:literal, $damped:literal, $track:literal) => {
-            integrate_loop::<$fixed, $damped, $track>(params, state, consts, fix, ref_pos, max_disp2)
+        ($general:literal, $damped:literal, $track:literal) => {
+            integrate_loop::<$general, $damped, $track>(params, state, sums, consts, fix, ref_pos, max_disp2)
         };
     }
     match (consts.2.is_some(), damped, tracked) {
@@ -225,65 +269,77 @@ pub(crate) fn integrate_range(
     }
 }
 
-/// The loop of [`integrate_range`]: `FIXED` when some degree of freedom may be prescribed
-/// (`fixity` then holds every disk's), `DAMPED` when the local damping is on, `TRACK` when
-/// displacements are tracked.
+/// The loop of [`integrate_range`]: `GENERAL` when some degree of freedom may be prescribed
+/// or loaded from outside (`fixity` then holds every disk's), `DAMPED` when the local damping
+/// is on, `TRACK` when displacements are tracked.
 // `x - x` is meant: zero exactly when `x` is finite.
 #[allow(clippy::eq_op)]
 #[inline(always)]
-fn integrate_loop<const FIXED: bool, const DAMPED: bool, const TRACK: bool>(
+fn integrate_loop<const GENERAL: bool, const DAMPED: bool, const TRACK: bool>(
     (dt, alpha, (lo, hi)): (f64, f64, (Vec2, Vec2)),
     (pos, vel, omega, rot, force, torque): State<'_>,
+    (acc_force, acc_torque): Sums<'_>,
     (inv_mass, inv_inertia, _, external): Consts<'_>,
     fixity: &[Fixity],
     ref_pos: &[Vec2],
     mut max_disp2: f64,
-) -> (f64, bool) {
+) -> Integrated {
     let n = pos.len();
     let (vel, omega, rot, force, torque) =
         (&mut vel[..n], &mut omega[..n], &mut rot[..n], &mut force[..n], &mut torque[..n]);
+    let (acc_force, acc_torque) = (&mut acc_force[..n], &mut acc_torque[..n]);
     let (inv_mass, inv_inertia, external) = (&inv_mass[..n], &inv_inertia[..n], &external[..n]);
     let ref_pos = if TRACK { &ref_pos[..n] } else { &[] };
-    let fixity = if FIXED { &fixity[..n] } else { &[] };
-    // The check of `World::check_particle` without branches: `x - x` is zero for a finite
-    // `x` and NaN otherwise, so `probe` stays zero while every value is finite; the
-    // positions' bounds are compared with the domain at the end. The first failure is
-    // reported by that check.
-    let (mut probe, mut probe_w) = (Vec2::zeros(), 0.0);
-    let (mut xmin, mut xmax) = (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY));
+    let fixity = if GENERAL { &fixity[..n] } else { &[] };
+    // The check of `World::check_particle` without branches: a position outside the domain
+    // or not a number (a velocity that is not makes the position not one) fails the
+    // comparisons, and `w - w` is zero for a finite angular velocity and NaN otherwise. The
+    // first failure is reported by that check.
+    let (lo, hi, step) = (lanes(lo), lanes(hi), Lanes::splat(dt));
+    let (mut inside, mut probe_w) = (lo.simd_le(lo), 0.0);
+    let mut energy = [0.0; 2];
     for i in 0..n {
-        let fix = if FIXED { fixity[i] } else { Fixity::FREE };
+        let fix = if GENERAL { fixity[i] } else { Fixity::FREE };
         let (v0, w0) = (vel[i], omega[i]);
-        let (f, t) = disk_load::<DAMPED>(alpha, (force[i], external[i], torque[i]), (v0, w0), fix);
+        let ext = if GENERAL { external[i] } else { Vec2::zeros() };
+        let sums = (acc_force[i], ext, acc_torque[i]);
+        acc_force[i] = Vec2::zeros();
+        acc_torque[i] = 0.0;
+        let (f, t) = disk_load::<DAMPED>(alpha, sums, (v0, w0), fix);
         force[i] = f;
         torque[i] = t;
         let (inv_m, inv_i) = (inv_mass[i], inv_inertia[i]);
-        let vx = v0.x + f.x * inv_m * dt;
-        let vy = v0.y + f.y * inv_m * dt;
+        let v1 = lanes(v0) + lanes(f) * Lanes::splat(inv_m) * step;
         let w1 = w0 + inv_i * t * dt;
-        let v = Vec2::new(if fix.x { v0.x } else { vx }, if fix.y { v0.y } else { vy });
+        let v = if GENERAL {
+            let (v0, v1) = (lanes(v0).to_array(), v1.to_array());
+            Lanes::new([if fix.x { v0[0] } else { v1[0] }, if fix.y { v0[1] } else { v1[1] }])
+        } else {
+            v1
+        };
         let w = if fix.rotation { w0 } else { w1 };
+        let v = from_lanes(v);
         vel[i] = v;
         omega[i] = w;
-        let x = pos[i] + v * dt;
-        pos[i] = x;
+        let [damping, input] = disk_energy::<GENERAL, DAMPED>(sums, (f, t), (v0, v), (w0, w), fix);
+        energy[0] += damping;
+        energy[1] += input;
+        let x = lanes(pos[i]) + lanes(v) * step;
+        pos[i] = from_lanes(x);
         rot[i] += w * dt;
-        probe += (x - x) + (v - v);
+        inside = inside & x.simd_ge(lo) & x.simd_le(hi);
         probe_w += w - w;
-        xmin = Vec2::new(if x.x < xmin.x { x.x } else { xmin.x }, if x.y < xmin.y { x.y } else { xmin.y });
-        xmax = Vec2::new(if xmax.x < x.x { x.x } else { xmax.x }, if xmax.y < x.y { x.y } else { xmax.y });
         if TRACK {
             // `f64::max` without its NaN handling: the displacement is never NaN here unless
             // the check failed, and a NaN is skipped either way.
-            let d2 = (x - ref_pos[i]).norm_squared();
+            let [dx, dy] = (x - lanes(ref_pos[i])).to_array();
+            let d2 = dx * dx + dy * dy;
             if d2 > max_disp2 {
                 max_disp2 = d2;
             }
         }
     }
-    let finite = probe.x == 0.0 && probe.y == 0.0 && probe_w == 0.0;
-    let inside = xmin.x >= lo.x && xmin.y >= lo.y && xmax.x <= hi.x && xmax.y <= hi.y;
-    (max_disp2, finite && inside)
+    Integrated { max_disp2, ok: inside.all() && probe_w == 0.0, energy }
 }
 
 impl Engine for ReferenceEngine {
@@ -308,7 +364,18 @@ impl Engine for ReferenceEngine {
     }
 
     fn run(&mut self, n: u64) -> Result<()> {
-        let steps = |e: &mut Self| (0..n).try_for_each(|_| e.step_here());
+        let steps = |e: &mut Self| {
+            let isa = e.isa;
+            isa.run(
+                #[inline(always)]
+                || {
+                    for _ in 0..n {
+                        e.step_here()?;
+                    }
+                    Ok(())
+                },
+            )
+        };
         match self.pool.clone() {
             // The steps on the pool: the calling thread hands them over once, instead of
             // once per parallel part (each hand-over wakes a sleeping thread).
@@ -320,6 +387,7 @@ impl Engine for ReferenceEngine {
 
 impl ReferenceEngine {
     /// One step, on the calling thread or (inside the pool) on the pool.
+    #[inline(always)]
     fn step_here(&mut self) -> Result<()> {
         let rebuilt = self.list.needs_rebuild(&self.world);
         if rebuilt {
@@ -329,7 +397,7 @@ impl ReferenceEngine {
         if rebuilt || self.slots.needs_prepare(n) {
             let w = &self.world;
             let parallel = self.pool.is_some();
-            self.slots.prepare(&self.list.pairs, &w.bonds, &self.list.wall_pairs, n, &w.contacts, parallel);
+            self.slots.prepare(&self.list.pairs, &self.list.wall_pairs, w, parallel);
         }
         let pool = self.pool.as_deref();
         self.world.compute_forces_slots(&mut self.slots, &self.list.wall_pairs, pool)?;
