@@ -17,7 +17,7 @@ use super::context::RunContext;
 use super::observe::Frame;
 use super::plan::{CasePlan, WallSpeed};
 use super::soil_biaxial::Loading;
-use crate::dynamics::World;
+use crate::dynamics::{EnergyBudget, World};
 use crate::engine::{Engine, EngineKind};
 use crate::error::{Error, Result};
 use crate::math::vec2;
@@ -111,6 +111,9 @@ pub struct Point {
     pub sigma1: f64,
     /// Mean of the side walls' stresses (Pa), averaged the same way.
     pub sigma2: f64,
+    /// The energy budget's change since the consolidated state (docs/MODEL.md §3.6); set at
+    /// record points only.
+    pub energy: EnergyBudget,
 }
 
 /// How many steps the compression takes and how often it records.
@@ -162,6 +165,11 @@ pub trait CompressionTest {
     fn stresses_kpa(&self, record: &Self::Record) -> (f64, f64);
     /// The status text of a progress line.
     fn status(&self, record: &Self::Record, strain: f64) -> String;
+    /// Whether what the test measures is in (the soilbag's first break): a run that
+    /// becomes unstable after that ends there with its records instead of failing.
+    fn measured(&self, _state: &Self::State) -> bool {
+        false
+    }
     /// The strain at which the compression is expected to end, estimated from the records
     /// so far, for the progress bar's 100%; `None`: at the last step of the schedule (or
     /// the one the test has moved it to).
@@ -234,6 +242,9 @@ struct DriverState<S, R> {
     /// Compression steps done.
     k: u64,
     test: S,
+    /// The energy budget at the consolidated state.
+    #[serde(default)]
+    energy0: EnergyBudget,
 }
 
 /// A finished compression.
@@ -250,6 +261,9 @@ pub struct Compressed<T: CompressionTest> {
     pub state: T::State,
     /// The schedule the compression ran on.
     pub schedule: Schedule,
+    /// Why it ended before its last step, if it became unstable after its measurement
+    /// ([`CompressionTest::measured`]).
+    pub ended_early: Option<String>,
 }
 
 /// A specimen built, consolidated and with its platens set moving: where a compression
@@ -302,6 +316,7 @@ pub fn consolidated<T: CompressionTest>(
         h0,
         sigma1: 0.5 * (w.wall_stress(walls.top) + w.wall_stress(walls.bottom)),
         sigma2: 0.5 * (w.wall_stress(walls.left) + w.wall_stress(walls.right)),
+        energy: EnergyBudget::default(),
     };
     let v = 0.5 * loading.strain_rate * h0;
     let schedule = test.schedule(h0, v, w.dt());
@@ -326,11 +341,20 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
         None => {
             let c = consolidated(test, drive.engine, drive.loading, &mut progress)?;
             let (state, start) = test.start(c.built, c.engine.world(), c.walls, &c.at, c.consolidation_steps);
-            let st = DriverState { walls: c.walls, h0: c.at.h0, records: vec![start], stop_step: 0, k: 0, test: state };
+            let energy0 = c.engine.world().energy_budget();
+            let st = DriverState {
+                walls: c.walls,
+                h0: c.at.h0,
+                records: vec![start],
+                stop_step: 0,
+                k: 0,
+                test: state,
+                energy0,
+            };
             (c.engine, st)
         }
     };
-    let DriverState { walls, h0, mut records, mut stop_step, k: done, test: mut state } = st;
+    let DriverState { walls, h0, mut records, mut stop_step, k: done, test: mut state, energy0 } = st;
     let v = 0.5 * drive.loading.strain_rate * h0;
     let schedule = test.schedule(h0, v, e.world().dt());
     let Schedule { record_steps, max_steps } = schedule;
@@ -366,18 +390,29 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
     let (mut s1, mut s2, mut n) = (0.0, 0.0, 0u64);
     // The last expected end announced, and the strain when it was.
     let mut announced: Option<(f64, f64)> = None;
+    let mut ended_early = None;
     for k in done + 1..=max_steps {
-        e.step()?;
+        if let Err(err) = e.step() {
+            match err {
+                Error::Unstable { .. } if test.measured(&state) => {
+                    progress.note(&format!("ended after its measurement: {err}"));
+                    ended_early = Some(err.to_string());
+                    break;
+                }
+                err => return Err(err),
+            }
+        }
         let w = e.world();
         s1 += 0.5 * (w.wall_stress(walls.top) + w.wall_stress(walls.bottom));
         s2 += 0.5 * (w.wall_stress(walls.left) + w.wall_stress(walls.right));
         n += 1;
         let strain = (h0 - w.wall_span(walls.left)) / h0;
-        let mut at = Point { step: k, strain, h0, sigma1: 0.0, sigma2: 0.0 };
+        let mut at = Point { step: k, strain, h0, sigma1: 0.0, sigma2: 0.0, energy: EnergyBudget::default() };
         let extra = test.after_step(&mut state, w, &at, &mut stop_step);
         let recorded = k % record_steps == 0 || k == stop_step || extra;
         if recorded {
             (at.sigma1, at.sigma2) = (s1 / n as f64, s2 / n as f64);
+            at.energy = w.energy_budget().since(&energy0);
             let rec = test.record(&state, w, walls, &at);
             if let Some(c) = csv.as_mut() {
                 c.serialize(&test.row(&rec))?;
@@ -405,9 +440,9 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
             break;
         }
         if recorded && drive.ctx.checkpoints.due(drive.test, &drive.case) {
-            let st = DriverState { walls, h0, records: records.clone(), stop_step, k, test: state.clone() };
+            let st = DriverState { walls, h0, records: records.clone(), stop_step, k, test: state.clone(), energy0 };
             drive.ctx.checkpoints.save(drive.test, &drive.case, w, &st)?;
         }
     }
-    Ok(Compressed { engine: e, walls, h0, records, state, schedule })
+    Ok(Compressed { engine: e, walls, h0, records, state, schedule, ended_early })
 }

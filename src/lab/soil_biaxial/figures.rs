@@ -38,10 +38,38 @@ pub struct BiaxialRow {
     /// `(sigma1 - sigma2) / 2` (kPa).
     #[serde(serialize_with = "crate::output::exponent_form")]
     pub deviator_kpa: f64,
+    /// See [`crate::dynamics::EnergyColumns`].
+    #[serde(serialize_with = "crate::output::exponent_form")]
+    pub energy_wall_work_j_per_m: f64,
+    /// See [`crate::dynamics::EnergyColumns`].
+    #[serde(serialize_with = "crate::output::exponent_form")]
+    pub energy_external_work_j_per_m: f64,
+    /// See [`crate::dynamics::EnergyColumns`].
+    #[serde(serialize_with = "crate::output::exponent_form")]
+    pub energy_kinetic_j_per_m: f64,
+    /// See [`crate::dynamics::EnergyColumns`].
+    #[serde(serialize_with = "crate::output::exponent_form")]
+    pub energy_elastic_j_per_m: f64,
+    /// See [`crate::dynamics::EnergyColumns`].
+    #[serde(serialize_with = "crate::output::exponent_form")]
+    pub energy_slip_j_per_m: f64,
+    /// See [`crate::dynamics::EnergyColumns`].
+    #[serde(serialize_with = "crate::output::exponent_form")]
+    pub energy_dashpot_j_per_m: f64,
+    /// See [`crate::dynamics::EnergyColumns`].
+    #[serde(serialize_with = "crate::output::exponent_form")]
+    pub energy_damping_j_per_m: f64,
+    /// See [`crate::dynamics::EnergyColumns`].
+    #[serde(serialize_with = "crate::output::exponent_form")]
+    pub energy_broken_j_per_m: f64,
+    /// See [`crate::dynamics::EnergyColumns`].
+    #[serde(serialize_with = "crate::output::exponent_form")]
+    pub energy_balance_error: f64,
 }
 
 impl From<&BiaxialRecord> for BiaxialRow {
     fn from(r: &BiaxialRecord) -> Self {
+        let e = &r.energy;
         BiaxialRow {
             step: r.step,
             time_s: r.time_s,
@@ -50,6 +78,15 @@ impl From<&BiaxialRecord> for BiaxialRow {
             sigma1_kpa: r.sigma1_kpa,
             sigma2_kpa: r.sigma2_kpa,
             deviator_kpa: r.deviator_kpa(),
+            energy_wall_work_j_per_m: e.energy_wall_work_j_per_m,
+            energy_external_work_j_per_m: e.energy_external_work_j_per_m,
+            energy_kinetic_j_per_m: e.energy_kinetic_j_per_m,
+            energy_elastic_j_per_m: e.energy_elastic_j_per_m,
+            energy_slip_j_per_m: e.energy_slip_j_per_m,
+            energy_dashpot_j_per_m: e.energy_dashpot_j_per_m,
+            energy_damping_j_per_m: e.energy_damping_j_per_m,
+            energy_broken_j_per_m: e.energy_broken_j_per_m,
+            energy_balance_error: e.energy_balance_error,
         }
     }
 }

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::figures::BiaxialRow;
 use super::BiaxialConfig;
-use crate::dynamics::World;
+use crate::dynamics::{EnergyColumns, World};
 use crate::engine::EngineKind;
 use crate::error::Result;
 use crate::lab::compression::{self, compress, CompressionTest, Consolidated, Drive, Point, Schedule};
@@ -33,6 +33,9 @@ pub struct BiaxialRecord {
     pub sigma1_kpa: f64,
     /// Minor principal stress, the mean of the side walls (kPa).
     pub sigma2_kpa: f64,
+    /// The energy budget since the start of compression.
+    #[serde(default)]
+    pub energy: EnergyColumns,
 }
 
 impl BiaxialRecord {
@@ -155,6 +158,7 @@ impl CompressionTest for SoilCompression<'_> {
             volumetric_strain: 0.0,
             sigma1_kpa: at.sigma1 / 1e3,
             sigma2_kpa: at.sigma2 / 1e3,
+            energy: EnergyColumns::default(),
         };
         (SoilState { w0, consolidated_porosity, consolidation_steps }, start)
     }
@@ -176,6 +180,7 @@ impl CompressionTest for SoilCompression<'_> {
             volumetric_strain: 1.0 - (h * width) / (at.h0 * st.w0),
             sigma1_kpa: at.sigma1 / 1e3,
             sigma2_kpa: at.sigma2 / 1e3,
+            energy: (&at.energy).into(),
         }
     }
 

@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::run::BiaxialResult;
+use crate::dynamics::largest_balance_error;
 use crate::paper;
 
 /// The summary written as `summary.json`.
@@ -40,6 +41,12 @@ pub struct BiaxialSummary {
     pub inertial_number: Vec<f64>,
     /// Largest side-stress deviation from the target per pressure.
     pub side_stress_error: Vec<f64>,
+    /// The share of the walls' work that local damping took, per pressure, to the end.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub damping_energy_share: Vec<f64>,
+    /// The energy balance's largest relative error over each pressure's run.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub energy_balance_error: Vec<f64>,
     /// Time step (s).
     #[serde(alias = "dt")]
     pub dt_s: f64,
@@ -68,6 +75,14 @@ impl BiaxialResult {
             paper_phi_deg: paper::PHI_DEG,
             inertial_number: c.iter().map(|c| c.inertial_number).collect(),
             side_stress_error: c.iter().map(|c| c.side_stress_error).collect(),
+            damping_energy_share: c
+                .iter()
+                .map(|c| c.records.last().map_or(0.0, |r| r.energy.damping_share()))
+                .collect(),
+            energy_balance_error: c
+                .iter()
+                .map(|c| largest_balance_error(&c.records.iter().map(|r| r.energy).collect::<Vec<_>>()))
+                .collect(),
             dt_s: self.dt,
             wall_seconds: self.wall_seconds,
         }

@@ -125,7 +125,7 @@ pub fn build_soilbag(cfg: &SoilbagConfig, sigma2: f64) -> Result<SoilbagModel> {
             closed: true,
             disk_radius: rb,
             spacing: cfg.bag_spacing,
-            bond: cfg.bond,
+            bond: cfg.bond_params(),
             group: BAG,
         };
         let chain = add_chain(&mut out, &spec)?;

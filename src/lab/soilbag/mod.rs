@@ -126,9 +126,10 @@ pub struct SoilbagConfig {
     pub snapshot_strain: f64,
     /// Scale the bag disks' masses so that the soil's time step is stable.
     pub density_scaling: bool,
-    /// Critical damping ratio of viscous dashpots on every disk pair, normal and shear (0:
-    /// none, the paper's model; with local damping off, the setting other codes share); the
-    /// walls' contacts stay elastic (see [`SoilbagConfig::pairs`]).
+    /// Critical damping ratio of viscous dashpots on every disk pair and beside every bond,
+    /// normal and shear (0: none, the paper's model; with local damping off, the setting
+    /// other codes share; a bond that breaks then rings down instead of snapping the chain);
+    /// the walls' contacts stay elastic (see [`SoilbagConfig::pairs`]).
     #[serde(default)]
     pub contact_damping: f64,
     /// Friction angle of the paper's theory line (degrees): line (a).
@@ -310,6 +311,16 @@ impl SoilbagConfig {
             }
         }
         t
+    }
+
+    /// The bag's bonds: `bond` with the dashpots of `contact_damping` where it has none of
+    /// its own.
+    pub fn bond_params(&self) -> BondParams {
+        let mut b = self.bond;
+        if self.contact_damping > 0.0 && !b.has_dashpots() {
+            (b.normal_damping, b.shear_damping) = (self.contact_damping, self.contact_damping);
+        }
+        b
     }
 
     /// The servo of a wall holding `target` (Pa) on a specimen of mean grain diameter

@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::dynamics::EnergyColumns;
+
 /// One recorded point. The stresses are averaged over the steps since the previous record
 /// (the first record is the consolidated state at the start of compression); the geometry,
 /// the tensions, the porosity and the unbalanced force are those of the record's own step.
@@ -50,9 +52,64 @@ pub struct SoilbagRecord {
     /// Bonds broken so far.
     #[serde(alias = "broken_bonds")]
     pub bonds_broken: usize,
+    /// See [`crate::dynamics::EnergyColumns`]: since the start of compression.
+    #[serde(default)]
+    pub energy_wall_work_j_per_m: f64,
+    /// See [`crate::dynamics::EnergyColumns`]: since the start of compression.
+    #[serde(default)]
+    pub energy_external_work_j_per_m: f64,
+    /// See [`crate::dynamics::EnergyColumns`]: since the start of compression.
+    #[serde(default)]
+    pub energy_kinetic_j_per_m: f64,
+    /// See [`crate::dynamics::EnergyColumns`]: since the start of compression.
+    #[serde(default)]
+    pub energy_elastic_j_per_m: f64,
+    /// See [`crate::dynamics::EnergyColumns`]: since the start of compression.
+    #[serde(default)]
+    pub energy_slip_j_per_m: f64,
+    /// See [`crate::dynamics::EnergyColumns`]: since the start of compression.
+    #[serde(default)]
+    pub energy_dashpot_j_per_m: f64,
+    /// See [`crate::dynamics::EnergyColumns`]: since the start of compression.
+    #[serde(default)]
+    pub energy_damping_j_per_m: f64,
+    /// See [`crate::dynamics::EnergyColumns`]: since the start of compression.
+    #[serde(default)]
+    pub energy_broken_j_per_m: f64,
+    /// See [`crate::dynamics::EnergyColumns`]: since the start of compression.
+    #[serde(default)]
+    pub energy_balance_error: f64,
 }
 
 impl SoilbagRecord {
+    /// Sets the energy columns.
+    pub fn set_energy(&mut self, e: EnergyColumns) {
+        self.energy_wall_work_j_per_m = e.energy_wall_work_j_per_m;
+        self.energy_external_work_j_per_m = e.energy_external_work_j_per_m;
+        self.energy_kinetic_j_per_m = e.energy_kinetic_j_per_m;
+        self.energy_elastic_j_per_m = e.energy_elastic_j_per_m;
+        self.energy_slip_j_per_m = e.energy_slip_j_per_m;
+        self.energy_dashpot_j_per_m = e.energy_dashpot_j_per_m;
+        self.energy_damping_j_per_m = e.energy_damping_j_per_m;
+        self.energy_broken_j_per_m = e.energy_broken_j_per_m;
+        self.energy_balance_error = e.energy_balance_error;
+    }
+
+    /// The energy columns.
+    pub fn energy(&self) -> EnergyColumns {
+        EnergyColumns {
+            energy_wall_work_j_per_m: self.energy_wall_work_j_per_m,
+            energy_external_work_j_per_m: self.energy_external_work_j_per_m,
+            energy_kinetic_j_per_m: self.energy_kinetic_j_per_m,
+            energy_elastic_j_per_m: self.energy_elastic_j_per_m,
+            energy_slip_j_per_m: self.energy_slip_j_per_m,
+            energy_dashpot_j_per_m: self.energy_dashpot_j_per_m,
+            energy_damping_j_per_m: self.energy_damping_j_per_m,
+            energy_broken_j_per_m: self.energy_broken_j_per_m,
+            energy_balance_error: self.energy_balance_error,
+        }
+    }
+
     /// The friction angle (degrees) of the mobilised K: `sin phi = (K - 1)/(K + 1)`.
     pub fn mobilised_phi_deg(&self) -> f64 {
         ((self.mobilised_k - 1.0) / (self.mobilised_k + 1.0)).asin().to_degrees()
@@ -77,6 +134,9 @@ pub struct SoilbagCurve {
     pub confining_kpa: f64,
     /// The curve.
     pub records: Vec<SoilbagRecord>,
+    /// Why the run ended before its last step, if it became unstable after the first break.
+    #[serde(default)]
+    pub ended_early: Option<String>,
     /// True if a bond broke.
     pub broke: bool,
     /// Axial strain at the first break (at the end if none broke).

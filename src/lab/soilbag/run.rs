@@ -245,7 +245,9 @@ impl CompressionTest for BagCompression<'_> {
     }
 
     fn record(&self, st: &BagState, w: &World, walls: BoxWalls, at: &Point) -> SoilbagRecord {
-        st.built.record(w, walls, at.step, at.strain, at.sigma1, at.sigma2)
+        let mut r = st.built.record(w, walls, at.step, at.strain, at.sigma1, at.sigma2);
+        r.set_energy((&at.energy).into());
+        r
     }
 
     /// After the first break, the end once sigma1 has fallen [`POST_BREAK_DROP`] below its
@@ -259,6 +261,10 @@ impl CompressionTest for BagCompression<'_> {
 
     fn row(&self, r: &SoilbagRecord) -> SoilbagRecord {
         *r
+    }
+
+    fn measured(&self, st: &BagState) -> bool {
+        st.break_step.is_some()
     }
 
     fn stresses_kpa(&self, r: &SoilbagRecord) -> (f64, f64) {
@@ -374,6 +380,7 @@ pub fn run_soilbag_pressure(
         ctx,
     };
     let done = compress(&BagCompression { cfg, sigma2 }, &drive)?;
+    let ended_early = done.ended_early;
     let BagState { built, snapshots, break_step, .. } = done.state;
     let records = done.records;
     let w = done.engine.world();
@@ -415,6 +422,7 @@ pub fn run_soilbag_pressure(
         inertial_number: cfg.loading.strain_rate * built.mean_diameter * (cfg.soil.density / sigma2).sqrt(),
         steps: w.step,
         wall_seconds: clock.elapsed().as_secs_f64(),
+        ended_early,
         records,
     })
 }

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::run::SoilbagResult;
 use super::SoilPhi;
+use crate::dynamics::largest_balance_error;
 use crate::error::{Error, Result};
 use crate::lab::theory;
 
@@ -72,6 +73,20 @@ pub struct SoilbagSummary {
     pub unbalanced_force_ratio_at_break: Vec<f64>,
     /// Porosity in the bag after its consolidation, at the start of compression.
     pub porosity_in_bag: Vec<f64>,
+    /// Compression steps to the first break (all of them if none broke).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub steps_to_first_break: Vec<u64>,
+    /// The share of the walls' work that local damping took up to the first break: what
+    /// tells a quasi-static setting (docs/MODEL.md §3.6).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub damping_energy_share_at_break: Vec<f64>,
+    /// The energy balance's largest relative error over the run (`largest_balance_error`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub energy_balance_error: Vec<f64>,
+    /// Why a pressure's run ended before its last step (unstable after the first break,
+    /// whose measurements stand), or empty.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ended_early: Vec<String>,
     /// Mean tension of the bag after its consolidation (N/m).
     pub mean_tension_after_consolidation_n_per_m: Vec<f64>,
     /// Grains left out at the bag's rounded corners.
@@ -186,6 +201,12 @@ impl SoilbagResult {
             mobilised_k_at_break: each(&|x| x.at_break.mobilised_k),
             unbalanced_force_ratio_at_break: each(&|x| x.at_break.unbalanced_force_ratio),
             porosity_in_bag: each(&|x| x.start().porosity),
+            steps_to_first_break: cs.iter().map(|x| x.at_break.step).collect(),
+            ended_early: cs.iter().map(|x| x.ended_early.clone().unwrap_or_default()).collect(),
+            damping_energy_share_at_break: each(&|x| x.at_break.energy().damping_share()),
+            energy_balance_error: each(&|x| {
+                largest_balance_error(&x.records.iter().map(|r| r.energy()).collect::<Vec<_>>())
+            }),
             mean_tension_after_consolidation_n_per_m: each(&|x| x.start().mean_tension_n_per_m),
             grains_left_out: cs.iter().map(|x| x.n_left_out).collect(),
             strength_window: c.strength_window,
