@@ -93,11 +93,16 @@ impl Runnable for ValidateArgs {
     }
 }
 
-/// The soilbag's convergence study: its runs (or those named), each at one pressure,
+/// The soilbag's studies of its loading: the convergence study (rate, damping, density
+/// scaling, seeds, a stiff bag) or the quasi-static study (damping settings against the
+/// rate, for the zero-rate strength). Their runs (or those named), each at one pressure,
 /// `--jobs` at a time, checkpointing as they go so that an interrupted study resumes where it
 /// stopped; then the study's summary.json and rate figure.
 #[derive(Debug, Parser)]
 pub struct ConvergenceArgs {
+    /// The study: `convergence` or `quasi-static`.
+    #[arg(long, default_value = "convergence", value_parser = ["convergence", "quasi-static"])]
+    pub study: String,
     /// List the runs (of the chosen groups) and stop.
     #[arg(long)]
     pub list: bool,
@@ -107,7 +112,8 @@ pub struct ConvergenceArgs {
     /// Runs by name, comma-separated (see --list) [default: all of the chosen groups].
     #[arg(long, value_name = "NAME,...", value_delimiter = ',')]
     pub runs: Vec<String>,
-    /// Groups of runs, comma-separated: rate, damping, scaling, seed, stiff_bag [default: all].
+    /// Groups of runs, comma-separated: rate, damping, scaling, seed, stiff_bag; the
+    /// quasi-static study has one, quasi_static [default: all].
     #[arg(long, value_name = "GROUP,...", value_delimiter = ',')]
     pub groups: Vec<String>,
     /// Runs at a time (each on one core).
@@ -116,12 +122,12 @@ pub struct ConvergenceArgs {
     /// The engine.
     #[arg(long, default_value = "reference", value_parser = parse_engine)]
     pub engine: EngineKind,
-    /// The study's folder.
-    #[arg(long, value_name = "DIR", default_value = "validation/studies/soilbag_convergence")]
-    pub dir: PathBuf,
-    /// Where the runs checkpoint.
-    #[arg(long, value_name = "DIR", default_value = "validation/in_progress/soilbag_convergence")]
-    pub checkpoints: PathBuf,
+    /// The study's folder [default: validation/studies/soilbag_STUDY].
+    #[arg(long, value_name = "DIR")]
+    pub dir: Option<PathBuf>,
+    /// Where the runs checkpoint [default: validation/in_progress/soilbag_STUDY].
+    #[arg(long, value_name = "DIR")]
+    pub checkpoints: Option<PathBuf>,
     /// Wall time between checkpoints (s).
     #[arg(long, value_name = "S", default_value = "600", value_parser = parse_seconds)]
     pub checkpoint_seconds: f64,
@@ -133,7 +139,19 @@ pub struct ConvergenceArgs {
 impl Runnable for ConvergenceArgs {
     fn run(self) -> CliResult {
         let soil_phi = SoilPhi::from_biaxial(&read_soil_summary(&self.soil_summary)?);
-        let all = plan();
+        let quasi_static = self.study == "quasi-static";
+        let folder = if quasi_static { "soilbag_quasi_static" } else { "soilbag_convergence" };
+        let dir = self.dir.clone().unwrap_or_else(|| PathBuf::from("validation/studies").join(folder));
+        let checkpoints =
+            self.checkpoints.clone().unwrap_or_else(|| PathBuf::from("validation/in_progress").join(folder));
+        let summarise = |dir: &std::path::Path| -> crate::Result<usize> {
+            if quasi_static {
+                Ok(crate::validation::quasi_static::write_summary(dir, &soil_phi)?.runs.len())
+            } else {
+                Ok(write_study_summary(dir, &soil_phi)?.runs.len())
+            }
+        };
+        let all = if quasi_static { crate::validation::quasi_static::plan() } else { plan() };
         for n in &self.runs {
             if !all.iter().any(|c| &c.name == n) {
                 return Err(CliError::input(format!("--runs: no run '{n}' in the study (see --list)")));
@@ -153,8 +171,8 @@ impl Runnable for ConvergenceArgs {
             .cloned()
             .collect();
         if self.summary {
-            let s = write_study_summary(&self.dir, &soil_phi)?;
-            eprintln!("{}: {} finished runs", self.dir.join("summary.json").display(), s.runs.len());
+            let runs = summarise(&dir)?;
+            eprintln!("{}: {runs} finished runs", dir.join("summary.json").display());
             return Ok(());
         }
         if self.list {
@@ -168,7 +186,7 @@ impl Runnable for ConvergenceArgs {
             chosen.len(),
             self.jobs,
             self.engine.name(),
-            self.dir.display()
+            dir.display()
         );
         let next = AtomicUsize::new(0);
         let failures = Mutex::new(Vec::new());
@@ -178,15 +196,14 @@ impl Runnable for ConvergenceArgs {
                 s.spawn(|| loop {
                     let k = next.fetch_add(1, Ordering::SeqCst);
                     let Some(case) = chosen.get(k) else { break };
-                    match run_case(case, self.engine, &self.dir, &self.checkpoints, self.checkpoint_seconds, &soil_phi)
-                    {
+                    match run_case(case, self.engine, &dir, &checkpoints, self.checkpoint_seconds, &soil_phi) {
                         Ok(r) => eprintln!(
                             "{}: sigma1 = {:.2} kPa at strain {:.4} ({:.0} s)",
                             case.name, r.sigma1_at_first_break_kpa, r.axial_strain_at_break, r.wall_seconds
                         ),
                         Err(e) => fail(format!("{}: {e}", case.name)),
                     }
-                    if let Err(e) = write_study_summary(&self.dir, &soil_phi) {
+                    if let Err(e) = summarise(&dir) {
                         fail(format!("summary: {e}"));
                     }
                 });

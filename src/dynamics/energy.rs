@@ -160,10 +160,11 @@ impl From<&EnergyBudget> for EnergyColumns {
 }
 
 impl EnergyColumns {
-    /// The share of the walls' work that local damping took.
+    /// The share of the walls' work that the numerical damping took: local damping and
+    /// dashpots, which the model has for stability, not as physics (slip is the physics).
     pub fn damping_share(&self) -> f64 {
         if self.energy_wall_work_j_per_m > 0.0 {
-            self.energy_damping_j_per_m / self.energy_wall_work_j_per_m
+            (self.energy_damping_j_per_m + self.energy_dashpot_j_per_m) / self.energy_wall_work_j_per_m
         } else {
             0.0
         }

@@ -66,7 +66,7 @@ pub const STUDY_BASE_RATE: f64 = 0.1;
 
 impl StudyCase {
     /// The paper preset's case at `confining_kpa`, bagged, at the study's base rate.
-    fn base(group: &str, confining_kpa: f64) -> StudyCase {
+    pub(crate) fn base(group: &str, confining_kpa: f64) -> StudyCase {
         let c = SoilbagConfig::paper(EngineKind::Reference);
         StudyCase {
             name: String::new(),
@@ -85,7 +85,7 @@ impl StudyCase {
     }
 
     /// Names the case by what it changes from the paper preset.
-    fn named(mut self) -> StudyCase {
+    pub(crate) fn named(mut self) -> StudyCase {
         let p = SoilbagConfig::paper(EngineKind::Reference);
         let mut name = format!("{}_{}_{}kpa_rate{}", self.specimen, self.size, self.confining_kpa, self.strain_rate);
         if self.local_damping != p.loading.local_damping {
@@ -113,8 +113,10 @@ impl StudyCase {
         c.confining_kpa = vec![self.confining_kpa];
         c.loading.strain_rate = self.strain_rate;
         // Without local damping nothing damps the bag's bonds: the specimen is built and
-        // consolidated with the preset's local damping, and compressed with dashpots only.
-        if self.contact_damping > 0.0 && self.local_damping != c.loading.local_damping {
+        // consolidated with the preset's local damping, and compressed with dashpots only;
+        // the quasi-static study consolidates every setting so, to start them alike.
+        let alike = self.group == super::quasi_static::GROUP;
+        if (alike || self.contact_damping > 0.0) && self.local_damping != c.loading.local_damping {
             c.loading.consolidation_local_damping = Some(c.loading.local_damping);
         }
         c.loading.local_damping = self.local_damping;
@@ -235,6 +237,19 @@ pub struct StudyRun {
     /// Time step (s).
     #[serde(alias = "dt")]
     pub dt_s: f64,
+    /// Compression steps to the first break.
+    #[serde(default)]
+    pub steps_to_first_break: u64,
+    /// The share of the walls' work that local damping and dashpots took up to the first
+    /// break.
+    #[serde(default)]
+    pub damping_energy_share_at_break: f64,
+    /// The energy balance's largest relative error over the run.
+    #[serde(default)]
+    pub energy_balance_error: f64,
+    /// Why the run ended before its last step (unstable after the first break), or empty.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub ended_early: String,
     /// Wall-clock time of the run's last part (s): a run resumed from a checkpoint counts
     /// from the resume.
     pub wall_seconds: f64,
@@ -250,7 +265,7 @@ pub struct StudyRun {
 
 impl StudyRun {
     /// Sets the results from the run's soilbag summary (one pressure).
-    fn take_results(&mut self, s: &SoilbagSummary) {
+    pub(crate) fn take_results(&mut self, s: &SoilbagSummary) {
         self.sigma1_at_first_break_kpa = s.sigma1_at_break_kpa[0];
         self.sigma1_peak_kpa = s.sigma1_peak_kpa[0];
         self.sigma2_at_break_kpa = s.sigma2_at_break_kpa[0];
@@ -268,6 +283,11 @@ impl StudyRun {
         self.theory_failure_geometry_kpa = s.theory_failure_geometry_kpa[0];
         self.theory_measured_tension_kpa = s.theory_measured_tension_kpa[0];
         self.dt_s = s.dt_s;
+        let first = |v: &[f64]| v.first().copied().unwrap_or(0.0);
+        self.steps_to_first_break = s.steps_to_first_break.first().copied().unwrap_or(0);
+        self.damping_energy_share_at_break = first(&s.damping_energy_share_at_break);
+        self.energy_balance_error = first(&s.energy_balance_error);
+        self.ended_early = s.ended_early.first().cloned().unwrap_or_default();
         self.wall_seconds = s.wall_seconds;
     }
 }
@@ -334,6 +354,10 @@ pub fn run_case(
         theory_failure_geometry_kpa: 0.0,
         theory_measured_tension_kpa: 0.0,
         dt_s: 0.0,
+        steps_to_first_break: 0,
+        damping_energy_share_at_break: 0.0,
+        energy_balance_error: 0.0,
+        ended_early: String::new(),
         wall_seconds: 0.0,
         engine: engine.name().into(),
         commit,

@@ -7,6 +7,7 @@
 //! `REPORT.md` and `figures/` are built from whatever runs are there.
 
 pub mod convergence;
+pub mod quasi_static;
 pub mod report;
 
 use std::path::{Path, PathBuf};

@@ -41,7 +41,8 @@ pub struct BiaxialSummary {
     pub inertial_number: Vec<f64>,
     /// Largest side-stress deviation from the target per pressure.
     pub side_stress_error: Vec<f64>,
-    /// The share of the walls' work that local damping took, per pressure, to the end.
+    /// The share of the walls' work that local damping and dashpots took, per pressure, to
+    /// the end.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub damping_energy_share: Vec<f64>,
     /// The energy balance's largest relative error over each pressure's run.

@@ -76,8 +76,8 @@ pub struct SoilbagSummary {
     /// Compression steps to the first break (all of them if none broke).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub steps_to_first_break: Vec<u64>,
-    /// The share of the walls' work that local damping took up to the first break: what
-    /// tells a quasi-static setting (docs/MODEL.md §3.6).
+    /// The share of the walls' work that local damping and dashpots took up to the first
+    /// break: what tells a quasi-static setting (docs/MODEL.md §3.6).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub damping_energy_share_at_break: Vec<f64>,
     /// The energy balance's largest relative error over the run (`largest_balance_error`).

@@ -1,0 +1,222 @@
+//! The soilbag's quasi-static study (docs/MODEL.md §4.4): the paper soilbag's strength at
+//! the first break for several damping settings, each from a fast loading down by halvings
+//! of the rate, so that the zero-rate strength can be read where the settings meet, and the
+//! cheapest setting within reach of it chosen for the preset. The runs are those of the
+//! convergence study's machinery ([`super::convergence::run_case`]), in their own folder;
+//! `summary.json` lists them with the energy the numerical damping took, the zero-rate
+//! estimates and the preset chosen.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::convergence::{run_dir, StudyCase, StudyRun};
+use crate::error::{Error, Result};
+use crate::lab::soilbag::{read_soilbag_summary, SoilPhi};
+use crate::output::{ensure_dir, write_json};
+use crate::plot::{LegendPosition, LinePlot};
+
+/// The study's group name, in each case.
+pub const GROUP: &str = "quasi_static";
+
+/// The damping settings: local damping and the dashpots' critical damping ratio (contacts
+/// and bonds). PFC's 0.7 is the old preset's, studied in the convergence study.
+pub const SETTINGS: [(f64, f64); 3] = [(0.3, 0.0), (0.1, 0.0), (0.0, 0.05)];
+
+/// The rates, fastest first: each a halving of the one before.
+pub const RATES: [f64; 3] = [0.2, 0.1, 0.05];
+
+/// The pressures of the first part of the study (kPa): the lowest, where the rate matters
+/// most, and the highest.
+pub const PRESSURES: [f64; 2] = [25.0, 100.0];
+
+/// Every run of the study, cheapest first: each rate at every setting and pressure before
+/// the next halving.
+pub fn plan() -> Vec<StudyCase> {
+    let mut out = Vec::new();
+    for rate in RATES {
+        for (local, dashpot) in SETTINGS {
+            for p in PRESSURES {
+                let mut c = StudyCase::base(GROUP, p);
+                c.strain_rate = rate;
+                c.local_damping = local;
+                c.contact_damping = dashpot;
+                out.push(c.named());
+            }
+        }
+    }
+    out
+}
+
+/// A zero-rate estimate at one pressure.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ZeroRate {
+    /// Confining pressure (kPa).
+    pub confining_kpa: f64,
+    /// sigma1 at the first break extrapolated to zero rate (kPa).
+    pub sigma1_kpa: f64,
+    /// Its uncertainty (kPa).
+    pub uncertainty_kpa: f64,
+    /// How it was found.
+    pub method: String,
+}
+
+/// The preset the study chose.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PresetChoice {
+    /// Local damping.
+    pub local_damping: f64,
+    /// Critical damping ratio of the contact and bond dashpots.
+    pub contact_damping: f64,
+    /// Axial strain rate (1/s), or the rate law.
+    pub strain_rate: String,
+}
+
+/// The study's summary file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct QuasiStaticSummary {
+    /// Every finished run.
+    pub runs: Vec<StudyRun>,
+    /// The zero-rate strength at each pressure with enough runs.
+    pub zero_rate: Vec<ZeroRate>,
+    /// The preset chosen, once the study has chosen one.
+    pub preset: Option<PresetChoice>,
+}
+
+/// The zero-rate estimate of one setting's series `(rate, sigma1)`, at least two rates, each
+/// a halving of the one before: Richardson's extrapolation for a first-order error (the
+/// viscous drag of dashpots and the damping's mean drag both grow with the rate), `2
+/// s(r) - s(2r)` from the two slowest, with the last change as its uncertainty; with three
+/// rates, the last change's ratio to the one before is reported too.
+fn richardson(series: &[(f64, f64)]) -> Option<(f64, f64, Option<f64>)> {
+    let n = series.len();
+    if n < 2 {
+        return None;
+    }
+    let (slow, fast) = (series[n - 1].1, series[n - 2].1);
+    let q = (n >= 3).then(|| (slow - fast) / (fast - series[n - 3].1));
+    Some((2.0 * slow - fast, (slow - fast).abs(), q))
+}
+
+/// The zero-rate estimates at each pressure: every setting's Richardson estimate, their mean
+/// as the value, and as its uncertainty the larger of their half spread and the largest
+/// single estimate's own.
+fn zero_rates(runs: &[StudyRun]) -> Vec<ZeroRate> {
+    let mut out = Vec::new();
+    for p in PRESSURES {
+        let mut estimates = Vec::new();
+        let mut notes = Vec::new();
+        for (local, dashpot) in SETTINGS {
+            let mut series: Vec<(f64, f64)> = runs
+                .iter()
+                .filter(|r| {
+                    let c = &r.case;
+                    c.confining_kpa == p && c.local_damping == local && c.contact_damping == dashpot
+                })
+                .map(|r| (r.case.strain_rate, r.sigma1_at_first_break_kpa))
+                .collect();
+            series.sort_by(|a, b| b.0.total_cmp(&a.0));
+            if let Some((s0, u, q)) = richardson(&series) {
+                estimates.push((s0, u));
+                let q = q.map_or(String::new(), |q| format!(", last change / the one before {q:.2}"));
+                notes.push(format!("local {local} dashpot {dashpot}: {s0:.2} +- {u:.2} kPa{q}"));
+            }
+        }
+        if estimates.is_empty() {
+            continue;
+        }
+        let mean = estimates.iter().map(|e| e.0).sum::<f64>() / estimates.len() as f64;
+        let (lo, hi) = estimates.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), e| (a.min(e.0), b.max(e.0)));
+        let own = estimates.iter().map(|e| e.1).fold(0.0, f64::max);
+        out.push(ZeroRate {
+            confining_kpa: p,
+            sigma1_kpa: mean,
+            uncertainty_kpa: (0.5 * (hi - lo)).max(own),
+            method: format!(
+                "mean of each setting's Richardson extrapolation (first order, the two slowest rates): {}",
+                notes.join("; ")
+            ),
+        });
+    }
+    out
+}
+
+/// Rewrites `root/summary.json` and the rate figure from every finished run under `root`,
+/// the theory lines taking the soil's friction angles `soil_phi`.
+pub fn write_summary(root: &Path, soil_phi: &[SoilPhi]) -> Result<QuasiStaticSummary> {
+    let mut runs = Vec::new();
+    for case in plan() {
+        let dir = run_dir(root, &case);
+        let Ok(text) = std::fs::read_to_string(dir.join("study_run.json")) else { continue };
+        let mut run: StudyRun = serde_json::from_str(&text).map_err(|e| Error::io(dir.join("study_run.json"), e))?;
+        let mut s = read_soilbag_summary(&dir)?;
+        let wall_seconds = run.wall_seconds;
+        s.apply_soil_phi(soil_phi);
+        run.take_results(&s);
+        run.wall_seconds = wall_seconds;
+        write_json(dir.join("summary.json"), &s)?;
+        write_json(dir.join("study_run.json"), &run)?;
+        runs.push(run);
+    }
+    let previous: Option<QuasiStaticSummary> =
+        std::fs::read_to_string(root.join("summary.json")).ok().and_then(|t| serde_json::from_str(&t).ok());
+    let s = QuasiStaticSummary {
+        zero_rate: zero_rates(&runs),
+        runs,
+        // The choice is made from the study's results and written by hand into the file.
+        preset: previous.and_then(|p| p.preset),
+    };
+    ensure_dir(root)?;
+    write_json(root.join("summary.json"), &s)?;
+    let mut fig = LinePlot::new(
+        "The paper soilbag's strength at the first break against the loading rate",
+        "axial strain rate (1/s)",
+        "sigma1 at the first break (kPa)",
+    );
+    for (local, dashpot) in SETTINGS {
+        for p in PRESSURES {
+            let mut pts: Vec<(f64, f64)> = s
+                .runs
+                .iter()
+                .filter(|r| {
+                    r.case.confining_kpa == p && r.case.local_damping == local && r.case.contact_damping == dashpot
+                })
+                .map(|r| (r.case.strain_rate, r.sigma1_at_first_break_kpa))
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            if !pts.is_empty() {
+                fig = fig.line_markers(format!("{p} kPa, local damping {local}, dashpots {dashpot}"), pts);
+            }
+        }
+    }
+    let path = root.join("fig_rate.png");
+    let top = s.runs.iter().map(|r| r.sigma1_at_first_break_kpa).fold(0.0, f64::max);
+    fig.y_range(0.0, 1.6 * top)
+        .legend(LegendPosition::UpperLeft)
+        .save_png(&path, 900, 650)
+        .map_err(|e| Error::io(&path, e))?;
+    Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn richardson_removes_a_first_order_error() {
+        // s(r) = 60 + 100 r: the extrapolation is exact, and the changes halve.
+        let series: Vec<(f64, f64)> = [0.2, 0.1, 0.05].iter().map(|&r| (r, 60.0 + 100.0 * r)).collect();
+        let (s0, u, q) = richardson(&series).unwrap();
+        assert!((s0 - 60.0).abs() < 1e-12 && (u - 5.0).abs() < 1e-12 && (q.unwrap() - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_plan_names_each_run_once() {
+        let p = plan();
+        let mut names: Vec<&str> = p.iter().map(|c| c.name.as_str()).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), p.len());
+        assert_eq!(p.len(), RATES.len() * SETTINGS.len() * PRESSURES.len());
+    }
+}
