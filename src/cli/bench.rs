@@ -61,6 +61,51 @@ pub struct BenchArgs {
     /// the code changed any bit of the results).
     #[arg(long)]
     pub digest: bool,
+    /// Also run each scene on LAMMPS (`lmp` on PATH, one rank, no `nice`): the same model as
+    /// `export lammps` writes it, the same steps after the same 100, timed by LAMMPS's own
+    /// loop time; prints its rate and ours over it. The decks go to DIR/<scene>/.
+    #[arg(long, value_name = "DIR")]
+    pub lammps: Option<PathBuf>,
+    /// Time each stage of the timed steps (neighbour list, slots, bonds, disk and wall
+    /// contacts, integration, ...) and print where a step's time goes (each stage's end
+    /// reads the clock, which the total includes).
+    #[arg(long)]
+    pub stages: bool,
+}
+
+/// LAMMPS's particle-steps per second on `model` for `steps` steps after 100, on one rank,
+/// from the loop time of its log (the deck written to `dir`).
+fn lammps_rate(model: &Model, steps: u64, dir: &Path) -> Result<f64, CliError> {
+    use crate::export::lammps::{deck_from_world, LammpsOptions};
+    let file = |e: std::io::Error| CliError::file(format!("--lammps {}: {e}", dir.display()));
+    std::fs::create_dir_all(dir).map_err(file)?;
+    let opts = LammpsOptions::new("bench", 100 + steps, 100 + steps);
+    let mut deck = deck_from_world(&crate::World::new(model)?, &opts)?;
+    // The 100 untimed steps ours takes too, then the timed ones: LAMMPS times each run.
+    let run = format!("run {}", 100 + steps);
+    if !deck.input.contains(&run) {
+        return Err(CliError::input(format!("--lammps: the deck has no '{run}' line to split")));
+    }
+    deck.input = deck.input.replacen(&run, &format!("run 100\nrun {steps}"), 1);
+    deck.write(dir)?;
+    let status = std::process::Command::new("lmp")
+        .args(["-nocite", "-log", "log.lammps", "-screen", "none", "-in", &deck.input_file()])
+        .current_dir(dir)
+        .status()
+        .map_err(|e| CliError::file(format!("--lammps: could not start lmp: {e}")))?;
+    if !status.success() {
+        return Err(CliError::file(format!("--lammps: lmp failed ({status}); see {}/log.lammps", dir.display())));
+    }
+    let log = std::fs::read_to_string(dir.join("log.lammps")).map_err(file)?;
+    // "Loop time of 1.234 on 1 procs for 1000 steps with 418 atoms": the last run's.
+    let line = log.lines().rev().find(|l| l.starts_with("Loop time of"));
+    let parsed = line.and_then(|l| {
+        let w: Vec<&str> = l.split_whitespace().collect();
+        Some((w.get(3)?.parse::<f64>().ok()?, w.get(8)?.parse::<f64>().ok()?, w.get(11)?.parse::<f64>().ok()?))
+    });
+    let (secs, n_steps, atoms) =
+        parsed.ok_or_else(|| CliError::file(format!("--lammps: no loop time in {}/log.lammps", dir.display())))?;
+    Ok(atoms * n_steps / secs)
 }
 
 /// One line of the bench, as `--json` prints it.
@@ -234,16 +279,25 @@ impl Runnable for BenchArgs {
                 (None, Some(p)) => (format!("packing:{}", p.display()), packing_scene(p)?),
                 (None, None) => unreachable!("a scene or a packing"),
             };
+            let mut rates = Vec::new();
             for &kind in &engines {
                 reset_peak_memory();
                 let k = if kind == EngineKind::Reference { self.threads } else { 1 };
                 let mut e = build_engine(kind, &model, k)?;
                 e.run(100)?;
+                e.time_stages(self.stages);
                 let t = Instant::now();
                 e.run(self.steps)?;
                 let secs = t.elapsed().as_secs_f64();
+                if let Some(times) = e.stage_times() {
+                    let total: f64 = times.per_step().iter().map(|s| s.1).sum();
+                    for (stage, t) in times.per_step() {
+                        eprintln!("  {:<26} {:>9.1} us/step {:>5.1}%", stage, t * 1e6, 100.0 * t / total);
+                    }
+                }
                 let w = e.world();
                 let n = w.particles.len();
+                rates.push((kind, n as f64 * self.steps as f64 / secs));
                 if self.digest {
                     eprintln!("digest {name} {}: {:016x}", kind.name(), digest(w));
                 }
@@ -264,6 +318,13 @@ impl Runnable for BenchArgs {
                     },
                 };
                 print_line(&line, self.json)?;
+            }
+            if let Some(dir) = &self.lammps {
+                let ours = rates.iter().find(|(k, _)| *k == EngineKind::Reference).map(|r| r.1);
+                let folder: String = name.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
+                let lmp = lammps_rate(&model, self.steps, &dir.join(folder))?;
+                let ratio = ours.map_or(String::new(), |o| format!("; the reference engine {:.2}x", o / lmp));
+                println!("{name:<18} lammps     1 rank  {lmp:>25.3e} particle-steps/s{ratio}");
             }
         }
         Ok(())

@@ -7,6 +7,7 @@ mod energy;
 mod forces;
 mod parallel;
 mod slots;
+pub mod stages;
 mod timestep;
 
 pub use bonds::{BondBreak, BondSet};
@@ -14,6 +15,7 @@ pub use energy::{largest_balance_error, EnergyBudget, EnergyColumns, EnergyLedge
 pub(crate) use energy::{BlockSum, BLOCK};
 pub(crate) use forces::{disk_energy, disk_load};
 pub(crate) use slots::PairSlots;
+pub use stages::StageTimes;
 pub use timestep::{critical_step, dashpot_factor, scale_density, stiffness_sums, DensityScaling};
 
 use serde::{Deserialize, Serialize};

@@ -12,6 +12,7 @@
 use super::energy::{BlockSum, BLOCK};
 use super::forces::{Direct, DiskPair, Kin, Sink};
 use super::parallel::Gather;
+use super::stages::{lap, StageTimes};
 use super::{BondSet, World};
 use crate::contact::spring_energy;
 use crate::contact::store::{split_key, ContactStore};
@@ -201,18 +202,25 @@ impl World {
         slots: &mut PairSlots,
         wall_pairs: &[u64],
         pool: Option<&rayon::ThreadPool>,
+        mut stages: Option<&mut StageTimes>,
     ) -> Result<()> {
         assert!(slots.prepared_for(self.particles.len(), &self.bonds), "pair slots not prepared for this world");
         match pool {
             Some(pool) if slots.gather.is_some() => {
                 self.start_forces();
-                pool.install(|| self.forces_parallel(slots, wall_pairs))
+                let done = pool.install(|| self.forces_parallel(slots, wall_pairs));
+                lap!(stages, "forces (parallel)");
+                done
             }
             _ => {
                 self.start_forces();
                 self.bond_forces(slots.bond_dashpots);
+                lap!(stages, "bonds");
                 self.disk_contacts_serial(slots)?;
-                self.wall_contact_forces(wall_pairs)
+                lap!(stages, "disk contacts");
+                let done = self.wall_contact_forces(wall_pairs);
+                lap!(stages, "wall contacts");
+                done
             }
         }
     }

@@ -11,7 +11,7 @@ pub use isa::Isa;
 pub use rapier::RapierEngine;
 pub use reference::ReferenceEngine;
 
-use crate::dynamics::World;
+use crate::dynamics::{StageTimes, World};
 use crate::error::Result;
 use crate::model::Model;
 
@@ -85,4 +85,10 @@ pub trait Engine: Send {
         }
         Ok(())
     }
+
+    /// Starts (`true`, from zero) or stops timing the steps' stages.
+    fn time_stages(&mut self, on: bool);
+
+    /// The stages' times since timing started, if it is on.
+    fn stage_times(&self) -> Option<&StageTimes>;
 }

@@ -18,7 +18,8 @@ use rapier2d_f64::math::{Pose, Real, Vector};
 use rapier2d_f64::prelude::*;
 
 use super::{Engine, EngineKind, Isa};
-use crate::dynamics::{disk_energy, disk_load, BlockSum, PairSlots, World, BLOCK};
+use crate::dynamics::stages::lap;
+use crate::dynamics::{disk_energy, disk_load, BlockSum, PairSlots, StageTimes, World, BLOCK};
 use crate::error::Result;
 use crate::math::{vec2, Vec2};
 use crate::model::Model;
@@ -130,6 +131,8 @@ pub struct RapierEngine {
     detections: u64,
     /// The instruction set our part of the step runs on.
     isa: Isa,
+    /// The stages' times, when they are timed.
+    stages: Option<StageTimes>,
 }
 
 impl RapierEngine {
@@ -243,6 +246,7 @@ impl RapierEngine {
             general: false,
             detections: 0,
             isa: Isa::detect(),
+            stages: None,
         };
         engine.general = engine.world.particles.is_general();
         engine.detect();
@@ -513,6 +517,14 @@ impl Engine for RapierEngine {
         &mut self.world
     }
 
+    fn time_stages(&mut self, on: bool) {
+        self.stages = on.then(StageTimes::default);
+    }
+
+    fn stage_times(&self) -> Option<&StageTimes> {
+        self.stages.as_ref()
+    }
+
     fn step(&mut self) -> Result<()> {
         let isa = self.isa;
         isa.run(
@@ -536,6 +548,9 @@ impl RapierEngine {
     /// One step.
     #[inline(always)]
     fn step_here(&mut self) -> Result<()> {
+        if let Some(t) = self.stages.as_mut() {
+            t.start();
+        }
         if std::mem::take(&mut self.dirty) {
             self.push_changes();
             self.general = self.world.particles.is_general();
@@ -546,16 +561,25 @@ impl RapierEngine {
         if detected {
             self.detect();
         }
+        lap!(self.stages, "detection (Rapier)");
         let w = &self.world;
         let n = w.particles.len();
         if detected || self.slots.needs_prepare(n) {
             self.slots.prepare(&self.pairs, &self.wall_pairs, w, false);
         }
-        self.world.compute_forces_slots(&mut self.slots, &self.wall_pairs, None)?;
+        lap!(self.stages, "slots");
+        self.world.compute_forces_slots(&mut self.slots, &self.wall_pairs, None, self.stages.as_mut())?;
         self.write_forces();
+        lap!(self.stages, "forces to Rapier");
         self.dynamics.step();
+        lap!(self.stages, "integration (Rapier)");
         self.read_back()?;
+        lap!(self.stages, "poses back");
         self.world.advance_walls_and_clock();
+        lap!(self.stages, "wall motion");
+        if let Some(t) = self.stages.as_mut() {
+            t.end_step();
+        }
         Ok(())
     }
 }

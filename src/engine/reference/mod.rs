@@ -6,7 +6,8 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use super::{Engine, EngineKind, Isa};
-use crate::dynamics::{disk_energy, disk_load, BlockSum, PairSlots, World, BLOCK};
+use crate::dynamics::stages::lap;
+use crate::dynamics::{disk_energy, disk_load, BlockSum, PairSlots, StageTimes, World, BLOCK};
 use crate::error::Result;
 use crate::math::{from_lanes, lanes, Lanes, Vec2};
 use crate::model::{Fixity, Model};
@@ -52,6 +53,8 @@ pub struct ReferenceEngine {
     statics: Option<Statics>,
     /// The instruction set the steps run on.
     isa: Isa,
+    /// The stages' times, when they are timed.
+    stages: Option<StageTimes>,
 }
 
 /// The disks' constants of the integration, kept between steps.
@@ -102,6 +105,7 @@ impl ReferenceEngine {
             pool: None,
             statics: None,
             isa: Isa::detect(),
+            stages: None,
         }
     }
 
@@ -363,6 +367,14 @@ impl Engine for ReferenceEngine {
         self.run(1)
     }
 
+    fn time_stages(&mut self, on: bool) {
+        self.stages = on.then(StageTimes::default);
+    }
+
+    fn stage_times(&self) -> Option<&StageTimes> {
+        self.stages.as_ref()
+    }
+
     fn run(&mut self, n: u64) -> Result<()> {
         let steps = |e: &mut Self| {
             let isa = e.isa;
@@ -389,20 +401,30 @@ impl ReferenceEngine {
     /// One step, on the calling thread or (inside the pool) on the pool.
     #[inline(always)]
     fn step_here(&mut self) -> Result<()> {
+        if let Some(t) = self.stages.as_mut() {
+            t.start();
+        }
         let rebuilt = self.list.needs_rebuild(&self.world);
         if rebuilt {
             self.list.rebuild(&self.world);
         }
+        lap!(self.stages, "neighbour list");
         let n = self.world.particles.len();
         if rebuilt || self.slots.needs_prepare(n) {
             let w = &self.world;
             let parallel = self.pool.is_some();
             self.slots.prepare(&self.list.pairs, &self.list.wall_pairs, w, parallel);
         }
+        lap!(self.stages, "slots");
         let pool = self.pool.as_deref();
-        self.world.compute_forces_slots(&mut self.slots, &self.list.wall_pairs, pool)?;
+        self.world.compute_forces_slots(&mut self.slots, &self.list.wall_pairs, pool, self.stages.as_mut())?;
         self.integrate()?;
+        lap!(self.stages, "integration and damping");
         self.world.advance_walls_and_clock();
+        lap!(self.stages, "wall motion");
+        if let Some(t) = self.stages.as_mut() {
+            t.end_step();
+        }
         Ok(())
     }
 }
