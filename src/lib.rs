@@ -16,6 +16,7 @@ pub mod engine;
 pub mod error;
 pub mod experiment;
 pub mod export;
+pub mod fit;
 pub mod lab;
 pub mod math;
 pub mod model;

@@ -12,6 +12,7 @@ use crate::engine::{Engine, ReferenceEngine};
 use crate::error::{Error, Result};
 use crate::export::lammps::{column, deck_from_world, halt_step, read_csv, run_lmp_once};
 use crate::export::scenes::{box_scene, friction_scene, soilbag_scene, tensile_scene};
+use crate::fit::fit_line;
 use crate::lab::bag::BagSpacing;
 use crate::lab::bag_friction::{run_friction_case, FrictionConfig};
 use crate::lab::bag_tensile::{run_tensile, TensileConfig};
@@ -19,7 +20,6 @@ use crate::lab::context::RunContext;
 use crate::lab::soilbag::SoilbagConfig;
 use crate::math::Vec2;
 use crate::model::BondParams;
-use crate::output::fit_line;
 use crate::rng::Rng;
 use crate::EngineKind;
 

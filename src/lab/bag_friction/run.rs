@@ -9,12 +9,12 @@ use super::build::friction_model;
 use super::FrictionConfig;
 use crate::engine::EngineKind;
 use crate::error::Result;
+use crate::fit::{fit_line, fit_through_origin};
 use crate::lab::bag::BagSpacing;
 use crate::lab::context::RunContext;
 use crate::lab::observe::Frame;
 use crate::math::vec2;
 use crate::model::WallControl;
-use crate::output::{fit_line, fit_through_origin};
 
 /// One recorded point of a push.
 #[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]

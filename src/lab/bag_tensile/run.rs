@@ -8,9 +8,10 @@ use super::{tensile_model, TensileConfig, FIT_FRACTION_OF_STRENGTH, PREMATURE_FR
 use crate::contact::store::pair_key;
 use crate::engine::EngineKind;
 use crate::error::{Error, Result};
+use crate::fit::fit_line;
 use crate::lab::context::RunContext;
 use crate::lab::observe::Frame;
-use crate::output::{fit_line, Progress};
+use crate::output::Progress;
 
 /// One recorded point of the tensile curve.
 #[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -10,11 +10,12 @@ use super::BiaxialConfig;
 use crate::dynamics::{EnergyColumns, World};
 use crate::engine::EngineKind;
 use crate::error::Result;
+use crate::fit::fit_through_origin;
 use crate::lab::compression::{self, compress, CompressionTest, Consolidated, Drive, Point, Schedule};
 use crate::lab::context::RunContext;
 use crate::lab::specimen::{grading_curve, pack, FractalGrading, Specimen};
 use crate::model::BoxWalls;
-use crate::output::{ensure_dir, fit_through_origin};
+use crate::output::ensure_dir;
 
 /// One recorded point of a compression, averaged over the steps since the previous one.
 #[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]

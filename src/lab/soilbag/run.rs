@@ -289,7 +289,7 @@ impl CompressionTest for BagCompression<'_> {
             .take_while(|r| r.axial_strain >= from)
             .map(|r| (r.axial_strain, r.max_tension_n_per_m))
             .collect();
-        let (intercept, slope, _) = crate::output::fit_line(&points);
+        let (intercept, slope, _) = crate::fit::fit_line(&points);
         let strength = self.cfg.bond.tensile_strength;
         (slope > 0.0).then(|| {
             // Not clamp: a short test may already be past its max_strain.

@@ -16,6 +16,7 @@ use crate::contact::BreakCause;
 use crate::dynamics::World;
 use crate::engine::EngineKind;
 use crate::error::{Error, Result};
+use crate::fit::{fit_line, fit_through_origin};
 use crate::lab::bag::BagSpacing;
 use crate::lab::compression::consolidate;
 use crate::lab::context::RunContext;
@@ -23,7 +24,7 @@ use crate::lab::jobs::run_jobs;
 use crate::lab::observe::Frame;
 use crate::math::{cross, vec2, Vec2};
 use crate::model::WallControl;
-use crate::output::{fit_line, fit_through_origin, nan, Progress};
+use crate::output::{nan, Progress};
 
 /// One record of a shear: the plates' forces averaged over the steps since the last record,
 /// the rest at the record's step.
