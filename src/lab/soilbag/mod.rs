@@ -27,7 +27,8 @@ pub use test::{Soilbag, SoilbagPlan};
 use serde::{Deserialize, Serialize};
 
 use super::bag::{paper_bond, BagSpacing};
-use super::soil_biaxial::{BiaxialSummary, Loading};
+use super::compression::Loading;
+use super::soil_biaxial::BiaxialSummary;
 use super::specimen::SpecimenConfig;
 use crate::engine::EngineKind;
 use crate::error::{check_positive, Error, Result};
