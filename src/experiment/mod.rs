@@ -22,7 +22,6 @@ pub mod bundled;
 mod configure;
 mod error;
 pub mod estimate;
-pub mod guard;
 pub mod keys;
 pub mod run;
 pub mod schema;

@@ -9,20 +9,18 @@
 //! and no checkpoints. The bag tensile and friction tests are short and have no
 //! checkpoints: an interrupted one starts again.
 
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
-use std::time::Instant;
+use std::sync::Arc;
 
 use serde_json::{json, Value};
 
-use super::guard::WallSpeedGuard;
 use super::{locate, parse, Experiment, ExperimentError, Point, RunFailure, Source, TestConfig};
 use crate::error::Error;
 use crate::lab::bag_friction::BagFriction;
 use crate::lab::bag_tensile::BagTensile;
-use crate::lab::checkpoint::{CheckpointStore, Checkpoints};
+use crate::lab::checkpoint::{Checkpoints, FileStore};
 use crate::lab::context::RunContext;
+use crate::lab::guard::WallSpeedGuard;
 use crate::lab::soil_biaxial::{map_maybe_parallel, SoilBiaxial};
 use crate::lab::soilbag::{Soilbag, SoilbagPlan};
 use crate::lab::soilbag_wall::SoilbagWall;
@@ -58,57 +56,6 @@ pub struct RunReport {
 
 /// Files of an earlier run that make a folder "hold results".
 const MARKERS: [&str; 5] = ["summary.json", "checkpoints", "points", "experiment.toml", ".complete"];
-
-/// Checkpoints as files `DIR/TEST_CASE.json`, written atomically (a temporary file, then a
-/// rename), at most every `every` seconds per case.
-pub struct FileStore {
-    dir: PathBuf,
-    every: f64,
-    created: Instant,
-    last: Mutex<HashMap<String, Instant>>,
-}
-
-impl FileStore {
-    /// A store in `dir` (created on the first save).
-    pub fn new(dir: PathBuf, every: f64) -> Self {
-        FileStore { dir, every, created: Instant::now(), last: Mutex::new(HashMap::new()) }
-    }
-
-    fn path(&self, test: &str, case: &str) -> PathBuf {
-        self.dir.join(format!("{test}_{case}.json"))
-    }
-}
-
-impl CheckpointStore for FileStore {
-    fn due(&self, test: &str, case: &str) -> bool {
-        if self.every <= 0.0 {
-            return true;
-        }
-        let last = self.last.lock().map(|m| m.get(&format!("{test}/{case}")).copied()).unwrap_or(None);
-        last.unwrap_or(self.created).elapsed().as_secs_f64() >= self.every
-    }
-
-    fn save(&self, test: &str, case: &str, bytes: &[u8]) -> crate::Result<()> {
-        std::fs::create_dir_all(&self.dir).map_err(|e| Error::io(&self.dir, e))?;
-        let path = self.path(test, case);
-        let tmp = path.with_extension("json.tmp");
-        std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
-        std::fs::rename(&tmp, &path).map_err(|e| Error::io(&path, e))?;
-        if let Ok(mut m) = self.last.lock() {
-            m.insert(format!("{test}/{case}"), Instant::now());
-        }
-        Ok(())
-    }
-
-    fn load(&self, test: &str, case: &str) -> crate::Result<Option<Vec<u8>>> {
-        let path = self.path(test, case);
-        match std::fs::read(&path) {
-            Ok(b) => Ok(Some(b)),
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-            Err(e) => Err(Error::io(&path, e)),
-        }
-    }
-}
 
 /// Runs `exp` into its folder (or `opts.out`), refusing a folder that holds results
 /// unless `opts.force`.

@@ -4,10 +4,13 @@
 //! with the same store starts from the last one and ends with the same bits.
 //!
 //! The tests only encode and decode; where the bytes go (files, memory) is the store's
-//! business. Floats are written by `serde_json` with `float_roundtrip` parsing, so every
+//! business: [`FileStore`] keeps them as files in a folder. Floats are written by `serde_json` with `float_roundtrip` parsing, so every
 //! `f64` comes back exactly.
 
-use std::sync::Arc;
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
 
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -115,6 +118,57 @@ pub fn decode<D: DeserializeOwned>(test: &str, case: &str, bytes: &[u8]) -> Resu
         ));
     }
     Ok((c.world, c.driver))
+}
+
+/// Checkpoints as files `DIR/TEST_CASE.json`, written atomically (a temporary file, then a
+/// rename), at most every `every` seconds per case.
+pub struct FileStore {
+    dir: PathBuf,
+    every: f64,
+    created: Instant,
+    last: Mutex<HashMap<String, Instant>>,
+}
+
+impl FileStore {
+    /// A store in `dir` (created on the first save).
+    pub fn new(dir: PathBuf, every: f64) -> Self {
+        FileStore { dir, every, created: Instant::now(), last: Mutex::new(HashMap::new()) }
+    }
+
+    fn path(&self, test: &str, case: &str) -> PathBuf {
+        self.dir.join(format!("{test}_{case}.json"))
+    }
+}
+
+impl CheckpointStore for FileStore {
+    fn due(&self, test: &str, case: &str) -> bool {
+        if self.every <= 0.0 {
+            return true;
+        }
+        let last = self.last.lock().map(|m| m.get(&format!("{test}/{case}")).copied()).unwrap_or(None);
+        last.unwrap_or(self.created).elapsed().as_secs_f64() >= self.every
+    }
+
+    fn save(&self, test: &str, case: &str, bytes: &[u8]) -> Result<()> {
+        std::fs::create_dir_all(&self.dir).map_err(|e| Error::io(&self.dir, e))?;
+        let path = self.path(test, case);
+        let tmp = path.with_extension("json.tmp");
+        std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
+        std::fs::rename(&tmp, &path).map_err(|e| Error::io(&path, e))?;
+        if let Ok(mut m) = self.last.lock() {
+            m.insert(format!("{test}/{case}"), Instant::now());
+        }
+        Ok(())
+    }
+
+    fn load(&self, test: &str, case: &str) -> Result<Option<Vec<u8>>> {
+        let path = self.path(test, case);
+        match std::fs::read(&path) {
+            Ok(b) => Ok(Some(b)),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(e) => Err(Error::io(&path, e)),
+        }
+    }
 }
 
 impl std::fmt::Debug for Checkpoints {

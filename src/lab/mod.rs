@@ -6,6 +6,7 @@ pub mod bag_tensile;
 pub mod checkpoint;
 pub mod compression;
 pub mod context;
+pub mod guard;
 pub mod jobs;
 pub mod kind;
 pub mod observe;

@@ -5,9 +5,9 @@
 
 use std::time::Instant;
 
+use super::guard::MAX_WALL_STEP_FRACTION;
 use crate::engine::EngineKind;
 use crate::error::{Error, Result};
-use crate::experiment::guard::MAX_WALL_STEP_FRACTION;
 use crate::model::Model;
 
 /// Particle-steps timed to measure a scene's rate (after [`WARM_UP_STEPS`] untimed

@@ -12,8 +12,8 @@ use serde::{Deserialize, Serialize};
 use super::{git_state, utc_now};
 use crate::engine::EngineKind;
 use crate::error::{Error, Result};
-use crate::experiment::run::FileStore;
 use crate::lab::checkpoint::Checkpoints;
+use crate::lab::checkpoint::FileStore;
 use crate::lab::context::RunContext;
 use crate::lab::soilbag::run::{contrast_of, CONTRAST_STRAIN};
 use crate::lab::soilbag::{
