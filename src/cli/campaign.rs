@@ -1,8 +1,6 @@
 //! The validation campaign and the soilbag's convergence study from the command line.
 
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 
 use clap::Parser;
 
@@ -188,28 +186,21 @@ impl Runnable for ConvergenceArgs {
             self.engine.name(),
             dir.display()
         );
-        let next = AtomicUsize::new(0);
-        let failures = Mutex::new(Vec::new());
-        let fail = |m: String| failures.lock().unwrap_or_else(|e| e.into_inner()).push(m);
-        std::thread::scope(|s| {
-            for _ in 0..self.jobs {
-                s.spawn(|| loop {
-                    let k = next.fetch_add(1, Ordering::SeqCst);
-                    let Some(case) = chosen.get(k) else { break };
-                    match run_case(case, self.engine, &dir, &checkpoints, self.checkpoint_seconds, &soil_phi) {
-                        Ok(r) => eprintln!(
-                            "{}: sigma1 = {:.2} kPa at strain {:.4} ({:.0} s)",
-                            case.name, r.sigma1_at_first_break_kpa, r.axial_strain_at_break, r.wall_seconds
-                        ),
-                        Err(e) => fail(format!("{}: {e}", case.name)),
-                    }
-                    if let Err(e) = summarise(&dir) {
-                        fail(format!("summary: {e}"));
-                    }
-                });
+        let failures: Vec<String> = crate::lab::jobs::map(self.jobs, &chosen, |case| {
+            let mut failed = Vec::new();
+            match run_case(case, self.engine, &dir, &checkpoints, self.checkpoint_seconds, &soil_phi) {
+                Ok(r) => eprintln!(
+                    "{}: sigma1 = {:.2} kPa at strain {:.4} ({:.0} s)",
+                    case.name, r.sigma1_at_first_break_kpa, r.axial_strain_at_break, r.wall_seconds
+                ),
+                Err(e) => failed.push(format!("{}: {e}", case.name)),
             }
-        });
-        let failures = failures.into_inner().unwrap_or_else(|e| e.into_inner());
+            if let Err(e) = summarise(&dir) {
+                failed.push(format!("summary: {e}"));
+            }
+            failed
+        })
+        .concat();
         if !failures.is_empty() {
             return Err(CliError { code: exit::RUN, message: failures.join("\n") });
         }

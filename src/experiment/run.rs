@@ -21,7 +21,7 @@ use crate::lab::bag_tensile::BagTensile;
 use crate::lab::checkpoint::{Checkpoints, FileStore};
 use crate::lab::context::RunContext;
 use crate::lab::guard::WallSpeedGuard;
-use crate::lab::soil_biaxial::{map_maybe_parallel, SoilBiaxial};
+use crate::lab::soil_biaxial::SoilBiaxial;
 use crate::lab::soilbag::{Soilbag, SoilbagPlan};
 use crate::lab::soilbag_wall::SoilbagWall;
 use crate::lab::stacked_shear::StackedShear;
@@ -164,7 +164,7 @@ fn execute(exp: &Experiment, dir: &Path, opts: &RunOptions, resuming: bool) -> R
     let every = opts.checkpoint_seconds.unwrap_or_else(|| exp.checkpoint_seconds());
     let indices: Vec<usize> = (0..exp.points.len()).collect();
     let n = exp.points.len();
-    let outcomes = map_maybe_parallel(&indices, exp.parallel(), |&k| {
+    let outcomes = crate::lab::jobs::map(if exp.parallel() { 0 } else { 1 }, &indices, |&k| {
         let pdir = point_dir(dir, exp, k);
         let p = &exp.points[k];
         if resuming && pdir.join(".complete").exists() {

@@ -18,9 +18,9 @@ pub struct RunContext {
     pub observers: Observers,
     /// Where the long tests checkpoint to and resume from.
     pub checkpoints: Checkpoints,
-    /// Worker threads of a test that runs its cases on threads of its own (the friction
-    /// test); 0: the machine's parallelism. Each case is deterministic, so the results do
-    /// not depend on it.
+    /// Threads to run the cases on, if not the machine's (0); set, it holds even without
+    /// [`RunContext::parallel`]. Each case is deterministic, so the results do not depend
+    /// on it.
     pub threads: usize,
 }
 
@@ -42,12 +42,14 @@ impl RunContext {
         RunContext { quiet: true, ..Self::default() }
     }
 
-    /// The worker threads to use: [`RunContext::threads`], or the machine's parallelism
-    /// for 0.
-    pub fn threads(&self) -> usize {
-        match self.threads {
-            0 => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
-            n => n,
+    /// The threads a test runs its cases on, as [`crate::lab::jobs::map`] takes them:
+    /// [`RunContext::threads`] where given, else the machine's (0) when
+    /// [`RunContext::parallel`], else one.
+    pub fn case_threads(&self) -> usize {
+        match (self.threads, self.parallel) {
+            (0, true) => 0,
+            (0, false) => 1,
+            (n, _) => n,
         }
     }
 }

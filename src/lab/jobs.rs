@@ -1,25 +1,28 @@
-//! Independent cases of a test on worker threads: each case is deterministic, so the
-//! results do not depend on how many threads run them or in which order they finish.
+//! Independent cases of a test (pressures, bag types, sweep points, engines) side by side on
+//! rayon's threads: each case is deterministic, so the results do not depend on how many
+//! threads run them or in which order they finish.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
+use rayon::prelude::*;
 
-/// Runs `f` once on every job, on up to `threads` threads (at least one), each taking the
-/// next job not yet taken; gives the results in the jobs' order.
-pub fn run_jobs<J: Sync, R: Send>(threads: usize, jobs: &[J], f: impl Fn(&J) -> R + Sync) -> Vec<R> {
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<R>>> = Mutex::new((0..jobs.len()).map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for _ in 0..threads.clamp(1, jobs.len().max(1)) {
-            scope.spawn(|| loop {
-                let k = next.fetch_add(1, Ordering::Relaxed);
-                let Some(job) = jobs.get(k) else { break };
-                let r = f(job);
-                results.lock().unwrap_or_else(|e| e.into_inner())[k] = Some(r);
-            });
-        }
-    });
-    results.into_inner().unwrap_or_else(|e| e.into_inner()).into_iter().map(|r| r.expect("every job ran")).collect()
+/// Runs `f` once on every item and gives the results in the items' order: on `threads`
+/// threads of a pool of their own, on rayon's pool of the machine's cores for 0, or here,
+/// one after the other, for 1. Each thread takes the next item not yet taken, so the items
+/// start in their order (a study's runs are listed in the order they are worth running).
+pub fn map<T: Sync, R: Send>(threads: usize, items: &[T], f: impl Fn(&T) -> R + Sync + Send) -> Vec<R> {
+    let in_order = || {
+        let mut out: Vec<(usize, R)> = items.iter().enumerate().par_bridge().map(|(k, x)| (k, f(x))).collect();
+        out.sort_unstable_by_key(|r| r.0);
+        out.into_iter().map(|r| r.1).collect()
+    };
+    match threads {
+        1 => items.iter().map(&f).collect(),
+        0 => in_order(),
+        n => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
+            Ok(pool) => pool.install(in_order),
+            // No threads to be had: the cases still run, one after the other.
+            Err(_) => items.iter().map(&f).collect(),
+        },
+    }
 }
 
 #[cfg(test)]
@@ -27,12 +30,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_job_runs_once_and_results_keep_the_jobs_order() {
-        let jobs: Vec<u64> = (0..37).collect();
+    fn every_item_runs_once_and_results_keep_the_items_order() {
+        let items: Vec<u64> = (0..37).collect();
         for threads in [0, 1, 3, 64] {
-            let out = run_jobs(threads, &jobs, |&j| j * j);
-            assert_eq!(out, jobs.iter().map(|j| j * j).collect::<Vec<_>>());
+            let out = map(threads, &items, |&j| j * j);
+            assert_eq!(out, items.iter().map(|j| j * j).collect::<Vec<_>>());
         }
-        assert!(run_jobs(4, &Vec::<u64>::new(), |&j| j).is_empty());
+        assert!(map(4, &Vec::<u64>::new(), |&j| j).is_empty());
     }
 }

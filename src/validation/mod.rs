@@ -18,7 +18,6 @@ use serde::{Deserialize, Serialize};
 use crate::engine::EngineKind;
 use crate::error::{Error, Result};
 use crate::lab::context::RunContext;
-use crate::lab::soil_biaxial::map_maybe_parallel;
 use crate::lab::soil_biaxial::BiaxialSummary;
 use crate::lab::soilbag::{merge_soilbag_outputs, read_soilbag_summary, SoilPhi};
 use crate::lab::test::read_json;
@@ -194,7 +193,7 @@ pub fn run_campaign(c: &Campaign) -> Result<report::Report> {
             let names: Vec<&str> = engines.iter().map(|e| e.name()).collect();
             eprintln!("[validate] {} ({}) on {} ...", t.name(), c.preset.name(), names.join(" and "));
         }
-        let results = map_maybe_parallel(engines, true, |&e| {
+        let results = crate::lab::jobs::map(0, engines, |&e| {
             run_one(c.preset, *t, e, &run_dir(&c.root, c.preset, *t, e), c.quiet)
         });
         for r in results {

@@ -184,7 +184,7 @@ pub fn run_friction(cfg: &FrictionConfig, ctx: &RunContext) -> Result<FrictionRe
     let start = Instant::now();
     let jobs: Vec<(BagSpacing, f64)> =
         cfg.bag_types.iter().flat_map(|&b| cfg.normal_forces.iter().map(move |&f| (b, f))).collect();
-    let runs = crate::lab::jobs::run_jobs(ctx.threads(), &jobs, |&(bag, fn_n)| {
+    let runs = crate::lab::jobs::map(ctx.case_threads(), &jobs, |&(bag, fn_n)| {
         let run = run_friction_case(cfg, ctx, bag, fn_n);
         if !ctx.quiet {
             match &run {

@@ -14,8 +14,7 @@ pub mod test;
 
 pub use figures::{write_biaxial_outputs, BiaxialRow};
 pub use run::{
-    consolidated_specimen, map_maybe_parallel, plan_biaxial, run_biaxial, run_pressure, BiaxialCurve, BiaxialRecord,
-    BiaxialResult,
+    consolidated_specimen, plan_biaxial, run_biaxial, run_pressure, BiaxialCurve, BiaxialRecord, BiaxialResult,
 };
 pub use summary::BiaxialSummary;
 pub use test::SoilBiaxial;

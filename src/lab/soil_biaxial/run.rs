@@ -273,17 +273,6 @@ pub fn plan_biaxial(cfg: &BiaxialConfig) -> Result<Vec<crate::lab::plan::CasePla
         .collect()
 }
 
-/// Runs `f` on every item, in parallel threads when asked; results keep the input order.
-pub fn map_maybe_parallel<T: Sync, R: Send>(items: &[T], parallel: bool, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
-    if !parallel || items.len() < 2 {
-        return items.iter().map(&f).collect();
-    }
-    std::thread::scope(|s| {
-        let handles: Vec<_> = items.iter().map(|it| s.spawn(|| f(it))).collect();
-        handles.into_iter().map(|h| h.join().expect("a worker thread panicked")).collect()
-    })
-}
-
 /// Packs the specimen and runs every pressure; with `out_dir`, each curve is written to
 /// `biaxial_<p>kpa.csv` there as it is computed.
 pub fn run_biaxial(cfg: &BiaxialConfig, ctx: &RunContext, out_dir: Option<&Path>) -> Result<BiaxialResult> {
@@ -298,8 +287,9 @@ pub fn run_biaxial(cfg: &BiaxialConfig, ctx: &RunContext, out_dir: Option<&Path>
     let logs: Vec<Option<PathBuf>> =
         cfg.confining_kpa.iter().map(|p| dir.as_ref().map(|d| d.join(format!("biaxial_{p}kpa.csv")))).collect();
     let jobs: Vec<(f64, Option<PathBuf>)> = cfg.confining_kpa.iter().cloned().zip(logs).collect();
-    let curves =
-        map_maybe_parallel(&jobs, ctx.parallel, |(p, log)| run_pressure(cfg, ctx, &specimen, *p, log.as_deref()));
+    let curves = crate::lab::jobs::map(ctx.case_threads(), &jobs, |(p, log)| {
+        run_pressure(cfg, ctx, &specimen, *p, log.as_deref())
+    });
     let curves: Vec<BiaxialCurve> = curves.into_iter().collect::<Result<_>>()?;
     let points: Vec<(f64, f64)> = curves.iter().map(|c| (c.final_mean_kpa, c.final_deviator_kpa)).collect();
     let (sin_phi, fit_r2) = fit_through_origin(&points);

@@ -22,7 +22,6 @@ use crate::lab::compression::{
 use crate::lab::context::RunContext;
 use crate::lab::observe::{Frame, Observer};
 use crate::lab::plan::CasePlan;
-use crate::lab::soil_biaxial::map_maybe_parallel;
 use crate::math::vec2;
 use crate::model::BoxWalls;
 use crate::output::ensure_dir;
@@ -469,7 +468,7 @@ pub fn run_soilbag(cfg: &SoilbagConfig, ctx: &RunContext, out_dir: Option<&Path>
         ensure_dir(d)?;
     }
     let tag = if cfg.with_bag { "soilbag" } else { "nobag" };
-    let curves = map_maybe_parallel(&cfg.confining_kpa, ctx.parallel, |p| {
+    let curves = crate::lab::jobs::map(ctx.case_threads(), &cfg.confining_kpa, |p| {
         let log = out_dir.map(|d| d.join(format!("{tag}_{p}kpa.csv")));
         run_soilbag_pressure(cfg, ctx, *p, log.as_deref())
     });
@@ -515,11 +514,7 @@ pub fn run_soilbag_with_contrast(
             }
             r
         };
-        let (bagged, nobag) = std::thread::scope(|s| {
-            let nobag = s.spawn(|| run(&plain, 2));
-            let bagged = run(cfg, 1);
-            (bagged, nobag.join().expect("the contrast's thread panicked"))
-        });
+        let (bagged, nobag) = rayon::join(|| run(cfg, 1), || run(&plain, 2));
         match (stop.first.load(Ordering::SeqCst), bagged, nobag) {
             (2, _, Err(e)) => return Err(e),
             (_, bagged, nobag) => (bagged?, nobag?),

@@ -15,7 +15,6 @@ use crate::engine::EngineKind;
 use crate::error::Result;
 use crate::lab::compression::{CONSOLIDATION_CHECK_STEPS, SETTLED_CHECKS, SETTLED_RMS_SPEED};
 use crate::lab::context::RunContext;
-use crate::lab::jobs::run_jobs;
 use crate::lab::observe::Frame;
 use crate::math::Vec2;
 use crate::output::Progress;
@@ -326,8 +325,7 @@ pub fn run_wall_case(cfg: &SoilbagWallConfig, ctx: &RunContext, sigma_v: f64) ->
 pub fn run_wall(cfg: &SoilbagWallConfig, ctx: &RunContext, dir: Option<&Path>) -> Result<SoilbagWallResult> {
     cfg.validate()?;
     let start = Instant::now();
-    let threads = if ctx.parallel { ctx.threads() } else { 1 };
-    let cases = run_jobs(threads, &cfg.sigma_v_kpa, |&kpa| {
+    let cases = crate::lab::jobs::map(ctx.case_threads(), &cfg.sigma_v_kpa, |&kpa| {
         let c = run_wall_case(cfg, ctx, kpa * 1e3)?;
         if let Some(dir) = dir {
             super::figures::write_case(&c, dir)?;

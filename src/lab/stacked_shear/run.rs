@@ -20,7 +20,6 @@ use crate::fit::{fit_line, fit_through_origin};
 use crate::lab::bag::BagSpacing;
 use crate::lab::compression::consolidate;
 use crate::lab::context::RunContext;
-use crate::lab::jobs::run_jobs;
 use crate::lab::observe::Frame;
 use crate::math::{cross, vec2, Vec2};
 use crate::model::WallControl;
@@ -722,8 +721,7 @@ pub fn run_stacked(cfg: &StackedShearConfig, ctx: &RunContext, dir: Option<&Path
     let start = Instant::now();
     let jobs: Vec<(BagSpacing, f64)> =
         cfg.bag_types.iter().flat_map(|&b| cfg.sigma_v_kpa.iter().map(move |&s| (b, s))).collect();
-    let threads = if ctx.parallel { ctx.threads() } else { 1 };
-    let curves: Vec<ShearCurve> = run_jobs(threads, &jobs, |&(bag, kpa)| {
+    let curves: Vec<ShearCurve> = crate::lab::jobs::map(ctx.case_threads(), &jobs, |&(bag, kpa)| {
         // Said when it happens, not hours later when the other shears have run.
         let c = run_shear(cfg, ctx, bag, kpa * 1e3).inspect_err(|e| {
             let others = if jobs.len() > 1 { "; the other shears go on" } else { "" };
