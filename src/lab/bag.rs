@@ -1,6 +1,8 @@
 //! The bag: a chain of small disks bonded to their neighbours along a polyline, open (a
 //! strip) or closed (a bag), overlapping (centre spacing = radius, the paper's model) or
-//! not (spacing = diameter, zero reference gap).
+//! not (spacing = diameter, zero reference gap); and the area a closed chain encloses.
+
+use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
@@ -176,6 +178,27 @@ pub fn rounded_rectangle(centre: Vec2, b: f64, h: f64, corner_radius: f64, arc_p
     out
 }
 
+/// The area inside the inner surface of a closed chain of disks of radius `rb` whose
+/// centres are `pos` (m²): the centre polygon's area less a band `rb` wide along it
+/// (Steiner's formula for a convex curve, `A - L rb + pi rb²`). The scallops between
+/// neighbouring disks (13 µm deep for the paper's overlapping bag) are not counted.
+pub fn inner_area(pos: &[Vec2], rb: f64) -> f64 {
+    let (area, perimeter) = centre_polygon(pos);
+    area - perimeter * rb + PI * rb * rb
+}
+
+/// The area (m²) and perimeter (m) of the closed polygon through the centres `pos`.
+pub fn centre_polygon(pos: &[Vec2]) -> (f64, f64) {
+    let n = pos.len();
+    let (mut twice_area, mut perimeter) = (0.0, 0.0);
+    for k in 0..n {
+        let (a, b) = (pos[k], pos[(k + 1) % n]);
+        twice_area += a.x * b.y - b.x * a.y;
+        perimeter += (b - a).norm();
+    }
+    (0.5 * twice_area.abs(), perimeter)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -203,5 +226,20 @@ mod tests {
         assert!((c.length - expected).abs() / expected < 1e-3, "{} vs {expected}", c.length);
         let last = m.bonds.last().unwrap();
         assert_eq!((last.i, last.j), (c.first + c.count - 1, c.first));
+    }
+
+    #[test]
+    fn inner_area_of_a_chain_round_a_circle() {
+        // Disks of radius rb centred on a circle of radius R: the inner surface is the
+        // circle of radius R - rb (up to the polygon's chords).
+        let (big, rb) = (0.05, 1e-4);
+        let pos: Vec<Vec2> = (0..4000)
+            .map(|k| {
+                let a = 2.0 * PI * k as f64 / 4000.0;
+                vec2(big * a.cos(), big * a.sin())
+            })
+            .collect();
+        let exact = PI * (big - rb).powi(2);
+        assert!((inner_area(&pos, rb) - exact).abs() / exact < 1e-6);
     }
 }

@@ -3,6 +3,7 @@
 pub mod bag;
 pub mod bag_friction;
 pub mod bag_tensile;
+pub mod bags;
 pub mod checkpoint;
 pub mod compression;
 pub mod context;

@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 use super::{SoilbagConfig, BAG, SOIL, WALL};
 use crate::engine::{Engine, ReferenceEngine};
 use crate::error::Result;
-use crate::lab::bag::{add_chain, rounded_rectangle, Chain, ChainSpec};
+use crate::lab::bag::{add_chain, inner_area, rounded_rectangle, Chain, ChainSpec};
 use crate::lab::compression::consolidate;
 use crate::lab::specimen::pack;
 use crate::math::{vec2, Vec2};
@@ -47,27 +47,6 @@ pub struct SoilbagModel {
     pub porosity: f64,
     /// Mean soil diameter (m).
     pub mean_diameter: f64,
-}
-
-/// The area inside the inner surface of a closed chain of disks of radius `rb` whose
-/// centres are `pos` (m²): the centre polygon's area less a band `rb` wide along it
-/// (Steiner's formula for a convex curve, `A - L rb + pi rb²`). The scallops between
-/// neighbouring disks (13 µm deep for the paper's overlapping bag) are not counted.
-pub fn inner_area(pos: &[Vec2], rb: f64) -> f64 {
-    let (area, perimeter) = centre_polygon(pos);
-    area - perimeter * rb + PI * rb * rb
-}
-
-/// The area (m²) and perimeter (m) of the closed polygon through the centres `pos`.
-pub fn centre_polygon(pos: &[Vec2]) -> (f64, f64) {
-    let n = pos.len();
-    let (mut twice_area, mut perimeter) = (0.0, 0.0);
-    for k in 0..n {
-        let (a, b) = (pos[k], pos[(k + 1) % n]);
-        twice_area += a.x * b.y - b.x * a.y;
-        perimeter += (b - a).norm();
-    }
-    (0.5 * twice_area.abs(), perimeter)
 }
 
 /// Builds the soilbag for confining pressure `sigma2` (Pa). The soil is packed at the soil
@@ -177,20 +156,5 @@ mod tests {
         // In the corner square but clear of the arc: stays.
         let clear = vec2(0.1 - rc, -0.05 + rc) + (rc - 1.1e-3) * vec2(1.0, -1.0).normalize();
         assert!(!crosses_a_corner(clear, 1e-3, c, half, rc));
-    }
-
-    #[test]
-    fn inner_area_of_a_chain_round_a_circle() {
-        // Disks of radius rb centred on a circle of radius R: the inner surface is the
-        // circle of radius R - rb (up to the polygon's chords).
-        let (big, rb) = (0.05, 1e-4);
-        let pos: Vec<Vec2> = (0..4000)
-            .map(|k| {
-                let a = 2.0 * PI * k as f64 / 4000.0;
-                vec2(big * a.cos(), big * a.sin())
-            })
-            .collect();
-        let exact = PI * (big - rb).powi(2);
-        assert!((inner_area(&pos, rb) - exact).abs() / exact < 1e-6);
     }
 }

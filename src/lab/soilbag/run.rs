@@ -9,13 +9,13 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use super::build::{build_soilbag, centre_polygon, inner_area, SoilbagModel};
+use super::build::{build_soilbag, SoilbagModel};
 use super::figures::write_soilbag_outputs;
 use super::records::{SoilbagCurve, SoilbagRecord, TensionSnapshot};
 use super::SoilbagConfig;
 use crate::dynamics::World;
 use crate::error::{Error, Result};
-use crate::lab::bag::Chain;
+use crate::lab::bag::{centre_polygon, inner_area, Chain};
 use crate::lab::compression::{
     compress, consolidated, plan_compression, CompressionTest, Consolidated, Drive, Point, Schedule, Specimen,
 };

@@ -7,8 +7,8 @@ use serde::{Deserialize, Serialize};
 
 use super::SoilbagWallConfig;
 use crate::error::Result;
+use crate::lab::bags::{add_bag, box_of};
 use crate::lab::soilbag::build_soilbag;
-use crate::lab::stacked_shear::build::{add_bag, box_of};
 use crate::math::vec2;
 use crate::model::{Group, GroupId, Model, Span, Wall};
 

@@ -34,8 +34,8 @@ pub use test::SoilbagWall;
 use serde::{Deserialize, Serialize};
 
 use super::bag::BagSpacing;
+use super::bags::{bags_pairs, validate_bags, STACK_LOCAL_DAMPING};
 use super::soilbag::SoilbagConfig;
-use super::stacked_shear::{bags_pairs, validate_bags, STACK_LOCAL_DAMPING};
 use crate::engine::EngineKind;
 use crate::error::{Error, Result};
 use crate::lab::compression::CONSOLIDATION_CHECK_STEPS;

@@ -6,9 +6,10 @@ use std::ops::Range;
 use super::{StackedShearConfig, LOWER_BAG, LOWER_SOIL, PLATES, SIDES, UPPER_BAG, UPPER_SOIL};
 use crate::error::Result;
 use crate::lab::bag::BagSpacing;
-use crate::lab::soilbag::{build_soilbag, SoilbagModel, BAG};
+use crate::lab::bags::{add_bag, box_of};
+use crate::lab::soilbag::build_soilbag;
 use crate::math::{vec2, Vec2};
-use crate::model::{BondSpec, Group, GroupId, Model, Span, TimeStep, Wall};
+use crate::model::{Group, Model, Span, TimeStep, Wall};
 
 /// The stack as built, and where its parts are.
 #[derive(Clone, Debug)]
@@ -35,33 +36,6 @@ pub struct StackedModel {
     pub width: f64,
     /// The mean diameter of the soil grains (m), for the servo's gain.
     pub mean_diameter: f64,
-}
-
-/// The box a bag was filled in: left, right, bottom, top (m).
-pub(crate) fn box_of(b: &SoilbagModel) -> (f64, f64, f64, f64) {
-    let w = &b.model.walls;
-    (w[b.walls.left].a.x, w[b.walls.right].a.x, w[b.walls.bottom].a.y, w[b.walls.top].a.y)
-}
-
-/// Adds the disks and bonds of bag `part` (its soil, then its skin) to `m`, moved by `shift`,
-/// its soil in group `soil` and its skin in `skin`; returns the range of its disks and of its
-/// skin in `m`.
-pub(crate) fn add_bag(
-    m: &mut Model,
-    part: &SoilbagModel,
-    shift: Vec2,
-    soil: GroupId,
-    skin: GroupId,
-) -> (Range<usize>, Range<usize>) {
-    let start = m.particles.len();
-    let p = &part.model.particles;
-    for k in 0..p.len() {
-        m.add_disk(p.pos[k] + shift, p.radius[k], if p.group[k] == BAG { skin } else { soil });
-    }
-    for b in &part.model.bonds {
-        m.bonds.push(BondSpec { i: b.i + start, j: b.j + start, params: b.params });
-    }
-    (start..m.particles.len(), start + part.n_soil..m.particles.len())
 }
 
 /// Builds the stack of bag type `bag` for vertical stress `sigma_v` (Pa): two bags filled as

@@ -9,7 +9,7 @@ use std::ops::Range;
 use super::{LOWER_BAG, LOWER_SOIL, UPPER_BAG, UPPER_SOIL};
 use crate::contact::store::split_key;
 use crate::dynamics::World;
-use crate::lab::soilbag::build::inner_area;
+use crate::lab::bag::inner_area;
 use crate::math::{perp, Vec2};
 use crate::model::GroupId;
 
