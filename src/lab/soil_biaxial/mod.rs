@@ -3,19 +3,20 @@
 //! constant axial strain rate with the side walls held at the confining pressure; the s-t
 //! fit of the strengths at several pressures gives the friction angle.
 //!
-//! The test in files of one job each: the loading, the configuration and presets here, the
-//! runs and the fit in [`run`], the summary in [`summary`], the CSV files and figures in
-//! [`figures`], and the test as the campaign and the experiments run it in [`test`].
+//! The test in files of one job each: the configuration and presets here, what it records
+//! and gives in [`result`], the runs and the fit in [`run`], the summary in [`summary`], the
+//! figures in [`figures`], and the test as the campaign and the experiments run it in
+//! [`test`].
 
 pub mod figures;
+pub mod result;
 pub mod run;
 pub mod summary;
 pub mod test;
 
-pub use figures::{write_biaxial_outputs, BiaxialRow};
-pub use run::{
-    consolidated_specimen, plan_biaxial, run_biaxial, run_pressure, BiaxialCurve, BiaxialRecord, BiaxialResult,
-};
+pub use figures::write_biaxial_outputs;
+pub use result::{BiaxialCurve, BiaxialRecord, BiaxialResult, BiaxialRow};
+pub use run::{consolidated_specimen, plan_biaxial, run_biaxial, run_pressure};
 pub use summary::BiaxialSummary;
 pub use test::SoilBiaxial;
 

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::run::BiaxialResult;
+use super::result::BiaxialResult;
 use crate::dynamics::largest_balance_error;
 use crate::paper;
 

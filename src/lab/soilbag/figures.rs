@@ -4,8 +4,7 @@
 
 use std::path::Path;
 
-use super::records::{SoilbagRecord, TensionSnapshot};
-use super::run::SoilbagResult;
+use super::records::{SoilbagRecord, SoilbagResult, TensionSnapshot};
 use super::summary::{read_soilbag_summary, SoilbagSummary};
 use super::SoilPhi;
 use crate::error::{Error, Result};

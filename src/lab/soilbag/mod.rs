@@ -4,7 +4,7 @@
 //! constant rate until the bag breaks.
 //!
 //! The test in files of one job each: the configuration and presets here, the filling in
-//! [`build`], the compression and its records in [`run`], the summary, the theory lines and
+//! [`build`], what it records and gives in [`records`], the compression in [`run`], the summary, the theory lines and
 //! the merge of campaign folders in [`summary`], the CSV files and figures in [`figures`],
 //! and the test as the campaign and the experiments run it in [`test`].
 
@@ -17,10 +17,8 @@ pub mod test;
 
 pub use build::{build_soilbag, SoilbagModel};
 pub use figures::{merge_soilbag_outputs, write_soilbag_outputs};
-pub use records::{SoilbagCurve, SoilbagRecord, TensionSnapshot};
-pub use run::{
-    consolidated_soilbag, contrast_of, run_soilbag, run_soilbag_pressure, run_soilbag_with_contrast, SoilbagResult,
-};
+pub use records::{SoilbagCurve, SoilbagRecord, SoilbagResult, TensionSnapshot};
+pub use run::{consolidated_soilbag, contrast_of, run_soilbag, run_soilbag_pressure, run_soilbag_with_contrast};
 pub use summary::{read_soilbag_summary, SoilbagSummary};
 pub use test::{Soilbag, SoilbagPlan};
 

@@ -1,8 +1,9 @@
-//! What the soilbag test records: a point of the curve, the bag's tension at a moment, and
-//! the curve of one confining pressure.
+//! What the soilbag test records and gives: a point of the curve, the bag's tension at a
+//! moment, the curve of one confining pressure, and the result of a campaign.
 
 use serde::{Deserialize, Serialize};
 
+use super::SoilbagConfig;
 use crate::dynamics::EnergyColumns;
 
 /// One recorded point. The stresses are averaged over the steps since the previous record
@@ -186,4 +187,15 @@ impl SoilbagCurve {
     pub fn start(&self) -> SoilbagRecord {
         self.records.first().copied().unwrap_or_default()
     }
+}
+
+/// The result of a soilbag campaign.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SoilbagResult {
+    /// The configuration.
+    pub config: SoilbagConfig,
+    /// One curve per pressure.
+    pub curves: Vec<SoilbagCurve>,
+    /// Wall-clock time of this run (s); a run resumed from a checkpoint counts from the resume.
+    pub wall_seconds: f64,
 }

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::build::{build_soilbag, SoilbagModel};
 use super::figures::write_soilbag_outputs;
-use super::records::{SoilbagCurve, SoilbagRecord, TensionSnapshot};
+use super::records::{SoilbagCurve, SoilbagRecord, SoilbagResult, TensionSnapshot};
 use super::SoilbagConfig;
 use crate::dynamics::World;
 use crate::error::{Error, Result};
@@ -447,17 +447,6 @@ pub fn plan_soilbag(cfg: &SoilbagConfig) -> Result<Vec<CasePlan>> {
         .iter()
         .map(|&p| plan_compression(&BagCompression { cfg, sigma2: p * 1e3 }, &cfg.loading, format!("{what} {p} kPa")))
         .collect()
-}
-
-/// The result of a soilbag campaign.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SoilbagResult {
-    /// The configuration.
-    pub config: SoilbagConfig,
-    /// One curve per pressure.
-    pub curves: Vec<SoilbagCurve>,
-    /// Wall-clock time of this run (s); a run resumed from a checkpoint counts from the resume.
-    pub wall_seconds: f64,
 }
 
 /// Runs every pressure of `cfg`; with `out_dir`, each curve is logged there as it goes.

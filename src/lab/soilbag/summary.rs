@@ -5,7 +5,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::run::SoilbagResult;
+use super::records::SoilbagResult;
 use super::SoilPhi;
 use crate::dynamics::largest_balance_error;
 use crate::error::{Error, Result};

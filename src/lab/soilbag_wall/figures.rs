@@ -7,7 +7,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::run::{case_name, SoilbagWallResult, WallCase};
+use super::result::{case_name, SoilbagWallResult, WallCase};
 use crate::error::{Error, Result};
 use crate::output::{ensure_dir, write_csv, write_json, write_rows};
 use crate::plot::{LegendPosition, LinePlot};
@@ -64,12 +64,12 @@ pub fn write_case(c: &WallCase, dir: &Path) -> Result<()> {
     write_csv(dir.join(format!("wall_{}.csv", case_name(c.sigma_v_target_kpa))), &RECORD_COLUMNS, &table)
 }
 
-/// Writes the CSV files, the figure and `summary.json` of `r` into `dir`.
+/// Writes the bags' table, the figure and `summary.json` of `r` into `dir` (each loading's
+/// records are written by [`super::run_wall`] as it ends, [`write_case`]).
 pub fn write_wall_outputs(r: &SoilbagWallResult, dir: impl AsRef<Path>) -> Result<()> {
     let dir = ensure_dir(dir)?;
     let mut rows = Vec::new();
     for c in &r.cases {
-        write_case(c, &dir)?;
         rows.extend(c.bags.iter().map(|b| BagRow {
             sigma_v_kpa: c.sigma_v_target_kpa,
             row: b.row,

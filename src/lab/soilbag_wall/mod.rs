@@ -16,18 +16,20 @@
 //! for a scene whose bags then deform each under its own load.
 //!
 //! The test in files of one job each: the configuration and presets here, the wall in
-//! [`build`], the loading in [`run`], the summary in [`summary`], the CSV files and figure in
+//! [`build`], what it records and gives in [`result`], the loading in [`run`], the summary in [`summary`], the CSV files and figure in
 //! [`figures`], and the test as the experiments run it in [`test`].
 
 pub mod build;
 pub mod figures;
+pub mod result;
 pub mod run;
 pub mod summary;
 pub mod test;
 
 pub use build::{build_wall, WallBag, WallModel};
 pub use figures::write_wall_outputs;
-pub use run::{run_wall, run_wall_case, BagState, SoilbagWallResult, WallCase, WallRecord};
+pub use result::{case_name, BagState, SoilbagWallResult, WallCase, WallRecord};
+pub use run::{run_wall, run_wall_case};
 pub use summary::SoilbagWallSummary;
 pub use test::SoilbagWall;
 

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::run::SoilbagWallResult;
+use super::result::SoilbagWallResult;
 
 /// The summary written as `summary.json`; its lists follow `sigma_v_kpa`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

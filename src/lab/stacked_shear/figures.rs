@@ -7,7 +7,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::run::{case_name, mean_of, ShearCurve, ShearRecord, StackedShearResult};
+use super::result::{case_name, mean_of, ShearCurve, ShearRecord, StackedShearResult};
 use crate::error::{Error, Result};
 use crate::lab::sweep::{SweepCurves, SweepPoint};
 use crate::output::{ensure_dir, write_csv, write_json, write_rows};
@@ -102,7 +102,8 @@ pub fn write_curve(c: &ShearCurve, dir: &Path) -> Result<()> {
     write_csv(dir.join(format!("shear_{}.csv", case_name(c.bag, c.sigma_v_target_kpa))), &RECORD_COLUMNS, &table)
 }
 
-/// Writes the CSV files, the figures and `summary.json` of `r` into `dir`.
+/// Writes `shear.csv`, the figures and `summary.json` of `r` into `dir` (each shear's
+/// records are written by [`super::run_stacked`] as it ends, [`write_curve`]).
 pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> Result<()> {
     let dir = ensure_dir(dir)?;
     let rows: Vec<ShearRow> = r
@@ -135,9 +136,6 @@ pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> R
         })
         .collect();
     write_rows(dir.join("shear.csv"), &rows)?;
-    for c in &r.curves {
-        write_curve(c, &dir)?;
-    }
 
     let engine = r.engine.name();
     let mut curves = LinePlot::new(

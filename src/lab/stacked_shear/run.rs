@@ -10,274 +10,23 @@ use serde::{Deserialize, Serialize};
 
 use super::build::{build_stack, place_side_plates, StackedModel};
 use super::measure::{mean_dx, read_stack};
+use super::result::{case_name, residual_window, ShearCurve, ShearRecord, ShearSeries, StackBurst, StackedShearResult};
 use super::StackedShearConfig;
 use crate::contact::store::split_key;
-use crate::contact::BreakCause;
 use crate::dynamics::World;
-use crate::engine::EngineKind;
-use crate::error::{Error, Result};
-use crate::fit::{fit_line, fit_through_origin};
+use crate::error::Result;
 use crate::lab::bag::BagSpacing;
 use crate::lab::compression::consolidate;
 use crate::lab::context::RunContext;
 use crate::lab::observe::Frame;
 use crate::math::{cross, vec2, Vec2};
 use crate::model::WallControl;
-use crate::output::{nan, Progress};
-
-/// One record of a shear: the plates' forces averaged over the steps since the last record,
-/// the rest at the record's step.
-///
-/// What reads the interface or a soil is NaN when there is nothing to read (the bags do not
-/// touch); the interface's width is NaN too in the checkpoints of runs that did not record it.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ShearRecord {
-    /// Shear step (0 when the pusher starts).
-    pub step: u64,
-    /// The pusher's travel (m).
-    pub shear_displacement_m: f64,
-    /// The horizontal force of the pusher and the top plate together over the bags' width
-    /// as built (kPa).
-    pub tau_kpa: f64,
-    /// The top plate's force over the same width (kPa).
-    pub sigma_v_kpa: f64,
-    /// `tau / sigma_v`: the ratio of the two forces.
-    #[serde(deserialize_with = "nan::f64")]
-    pub tau_over_sigma: f64,
-    /// The upper bag's horizontal displacement (its disks' centroid, m).
-    pub upper_dx_m: f64,
-    /// The upper bag's vertical displacement (m).
-    pub upper_dy_m: f64,
-    /// The upper bag's rotation (degrees, anticlockwise): the least-squares turn of its skin
-    /// about its centroid.
-    pub upper_rotation_deg: f64,
-    /// The top plate's rise since the shear started (m; negative: it sank).
-    pub top_dy_m: f64,
-    /// Bonds broken so far, in both bags.
-    pub bonds_broken: usize,
-    /// The mean horizontal displacement since the shear started of the upper bag's skin
-    /// disks that touch the top plate, of those that touch the lower bag, and of the lower
-    /// bag's that touch the upper (m): the second less the third is the interface's slip.
-    #[serde(deserialize_with = "nan::f64")]
-    pub upper_top_dx_m: f64,
-    /// See `upper_top_dx_m`.
-    #[serde(deserialize_with = "nan::f64")]
-    pub upper_bottom_dx_m: f64,
-    /// See `upper_top_dx_m`.
-    #[serde(deserialize_with = "nan::f64")]
-    pub lower_top_dx_m: f64,
-    /// The share of the interface's normal force carried by contacts at the Coulomb limit.
-    #[serde(deserialize_with = "nan::f64")]
-    pub interface_sliding_share: f64,
-    /// The lower bag's horizontal force against the upper bag through the interface's
-    /// friction, and through its contacts' normals, each over the interface's vertical
-    /// force: their sum is the interface's `tau / sigma_v`.
-    #[serde(deserialize_with = "nan::f64")]
-    pub interface_friction_part: f64,
-    /// See `interface_friction_part`.
-    #[serde(deserialize_with = "nan::f64")]
-    pub interface_normal_part: f64,
-    /// The mobilised friction angle of the upper and of the lower bag's soil (degrees):
-    /// `asin` of its mean stress's Mohr radius over centre.
-    #[serde(deserialize_with = "nan::f64")]
-    pub upper_soil_phi_deg: f64,
-    /// See `upper_soil_phi_deg`.
-    #[serde(deserialize_with = "nan::f64")]
-    pub lower_soil_phi_deg: f64,
-    /// The interface's horizontal extent (m): from the first to the last contact point
-    /// between the bags; NaN when they do not touch.
-    #[serde(default = "nan::absent", deserialize_with = "nan::f64")]
-    pub interface_width_m: f64,
-}
-
-/// One shear: a bag type at one vertical stress.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ShearCurve {
-    /// The bag type.
-    pub bag: BagSpacing,
-    /// Target vertical stress (kPa).
-    pub sigma_v_target_kpa: f64,
-    /// The records, from the loaded state.
-    pub records: Vec<ShearRecord>,
-    /// The largest mean `tau / sigma_v` over the configuration's peak window.
-    pub peak_tau_over_sigma: f64,
-    /// The mean `tau` and `sigma_v` (kPa) over that window.
-    pub peak_tau_kpa: f64,
-    /// See `peak_tau_kpa`.
-    pub peak_sigma_v_kpa: f64,
-    /// The travel at the end of that window (m).
-    pub displacement_at_peak_m: f64,
-    /// `tau / sigma_v` over the last quarter of the travel: the mean pusher force over the
-    /// mean top plate force.
-    pub residual_tau_over_sigma: f64,
-    /// The same less the top plate's rise per travel over that quarter: the friction the
-    /// sliding dissipates, with the work done on (or by) the vertical load taken out.
-    pub residual_energy_corrected: f64,
-    /// How far the top plate sank while it loaded the stack (m).
-    pub settlement_m: f64,
-    /// The bags' mean bond tension when loaded (N/m).
-    pub loaded_mean_tension_n_per_m: f64,
-    /// Steps of the loading.
-    pub loading_steps: u64,
-    /// Steps of the shear.
-    pub shear_steps: u64,
-    /// Disks and bonds of the stack.
-    pub disks: usize,
-    /// See `disks`.
-    pub bonds: usize,
-    /// Time step (s).
-    pub dt_s: f64,
-    /// Wall-clock time of the build, loading and shear (s).
-    pub wall_seconds: f64,
-    /// How the bags burst while the top plate loaded them, if they did: then there are no
-    /// records, the peak and residual are NaN and the envelopes leave the shear out, and
-    /// `loading_steps`, `settlement_m` and `loaded_mean_tension_n_per_m` are at the burst.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub burst: Option<StackBurst>,
-}
-
-/// How a stack burst while the top plate loaded it: its first broken bond, and where the
-/// loading stood when the break was seen.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct StackBurst {
-    /// Steps of the loading.
-    pub loading_steps: u64,
-    /// Why the bond broke.
-    pub cause: BreakCause,
-    /// Its tension and shear force when it broke (N/m).
-    pub tension_n_per_m: f64,
-    /// See `tension_n_per_m`.
-    pub shear_n_per_m: f64,
-    /// The top plate's stress (kPa).
-    pub top_plate_kpa: f64,
-    /// How far the top plate had sunk (m).
-    pub sunk_m: f64,
-    /// The bags' mean bond tension (N/m).
-    pub mean_tension_n_per_m: f64,
-    /// Bonds broken by then.
-    pub bonds_broken: usize,
-}
-
-impl ShearCurve {
-    /// Bonds broken by the end of the shear, or by the burst of a stack that burst.
-    pub fn bonds_broken(&self) -> usize {
-        self.records.last().map_or(self.burst.map_or(0, |b| b.bonds_broken), |r| r.bonds_broken)
-    }
-}
-
-impl StackBurst {
-    /// What happened, in words.
-    pub fn describe(&self) -> String {
-        format!(
-            "a bond broke in {} after {} steps of loading (tension {:.1} N/m, shear {:.1} N/m; the top plate at {:.2} \
-             kPa, sunk {:.2} mm): the bags burst before they were sheared",
-            match self.cause {
-                BreakCause::Tension => "tension",
-                BreakCause::Shear => "shear",
-            },
-            self.loading_steps,
-            self.tension_n_per_m,
-            self.shear_n_per_m,
-            self.top_plate_kpa,
-            1e3 * self.sunk_m
-        )
-    }
-
-    /// The burst as an error, for those who need the stack loaded (the LAMMPS export).
-    pub fn error(&self, sigma_v: f64) -> Error {
-        Error::NotReached {
-            what: format!("a stack of two bags under {:.1} kPa", sigma_v / 1e3),
-            detail: self.describe(),
-            setting: Some("sigma_v_kpa"),
-        }
-    }
-}
-
-/// The shears of one bag type and the envelopes through their peaks and residuals.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ShearSeries {
-    /// The bag type.
-    pub bag: BagSpacing,
-    /// Target vertical stresses (kPa).
-    pub sigma_v_kpa: Vec<f64>,
-    /// Peak and residual `tau / sigma_v`, one per vertical stress.
-    pub peak_tau_over_sigma: Vec<f64>,
-    /// See `peak_tau_over_sigma`.
-    pub residual_tau_over_sigma: Vec<f64>,
-    /// The angle of the line through the origin fitted to the peaks (`tau` against
-    /// `sigma_v`, both the window's means), degrees.
-    pub friction_angle_deg: f64,
-    /// Its centred R².
-    pub friction_r2: f64,
-    /// The same through the residuals (`tau / sigma_v` at the target stress), degrees.
-    pub residual_friction_angle_deg: f64,
-    /// The least-squares line `tau = c + sigma_v tan(phi)` through the peaks (kPa, degrees,
-    /// its R²): where `tau / sigma_v` falls as `sigma_v` grows, the bags resist distortion
-    /// with a part that does not grow with the load, which a line through the origin hides.
-    pub coulomb_cohesion_kpa: f64,
-    /// See `coulomb_cohesion_kpa`.
-    pub coulomb_friction_angle_deg: f64,
-    /// See `coulomb_cohesion_kpa`.
-    pub coulomb_r2: f64,
-}
-
-/// What the stacked shears measured.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct StackedShearResult {
-    /// The engine that ran them.
-    pub engine: EngineKind,
-    /// The configuration.
-    pub config: StackedShearConfig,
-    /// One series per bag type, in the order of `config.bag_types`.
-    pub series: Vec<ShearSeries>,
-    /// Every shear, bag type by bag type, the stresses in the order given.
-    pub curves: Vec<ShearCurve>,
-    /// Wall-clock time of all shears (s).
-    pub wall_seconds: f64,
-}
-
-impl ShearSeries {
-    /// The series of bag type `bag` among `curves`, its envelopes through the stacks that did
-    /// not burst while loaded (a burst stack has neither peak nor residual).
-    pub fn of(bag: BagSpacing, curves: &[ShearCurve]) -> Self {
-        let cs: Vec<&ShearCurve> = curves.iter().filter(|c| c.bag == bag).collect();
-        let sheared = || cs.iter().filter(|c| c.burst.is_none());
-        let peaks: Vec<(f64, f64)> = sheared().map(|c| (c.peak_sigma_v_kpa, c.peak_tau_kpa)).collect();
-        let residuals: Vec<(f64, f64)> =
-            sheared().map(|c| (c.sigma_v_target_kpa, c.residual_tau_over_sigma * c.sigma_v_target_kpa)).collect();
-        let (slope, r2) = fit_through_origin(&peaks);
-        let (c, tan_phi, coulomb_r2) = fit_line(&peaks);
-        ShearSeries {
-            bag,
-            sigma_v_kpa: cs.iter().map(|c| c.sigma_v_target_kpa).collect(),
-            peak_tau_over_sigma: cs.iter().map(|c| c.peak_tau_over_sigma).collect(),
-            residual_tau_over_sigma: cs.iter().map(|c| c.residual_tau_over_sigma).collect(),
-            friction_angle_deg: slope.atan().to_degrees(),
-            friction_r2: r2,
-            residual_friction_angle_deg: fit_through_origin(&residuals).0.atan().to_degrees(),
-            coulomb_cohesion_kpa: c,
-            coulomb_friction_angle_deg: tan_phi.atan().to_degrees(),
-            coulomb_r2,
-        }
-    }
-}
-
-impl StackedShearResult {
-    /// The series of bag type `bag`.
-    pub fn series_of(&self, bag: BagSpacing) -> Option<&ShearSeries> {
-        self.series.iter().find(|s| s.bag == bag)
-    }
-}
+use crate::output::Progress;
 
 /// The centroid of disks `r` of `pos`.
 fn centroid(pos: &[Vec2], r: std::ops::Range<usize>) -> Vec2 {
     let n = r.len() as f64;
     pos[r].iter().fold(Vec2::zeros(), |s, &x| s + x) / n
-}
-
-/// The case's name in files and frames: `overlapping_5kpa`.
-pub fn case_name(bag: BagSpacing, sigma_v_kpa: f64) -> String {
-    format!("{}_{}kpa", bag.name(), sigma_v_kpa)
 }
 
 /// Steps between the loading's progress lines.
@@ -349,21 +98,6 @@ fn peak_of(records: &[ShearRecord], window: f64) -> (f64, f64, f64, f64) {
         }
     }
     best
-}
-
-/// `tau / sigma_v` over the whole travel of `records` (mean `tau` over mean `sigma_v`, the
-/// record at the start left out): where the curve keeps rising and its peak is its end,
-/// the steadiest measure of a shear, and the one its rate was chosen by.
-pub fn mean_of(records: &[ShearRecord]) -> f64 {
-    let (tau, sv) = records.iter().skip(1).fold((0.0, 0.0), |(t, s), r| (t + r.tau_kpa, s + r.sigma_v_kpa));
-    tau / sv
-}
-
-/// The records of the last quarter of the travel of `records` (the one at the start left
-/// out).
-pub(super) fn residual_window(records: &[ShearRecord]) -> Vec<&ShearRecord> {
-    let end = records.last().map_or(0.0, |r| r.shear_displacement_m);
-    records.iter().skip(1).filter(|r| r.shear_displacement_m >= 0.75 * end).collect()
 }
 
 /// `tau / sigma_v` over the last quarter of the travel of `records`, and the same less the
@@ -746,6 +480,7 @@ pub fn run_stacked(cfg: &StackedShearConfig, ctx: &RunContext, dir: Option<&Path
 
 #[cfg(test)]
 mod tests {
+    use super::super::result::mean_of;
     use super::*;
 
     fn records(ratios: &[f64]) -> Vec<ShearRecord> {

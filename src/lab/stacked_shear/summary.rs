@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::run::{mean_of, residual_window, ShearCurve, ShearRecord, StackedShearResult};
+use super::result::{mean_of, residual_window, ShearCurve, ShearRecord, StackedShearResult};
 use crate::lab::bag::BagSpacing;
 use crate::output::nan;
 
@@ -113,7 +113,7 @@ fn tail_means(curves: &[&ShearCurve], f: impl Fn(&ShearRecord) -> f64) -> Vec<f6
 }
 
 impl ShearBagSummary {
-    fn of(curves: &[&ShearCurve], series: &super::run::ShearSeries) -> Self {
+    fn of(curves: &[&ShearCurve], series: &super::result::ShearSeries) -> Self {
         let last = |c: &ShearCurve| c.records.last().copied();
         ShearBagSummary {
             peak_tau_over_sigma: series.peak_tau_over_sigma.clone(),
