@@ -20,7 +20,7 @@ fn quick_campaign_writes_the_report_and_the_engines_agree() {
         assert!(text.contains(&format!("(figures/{f})")), "{f} not embedded in the report");
     }
     // Every run recorded where it came from.
-    for t in TestKind::PAPER {
+    for t in TestKind::campaign() {
         for e in [soilbag::EngineKind::Reference, soilbag::EngineKind::Rapier] {
             let info = RunInfo::read(&soilbag::validation::run_dir(&root, Preset::Quick, t, e)).unwrap();
             assert_eq!((info.test.as_str(), info.engine.as_str()), (t.name(), e.name()));

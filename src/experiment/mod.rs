@@ -169,7 +169,7 @@ pub fn parse(name: &str, source: Source) -> Result<Experiment, InputError> {
         err(line, key, message)
     })?;
     let section = file.test.name();
-    for other in TestKind::ALL {
+    for &other in TestKind::ALL {
         let given = match other {
             TestKind::SoilBiaxial => file.soil_biaxial.is_some(),
             TestKind::BagTensile => file.bag_tensile.is_some(),

@@ -1,62 +1,43 @@
-//! Which lab test, and which of its presets: the names the experiment files, the campaign's
-//! folders and the command lines share.
+//! Which lab test ([`TestKind`], declared by the list in [`super::registry`]), and which of
+//! its presets: the names the experiment files, the campaign's folders and the command lines
+//! share.
 
 use serde::{Deserialize, Serialize};
 
+use super::registry::dispatch;
+pub use super::registry::TestKind;
+use super::test::{LabTest, TestVisitor};
 use crate::error::{Error, Result};
 
-/// One of the paper's four lab tests; its name is also its section in an experiment file
-/// and its folder in a campaign.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TestKind {
-    /// Soil biaxial test (§2.1, Figs. 1-3; `[soil_biaxial]`).
-    SoilBiaxial,
-    /// Bag tensile test (§2.2, Fig. 4; `[bag_tensile]`).
-    BagTensile,
-    /// Interface friction of bags (§3, Figs. 5-6; `[bag_friction]`).
-    BagFriction,
-    /// Soilbag biaxial compression (§4, Figs. 8-10; `[soilbag]`).
-    Soilbag,
-    /// Two stacked soilbags in shear, beyond the paper (`[stacked_shear]`).
-    StackedShear,
-    /// A wall of soilbags under vertical load, beyond the paper (`[soilbag_wall]`).
-    SoilbagWall,
-}
-
 impl TestKind {
-    /// Every test: the paper's four in its order, then the stacked shear and the wall.
-    pub const ALL: [TestKind; 6] = [
-        TestKind::SoilBiaxial,
-        TestKind::BagTensile,
-        TestKind::BagFriction,
-        TestKind::Soilbag,
-        TestKind::StackedShear,
-        TestKind::SoilbagWall,
-    ];
-
-    /// The paper's four, in its order: what the validation campaign runs.
-    pub const PAPER: [TestKind; 4] =
-        [TestKind::SoilBiaxial, TestKind::BagTensile, TestKind::BagFriction, TestKind::Soilbag];
-
-    /// The name in files, folders and command lines.
+    /// The name in files, folders and command lines: the test's [`LabTest::NAME`].
     pub fn name(self) -> &'static str {
-        match self {
-            TestKind::SoilBiaxial => "soil_biaxial",
-            TestKind::BagTensile => "bag_tensile",
-            TestKind::BagFriction => "bag_friction",
-            TestKind::Soilbag => "soilbag",
-            TestKind::StackedShear => "stacked_shear",
-            TestKind::SoilbagWall => "soilbag_wall",
+        struct Name;
+        impl TestVisitor for Name {
+            type Output = &'static str;
+            fn visit<T: LabTest>(self) -> &'static str {
+                T::NAME
+            }
         }
+        dispatch(self, Name)
     }
 
     /// Parses a [`TestKind::name`].
     pub fn parse(s: &str) -> Result<TestKind> {
-        TestKind::ALL
-            .into_iter()
-            .find(|t| t.name() == s)
-            .ok_or_else(|| Error::invalid("test", s, allowed(&TestKind::ALL.map(TestKind::name))))
+        let names: Vec<&str> = TestKind::ALL.iter().map(|t| t.name()).collect();
+        TestKind::ALL.iter().copied().find(|t| t.name() == s).ok_or_else(|| Error::invalid("test", s, allowed(&names)))
+    }
+
+    /// The tests the validation campaign runs ([`LabTest::IN_CAMPAIGN`]): the paper's four.
+    pub fn campaign() -> Vec<TestKind> {
+        struct InCampaign;
+        impl TestVisitor for InCampaign {
+            type Output = bool;
+            fn visit<T: LabTest>(self) -> bool {
+                T::IN_CAMPAIGN
+            }
+        }
+        TestKind::ALL.iter().copied().filter(|&t| dispatch(t, InCampaign)).collect()
     }
 }
 
@@ -106,9 +87,15 @@ mod tests {
 
     #[test]
     fn names_round_trip() {
-        for t in TestKind::ALL {
+        for &t in TestKind::ALL {
             assert_eq!(TestKind::parse(t.name()).unwrap(), t);
+            // The name serde gives it in an experiment file is the test's own.
+            assert_eq!(serde_json::to_value(t).unwrap(), t.name());
         }
+        assert_eq!(
+            TestKind::campaign(),
+            [TestKind::SoilBiaxial, TestKind::BagTensile, TestKind::BagFriction, TestKind::Soilbag]
+        );
         for p in Preset::ALL {
             assert_eq!(Preset::parse(p.name()).unwrap(), p);
         }

@@ -12,6 +12,7 @@ pub mod jobs;
 pub mod kind;
 pub mod observe;
 pub mod plan;
+pub mod registry;
 pub mod soil_biaxial;
 pub mod soilbag;
 pub mod soilbag_wall;
@@ -22,5 +23,6 @@ pub mod test;
 pub mod theory;
 
 pub use kind::{Preset, TestKind};
+pub use registry::dispatch;
 pub use sweep::SweepPoint;
-pub use test::{dispatch, LabTest, TestVisitor};
+pub use test::{LabTest, TestVisitor};

@@ -1,8 +1,8 @@
 //! What every lab test is to the layers above it (the experiment runner and the campaign):
 //! a configuration with presets, a run that writes its outputs into a folder, and a typed
-//! summary it writes as `summary.json` and reads back. [`dispatch`] is the one place that
-//! goes from a [`TestKind`] to the test's type: a new test is a module that implements
-//! [`LabTest`] and one line there.
+//! summary it writes as `summary.json` and reads back. [`super::registry`] is the one list
+//! of the tests, and its `dispatch` goes from a [`TestKind`] to the test's type: a new test
+//! is a module that implements [`LabTest`] and one line there.
 
 use std::path::Path;
 
@@ -20,6 +20,11 @@ use crate::error::{Error, Result};
 pub trait LabTest {
     /// Which test this is.
     const KIND: TestKind;
+    /// Its name in files, folders and command lines (`soil_biaxial`): its section in an
+    /// experiment file, its folder in a campaign.
+    const NAME: &'static str;
+    /// Whether the validation campaign runs it (the paper's four tests).
+    const IN_CAMPAIGN: bool;
     /// Whether it is a long test (the compressions, the stacked shear), which checkpoints,
     /// resumes and is watched for a runaway wall; the short tests start again when
     /// interrupted.
@@ -72,22 +77,10 @@ pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T> {
     serde_json::from_str(&text).map_err(|e| Error::io(path, e))
 }
 
-/// Something done with one lab test's type: what [`dispatch`] calls.
+/// Something done with one lab test's type: what [`super::registry::dispatch`] calls.
 pub trait TestVisitor {
     /// What it gives back.
     type Output;
     /// Does it with test `T`.
     fn visit<T: LabTest>(self) -> Self::Output;
-}
-
-/// Calls `v` with the type of test `kind`: the one list of the tests.
-pub fn dispatch<V: TestVisitor>(kind: TestKind, v: V) -> V::Output {
-    match kind {
-        TestKind::SoilBiaxial => v.visit::<super::soil_biaxial::SoilBiaxial>(),
-        TestKind::BagTensile => v.visit::<super::bag_tensile::BagTensile>(),
-        TestKind::BagFriction => v.visit::<super::bag_friction::BagFriction>(),
-        TestKind::Soilbag => v.visit::<super::soilbag::Soilbag>(),
-        TestKind::StackedShear => v.visit::<super::stacked_shear::StackedShear>(),
-        TestKind::SoilbagWall => v.visit::<super::soilbag_wall::SoilbagWall>(),
-    }
 }

@@ -108,7 +108,7 @@ impl Campaign {
         Campaign {
             preset,
             engines: vec![EngineKind::Reference, EngineKind::Rapier],
-            tests: TestKind::PAPER.to_vec(),
+            tests: TestKind::campaign(),
             root: root.into(),
             reuse: false,
             quiet: false,

@@ -15,6 +15,8 @@ pub struct BagFriction;
 
 impl crate::lab::LabTest for BagFriction {
     const KIND: crate::lab::TestKind = crate::lab::TestKind::BagFriction;
+    const NAME: &'static str = "bag_friction";
+    const IN_CAMPAIGN: bool = true;
     const CHECKPOINTED: bool = false;
     const HEADLINE: &'static [&'static str] = &["overlapping_mu_eff", "non_overlapping_mu_eff"];
     type Config = FrictionConfig;

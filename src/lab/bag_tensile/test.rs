@@ -12,6 +12,8 @@ pub struct BagTensile;
 
 impl crate::lab::LabTest for BagTensile {
     const KIND: crate::lab::TestKind = crate::lab::TestKind::BagTensile;
+    const NAME: &'static str = "bag_tensile";
+    const IN_CAMPAIGN: bool = true;
     const CHECKPOINTED: bool = false;
     const HEADLINE: &'static [&'static str] =
         &["strength_n_per_m", "stiffness_n_per_m", "strain_at_break", "bonds_broken"];

@@ -15,6 +15,8 @@ pub struct SoilBiaxial;
 
 impl crate::lab::LabTest for SoilBiaxial {
     const KIND: crate::lab::TestKind = crate::lab::TestKind::SoilBiaxial;
+    const NAME: &'static str = "soil_biaxial";
+    const IN_CAMPAIGN: bool = true;
     const CHECKPOINTED: bool = true;
     const HEADLINE: &'static [&'static str] =
         &["confining_kpa", "peak_deviator_kpa", "final_deviator_kpa", "phi_deg", "fit_r2"];

@@ -32,6 +32,8 @@ pub struct Soilbag;
 
 impl LabTest for Soilbag {
     const KIND: TestKind = TestKind::Soilbag;
+    const NAME: &'static str = "soilbag";
+    const IN_CAMPAIGN: bool = true;
     const CHECKPOINTED: bool = true;
     const HEADLINE: &'static [&'static str] = &[
         "confining_kpa",

@@ -18,6 +18,8 @@ pub struct SoilbagWall;
 
 impl LabTest for SoilbagWall {
     const KIND: TestKind = TestKind::SoilbagWall;
+    const NAME: &'static str = "soilbag_wall";
+    const IN_CAMPAIGN: bool = false;
     const CHECKPOINTED: bool = true;
     const HEADLINE: &'static [&'static str] = &["settled", "settlement_m", "particle_steps_per_second"];
     type Config = SoilbagWallConfig;

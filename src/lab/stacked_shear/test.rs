@@ -18,6 +18,8 @@ pub struct StackedShear;
 
 impl LabTest for StackedShear {
     const KIND: TestKind = TestKind::StackedShear;
+    const NAME: &'static str = "stacked_shear";
+    const IN_CAMPAIGN: bool = false;
     const CHECKPOINTED: bool = true;
     const HEADLINE: &'static [&'static str] = &["overlapping_friction_angle_deg", "non_overlapping_friction_angle_deg"];
     type Config = StackedShearConfig;
