@@ -8,6 +8,7 @@
 // `!(x > 0.0)` rejects NaN as well, which is the point of every such check here; and index
 // loops over the structure-of-arrays state read more clearly than zipped iterators.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+#![warn(missing_docs)]
 
 pub mod cli;
 pub mod contact;

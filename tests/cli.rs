@@ -8,13 +8,14 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use soilbag::experiment::bundled::BUNDLED;
-use soilbag::experiment::{self, Source, TestConfig};
-use soilbag::lab::bag_friction::FrictionConfig;
-use soilbag::lab::bag_tensile::TensileConfig;
-use soilbag::lab::soil_biaxial::BiaxialConfig;
-use soilbag::lab::soilbag::SoilbagConfig;
-use soilbag::lab::soilbag_wall::SoilbagWallConfig;
-use soilbag::lab::stacked_shear::StackedShearConfig;
+use soilbag::experiment::{self, Source};
+use soilbag::lab::bag_friction::{BagFriction, FrictionConfig};
+use soilbag::lab::bag_tensile::{BagTensile, TensileConfig};
+use soilbag::lab::soil_biaxial::{BiaxialConfig, SoilBiaxial};
+use soilbag::lab::soilbag::{Soilbag, SoilbagConfig};
+use soilbag::lab::soilbag_wall::{SoilbagWall, SoilbagWallConfig};
+use soilbag::lab::stacked_shear::{StackedShear, StackedShearConfig};
+use soilbag::lab::LabTest;
 use soilbag::EngineKind;
 
 fn bin() -> Command {
@@ -69,81 +70,38 @@ fn every_bundled_experiment_passes_check() {
 #[test]
 fn bundled_paper_and_quick_files_are_the_presets() {
     let e = EngineKind::Reference;
-    let config = |name: &str| experiment::load(name).unwrap().points.remove(0).config;
-    match config("soil_biaxial_paper") {
-        TestConfig::SoilBiaxial(c) => assert_eq!(c, BiaxialConfig::paper(e)),
-        other => panic!("{other:?}"),
+    fn config<T: LabTest>(name: &str) -> T::Config {
+        let exp = experiment::load(name).unwrap();
+        assert_eq!(exp.test(), T::KIND, "{name}");
+        exp.points[0].config::<T>().unwrap()
     }
-    match config("soil_biaxial_quick") {
-        TestConfig::SoilBiaxial(c) => assert_eq!(c, BiaxialConfig::quick(e)),
-        other => panic!("{other:?}"),
-    }
-    match config("bag_tensile_paper") {
-        TestConfig::BagTensile(c) => assert_eq!(c, TensileConfig::paper()),
-        other => panic!("{other:?}"),
-    }
-    match config("bag_tensile_quick") {
-        TestConfig::BagTensile(c) => assert_eq!(c, TensileConfig::quick()),
-        other => panic!("{other:?}"),
-    }
-    match config("bag_friction_paper") {
-        TestConfig::BagFriction(c) => assert_eq!(c, FrictionConfig::paper()),
-        other => panic!("{other:?}"),
-    }
-    match config("bag_friction_quick") {
-        TestConfig::BagFriction(c) => assert_eq!(c, FrictionConfig::quick()),
-        other => panic!("{other:?}"),
-    }
-    match config("soilbag_paper") {
-        TestConfig::Soilbag(c, contrast) => {
-            assert_eq!(c, SoilbagConfig::paper(e));
-            assert!(contrast);
-        }
-        other => panic!("{other:?}"),
-    }
-    match config("soilbag_quick") {
-        TestConfig::Soilbag(c, _) => assert_eq!(c, SoilbagConfig::quick(e)),
-        other => panic!("{other:?}"),
-    }
-    match config("stacked_shear_paper") {
-        TestConfig::StackedShear(c) => assert_eq!(c, StackedShearConfig::paper(e)),
-        other => panic!("{other:?}"),
-    }
-    match config("soilbag_wall_paper") {
-        TestConfig::SoilbagWall(c) => assert_eq!(c, SoilbagWallConfig::paper(e)),
-        other => panic!("{other:?}"),
-    }
-    match config("soilbag_wall_quick") {
-        TestConfig::SoilbagWall(c) => assert_eq!(c, SoilbagWallConfig::quick(e)),
-        other => panic!("{other:?}"),
-    }
-    match config("stacked_shear_quick") {
-        TestConfig::StackedShear(c) => assert_eq!(c, StackedShearConfig::quick(e)),
-        other => panic!("{other:?}"),
-    }
+    assert_eq!(config::<SoilBiaxial>("soil_biaxial_paper"), BiaxialConfig::paper(e));
+    assert_eq!(config::<SoilBiaxial>("soil_biaxial_quick"), BiaxialConfig::quick(e));
+    assert_eq!(config::<BagTensile>("bag_tensile_paper"), TensileConfig::paper());
+    assert_eq!(config::<BagTensile>("bag_tensile_quick"), TensileConfig::quick());
+    assert_eq!(config::<BagFriction>("bag_friction_paper"), FrictionConfig::paper());
+    assert_eq!(config::<BagFriction>("bag_friction_quick"), FrictionConfig::quick());
+    // The paper soilbag's file runs the unbagged contrast too.
+    let mut with_contrast = SoilbagConfig::paper(e);
+    with_contrast.contrast = true;
+    assert_eq!(config::<Soilbag>("soilbag_paper"), with_contrast);
+    assert_eq!(config::<Soilbag>("soilbag_quick"), SoilbagConfig::quick(e));
+    assert_eq!(config::<StackedShear>("stacked_shear_paper"), StackedShearConfig::paper(e));
+    assert_eq!(config::<StackedShear>("stacked_shear_quick"), StackedShearConfig::quick(e));
+    assert_eq!(config::<SoilbagWall>("soilbag_wall_paper"), SoilbagWallConfig::paper(e));
+    assert_eq!(config::<SoilbagWall>("soilbag_wall_quick"), SoilbagWallConfig::quick(e));
     // The strong-skin stack is the paper's with eight times the bonds' stiffness and
     // strength, at the soilbag test's pressures, its top plate's servo at a third of the gain.
-    match config("stacked_shear_strong") {
-        TestConfig::StackedShear(c) => {
-            let mut want = StackedShearConfig::paper(e);
-            want.sigma_v_kpa = vec![25.0, 50.0, 75.0, 100.0];
-            want.bag.loading.servo_alpha = 0.3;
-            let b = &mut want.bag.bond;
-            (b.kn, b.ks, b.tensile_strength, b.shear_strength) =
-                (8.0 * b.kn, 8.0 * b.ks, 8.0 * b.tensile_strength, 8.0 * b.shear_strength);
-            assert_eq!(c, want);
-        }
-        other => panic!("{other:?}"),
-    }
+    let mut want = StackedShearConfig::paper(e);
+    want.sigma_v_kpa = vec![25.0, 50.0, 75.0, 100.0];
+    want.bag.loading.servo_alpha = 0.3;
+    let b = &mut want.bag.bond;
+    (b.kn, b.ks, b.tensile_strength, b.shear_strength) =
+        (8.0 * b.kn, 8.0 * b.ks, 8.0 * b.tensile_strength, 8.0 * b.shear_strength);
+    assert_eq!(config::<StackedShear>("stacked_shear_strong"), want);
     let sweep = experiment::load("sweep_tensile_strength").unwrap();
-    let strengths: Vec<f64> = sweep
-        .points
-        .iter()
-        .map(|p| match &p.config {
-            TestConfig::BagTensile(c) => c.bond.tensile_strength,
-            other => panic!("{other:?}"),
-        })
-        .collect();
+    let strengths: Vec<f64> =
+        sweep.points.iter().map(|p| p.config::<BagTensile>().unwrap().bond.tensile_strength).collect();
     assert_eq!(strengths, vec![200.0, 400.0, 800.0]);
 }
 

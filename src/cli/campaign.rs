@@ -28,7 +28,7 @@ pub struct ValidateArgs {
     /// The engines.
     #[arg(long, value_enum, default_value = "both")]
     pub engine: Engines,
-    /// The tests, comma-separated [default: all four].
+    /// The tests, comma-separated [default: the paper's four].
     #[arg(long, value_delimiter = ',', value_parser = parse_test)]
     pub tests: Vec<TestKind>,
     /// Keep runs that already have a run.json instead of running them again.
@@ -44,7 +44,11 @@ pub struct ValidateArgs {
 }
 
 fn parse_test(s: &str) -> Result<TestKind, String> {
-    TestKind::parse(s.trim()).map_err(|_| "allowed: soil_biaxial, bag_tensile, bag_friction, soilbag".into())
+    let campaign = TestKind::campaign();
+    match TestKind::parse(s.trim()) {
+        Ok(t) if campaign.contains(&t) => Ok(t),
+        _ => Err(format!("allowed: {}", campaign.iter().map(|t| t.name()).collect::<Vec<_>>().join(", "))),
+    }
 }
 
 impl Runnable for ValidateArgs {

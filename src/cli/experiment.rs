@@ -89,22 +89,10 @@ impl Runnable for CheckArgs {
 /// point's values), as TOML under the test's section: the file's keys, and those it may
 /// leave to the preset.
 fn print_config(test: crate::lab::TestKind, p: &crate::experiment::Point) {
-    use crate::experiment::TestConfig;
-    let value = match &p.config {
-        TestConfig::SoilBiaxial(c) => toml::Value::try_from(c),
-        TestConfig::BagTensile(c) => toml::Value::try_from(c),
-        TestConfig::BagFriction(c) => toml::Value::try_from(c),
-        TestConfig::Soilbag(c, _) => toml::Value::try_from(c),
-        TestConfig::StackedShear(c) => toml::Value::try_from(c),
-        TestConfig::SoilbagWall(c) => toml::Value::try_from(c),
-    };
     let head = if p.label.is_empty() { "resolved configuration".to_string() } else { format!("run {}", p.label) };
-    let text = value.and_then(|v| {
-        let mut t = toml::Table::new();
-        t.insert(test.name().to_string(), v);
-        toml::to_string(&t)
-    });
-    match text {
+    let mut t = toml::Table::new();
+    t.insert(test.name().to_string(), p.config.clone());
+    match toml::to_string(&t) {
         Ok(t) => println!("# {head}\n{}", t.trim_end()),
         Err(e) => println!("# {head}: cannot be shown as TOML ({e})"),
     }

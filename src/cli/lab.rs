@@ -422,7 +422,7 @@ impl Runnable for SoilbagArgs {
         let engines = self.engine.list();
         let several = engines.len() > 1;
         for engine in engines {
-            let mut cfg = Soilbag::preset(self.preset, engine).config;
+            let mut cfg = Soilbag::preset(self.preset, engine);
             cfg.confining_kpa = self.confining.clone();
             if let Some(s) = &soil {
                 cfg.soil_phi = SoilPhi::from_biaxial(s);
@@ -466,7 +466,8 @@ impl Runnable for SoilbagArgs {
 fn print_estimates(cfg: &SoilbagConfig, engine: crate::engine::EngineKind) -> CliResult {
     use crate::lab::plan::{estimate, human_duration, reset_peak_memory};
     eprintln!("what it will do (each case built and timed for a few hundred steps here; --no-estimate skips this):");
-    let plan = crate::lab::soilbag::SoilbagPlan { config: cfg.clone(), contrast: true };
+    let mut plan = cfg.clone();
+    plan.contrast = true;
     let (mut total, mut longest) = (0.0f64, 0.0f64);
     reset_peak_memory();
     for case in Soilbag::plan(&plan)? {

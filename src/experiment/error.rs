@@ -6,7 +6,7 @@ use std::fmt;
 
 use super::{Source, SweepKey};
 use crate::error::Error;
-use crate::lab::TestKind;
+use crate::lab::{dispatch, LabTest, TestKind, TestVisitor};
 
 /// A mistake in an experiment file, located.
 #[derive(Clone, Debug, PartialEq)]
@@ -101,61 +101,27 @@ impl From<InputError> for ExperimentError {
 
 /// What to change in an experiment file of `test` when its run becomes unstable.
 pub fn stability_advice(test: TestKind) -> String {
-    let s = test.name();
-    match test {
-        TestKind::SoilBiaxial | TestKind::Soilbag => format!(
-            "lower {s}.loading.strain_rate or {s}.loading.servo_max_speed (walls must move much less than a \
-             grain radius per step), or raise {s}.loading.local_damping (< 1)"
-        ),
-        TestKind::BagTensile => format!("lower {s}.pull_speed, or raise {s}.local_damping (< 1)"),
-        TestKind::BagFriction => format!("lower {s}.push_speed, or raise {s}.local_damping (< 1)"),
-        TestKind::StackedShear => format!(
-            "lower {s}.shear_speed or {s}.bag.loading.servo_max_speed, or raise {s}.bag.loading.local_damping (< 1)"
-        ),
-        TestKind::SoilbagWall => {
-            format!("lower {s}.bag.loading.servo_max_speed, or raise {s}.bag.loading.local_damping (< 1)")
+    struct Advice;
+    impl TestVisitor for Advice {
+        type Output = String;
+        fn visit<T: LabTest>(self) -> String {
+            T::stability_advice()
         }
     }
+    dispatch(test, Advice)
 }
 
-/// The TOML key of a field named by a lab test's `validate` (e.g. `specimen.porosity` of
-/// the soilbag test is `soilbag.soil.porosity`), without any `[k]` index.
-pub fn toml_key(test: TestKind, field: &str) -> String {
-    let field = field.split('[').next().unwrap_or(field);
-    let s = test.name();
-    let mapped = match test {
-        TestKind::SoilBiaxial => match field.strip_prefix("grading.") {
-            Some(rest) => format!("specimen.grading.{rest}"),
-            None => field.to_string(),
-        },
-        TestKind::Soilbag => {
-            if let Some(rest) = field.strip_prefix("specimen.") {
-                format!("soil.{rest}")
-            } else if let Some(rest) = field.strip_prefix("grading.") {
-                format!("soil.grading.{rest}")
-            } else {
-                field.to_string()
-            }
+/// The experiment-file key of a field that test `test`'s checks and runs name
+/// ([`LabTest::key_of`]), under its section and without any `[k]` index.
+fn key_of(test: TestKind, field: &str) -> String {
+    struct KeyOf<'a>(&'a str);
+    impl TestVisitor for KeyOf<'_> {
+        type Output = String;
+        fn visit<T: LabTest>(self) -> String {
+            format!("{}.{}", T::NAME, T::key_of(self.0))
         }
-        TestKind::BagTensile => field.strip_prefix("tensile.").unwrap_or(field).to_string(),
-        TestKind::BagFriction => field.strip_prefix("friction.").unwrap_or(field).to_string(),
-        TestKind::StackedShear | TestKind::SoilbagWall => {
-            // The bag's own build and loading name their fields as the soilbag test does,
-            // without the `bag.` they sit under here.
-            let field = match field.split('.').next() {
-                Some("specimen" | "grading" | "loading") => format!("bag.{field}"),
-                _ => field.to_string(),
-            };
-            if let Some(rest) = field.strip_prefix("bag.specimen.") {
-                format!("bag.soil.{rest}")
-            } else if let Some(rest) = field.strip_prefix("bag.grading.") {
-                format!("bag.soil.grading.{rest}")
-            } else {
-                field
-            }
-        }
-    };
-    format!("{s}.{mapped}")
+    }
+    dispatch(test, KeyOf(field.split('[').next().unwrap_or(field)))
 }
 
 /// An [`InputError`] for a lab error about `field`, located in the file (at the sweep entry
@@ -163,12 +129,12 @@ pub fn toml_key(test: TestKind, field: &str) -> String {
 pub fn locate(source: &Source, test: TestKind, sweep: &[SweepKey], error: &Error) -> Option<InputError> {
     let (field, message) = match error {
         Error::InvalidInput { field, value, allowed } => {
-            let key = toml_key(test, field);
+            let key = key_of(test, field);
             let index = field.find('[').map(|k| &field[k..]).unwrap_or("");
             (key.clone(), format!("{key}{index} = {value}: allowed {allowed}"))
         }
         Error::NotReached { what, detail, setting: Some(setting) } => {
-            let key = toml_key(test, setting);
+            let key = key_of(test, setting);
             // A porosity is the key's own value; a consolidation's step budget is a way out.
             let message = if *setting == "specimen.porosity" {
                 format!("{key}: could not reach {what}: {detail}")
@@ -195,21 +161,4 @@ pub fn locate(source: &Source, test: TestKind, sweep: &[SweepKey], error: &Error
         },
     };
     Some(InputError { file: source.file.clone(), line, key: Some(field), message })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_bag_fields_of_the_stacked_tests_are_found_under_their_bag() {
-        // A consolidation's step budget, as `lab::compression::consolidate` names it.
-        let budget = "loading.max_consolidation_steps";
-        assert_eq!(toml_key(TestKind::Soilbag, budget), "soilbag.loading.max_consolidation_steps");
-        assert_eq!(toml_key(TestKind::StackedShear, budget), "stacked_shear.bag.loading.max_consolidation_steps");
-        assert_eq!(toml_key(TestKind::SoilbagWall, budget), "soilbag_wall.bag.loading.max_consolidation_steps");
-        assert_eq!(toml_key(TestKind::StackedShear, "specimen.porosity"), "stacked_shear.bag.soil.porosity");
-        assert_eq!(toml_key(TestKind::StackedShear, "bag.grading.dmin"), "stacked_shear.bag.soil.grading.dmin");
-        assert_eq!(toml_key(TestKind::StackedShear, "sigma_v_kpa[2]"), "stacked_shear.sigma_v_kpa");
-    }
 }

@@ -3,16 +3,10 @@
 //! first setting that cannot run, located in the file.
 
 use super::run::run_error;
-use super::{Experiment, ExperimentError, TestConfig};
+use super::{Experiment, ExperimentError, Point};
 use crate::engine::EngineKind;
-use crate::lab::bag_friction::BagFriction;
-use crate::lab::bag_tensile::BagTensile;
 use crate::lab::plan::{estimate, reset_peak_memory, CaseEstimate, CasePlan};
-use crate::lab::soil_biaxial::SoilBiaxial;
-use crate::lab::soilbag::{Soilbag, SoilbagPlan};
-use crate::lab::soilbag_wall::SoilbagWall;
-use crate::lab::stacked_shear::StackedShear;
-use crate::lab::LabTest;
+use crate::lab::{dispatch, LabTest, TestKind, TestVisitor};
 
 /// One run of an experiment (a sweep point, or the whole file) and its cases' estimates.
 #[derive(Clone, Debug)]
@@ -25,18 +19,17 @@ pub struct RunEstimate {
     pub cases: Vec<CaseEstimate>,
 }
 
-/// The cases of a configuration, and the engine they run on.
-pub fn plan_config(config: &TestConfig) -> crate::Result<(EngineKind, Vec<CasePlan>)> {
-    Ok(match config {
-        TestConfig::SoilBiaxial(c) => (c.engine, SoilBiaxial::plan(c)?),
-        TestConfig::BagTensile(c) => (c.engine, BagTensile::plan(c)?),
-        TestConfig::BagFriction(c) => (c.engine, BagFriction::plan(c)?),
-        TestConfig::Soilbag(c, contrast) => {
-            (c.engine, Soilbag::plan(&SoilbagPlan { config: c.clone(), contrast: *contrast })?)
+/// The cases of one run of an experiment of test `test`, and the engine they run on.
+pub fn plan_point(test: TestKind, point: &Point) -> crate::Result<(EngineKind, Vec<CasePlan>)> {
+    struct Plan<'a>(&'a Point);
+    impl TestVisitor for Plan<'_> {
+        type Output = crate::Result<(EngineKind, Vec<CasePlan>)>;
+        fn visit<T: LabTest>(self) -> Self::Output {
+            let cfg = self.0.config::<T>()?;
+            Ok((T::engine(&cfg), T::plan(&cfg)?))
         }
-        TestConfig::StackedShear(c) => (c.engine, StackedShear::plan(c)?),
-        TestConfig::SoilbagWall(c) => (c.engine, SoilbagWall::plan(c)?),
-    })
+    }
+    dispatch(test, Plan(point))
 }
 
 /// Builds every case of every run of `exp` and times a few steps of each; `each` sees
@@ -49,7 +42,7 @@ pub fn estimate_experiment(
     for p in &exp.points {
         let fail = |e| run_error(exp, Some(p), e);
         reset_peak_memory();
-        let (engine, plans) = plan_config(&p.config).map_err(fail)?;
+        let (engine, plans) = plan_point(exp.test(), p).map_err(fail)?;
         let cases = plans.iter().map(|c| estimate(c, engine)).collect::<crate::Result<Vec<_>>>().map_err(fail)?;
         let run = RunEstimate { label: p.label.clone(), engine, cases };
         each(&run);

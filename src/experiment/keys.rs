@@ -1,6 +1,7 @@
-//! Every key an experiment file may hold, read off the schema's own types (the serde
-//! derive of [`ExperimentFile`] and its sections), so that the reference page
-//! `docs/EXPERIMENTS.md` is tested against the schema and cannot drift from it.
+//! Every key an experiment file may hold, read off the types it is read into (the serde
+//! derive of [`ExperimentFile`] and of each test's configuration, less the fields a file may
+//! not set), so that the reference page `docs/EXPERIMENTS.md` is tested against them and
+//! cannot drift from them.
 //!
 //! The walk is a serde deserializer that answers every request with a placeholder and
 //! notes the path: a struct tells its field names, an option is taken as given, a list
@@ -11,7 +12,8 @@ use std::cell::RefCell;
 use serde::de::{self, DeserializeSeed, IntoDeserializer, Visitor};
 use serde::Deserialize;
 
-use super::schema::ExperimentFile;
+use super::file::ExperimentFile;
+use crate::lab::{dispatch, LabTest, TestKind, TestVisitor};
 
 /// What a key holds.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -43,11 +45,55 @@ pub struct SchemaKey {
     pub kind: KeyKind,
 }
 
-/// Every key of an experiment file, in the schema's order.
+/// Every key of an experiment file: the top level's, then each test's section.
 pub fn schema_keys() -> Vec<SchemaKey> {
+    struct Section;
+    impl TestVisitor for Section {
+        type Output = Vec<SchemaKey>;
+        fn visit<T: LabTest>(self) -> Vec<SchemaKey> {
+            let mut keys = vec![SchemaKey { path: T::NAME.into(), kind: KeyKind::Table }];
+            keys.extend(
+                section_keys::<T>()
+                    .into_iter()
+                    .map(|k| SchemaKey { path: format!("{}.{}", T::NAME, k.path), kind: k.kind }),
+            );
+            keys
+        }
+    }
+    let mut keys = walk::<ExperimentFile>();
+    for &t in TestKind::ALL {
+        keys.extend(dispatch(t, Section));
+    }
+    keys
+}
+
+/// The keys of test `T`'s section, relative to it: its configuration's fields, less those a
+/// file may not set ([`LabTest::FIXED_KEYS`], `preset`, `engine`), a renamed field under its
+/// key ([`LabTest::RENAMED_KEYS`]).
+pub fn section_keys<T: LabTest>() -> Vec<SchemaKey> {
+    let under = |path: &str, key: &str| {
+        path == key || path.starts_with(&format!("{key}.")) || path.starts_with(&format!("{key}["))
+    };
+    let fixed = T::FIXED_KEYS.iter().map(|f| f.0).chain(["preset", "engine"]);
+    let fixed: Vec<&str> = fixed.collect();
+    let mut out = Vec::new();
+    for k in walk::<T::Config>() {
+        if fixed.iter().any(|f| under(&k.path, f)) {
+            continue;
+        }
+        match T::RENAMED_KEYS.iter().find(|(_, field)| under(&k.path, field)) {
+            Some((key, field)) => out.push(SchemaKey { path: k.path.replacen(field, key, 1), kind: k.kind }),
+            None => out.push(k),
+        }
+    }
+    out
+}
+
+/// The keys of `T` as serde reads it, in its order.
+fn walk<'de, T: Deserialize<'de>>() -> Vec<SchemaKey> {
     let out = RefCell::new(Vec::new());
     // The walk cannot fail: every request is answered.
-    let _ = ExperimentFile::deserialize(Walker { path: String::new(), out: &out });
+    let _ = T::deserialize(Walker { path: String::new(), out: &out });
     out.into_inner()
 }
 

@@ -1,9 +1,11 @@
-//! Experiment files: the four lab tests described in TOML, with parameter sweeps, checked
-//! with messages that name the file, the line and the key, and run with outputs written as
-//! they go and checkpoints to resume from (see [`run`]).
+//! Experiment files: the lab tests described in TOML, with parameter sweeps, checked with
+//! messages that name the file, the line and the key, and run with outputs written as they
+//! go and checkpoints to resume from (see [`run`]). A test's section is its configuration
+//! ([`crate::lab::LabTest::Config`]): the preset serialised, the section merged onto it and
+//! read back ([`configure`]), so its keys are the configuration's field names.
 //!
 //! ```toml
-//! test = "soilbag"          # soil_biaxial | bag_tensile | bag_friction | soilbag
+//! test = "soilbag"          # soil_biaxial | bag_tensile | bag_friction | soilbag | ...
 //! preset = "quick"          # paper | quick: the values the keys below change
 //! engine = "reference"      # reference | rapier
 //! seed = 1
@@ -19,49 +21,25 @@
 //! ```
 
 pub mod bundled;
-mod configure;
+pub mod configure;
 mod error;
 pub mod estimate;
+pub mod file;
 pub mod keys;
 pub mod run;
-pub mod schema;
 pub mod source;
 mod sweep;
 
 use std::path::Path;
 
-use crate::lab::bag_friction::FrictionConfig;
-use crate::lab::bag_tensile::TensileConfig;
-use crate::lab::soil_biaxial::BiaxialConfig;
-use crate::lab::soilbag::SoilbagConfig;
-use crate::lab::soilbag_wall::SoilbagWallConfig;
-use crate::lab::stacked_shear::StackedShearConfig;
-use crate::lab::TestKind;
-use configure::configure;
-pub use configure::POROSITY_FLOOR;
-pub use error::{locate, stability_advice, toml_key, ExperimentError, InputError, RunFailure};
+use crate::lab::{dispatch, LabTest, TestKind};
+use configure::Configure;
+pub use error::{locate, stability_advice, ExperimentError, InputError, RunFailure};
+pub use file::ExperimentFile;
 pub use run::{point_dir, safe_name};
-use schema::ExperimentFile;
 pub use source::Source;
 use sweep::{set_path, sweep_keys};
 pub use sweep::{SweepKey, MAX_POINTS};
-
-/// A lab test's configuration, ready to run.
-#[derive(Clone, Debug)]
-pub enum TestConfig {
-    /// The soil biaxial test.
-    SoilBiaxial(BiaxialConfig),
-    /// The bag tensile test.
-    BagTensile(TensileConfig),
-    /// The bag friction test.
-    BagFriction(FrictionConfig),
-    /// The soilbag test, and whether to run the no-bag contrast too.
-    Soilbag(SoilbagConfig, bool),
-    /// The stacked-shear test.
-    StackedShear(StackedShearConfig),
-    /// The wall of soilbags.
-    SoilbagWall(SoilbagWallConfig),
-}
 
 /// One run of an experiment: the whole file, or one combination of its sweep.
 #[derive(Clone, Debug)]
@@ -70,8 +48,18 @@ pub struct Point {
     pub label: String,
     /// The swept keys and their values here.
     pub values: Vec<(String, toml::Value)>,
-    /// The configuration.
-    pub config: TestConfig,
+    /// The test's configuration it resolves to (the preset with the file's keys), checked,
+    /// as its TOML section: [`Point::config`] gives it typed.
+    pub config: toml::Value,
+}
+
+impl Point {
+    /// The configuration of test `T`, the experiment's test.
+    pub fn config<T: LabTest>(&self) -> crate::Result<T::Config> {
+        self.config.clone().try_into().map_err(|e: toml::de::Error| {
+            crate::Error::invalid(T::NAME, e.message(), format!("a configuration of the {} test", T::NAME))
+        })
+    }
 }
 
 /// A parsed, checked experiment.
@@ -81,7 +69,7 @@ pub struct Experiment {
     pub name: String,
     /// The file.
     pub source: Source,
-    /// What the file says (without the sweep applied).
+    /// What the file says beside the test's section (without the sweep applied).
     pub file: ExperimentFile,
     /// The swept keys.
     pub sweep: Vec<SweepKey>,
@@ -111,13 +99,6 @@ impl Experiment {
     /// Whether to run cases and points in parallel (default true).
     pub fn parallel(&self) -> bool {
         self.file.parallel.unwrap_or(true)
-    }
-
-    /// Worker threads of the friction test's runs: `bag_friction.threads`, else one if not
-    /// [`Experiment::parallel`], else 0 (the machine's parallelism).
-    pub fn threads(&self) -> usize {
-        let given = self.file.bag_friction.as_ref().and_then(|f| f.threads);
-        given.unwrap_or(if self.parallel() { 0 } else { 1 })
     }
 }
 
@@ -156,48 +137,30 @@ pub fn parse(name: &str, source: Source) -> Result<Experiment, InputError> {
         key,
         message,
     };
-    let file: ExperimentFile = toml::from_str(&source.text).map_err(|e| {
+    let table: toml::Table = toml::from_str(&source.text).map_err(|e| {
         let span = e.span();
         let line = span.as_ref().map(|s| source.line_of(s.start));
         let key = span.as_ref().and_then(|s| source.path_at(s.start));
         let msg = plain_words(e.message().trim());
-        let key = key.filter(|_| !msg.starts_with("missing key"));
         let message = match &key {
             Some(k) => format!("{k}: {msg}"),
             None => msg,
         };
         err(line, key, message)
     })?;
-    let section = file.test.name();
-    for &other in TestKind::ALL {
-        let given = match other {
-            TestKind::SoilBiaxial => file.soil_biaxial.is_some(),
-            TestKind::BagTensile => file.bag_tensile.is_some(),
-            TestKind::BagFriction => file.bag_friction.is_some(),
-            TestKind::Soilbag => file.soilbag.is_some(),
-            TestKind::StackedShear => file.stacked_shear.is_some(),
-            TestKind::SoilbagWall => file.soilbag_wall.is_some(),
-        };
-        if given && other != file.test {
-            let line = source.key_line(other.name()).map(|l| l.0);
-            return Err(err(
-                line,
-                Some(other.name().into()),
-                format!(
-                    "[{}] is the section of test \"{}\", but this file has test = \"{section}\": its keys go in [{section}]",
-                    other.name(),
-                    other.name()
-                ),
-            ));
-        }
-    }
+    let file = configure::read_file(&source, &table, &[])?;
     let sweep = sweep_keys(&source, &file)?;
+    let configure = |table: &toml::Table, sweep: &[SweepKey]| {
+        let file = configure::read_file(&source, table, sweep)?;
+        dispatch(file.test, Configure { source: &source, file: &file, table, sweep })
+    };
     let mut points = Vec::new();
     if sweep.is_empty() {
-        let config = configure(&source, &file, &[])?;
-        points.push(Point { label: String::new(), values: Vec::new(), config });
+        points.push(Point { label: String::new(), values: Vec::new(), config: configure(&table, &[])? });
     } else {
-        let base: toml::Table = toml::from_str(&source.text).map_err(|e| err(None, None, e.message().to_string()))?;
+        let section = file.test.name();
+        let mut base = table.clone();
+        base.remove("sweep");
         let total: usize = sweep.iter().map(|s| s.values.len()).product();
         for n in 0..total {
             // Mixed radix, the last key fastest.
@@ -209,32 +172,19 @@ pub fn parse(name: &str, source: Source) -> Result<Experiment, InputError> {
             }
             let values: Vec<(String, toml::Value)> =
                 sweep.iter().zip(&index).map(|(s, &k)| (s.key.clone(), s.values[k].clone())).collect();
-            let mut table = base.clone();
-            table.remove("sweep");
+            let mut point = base.clone();
             for (s, (key, value)) in sweep.iter().zip(&values) {
-                set_path(&mut table, key, value.clone()).map_err(|m| err(Some(s.line), Some(key.clone()), m))?;
+                set_path(&mut point, key, value.clone()).map_err(|m| err(Some(s.line), Some(key.clone()), m))?;
             }
             let label = values
                 .iter()
                 .map(|(k, v)| format!("{}={}", k.strip_prefix(&format!("{section}.")).unwrap_or(k), v))
                 .collect::<Vec<_>>()
                 .join(",");
-            let point_file: ExperimentFile = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| {
-                // The culprit: the first swept key that fails alone.
-                let culprit = sweep.iter().zip(&values).find(|(_, (key, value))| {
-                    let mut alone = base.clone();
-                    alone.remove("sweep");
-                    set_path(&mut alone, key, value.clone()).is_err()
-                        || toml::Value::Table(alone).try_into::<ExperimentFile>().is_err()
-                });
-                let (line, key) = match culprit {
-                    Some((s, (key, value))) => (Some(s.line), Some(format!("{key} = {value}"))),
-                    None => (sweep.first().map(|s| s.line), None),
-                };
-                let what = key.clone().unwrap_or_else(|| format!("sweep point {label}"));
-                err(line, key, format!("sweep \"{what}\": {}", plain_words(e.message().trim())))
+            let config = configure(&point, &sweep).map_err(|mut e| {
+                e.message = format!("{} (sweep point {label})", e.message);
+                e
             })?;
-            let config = configure(&source, &point_file, &sweep)?;
             points.push(Point { label, values, config });
         }
     }
@@ -242,7 +192,7 @@ pub fn parse(name: &str, source: Source) -> Result<Experiment, InputError> {
 }
 
 /// The TOML parser's message in the words of this file format.
-fn plain_words(msg: &str) -> String {
+pub(crate) fn plain_words(msg: &str) -> String {
     msg.replace("missing field", "missing key")
         .replace("unknown field", "unknown key")
         .replace("unknown variant", "unknown value")

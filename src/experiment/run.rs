@@ -14,17 +14,11 @@ use std::sync::Arc;
 
 use serde_json::{json, Value};
 
-use super::{locate, parse, Experiment, ExperimentError, Point, RunFailure, Source, TestConfig};
+use super::{locate, parse, Experiment, ExperimentError, Point, RunFailure, Source};
 use crate::error::Error;
-use crate::lab::bag_friction::BagFriction;
-use crate::lab::bag_tensile::BagTensile;
 use crate::lab::checkpoint::{Checkpoints, FileStore};
 use crate::lab::context::RunContext;
 use crate::lab::guard::WallSpeedGuard;
-use crate::lab::soil_biaxial::SoilBiaxial;
-use crate::lab::soilbag::{Soilbag, SoilbagPlan};
-use crate::lab::soilbag_wall::SoilbagWall;
-use crate::lab::stacked_shear::StackedShear;
 use crate::lab::{dispatch, LabTest, SweepPoint, TestVisitor};
 use crate::output::write_json;
 
@@ -343,34 +337,38 @@ fn read_summary(exp: &Experiment, pdir: &Path) -> Result<Value, ExperimentError>
     dispatch(exp.test(), ReadSummary(pdir)).map_err(|e| run_error(exp, None, e))
 }
 
-/// Runs test `T` into `dir`, the long compressions with `guarded`, the others with
-/// `plain`, and returns its summary as the table shows it.
-fn run_test<T: LabTest>(cfg: &T::Config, plain: &RunContext, guarded: &RunContext, dir: &Path) -> crate::Result<Value> {
-    let ctx = if T::CHECKPOINTED { guarded } else { plain };
-    Ok(T::table_summary(&T::run(cfg, ctx, dir)?))
+/// Runs one point of an experiment into a folder and gives its summary as the table shows
+/// it: the long tests with checkpoints and the wall-speed guard.
+struct RunPoint<'a> {
+    point: &'a Point,
+    ctx: RunContext,
+    checkpoints: Checkpoints,
+    dir: &'a Path,
+}
+
+impl TestVisitor for RunPoint<'_> {
+    type Output = crate::Result<Value>;
+    fn visit<T: LabTest>(self) -> Self::Output {
+        let cfg = self.point.config::<T>()?;
+        let mut ctx = self.ctx;
+        if T::threads(&cfg) > 0 {
+            ctx.threads = T::threads(&cfg);
+        }
+        if T::CHECKPOINTED {
+            ctx.checkpoints = self.checkpoints;
+            ctx.observers.push(Arc::new(WallSpeedGuard));
+        }
+        Ok(T::table_summary(&T::run(&cfg, &ctx, self.dir)?))
+    }
 }
 
 /// Runs one point into `pdir` and returns its summary.
 fn run_point(exp: &Experiment, p: &Point, pdir: &Path, every: f64, quiet: bool) -> Result<Value, ExperimentError> {
     let fail = |e: Error| run_error(exp, Some(p), e);
     std::fs::create_dir_all(pdir).map_err(|e| io_error(exp, pdir, e))?;
-    let plain = RunContext { quiet, parallel: exp.parallel(), threads: exp.threads(), ..RunContext::default() };
-    // The compressions checkpoint, and stop when a wall runs away.
-    let mut guarded = plain.clone();
-    guarded.checkpoints = Checkpoints::new(Arc::new(FileStore::new(pdir.join("checkpoints"), every)));
-    guarded.observers.push(Arc::new(WallSpeedGuard));
-    let summary = match &p.config {
-        TestConfig::SoilBiaxial(c) => run_test::<SoilBiaxial>(c, &plain, &guarded, pdir),
-        TestConfig::BagTensile(c) => run_test::<BagTensile>(c, &plain, &guarded, pdir),
-        TestConfig::BagFriction(c) => run_test::<BagFriction>(c, &plain, &guarded, pdir),
-        TestConfig::Soilbag(c, contrast) => {
-            let plan = SoilbagPlan { config: c.clone(), contrast: *contrast };
-            run_test::<Soilbag>(&plan, &plain, &guarded, pdir)
-        }
-        TestConfig::StackedShear(c) => run_test::<StackedShear>(c, &plain, &guarded, pdir),
-        TestConfig::SoilbagWall(c) => run_test::<SoilbagWall>(c, &plain, &guarded, pdir),
-    }
-    .map_err(fail)?;
+    let ctx = RunContext { quiet, parallel: exp.parallel(), ..RunContext::default() };
+    let checkpoints = Checkpoints::new(Arc::new(FileStore::new(pdir.join("checkpoints"), every)));
+    let summary = dispatch(exp.test(), RunPoint { point: p, ctx, checkpoints, dir: pdir }).map_err(fail)?;
     let cp = pdir.join("checkpoints");
     if cp.exists() {
         std::fs::remove_dir_all(&cp).map_err(|e| io_error(exp, &cp, e))?;

@@ -2,7 +2,7 @@
 //! of the file for each run.
 
 use super::{InputError, Source};
-use crate::experiment::schema::ExperimentFile;
+use crate::experiment::file::ExperimentFile;
 
 /// Most runs one sweep may ask for.
 pub const MAX_POINTS: usize = 256;

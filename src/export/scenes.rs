@@ -1,6 +1,7 @@
 //! The scenes that `export lammps` writes and `tests/lammps.rs` cross-checks: each a state
 //! of one of our worlds with the deck options that run it in LAMMPS as our engines run it.
-//! Every case of every lab test has one (so any experiment file exports, [`experiment_scenes`]);
+//! Every case of every lab test has one (each test's `LabTest::export_scenes`, so any
+//! experiment file exports, [`experiment_scenes`]);
 //! the cross-checks' own scenes have names ([`SCENES`]).
 //!
 //! The compression tests (soil biaxial, soilbag) start where their compression starts: the
@@ -12,7 +13,7 @@ use std::path::PathBuf;
 
 use crate::dynamics::World;
 use crate::error::{Error, Result};
-use crate::experiment::{point_dir, safe_name, Experiment, TestConfig};
+use crate::experiment::{point_dir, safe_name, Experiment};
 use crate::export::lammps::{deck_from_world, Column, LammpsDeck, LammpsOptions};
 use crate::lab::bag::BagSpacing;
 use crate::lab::bag_friction::{friction_model, FrictionConfig, LOWER};
@@ -25,6 +26,7 @@ use crate::lab::soilbag_wall::{build_wall, SoilbagWallConfig};
 use crate::lab::specimen::{pack, Specimen};
 use crate::lab::stacked_shear::case_name;
 use crate::lab::stacked_shear::{load_for_shear, StackedShearConfig, LOWER_BAG, LOWER_SOIL, UPPER_BAG, UPPER_SOIL};
+use crate::lab::{dispatch, LabTest, TestVisitor};
 use crate::math::vec2;
 use crate::model::{ContactParams, TimeStep, WallControl};
 use crate::scenes::{dense_box, SOIL, WALL};
@@ -226,78 +228,87 @@ pub fn scene(name: &str) -> Result<Scene> {
     }
 }
 
-/// The cases of one lab test's configuration, each as its folder name and scene: the
-/// pressures of the compression tests (and the soilbag's unbagged contrast where the file
-/// asks for it), the strip of the tensile test, each bag type and normal force of the
-/// friction test.
-pub fn config_scenes(config: &TestConfig, quiet: bool) -> Result<Vec<(String, Scene)>> {
-    let named = |case: String, sc: Result<Scene>| sc.map(|s| (case, s));
-    match config {
-        TestConfig::SoilBiaxial(cfg) => {
-            // One packing for every pressure, as the test packs it.
-            let specimen = pack(&cfg.specimen)?;
-            cfg.confining_kpa
-                .iter()
-                .map(|&p| {
-                    let case = safe_name(&format!("soil_biaxial_{p}kpa"));
-                    named(case.clone(), soil_biaxial_scene(cfg, &specimen, p, &case, quiet))
-                })
-                .collect()
-        }
-        TestConfig::BagTensile(cfg) => Ok(vec![("bag_tensile".into(), tensile_scene(cfg, "bag_tensile")?)]),
-        TestConfig::BagFriction(cfg) => {
-            let mut out = Vec::new();
-            for &bag in &cfg.bag_types {
-                for &f in &cfg.normal_forces {
-                    let case = safe_name(&format!("bag_friction_{}_fn{f}", bag.name()));
-                    out.push(named(case.clone(), friction_scene(cfg, bag, f, &case))?);
-                }
-            }
-            Ok(out)
-        }
-        TestConfig::Soilbag(cfg, contrast) => {
-            let mut out = Vec::new();
-            for &p in &cfg.confining_kpa {
-                let case = safe_name(&format!("soilbag_{p}kpa"));
-                out.push(named(case.clone(), soilbag_scene(cfg, p, &case, quiet))?);
-                if *contrast {
-                    let case = safe_name(&format!("soilbag_nobag_{p}kpa"));
-                    out.push(named(case.clone(), soilbag_scene(&contrast_of(cfg), p, &case, quiet))?);
-                }
-            }
-            Ok(out)
-        }
-        TestConfig::SoilbagWall(cfg) => cfg
-            .sigma_v_kpa
-            .iter()
-            .map(|&kpa| {
-                let case = safe_name(&format!("soilbag_wall_{}", wall_case_name(kpa)));
-                named(case.clone(), wall_scene(cfg, kpa, &case))
-            })
-            .collect(),
-        TestConfig::StackedShear(cfg) => {
-            let mut out = Vec::new();
-            for &bag in &cfg.bag_types {
-                for &kpa in &cfg.sigma_v_kpa {
-                    let case = safe_name(&format!("stacked_shear_{}", case_name(bag, kpa)));
-                    out.push(named(case.clone(), stacked_scene(cfg, bag, kpa, &case, quiet))?);
-                }
-            }
-            Ok(out)
+/// The scenes of every pressure of the soil biaxial test of `cfg`, on one packing as the
+/// test packs it.
+pub fn soil_biaxial_scenes(cfg: &BiaxialConfig, quiet: bool) -> Result<Vec<(String, Scene)>> {
+    let specimen = pack(&cfg.specimen)?;
+    cfg.confining_kpa
+        .iter()
+        .map(|&p| {
+            let case = safe_name(&format!("soil_biaxial_{p}kpa"));
+            soil_biaxial_scene(cfg, &specimen, p, &case, quiet).map(|s| (case, s))
+        })
+        .collect()
+}
+
+/// The scenes of each bag type and normal force of the friction test of `cfg`.
+pub fn friction_scenes(cfg: &FrictionConfig) -> Result<Vec<(String, Scene)>> {
+    let mut out = Vec::new();
+    for &bag in &cfg.bag_types {
+        for &f in &cfg.normal_forces {
+            let case = safe_name(&format!("bag_friction_{}_fn{f}", bag.name()));
+            out.push((case.clone(), friction_scene(cfg, bag, f, &case)?));
         }
     }
+    Ok(out)
+}
+
+/// The scenes of every pressure of the soilbag test of `cfg`, and of its unbagged contrast
+/// where it asks for one.
+pub fn soilbag_scenes(cfg: &SoilbagConfig, quiet: bool) -> Result<Vec<(String, Scene)>> {
+    let mut out = Vec::new();
+    for &p in &cfg.confining_kpa {
+        let case = safe_name(&format!("soilbag_{p}kpa"));
+        out.push((case.clone(), soilbag_scene(cfg, p, &case, quiet)?));
+        if cfg.contrast {
+            let case = safe_name(&format!("soilbag_nobag_{p}kpa"));
+            out.push((case.clone(), soilbag_scene(&contrast_of(cfg), p, &case, quiet)?));
+        }
+    }
+    Ok(out)
+}
+
+/// The scenes of every vertical stress of the wall of `cfg`.
+pub fn wall_scenes(cfg: &SoilbagWallConfig) -> Result<Vec<(String, Scene)>> {
+    cfg.sigma_v_kpa
+        .iter()
+        .map(|&kpa| {
+            let case = safe_name(&format!("soilbag_wall_{}", wall_case_name(kpa)));
+            wall_scene(cfg, kpa, &case).map(|s| (case, s))
+        })
+        .collect()
+}
+
+/// The scenes of each bag type at each vertical stress of the stacked shear of `cfg`.
+pub fn stacked_scenes(cfg: &StackedShearConfig, quiet: bool) -> Result<Vec<(String, Scene)>> {
+    let mut out = Vec::new();
+    for &bag in &cfg.bag_types {
+        for &kpa in &cfg.sigma_v_kpa {
+            let case = safe_name(&format!("stacked_shear_{}", case_name(bag, kpa)));
+            out.push((case.clone(), stacked_scene(cfg, bag, kpa, &case, quiet)?));
+        }
+    }
+    Ok(out)
 }
 
 /// Every case of every run of `exp` (each point of its sweep), each with the folder its deck
 /// goes into, relative to the export's folder: `CASE/`, or `points/NN_key=value/CASE/` as
 /// `soilbag run` names a sweep's points.
 pub fn experiment_scenes(exp: &Experiment, quiet: bool) -> Result<Vec<(PathBuf, Scene)>> {
-    let mut out = Vec::new();
-    for k in 0..exp.points.len() {
-        let base = point_dir(std::path::Path::new(""), exp, k);
-        for (case, sc) in config_scenes(&exp.points[k].config, quiet)? {
-            out.push((base.join(case), sc));
+    struct Scenes<'a>(&'a Experiment, bool);
+    impl TestVisitor for Scenes<'_> {
+        type Output = Result<Vec<(PathBuf, Scene)>>;
+        fn visit<T: LabTest>(self) -> Self::Output {
+            let Scenes(exp, quiet) = self;
+            let mut out = Vec::new();
+            for (k, p) in exp.points.iter().enumerate() {
+                let base = point_dir(std::path::Path::new(""), exp, k);
+                for (case, sc) in T::export_scenes(&p.config::<T>()?, quiet)? {
+                    out.push((base.join(case), sc));
+                }
+            }
+            Ok(out)
         }
     }
-    Ok(out)
+    dispatch(exp.test(), Scenes(exp, quiet))
 }

@@ -104,3 +104,17 @@ pub fn bags_pairs(one: &PairTable, bags: usize, wall_groups: usize, interface_mu
     }
     t
 }
+
+/// The dotted path in a test of several bags of a field that a bag's own checks and runs
+/// name as the soilbag test does (`loading.max_consolidation_steps`, `specimen.porosity`):
+/// under its `bag`, the soil as `soil`.
+pub fn bag_key(field: &str) -> String {
+    let field = match field.split('.').next() {
+        Some("specimen" | "grading" | "loading") => format!("bag.{field}"),
+        _ => field.to_string(),
+    };
+    match field.strip_prefix("bag.") {
+        Some(rest) => format!("bag.{}", crate::lab::soilbag::soil_key(rest)),
+        None => field,
+    }
+}

@@ -37,8 +37,9 @@ pub struct Loading {
     /// Largest servo wall speed (m/s).
     pub servo_max_speed: f64,
     /// Integral time of the servo (s), which removes a proportional servo's lag behind a
-    /// wall that must keep moving; `None`: proportional only, as in PFC.
-    #[serde(default)]
+    /// wall that must keep moving; `None` (0 in an experiment file): proportional only, as
+    /// in PFC.
+    #[serde(default, deserialize_with = "zero_is_none")]
     pub servo_integral_time: Option<f64>,
     /// Local damping coefficient.
     pub local_damping: f64,
@@ -54,6 +55,11 @@ pub struct Loading {
     pub max_consolidation_steps: u64,
     /// A record (averaged over the steps since the last one) every this much axial strain.
     pub record_strain: f64,
+}
+
+/// An optional time where 0 means none (an experiment file has no `None`).
+fn zero_is_none<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Option<f64>, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.filter(|&t| t != 0.0))
 }
 
 impl Loading {
@@ -531,4 +537,13 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
         }
     }
     Ok(Compressed { engine: e, walls, h0, records, state, schedule, ended_early })
+}
+
+/// What to change in the experiment file's section `section` when a compression becomes
+/// unstable: its loading.
+pub fn stability_advice(section: &str) -> String {
+    format!(
+        "lower {section}.loading.strain_rate or {section}.loading.servo_max_speed (walls must move much less than a \
+         grain radius per step), or raise {section}.loading.local_damping (< 1)"
+    )
 }

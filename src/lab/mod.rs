@@ -1,4 +1,8 @@
-//! The paper's laboratory tests, each a module with a config in and a result out.
+//! The laboratory tests (the paper's four, the stacked shear and the wall beyond them),
+//! each a folder with a config in and a result out and a type that implements
+//! [`LabTest`]; [`registry`] is the one list of them. Beside them, the pieces they share:
+//! the compression driver, bags and scenes of several bags, specimens, plans and estimates,
+//! the run context with its observers, guard and checkpoints, and jobs on threads.
 
 pub mod bag;
 pub mod bag_friction;

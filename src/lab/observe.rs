@@ -9,7 +9,7 @@ use crate::error::Result;
 
 /// The state of a running lab test at one of its record points.
 pub struct Frame<'a> {
-    /// Test name: `soil_biaxial`, `soilbag`, `bag_tensile` or `bag_friction`.
+    /// Test name, its [`crate::lab::LabTest::NAME`]: `soil_biaxial`, `soilbag`, ...
     pub test: &'a str,
     /// Which case of the test: `50kpa`, `nobag_50kpa`, `strip`, `overlapping_fn5` ...
     pub case: &'a str,

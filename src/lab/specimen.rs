@@ -10,6 +10,25 @@ use crate::model::{BoxWalls, ContactParams, Group, GroupId, Model, PairTable};
 use crate::paper;
 use crate::rng::Rng;
 
+/// The lowest porosity a packing of disks can have: the hexagonal packing of equal disks
+/// (`1 - pi / (2 sqrt 3)`); graded disks at random get nowhere near it.
+pub const POROSITY_FLOOR: f64 = 0.0931;
+
+/// Refuses a target porosity below [`POROSITY_FLOOR`], naming `field`.
+pub fn check_porosity_floor(porosity: f64, field: &str) -> Result<()> {
+    if porosity < POROSITY_FLOOR {
+        return Err(Error::invalid(
+            field,
+            porosity,
+            format!(
+                ">= {POROSITY_FLOOR} (the densest packing of disks); frictionless disks of this grading jam near 0.16, \
+                 and small specimens need more"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// A fractal (number-based) grading: the fraction of disks larger than `d` is proportional
 /// to `d^-D`, truncated to `[dmin, dmax]`.
 #[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]

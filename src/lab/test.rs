@@ -31,13 +31,58 @@ pub trait LabTest {
     const CHECKPOINTED: bool;
     /// The summary keys an experiment's table shows, one column each.
     const HEADLINE: &'static [&'static str];
-    /// Everything that shapes its results.
-    type Config: Clone + std::fmt::Debug + Send + Sync;
+    /// Everything that shapes its results; as an experiment file's section, its field names
+    /// are the keys.
+    type Config: Clone + std::fmt::Debug + Send + Sync + Serialize + DeserializeOwned;
     /// Its main results, written as `summary.json`.
     type Summary: Serialize + DeserializeOwned;
 
+    /// Fields of the configuration an experiment file may not set, by their dotted path in
+    /// it, each with why; `preset` and `engine`, which the file's top-level keys set, are
+    /// refused for every test.
+    const FIXED_KEYS: &'static [(&'static str, &'static str)] = &[];
+    /// Keys an experiment file gives under another name than the field's: (the key, the
+    /// field's dotted path).
+    const RENAMED_KEYS: &'static [(&'static str, &'static str)] = &[];
+    /// Rough wall time of one run of each preset on the reference engine (s), paper then
+    /// quick, measured on the project's 2-core machine, and how many times longer the
+    /// Rapier engine takes: what the campaign's time left is estimated from.
+    const EXPECTED_SECONDS: (f64, f64, f64);
+
     /// The configuration of `preset` on `engine`.
     fn preset(preset: Preset, engine: EngineKind) -> Self::Config;
+
+    /// The engine `cfg` runs on.
+    fn engine(cfg: &Self::Config) -> EngineKind;
+
+    /// Sets the seed of the soil packing of `cfg`; `Err` says why there is none to set.
+    fn set_seed(_cfg: &mut Self::Config, _seed: u64) -> std::result::Result<(), String> {
+        Err(format!("the {} test draws no random numbers", Self::NAME.replace('_', " ")))
+    }
+
+    /// Checks `cfg` as an experiment file's run would take it: every field in its range,
+    /// before anything is built; an error names the field ([`LabTest::key_of`]).
+    fn check(cfg: &Self::Config) -> Result<()>;
+
+    /// The dotted path in the configuration of a field its checks and runs name, where
+    /// shared code names it otherwise (the soil's `specimen.porosity` is the soilbag's
+    /// `soil.porosity`); by default the field itself.
+    fn key_of(field: &str) -> String {
+        field.to_string()
+    }
+
+    /// What to change in an experiment file when a run becomes unstable.
+    fn stability_advice() -> String;
+
+    /// Every case of `cfg` as a scene for another code (a LAMMPS deck), each with its
+    /// folder name: the state the case's loading starts from (built, and consolidated or
+    /// settled where the test does so, on the reference engine).
+    fn export_scenes(cfg: &Self::Config, quiet: bool) -> Result<Vec<(String, crate::export::scenes::Scene)>>;
+
+    /// Threads the configuration asks its cases to run on (0: not given).
+    fn threads(_cfg: &Self::Config) -> usize {
+        0
+    }
 
     /// The configuration the validation campaign runs at `preset` (by default the preset).
     fn campaign(preset: Preset, engine: EngineKind) -> Self::Config {
@@ -67,6 +112,20 @@ pub trait LabTest {
     /// keys [`LabTest::HEADLINE`] names that it nests.
     fn table_summary(summary: &Self::Summary) -> serde_json::Value {
         serde_json::to_value(summary).unwrap_or(serde_json::Value::Null)
+    }
+}
+
+/// Rough wall time of a run of test `T` at `preset` on `engine` (s), from
+/// [`LabTest::EXPECTED_SECONDS`].
+pub fn expected_seconds<T: LabTest>(preset: Preset, engine: EngineKind) -> f64 {
+    let (paper, quick, rapier) = T::EXPECTED_SECONDS;
+    let reference = match preset {
+        Preset::Paper => paper,
+        Preset::Quick => quick,
+    };
+    match engine {
+        EngineKind::Reference => reference,
+        EngineKind::Rapier => reference * rapier,
     }
 }
 

@@ -25,35 +25,16 @@ use crate::lab::{dispatch, LabTest, Preset, TestKind, TestVisitor};
 use crate::output::{ensure_dir, write_json};
 
 /// Rough wall time of one run of `test` on `engine` (s), measured on the project's 2-core
-/// machine; only used to estimate the time left.
+/// machine ([`LabTest::EXPECTED_SECONDS`]); only used to estimate the time left.
 fn expected_seconds(test: TestKind, preset: Preset, engine: EngineKind) -> f64 {
-    let reference = match (preset, test) {
-        (Preset::Paper, TestKind::SoilBiaxial) => 1850.0,
-        (Preset::Paper, TestKind::BagTensile) => 64.0,
-        (Preset::Paper, TestKind::BagFriction) => 730.0,
-        (Preset::Paper, TestKind::Soilbag) => 5000.0,
-        (Preset::Quick, TestKind::SoilBiaxial) => 32.0,
-        (Preset::Quick, TestKind::BagTensile) => 0.6,
-        (Preset::Quick, TestKind::BagFriction) => 6.4,
-        (Preset::Quick, TestKind::Soilbag) => 140.0,
-        // Not in the validation campaign; measured for `soilbag run`'s estimates only.
-        (Preset::Paper, TestKind::StackedShear) => 40000.0,
-        (Preset::Quick, TestKind::StackedShear) => 800.0,
-        // From the wall's disks, 200,000 steps of loading and 1.2e7 particle-steps/s.
-        (Preset::Paper, TestKind::SoilbagWall) => 1500.0,
-        (Preset::Quick, TestKind::SoilbagWall) => 250.0,
-    };
-    let rapier_factor = match test {
-        TestKind::SoilBiaxial => 4.4,
-        TestKind::BagTensile => 3.0,
-        TestKind::BagFriction => 6.8,
-        TestKind::Soilbag => 1.7,
-        TestKind::StackedShear | TestKind::SoilbagWall => 3.0,
-    };
-    match engine {
-        EngineKind::Reference => reference,
-        EngineKind::Rapier => reference * rapier_factor,
+    struct Expected(Preset, EngineKind);
+    impl TestVisitor for Expected {
+        type Output = f64;
+        fn visit<T: LabTest>(self) -> f64 {
+            crate::lab::test::expected_seconds::<T>(self.0, self.1)
+        }
     }
+    dispatch(test, Expected(preset, engine))
 }
 
 /// Where and how one run was made: `run.json` beside its outputs.

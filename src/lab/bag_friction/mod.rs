@@ -79,6 +79,14 @@ pub struct FrictionConfig {
     pub local_damping: f64,
     /// Which engine runs it.
     pub engine: EngineKind,
+    /// Threads to run the pushes on (0: the machine's); a run setting, not part of what the
+    /// results depend on, and left out of the JSON when 0.
+    #[serde(default, skip_serializing_if = "no_threads")]
+    pub threads: usize,
+}
+
+fn no_threads(n: &usize) -> bool {
+    *n == 0
 }
 
 impl FrictionConfig {
@@ -103,6 +111,7 @@ impl FrictionConfig {
             curve_points: 1000,
             local_damping: paper::LOCAL_DAMPING,
             engine: EngineKind::Reference,
+            threads: 0,
         }
     }
 
@@ -123,28 +132,28 @@ impl FrictionConfig {
 
     /// Checks the fields.
     pub fn validate(&self) -> Result<()> {
-        check_positive("friction.disk_radius", self.disk_radius)?;
-        self.bond.validate("friction.bond")?;
-        check_non_negative("friction.interface_mu", self.interface_mu)?;
-        check_positive("friction.push_speed", self.push_speed)?;
-        check_positive("friction.push_spacings", self.push_spacings)?;
-        check_non_negative("friction.local_damping", self.local_damping)?;
+        check_positive("disk_radius", self.disk_radius)?;
+        self.bond.validate("bond")?;
+        check_non_negative("interface_mu", self.interface_mu)?;
+        check_positive("push_speed", self.push_speed)?;
+        check_positive("push_spacings", self.push_spacings)?;
+        check_non_negative("local_damping", self.local_damping)?;
         if self.bag_types.is_empty() {
-            return Err(Error::invalid("friction.bag_types", "[]", "at least one bag type"));
+            return Err(Error::invalid("bag_types", "[]", "at least one bag type"));
         }
         if self.normal_forces.len() < 2 {
-            return Err(Error::invalid("friction.normal_forces", self.normal_forces.len(), "at least two values"));
+            return Err(Error::invalid("normal_forces", self.normal_forces.len(), "at least two values"));
         }
         for (k, &f) in self.normal_forces.iter().enumerate() {
-            check_positive(format!("friction.normal_forces[{k}]"), f)?;
+            check_positive(format!("normal_forces[{k}]"), f)?;
         }
         if self.upper_spacings < 2 {
-            return Err(Error::invalid("friction.upper_spacings", self.upper_spacings, ">= 2"));
+            return Err(Error::invalid("upper_spacings", self.upper_spacings, ">= 2"));
         }
         // The upper strip must stay on the lower one: its right end moves by the push.
         if (self.margin_spacings as f64) < self.push_spacings + 1.0 {
             return Err(Error::invalid(
-                "friction.margin_spacings",
+                "margin_spacings",
                 self.margin_spacings,
                 format!(
                     ">= push_spacings + 1 = {} so the upper strip stays on the lower one",
@@ -153,7 +162,7 @@ impl FrictionConfig {
             ));
         }
         if self.curve_points == 0 {
-            return Err(Error::invalid("friction.curve_points", 0, ">= 1"));
+            return Err(Error::invalid("curve_points", 0, ">= 1"));
         }
         Ok(())
     }

@@ -20,6 +20,7 @@ impl crate::lab::LabTest for BagFriction {
     const CHECKPOINTED: bool = false;
     const HEADLINE: &'static [&'static str] = &["overlapping_mu_eff", "non_overlapping_mu_eff"];
     type Config = FrictionConfig;
+    const EXPECTED_SECONDS: (f64, f64, f64) = (730.0, 6.4, 6.8);
     type Summary = FrictionSummary;
 
     fn preset(preset: crate::lab::Preset, engine: EngineKind) -> FrictionConfig {
@@ -29,6 +30,26 @@ impl crate::lab::LabTest for BagFriction {
         };
         c.engine = engine;
         c
+    }
+
+    fn engine(cfg: &FrictionConfig) -> EngineKind {
+        cfg.engine
+    }
+
+    fn check(cfg: &FrictionConfig) -> Result<()> {
+        cfg.validate()
+    }
+
+    fn stability_advice() -> String {
+        format!("lower {s}.push_speed, or raise {s}.local_damping (< 1)", s = Self::NAME)
+    }
+
+    fn threads(cfg: &FrictionConfig) -> usize {
+        cfg.threads
+    }
+
+    fn export_scenes(cfg: &FrictionConfig, _quiet: bool) -> Result<Vec<(String, crate::export::scenes::Scene)>> {
+        crate::export::scenes::friction_scenes(cfg)
     }
 
     /// Every push: each bag type at each normal force, settled then pushed.
@@ -48,7 +69,7 @@ impl crate::lab::LabTest for BagFriction {
                     max_steps: steps,
                     steps_note: format!("{} to settle, then the push", cfg.settle_steps),
                     speeds: vec![crate::lab::plan::WallSpeed {
-                        field: "friction.push_speed",
+                        field: "push_speed",
                         value: cfg.push_speed,
                         speed: cfg.push_speed,
                     }],

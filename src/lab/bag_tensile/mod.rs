@@ -90,14 +90,14 @@ impl TensileConfig {
 
     /// Checks the fields.
     pub fn validate(&self) -> Result<()> {
-        check_positive("tensile.length", self.length)?;
-        check_positive("tensile.disk_radius", self.disk_radius)?;
-        check_positive("tensile.pull_speed", self.pull_speed)?;
-        check_positive("tensile.record_strain_interval", self.record_strain_interval)?;
-        check_non_negative("tensile.post_break_strain", self.post_break_strain)?;
-        self.bond.validate("tensile.bond")?;
+        check_positive("length", self.length)?;
+        check_positive("disk_radius", self.disk_radius)?;
+        check_positive("pull_speed", self.pull_speed)?;
+        check_positive("record_strain_interval", self.record_strain_interval)?;
+        check_non_negative("post_break_strain", self.post_break_strain)?;
+        self.bond.validate("bond")?;
         if self.length < 2.0 * self.spacing.distance(self.disk_radius) {
-            return Err(Error::invalid("tensile.length", self.length, "at least two disk spacings"));
+            return Err(Error::invalid("length", self.length, "at least two disk spacings"));
         }
         Ok(())
     }

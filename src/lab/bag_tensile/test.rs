@@ -18,6 +18,7 @@ impl crate::lab::LabTest for BagTensile {
     const HEADLINE: &'static [&'static str] =
         &["strength_n_per_m", "stiffness_n_per_m", "strain_at_break", "bonds_broken"];
     type Config = TensileConfig;
+    const EXPECTED_SECONDS: (f64, f64, f64) = (64.0, 0.6, 3.0);
     type Summary = TensileSummary;
 
     fn preset(preset: crate::lab::Preset, engine: EngineKind) -> TensileConfig {
@@ -27,6 +28,22 @@ impl crate::lab::LabTest for BagTensile {
         };
         c.engine = engine;
         c
+    }
+
+    fn engine(cfg: &TensileConfig) -> EngineKind {
+        cfg.engine
+    }
+
+    fn check(cfg: &TensileConfig) -> Result<()> {
+        cfg.validate()
+    }
+
+    fn stability_advice() -> String {
+        format!("lower {s}.pull_speed, or raise {s}.local_damping (< 1)", s = Self::NAME)
+    }
+
+    fn export_scenes(cfg: &TensileConfig, _quiet: bool) -> Result<Vec<(String, crate::export::scenes::Scene)>> {
+        Ok(vec![("bag_tensile".into(), crate::export::scenes::tensile_scene(cfg, "bag_tensile")?)])
     }
 
     /// The strip, pulled to the break its stiffness and strength predict, and on to
@@ -47,7 +64,7 @@ impl crate::lab::LabTest for BagTensile {
                 cfg.post_break_strain
             ),
             speeds: vec![crate::lab::plan::WallSpeed {
-                field: "tensile.pull_speed",
+                field: "pull_speed",
                 value: cfg.pull_speed,
                 speed: cfg.pull_speed,
             }],

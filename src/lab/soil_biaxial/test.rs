@@ -21,6 +21,8 @@ impl crate::lab::LabTest for SoilBiaxial {
     const HEADLINE: &'static [&'static str] =
         &["confining_kpa", "peak_deviator_kpa", "final_deviator_kpa", "phi_deg", "fit_r2"];
     type Config = BiaxialConfig;
+    const EXPECTED_SECONDS: (f64, f64, f64) = (1850.0, 32.0, 4.4);
+    const FIXED_KEYS: &'static [(&'static str, &'static str)] = &[("specimen.seed", "the top-level key seed sets it")];
     type Summary = BiaxialSummary;
 
     fn preset(preset: crate::lab::Preset, engine: EngineKind) -> BiaxialConfig {
@@ -28,6 +30,36 @@ impl crate::lab::LabTest for SoilBiaxial {
             crate::lab::Preset::Paper => BiaxialConfig::paper(engine),
             crate::lab::Preset::Quick => BiaxialConfig::quick(engine),
         }
+    }
+
+    fn engine(cfg: &BiaxialConfig) -> EngineKind {
+        cfg.engine
+    }
+
+    fn set_seed(cfg: &mut BiaxialConfig, seed: u64) -> std::result::Result<(), String> {
+        cfg.specimen.seed = seed;
+        Ok(())
+    }
+
+    fn check(cfg: &BiaxialConfig) -> Result<()> {
+        cfg.validate()?;
+        crate::lab::specimen::check_porosity_floor(cfg.specimen.porosity, "specimen.porosity")
+    }
+
+    /// The grading's checks name its fields under `grading.`; it is the specimen's.
+    fn key_of(field: &str) -> String {
+        match field.strip_prefix("grading.") {
+            Some(rest) => format!("specimen.grading.{rest}"),
+            None => field.to_string(),
+        }
+    }
+
+    fn stability_advice() -> String {
+        crate::lab::compression::stability_advice(Self::NAME)
+    }
+
+    fn export_scenes(cfg: &BiaxialConfig, quiet: bool) -> Result<Vec<(String, crate::export::scenes::Scene)>> {
+        crate::export::scenes::soil_biaxial_scenes(cfg, quiet)
     }
 
     fn plan(cfg: &BiaxialConfig) -> Result<Vec<crate::lab::plan::CasePlan>> {

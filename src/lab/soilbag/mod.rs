@@ -20,7 +20,7 @@ pub use figures::{merge_soilbag_outputs, write_soilbag_outputs};
 pub use records::{SoilbagCurve, SoilbagRecord, SoilbagResult, TensionSnapshot};
 pub use run::{consolidated_soilbag, contrast_of, run_soilbag, run_soilbag_pressure, run_soilbag_with_contrast};
 pub use summary::{read_soilbag_summary, SoilbagSummary};
-pub use test::{Soilbag, SoilbagPlan};
+pub use test::Soilbag;
 
 use serde::{Deserialize, Serialize};
 
@@ -139,6 +139,11 @@ pub struct SoilbagConfig {
     pub soil_phi: Vec<SoilPhi>,
     /// Engine.
     pub engine: EngineKind,
+    /// Also run the very same grains without the bag ([`run::contrast_of`]), for Fig. 8's
+    /// contrast. Not part of the run's own configuration: left out of its JSON when false
+    /// and of its fingerprint.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub contrast: bool,
 }
 
 fn default_strength_window() -> f64 {
@@ -192,6 +197,7 @@ impl SoilbagConfig {
             phi_deg: paper::PHI_DEG,
             soil_phi: Vec::new(),
             engine,
+            contrast: false,
         }
     }
 
@@ -224,6 +230,7 @@ impl SoilbagConfig {
     pub fn fingerprint(&self) -> String {
         let mut c = self.clone();
         c.confining_kpa.clear();
+        c.contrast = false;
         let json = serde_json::to_string(&c).unwrap_or_default();
         let body = json.strip_suffix('}').unwrap_or(&json);
         fingerprint(&format!("{body}{FINGERPRINT_TAIL}}}"))
@@ -289,6 +296,29 @@ impl SoilbagConfig {
         Ok(())
     }
 
+    /// Checks that the soil, packed inside the bag (B - 4 rb by H - 4 rb, as
+    /// [`build_soilbag`] packs it), is a specimen that can be packed: an error names `bag_b`
+    /// or `bag_h`.
+    pub fn check_soil_fits(&self) -> Result<()> {
+        let mut soil = self.soil.clone();
+        let band = if self.with_bag { 4.0 * self.bag_disk_radius } else { 0.0 };
+        soil.width = self.bag_b - band;
+        soil.height = self.bag_h - band;
+        soil.validate().map_err(|e| match e {
+            Error::InvalidInput { field, value, allowed } if field.starts_with("specimen.width") => Error::invalid(
+                "bag_b",
+                self.bag_b,
+                format!("larger than the bag's band 4 x bag_disk_radius ({value} m inside: {allowed})"),
+            ),
+            Error::InvalidInput { field, value, allowed } if field.starts_with("specimen.height") => Error::invalid(
+                "bag_h",
+                self.bag_h,
+                format!("larger than the bag's band 4 x bag_disk_radius ({value} m inside: {allowed})"),
+            ),
+            e => e,
+        })
+    }
+
     /// The pair table of Table 1 (soil, bag, wall).
     pub fn pairs(&self) -> PairTable {
         let mut t = PairTable::new(3);
@@ -335,6 +365,19 @@ impl SoilbagConfig {
         }
         s.integral_time = l.servo_integral_time;
         WallControl::Servo(s)
+    }
+}
+
+/// The dotted path in the soilbag's configuration of a field that the soil's own checks
+/// and runs name as the soil test does: `specimen.porosity` is `soil.porosity`,
+/// `grading.dmin` is `soil.grading.dmin`.
+pub fn soil_key(field: &str) -> String {
+    if let Some(rest) = field.strip_prefix("specimen.") {
+        format!("soil.{rest}")
+    } else if let Some(rest) = field.strip_prefix("grading.") {
+        format!("soil.grading.{rest}")
+    } else {
+        field.to_string()
     }
 }
 

@@ -470,6 +470,7 @@ pub fn run_soilbag(cfg: &SoilbagConfig, ctx: &RunContext, out_dir: Option<&Path>
 pub fn contrast_of(cfg: &SoilbagConfig) -> SoilbagConfig {
     let mut plain = cfg.clone();
     plain.with_bag = false;
+    plain.contrast = false;
     plain.max_strain = CONTRAST_STRAIN;
     plain
 }

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use super::run::{contrast_of, plan_soilbag};
-use super::{run_soilbag, run_soilbag_with_contrast, write_soilbag_outputs, SoilbagConfig, SoilbagSummary};
+use super::{run_soilbag, run_soilbag_with_contrast, soil_key, write_soilbag_outputs, SoilbagConfig, SoilbagSummary};
 use crate::engine::EngineKind;
 use crate::error::Result;
 use crate::lab::context::RunContext;
@@ -16,16 +16,6 @@ use crate::plot::{LegendPosition, LinePlot};
 /// The pressures of the validation campaign's paper soilbag run (kPa), Fig. 9's points;
 /// the paper preset alone runs 50 kPa.
 pub const CAMPAIGN_PAPER_KPA: [f64; 4] = [25.0, 50.0, 75.0, 100.0];
-
-/// What a soilbag run does: its configuration, and whether the same soil is also run
-/// without a bag for Fig. 8's contrast.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SoilbagPlan {
-    /// The bagged test.
-    pub config: SoilbagConfig,
-    /// Also run the unbagged contrast (only with a bag).
-    pub contrast: bool,
-}
 
 /// The soilbag biaxial test.
 pub struct Soilbag;
@@ -43,42 +33,75 @@ impl LabTest for Soilbag {
         "broke",
         "max_tension_n_per_m",
     ];
-    type Config = SoilbagPlan;
+    type Config = SoilbagConfig;
+    const EXPECTED_SECONDS: (f64, f64, f64) = (5000.0, 140.0, 1.7);
+    const FIXED_KEYS: &'static [(&'static str, &'static str)] = &[
+        ("soil.width", "the soil fills the bag, so its size follows from bag_b and bag_h"),
+        ("soil.height", "the soil fills the bag, so its size follows from bag_b and bag_h"),
+        ("soil.seed", "the top-level key seed sets it"),
+    ];
     type Summary = SoilbagSummary;
 
-    fn preset(preset: Preset, engine: EngineKind) -> SoilbagPlan {
-        let config = match preset {
+    fn preset(preset: Preset, engine: EngineKind) -> SoilbagConfig {
+        match preset {
             Preset::Paper => SoilbagConfig::paper(engine),
             Preset::Quick => SoilbagConfig::quick(engine),
-        };
-        SoilbagPlan { config, contrast: false }
+        }
+    }
+
+    fn engine(cfg: &SoilbagConfig) -> EngineKind {
+        cfg.engine
+    }
+
+    fn set_seed(cfg: &mut SoilbagConfig, seed: u64) -> std::result::Result<(), String> {
+        cfg.soil.seed = seed;
+        Ok(())
+    }
+
+    fn check(cfg: &SoilbagConfig) -> Result<()> {
+        cfg.validate()?;
+        cfg.check_soil_fits()?;
+        crate::lab::specimen::check_porosity_floor(cfg.soil.porosity, "specimen.porosity")
+    }
+
+    /// The soil's checks name its fields under `specimen.` and `grading.`; it is `soil`.
+    fn key_of(field: &str) -> String {
+        soil_key(field)
+    }
+
+    fn stability_advice() -> String {
+        crate::lab::compression::stability_advice(Self::NAME)
+    }
+
+    fn export_scenes(cfg: &SoilbagConfig, quiet: bool) -> Result<Vec<(String, crate::export::scenes::Scene)>> {
+        crate::export::scenes::soilbag_scenes(cfg, quiet)
     }
 
     /// The preset with its contrast, and at the paper preset all four pressures; the quick
     /// preset keeps its single 50 kPa, the costliest run of the quick campaign.
-    fn campaign(preset: Preset, engine: EngineKind) -> SoilbagPlan {
-        let mut plan = Self::preset(preset, engine);
+    fn campaign(preset: Preset, engine: EngineKind) -> SoilbagConfig {
+        let mut cfg = Self::preset(preset, engine);
         if preset == Preset::Paper {
-            plan.config.confining_kpa = CAMPAIGN_PAPER_KPA.to_vec();
+            cfg.confining_kpa = CAMPAIGN_PAPER_KPA.to_vec();
         }
-        plan.contrast = true;
-        plan
+        cfg.contrast = true;
+        cfg
     }
 
     /// Each pressure, and with the contrast each again without the bag.
-    fn plan(plan: &SoilbagPlan) -> Result<Vec<CasePlan>> {
-        let mut cases = plan_soilbag(&plan.config)?;
-        if plan.contrast && plan.config.with_bag {
-            cases.extend(plan_soilbag(&contrast_of(&plan.config))?);
+    fn plan(cfg: &SoilbagConfig) -> Result<Vec<CasePlan>> {
+        let mut cases = plan_soilbag(cfg)?;
+        if cfg.contrast && cfg.with_bag {
+            cases.extend(plan_soilbag(&contrast_of(cfg))?);
         }
         Ok(cases)
     }
 
-    fn run(plan: &SoilbagPlan, ctx: &RunContext, dir: &Path) -> Result<SoilbagSummary> {
-        let r = if plan.contrast && plan.config.with_bag {
-            run_soilbag_with_contrast(&plan.config, ctx, dir, None)?.0
+    fn run(cfg: &SoilbagConfig, ctx: &RunContext, dir: &Path) -> Result<SoilbagSummary> {
+        let r = if cfg.contrast && cfg.with_bag {
+            run_soilbag_with_contrast(cfg, ctx, dir, None)?.0
         } else {
-            let r = run_soilbag(&plan.config, ctx, Some(dir))?;
+            let r = run_soilbag(cfg, ctx, Some(dir))?;
             write_soilbag_outputs(&r, dir, None, None)?;
             r
         };

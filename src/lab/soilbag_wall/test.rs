@@ -23,6 +23,26 @@ impl LabTest for SoilbagWall {
     const CHECKPOINTED: bool = true;
     const HEADLINE: &'static [&'static str] = &["settled", "settlement_m", "particle_steps_per_second"];
     type Config = SoilbagWallConfig;
+    const EXPECTED_SECONDS: (f64, f64, f64) = (1500.0, 250.0, 3.0);
+    const FIXED_KEYS: &'static [(&'static str, &'static str)] = &[
+        ("bag.preset", "the top-level key preset sets it"),
+        ("bag.engine", "the top-level key engine sets it"),
+        ("bag.with_bag", "the test is of bags"),
+        ("bag.contrast", "the test is of bags"),
+        ("bag.confining_kpa", "sigma_v_kpa sets the stresses"),
+        ("bag.max_strain", "the bags are not compressed to a break"),
+        ("bag.post_break_strain", "the bags are not compressed to a break"),
+        ("bag.strength_window", "the bags are not compressed to a break"),
+        ("bag.snapshot_strain", "the bags are not compressed to a break"),
+        ("bag.phi_deg", "the test draws no theory line"),
+        ("bag.soil_phi", "the test draws no theory line"),
+        ("bag.soil.width", "the soil fills the bag"),
+        ("bag.soil.height", "the soil fills the bag"),
+        ("bag.soil.seed", "the top-level key seed sets it"),
+        ("bag.loading.strain_rate", "the top plate's servo loads the wall"),
+        ("bag.loading.record_strain", "records follow record_steps"),
+    ];
+    const RENAMED_KEYS: &'static [(&'static str, &'static str)] = &[("bag_spacing", "bag.bag_spacing")];
     type Summary = SoilbagWallSummary;
 
     fn preset(preset: Preset, engine: EngineKind) -> SoilbagWallConfig {
@@ -30,6 +50,32 @@ impl LabTest for SoilbagWall {
             Preset::Paper => SoilbagWallConfig::paper(engine),
             Preset::Quick => SoilbagWallConfig::quick(engine),
         }
+    }
+
+    fn engine(cfg: &SoilbagWallConfig) -> EngineKind {
+        cfg.engine
+    }
+
+    fn set_seed(cfg: &mut SoilbagWallConfig, seed: u64) -> std::result::Result<(), String> {
+        cfg.bag.soil.seed = seed;
+        Ok(())
+    }
+
+    fn check(cfg: &SoilbagWallConfig) -> Result<()> {
+        cfg.validate()?;
+        crate::lab::specimen::check_porosity_floor(cfg.bag.soil.porosity, "bag.specimen.porosity")
+    }
+
+    fn key_of(field: &str) -> String {
+        crate::lab::bags::bag_key(field)
+    }
+
+    fn stability_advice() -> String {
+        format!("lower {s}.bag.loading.servo_max_speed, or raise {s}.bag.loading.local_damping (< 1)", s = Self::NAME)
+    }
+
+    fn export_scenes(cfg: &SoilbagWallConfig, _quiet: bool) -> Result<Vec<(String, crate::export::scenes::Scene)>> {
+        crate::export::scenes::wall_scenes(cfg)
     }
 
     /// One loading per vertical stress.

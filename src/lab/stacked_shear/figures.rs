@@ -300,6 +300,10 @@ mod tests {
             wall_seconds: 1.0,
         };
         let dir = std::env::temp_dir().join(format!("soilbag_stacked_outputs_{}", std::process::id()));
+        // As the run writes them, each shear's records when it ends.
+        for c in &r.curves {
+            write_curve(c, &dir).unwrap();
+        }
         write_stacked_outputs(&r, &dir).unwrap();
         let back: StackedShearSummary = read_json(&dir.join("summary.json")).unwrap();
         assert_eq!(back, r.summary());
@@ -319,6 +323,7 @@ mod tests {
         (second.bag, second.sigma_v_target_kpa) = (BagSpacing::NonOverlapping, 12.5);
         let other = dir.join("points").join("01_b");
         write_stacked_outputs(&r, &other).unwrap();
+        write_curve(&r.curves[0], &other).unwrap();
         write_curve(&second, &other).unwrap();
         let cases = |d: &Path| {
             let files = crate::lab::sweep::curve_files(d, "shear_", "kpa.csv").unwrap();
@@ -376,6 +381,10 @@ mod tests {
             wall_seconds: 2.0,
         };
         let dir = std::env::temp_dir().join(format!("soilbag_stacked_burst_{}", std::process::id()));
+        // As the run writes them, each shear's records when it ends.
+        for c in &r.curves {
+            write_curve(c, &dir).unwrap();
+        }
         write_stacked_outputs(&r, &dir).unwrap();
         let s = r.summary();
         let o = s.overlapping.as_ref().unwrap();

@@ -23,6 +23,26 @@ impl LabTest for StackedShear {
     const CHECKPOINTED: bool = true;
     const HEADLINE: &'static [&'static str] = &["overlapping_friction_angle_deg", "non_overlapping_friction_angle_deg"];
     type Config = StackedShearConfig;
+    const EXPECTED_SECONDS: (f64, f64, f64) = (40000.0, 800.0, 3.0);
+    const FIXED_KEYS: &'static [(&'static str, &'static str)] = &[
+        ("bag.preset", "the top-level key preset sets it"),
+        ("bag.engine", "the top-level key engine sets it"),
+        ("bag.with_bag", "the test is of bags"),
+        ("bag.contrast", "the test is of bags"),
+        ("bag.confining_kpa", "sigma_v_kpa sets the stresses"),
+        ("bag.max_strain", "the bags are not compressed to a break"),
+        ("bag.post_break_strain", "the bags are not compressed to a break"),
+        ("bag.strength_window", "the bags are not compressed to a break"),
+        ("bag.snapshot_strain", "the bags are not compressed to a break"),
+        ("bag.phi_deg", "the test draws no theory line"),
+        ("bag.soil_phi", "the test draws no theory line"),
+        ("bag.soil.width", "the soil fills the bag"),
+        ("bag.soil.height", "the soil fills the bag"),
+        ("bag.soil.seed", "the top-level key seed sets it"),
+        ("bag.bag_spacing", "bag_types sets it"),
+        ("bag.loading.strain_rate", "the pusher's speed is shear_speed"),
+        ("bag.loading.record_strain", "records follow record_displacement"),
+    ];
     type Summary = StackedShearSummary;
 
     fn preset(preset: Preset, engine: EngineKind) -> StackedShearConfig {
@@ -30,6 +50,35 @@ impl LabTest for StackedShear {
             Preset::Paper => StackedShearConfig::paper(engine),
             Preset::Quick => StackedShearConfig::quick(engine),
         }
+    }
+
+    fn engine(cfg: &StackedShearConfig) -> EngineKind {
+        cfg.engine
+    }
+
+    fn set_seed(cfg: &mut StackedShearConfig, seed: u64) -> std::result::Result<(), String> {
+        cfg.bag.soil.seed = seed;
+        Ok(())
+    }
+
+    fn check(cfg: &StackedShearConfig) -> Result<()> {
+        cfg.validate()?;
+        crate::lab::specimen::check_porosity_floor(cfg.bag.soil.porosity, "bag.specimen.porosity")
+    }
+
+    fn key_of(field: &str) -> String {
+        crate::lab::bags::bag_key(field)
+    }
+
+    fn stability_advice() -> String {
+        format!(
+            "lower {s}.shear_speed or {s}.bag.loading.servo_max_speed, or raise {s}.bag.loading.local_damping (< 1)",
+            s = Self::NAME
+        )
+    }
+
+    fn export_scenes(cfg: &StackedShearConfig, quiet: bool) -> Result<Vec<(String, crate::export::scenes::Scene)>> {
+        crate::export::scenes::stacked_scenes(cfg, quiet)
     }
 
     /// Every shear: each bag type at each vertical stress, loaded then pushed.
