@@ -630,3 +630,41 @@ porosity = 0.2
     let curve = std::fs::read_to_string(out.join("shear_overlapping_2kpa.csv")).unwrap();
     assert_eq!(curve.lines().count(), 6, "a header and five records: {curve}");
 }
+
+#[test]
+fn a_run_stopped_by_sigint_saves_a_checkpoint_exits_with_5_and_resumes_to_the_same_end() {
+    let d = scratch("sigint");
+    // Long enough that the signal comes while it compresses.
+    let text = SMALL_BIAXIAL.replace("final_strain = 0.05", "final_strain = 0.15");
+    let file = write(&d, "small.toml", &text);
+    let (whole, cut) = (d.join("whole"), d.join("cut"));
+    let o = run(&["run", &file, "--out", whole.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A checkpoint interval longer than the run: the signal's checkpoint is the only one.
+    let mut child = bin()
+        .args(["run", &file, "--out", cut.to_str().unwrap(), "--quiet", "--checkpoint-seconds", "3600"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let log = cut.join("biaxial_50kpa.csv");
+    let start = Instant::now();
+    while std::fs::read_to_string(&log).map_or(0, |t| t.lines().count()) < 4 {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before it compressed");
+        assert!(start.elapsed() < Duration::from_secs(600), "no compression after 10 minutes");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(5), "{err}");
+    assert!(err.contains("stopped by a signal") && err.contains("--resume"), "{err}");
+    assert!(cut.join("checkpoints/soil_biaxial_50kpa.json").is_file(), "{err}");
+    assert!(!cut.join("summary.json").exists());
+    let o = run(&["run", "--resume", cut.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(summary_without_times(&whole), summary_without_times(&cut));
+    let csv = |d: &Path| std::fs::read_to_string(d.join("biaxial_50kpa.csv")).unwrap();
+    assert_eq!(csv(&whole), csv(&cut));
+}

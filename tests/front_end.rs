@@ -280,6 +280,12 @@ fn the_main_job_killed_and_resumed_ends_as_an_uninterrupted_one() {
     for f in ["reference/soilbag_50kpa.csv", "reference/nobag_50kpa.csv", "reference/tension_50kpa.csv"] {
         assert_eq!(std::fs::read(whole.join(f)).unwrap(), std::fs::read(cut.join(f)).unwrap(), "{f}");
     }
+    // On the finished run, --resume reports its results and computes nothing.
+    let before = std::fs::read(whole.join("reference/summary.json")).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_soilbag")).args(args(&whole)).arg("--resume").output().unwrap();
+    assert!(o.status.success(), "{}", text(&o).1);
+    assert!(text(&o).0.contains("finished, nothing to compute") && text(&o).0.contains("s2 target"), "{}", text(&o).0);
+    assert_eq!(std::fs::read(whole.join("reference/summary.json")).unwrap(), before);
     // Other options than the run's are refused.
     let mut other = args(&cut);
     other[2] = "paper".into();

@@ -132,7 +132,7 @@ pub struct RunArgs {
     /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
-    /// Wall time between checkpoints (s) [default: the file's, or 60]; 0 checkpoints at every
+    /// Wall time between checkpoints (s) [default: the file's, or 300]; 0 checkpoints at every
     /// record.
     #[arg(long, value_name = "S", value_parser = parse_seconds)]
     pub checkpoint_seconds: Option<f64>,

@@ -10,10 +10,12 @@ use super::{CliError, CliResult, Runnable};
 use crate::engine::EngineKind;
 use crate::lab::bag_friction::{run_friction, write_friction_outputs, BagFriction};
 use crate::lab::bag_tensile::{run_tensile, write_tensile_outputs, BagTensile};
-use crate::lab::checkpoint::{Checkpoints, FileStore};
+use crate::lab::checkpoint::DEFAULT_SECONDS;
 use crate::lab::context::RunContext;
 use crate::lab::soil_biaxial::{run_biaxial, write_biaxial_outputs, BiaxialSummary, SoilBiaxial};
-use crate::lab::soilbag::{run_soilbag_with_contrast, SoilPhi, Soilbag, SoilbagConfig};
+use crate::lab::soilbag::{
+    read_soilbag_summary, run_soilbag_with_contrast, SoilPhi, Soilbag, SoilbagConfig, SoilbagSummary,
+};
 use crate::lab::soilbag_wall::{run_wall, write_wall_outputs, SoilbagWall};
 use crate::lab::stacked_shear::{run_stacked, write_stacked_outputs, StackedShear};
 use crate::lab::{LabTest, Preset};
@@ -22,16 +24,74 @@ use crate::output::write_json;
 /// The paper campaign's soil test, whose friction angles the paper preset's theory lines take.
 pub const COMMITTED_SOIL_SUMMARY: &str = "validation/paper/soil_biaxial/reference/summary.json";
 
-/// Refuses an output folder that holds an earlier run's results unless `force`.
-fn claim(dir: &Path, force: bool) -> CliResult {
-    let summary = dir.join("summary.json");
+/// How an output folder stands for a command's run.
+#[derive(Debug, PartialEq)]
+enum Claim {
+    /// Run (anew, or on from its checkpoints).
+    Run,
+    /// The run there is finished: nothing to compute.
+    Finished,
+}
+
+/// Makes `dir` ready for a run of `cfg`, which `config.json` there records: refuses earlier
+/// results unless `force`, and unfinished checkpoints unless `resume` with the same
+/// configuration; `resume` on a finished run (its `summary.json` and no checkpoints) is
+/// [`Claim::Finished`]. A folder that holds only the record of a run that did not finish
+/// (no results, no checkpoints) is run again, with a note.
+fn claim(dir: &Path, cfg: &impl serde::Serialize, force: bool, resume: bool) -> Result<Claim, CliError> {
+    let (config_file, checkpoints, summary) =
+        (dir.join("config.json"), dir.join("checkpoints"), dir.join("summary.json"));
+    let cfg_text = serde_json::to_string_pretty(cfg).map_err(|e| CliError::file(e.to_string()))?;
+    if resume {
+        let held = std::fs::read_to_string(&config_file).map_err(|_| {
+            CliError::input(format!("{}: nothing to resume (no config.json); run without --resume", dir.display()))
+        })?;
+        if held.trim_end() != cfg_text.trim_end() {
+            return Err(CliError::input(format!(
+                "{}: the run there had other settings ({}); resume it with the options it was started with, or \
+                 start a new one with --force or --out DIR",
+                dir.display(),
+                config_file.display()
+            )));
+        }
+        return Ok(if summary.exists() && !checkpoints.exists() { Claim::Finished } else { Claim::Run });
+    }
     if summary.exists() && !force {
         return Err(CliError::input(format!(
-            "{}: the output folder already holds results ({}); pass --force to overwrite them or --out DIR \
-             for another folder",
+            "{}: the output folder already holds results ({}); pass --force to overwrite them, --resume to see \
+             them, or --out DIR for another folder",
             dir.display(),
             summary.display()
         )));
+    }
+    if checkpoints.exists() {
+        if !force {
+            return Err(CliError::input(format!(
+                "{}: holds the checkpoints of an unfinished run; pass --resume to continue it, --force to start \
+                 again, or --out DIR for another folder",
+                dir.display()
+            )));
+        }
+        std::fs::remove_dir_all(&checkpoints).map_err(|e| CliError::file(format!("{}: {e}", checkpoints.display())))?;
+    } else if config_file.exists() && !summary.exists() {
+        eprintln!("{}: holds only the record of a run that did not finish; running again there", dir.display());
+    }
+    std::fs::create_dir_all(dir).map_err(|e| CliError::file(format!("{}: {e}", dir.display())))?;
+    write_json(&config_file, cfg)?;
+    Ok(Claim::Run)
+}
+
+/// A finished run's checkpoints would only resume a finished run: they go.
+fn finished(dir: &Path) {
+    let _ = std::fs::remove_dir_all(dir.join("checkpoints"));
+}
+
+/// Prints the main results of test `T`'s finished run in `dir` (its headline keys).
+fn print_finished<T: LabTest>(dir: &Path) -> CliResult {
+    let s = T::table_summary(&T::read_summary(dir)?);
+    println!("{}: the run there is finished, nothing to compute; its results:", dir.display());
+    for key in T::HEADLINE {
+        println!("  {key} = {}", s.get(*key).map_or_else(|| "-".to_string(), |v| v.to_string()));
     }
     Ok(())
 }
@@ -48,21 +108,39 @@ pub struct LabArgs {
     /// Output folder [default: out/TEST, e.g. out/bag_tensile].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Overwrite the results of an earlier run in the output folder.
-    #[arg(long)]
+    /// Overwrite the results (and checkpoints) of an earlier run in the output folder.
+    #[arg(long, conflicts_with = "resume")]
     pub force: bool,
+    /// Continue an interrupted run in the output folder from its checkpoints (same options;
+    /// the short bag tests start again); on a finished run, print its results.
+    #[arg(long)]
+    pub resume: bool,
+    /// Wall time between checkpoints of a long test (s); 0 checkpoints at every record.
+    #[arg(long, value_name = "S", default_value_t = DEFAULT_SECONDS, value_parser = parse_seconds)]
+    pub checkpoint_seconds: f64,
+    /// No progress lines.
+    #[arg(long)]
+    pub quiet: bool,
     /// Pictures while it runs.
     #[command(flatten)]
     pub pictures: PictureArgs,
 }
 
 impl LabArgs {
-    /// The output folder, claimed: `--out` or `out/TEST`, refused if it holds results
-    /// unless `--force`.
-    fn out(&self, test: &str) -> Result<PathBuf, CliError> {
-        let dir = self.out.clone().unwrap_or_else(|| PathBuf::from("out").join(test));
-        claim(&dir, self.force)?;
-        Ok(dir)
+    /// The output folder (`--out` or `out/TEST`) claimed for `cfg` and the run context of
+    /// test `T` there (checkpoints and the wall-speed guard for a long test); `None` when
+    /// `--resume` finds the run finished (its results printed).
+    fn start<T: LabTest>(&self, cfg: &T::Config) -> Result<Option<(PathBuf, RunContext)>, CliError> {
+        let dir = self.out.clone().unwrap_or_else(|| PathBuf::from("out").join(T::NAME));
+        if claim(&dir, cfg, self.force, self.resume)? == Claim::Finished {
+            print_finished::<T>(&dir)?;
+            return Ok(None);
+        }
+        let mut ctx = RunContext { quiet: self.quiet, ..RunContext::default() };
+        if T::CHECKPOINTED {
+            ctx = ctx.checkpointed(&dir.join("checkpoints"), self.checkpoint_seconds);
+        }
+        Ok(Some((dir, ctx)))
     }
 }
 
@@ -83,10 +161,10 @@ pub struct SoilBiaxialArgs {
 impl Runnable for SoilBiaxialArgs {
     fn run(self) -> CliResult {
         let a = &self.lab;
-        let out = &a.out("soil_biaxial")?;
         let mut cfg = SoilBiaxial::preset(a.preset, a.engine);
         cfg.specimen.packing = self.packing.as_ref().map(|p| p.display().to_string());
-        let mut ctx = RunContext::default();
+        let Some((out, mut ctx)) = a.start::<SoilBiaxial>(&cfg)? else { return Ok(()) };
+        let out = &out;
         let pictures = a.pictures.options().attach(&mut ctx.observers);
         eprintln!(
             "soil biaxial test, {} preset, {} engine, pressures {:?} kPa -> {}",
@@ -98,6 +176,7 @@ impl Runnable for SoilBiaxialArgs {
         let r = run_biaxial(&cfg, &ctx, Some(out))?;
         pictures.finish()?;
         write_biaxial_outputs(&r, out)?;
+        finished(out);
         println!("{} disks, porosity {:.4}, dt {:.3e} s", r.n_particles, r.porosity, r.dt);
         println!("{:>8} {:>10} {:>10} {:>10} {:>9}", "p (kPa)", "peak t", "final t", "final s", "I");
         for c in &r.curves {
@@ -127,13 +206,13 @@ pub struct BagTensileArgs {
 impl Runnable for BagTensileArgs {
     fn run(self) -> CliResult {
         let a = &self.lab;
-        let out = a.out("bag_tensile")?;
         let cfg = BagTensile::preset(a.preset, a.engine);
-        let mut ctx = RunContext::default();
+        let Some((out, mut ctx)) = a.start::<BagTensile>(&cfg)? else { return Ok(()) };
         let pictures = a.pictures.options().attach(&mut ctx.observers);
         let r = run_tensile(&cfg, &ctx)?;
         pictures.finish()?;
         write_tensile_outputs(&r, &out)?;
+        finished(&out);
         println!("bag tensile test, {} engine, preset {}", a.engine.name(), a.preset.name());
         println!("  strip: {} disks, spacing {:.3e} m, length {:.4} m", r.disks, r.spacing, r.initial_length);
         println!(
@@ -169,13 +248,13 @@ pub struct BagFrictionArgs {
 impl Runnable for BagFrictionArgs {
     fn run(self) -> CliResult {
         let a = &self.lab;
-        let out = a.out("bag_friction")?;
         let cfg = BagFriction::preset(a.preset, a.engine);
-        let mut ctx = RunContext::default();
+        let Some((out, mut ctx)) = a.start::<BagFriction>(&cfg)? else { return Ok(()) };
         let pictures = a.pictures.options().attach(&mut ctx.observers);
         let r = run_friction(&cfg, &ctx)?;
         pictures.finish()?;
         write_friction_outputs(&r, &out)?;
+        finished(&out);
         println!(
             "bag interface friction, {} engine, preset {} (forces in N per metre of thickness)",
             a.engine.name(),
@@ -212,13 +291,13 @@ pub struct StackedShearArgs {
 impl Runnable for StackedShearArgs {
     fn run(self) -> CliResult {
         let a = &self.lab;
-        let out = a.out("stacked_shear")?;
         let cfg = StackedShear::preset(a.preset, a.engine);
-        let mut ctx = RunContext::default();
+        let Some((out, mut ctx)) = a.start::<StackedShear>(&cfg)? else { return Ok(()) };
         let pictures = a.pictures.options().attach(&mut ctx.observers);
         let r = run_stacked(&cfg, &ctx, Some(&out))?;
         pictures.finish()?;
         write_stacked_outputs(&r, &out)?;
+        finished(&out);
         println!(
             "stacked soilbags in shear, {} engine, preset {} (stresses over the bags' width as built)",
             a.engine.name(),
@@ -274,13 +353,13 @@ pub struct SoilbagWallArgs {
 impl Runnable for SoilbagWallArgs {
     fn run(self) -> CliResult {
         let a = &self.lab;
-        let out = a.out("soilbag_wall")?;
         let cfg = SoilbagWall::preset(a.preset, a.engine);
-        let mut ctx = RunContext::default();
+        let Some((out, mut ctx)) = a.start::<SoilbagWall>(&cfg)? else { return Ok(()) };
         let pictures = a.pictures.options().attach(&mut ctx.observers);
         let r = run_wall(&cfg, &ctx, Some(&out))?;
         pictures.finish()?;
         write_wall_outputs(&r, &out)?;
+        finished(&out);
         println!(
             "a {} x {} wall of soilbags, {} engine, preset {} (stresses over the wall's width as built)",
             cfg.rows,
@@ -340,16 +419,20 @@ pub struct SoilbagArgs {
     /// Overwrite the results (and checkpoints) of an earlier run in the output folder.
     #[arg(long, conflicts_with = "resume")]
     pub force: bool,
-    /// Continue an interrupted run in the output folder from its checkpoints (same options).
+    /// Continue an interrupted run in the output folder from its checkpoints (same options);
+    /// on a finished run, print its results.
     #[arg(long)]
     pub resume: bool,
     /// Wall time between checkpoints (s); 0 checkpoints at every record.
-    #[arg(long, value_name = "S", default_value = "300", value_parser = parse_seconds)]
+    #[arg(long, value_name = "S", default_value_t = DEFAULT_SECONDS, value_parser = parse_seconds)]
     pub checkpoint_seconds: f64,
     /// Start at once, without first building each case and timing a few hundred of its
     /// steps to print what the run will do and how long it should take.
     #[arg(long)]
     pub no_estimate: bool,
+    /// No progress lines.
+    #[arg(long)]
+    pub quiet: bool,
     /// Pictures while it runs.
     #[command(flatten)]
     pub pictures: PictureArgs,
@@ -360,45 +443,6 @@ pub fn read_soil_summary(path: &Path) -> Result<BiaxialSummary, CliError> {
     let text = std::fs::read_to_string(path).map_err(|e| CliError::file(format!("{}: {e}", path.display())))?;
     serde_json::from_str(&text)
         .map_err(|e| CliError::input(format!("{}: not a soil biaxial test's summary.json: {e}", path.display())))
-}
-
-impl SoilbagArgs {
-    /// Makes `dir` ready: refuses earlier results unless `--force`, and unfinished
-    /// checkpoints unless `--resume` with the same configuration.
-    fn prepare(&self, dir: &Path, cfg: &SoilbagConfig) -> CliResult {
-        let config_file = dir.join("config.json");
-        let checkpoints = dir.join("checkpoints");
-        let cfg_text = serde_json::to_string_pretty(cfg).map_err(|e| CliError::file(e.to_string()))?;
-        if self.resume {
-            let held = std::fs::read_to_string(&config_file).map_err(|_| {
-                CliError::input(format!("{}: nothing to resume (no config.json); run without --resume", dir.display()))
-            })?;
-            if held.trim_end() != cfg_text.trim_end() {
-                return Err(CliError::input(format!(
-                    "{}: the run there had other settings ({}); resume it with the options it was started \
-                     with, or start a new one with --force or --out DIR",
-                    dir.display(),
-                    config_file.display()
-                )));
-            }
-            return Ok(());
-        }
-        claim(dir, self.force)?;
-        if checkpoints.exists() {
-            if !self.force {
-                return Err(CliError::input(format!(
-                    "{}: holds the checkpoints of an unfinished run; pass --resume to continue it, --force to \
-                     start again, or --out DIR for another folder",
-                    dir.display()
-                )));
-            }
-            std::fs::remove_dir_all(&checkpoints)
-                .map_err(|e| CliError::file(format!("{}: {e}", checkpoints.display())))?;
-        }
-        std::fs::create_dir_all(dir).map_err(|e| CliError::file(format!("{}: {e}", dir.display())))?;
-        write_json(&config_file, cfg)?;
-        Ok(())
-    }
 }
 
 impl Runnable for SoilbagArgs {
@@ -428,10 +472,14 @@ impl Runnable for SoilbagArgs {
                 cfg.soil_phi = SoilPhi::from_biaxial(s);
             }
             let out = self.out.join(engine.name());
-            self.prepare(&out, &cfg)?;
-            let mut ctx = RunContext::default();
-            let store = FileStore::new(out.join("checkpoints"), self.checkpoint_seconds);
-            ctx.checkpoints = Checkpoints::new(std::sync::Arc::new(store));
+            if claim(&out, &cfg, self.force, self.resume)? == Claim::Finished {
+                println!("{}: the run there is finished, nothing to compute; its results:", out.display());
+                let nobag = read_soilbag_summary(&out.join("no_bag"))?;
+                print_soilbag_table(&cfg, &read_soilbag_summary(&out)?, &nobag);
+                continue;
+            }
+            let mut ctx = RunContext { quiet: self.quiet, ..RunContext::default() }
+                .checkpointed(&out.join("checkpoints"), self.checkpoint_seconds);
             let options = self.pictures.options();
             let options = if several { options.tagged(engine.name()) } else { options };
             let pics = options.attach(&mut ctx.observers);
@@ -453,9 +501,8 @@ impl Runnable for SoilbagArgs {
             let extra = soil.as_ref().map(|s| (s.phi_deg, "measured"));
             let (bagged, nobag) = run_soilbag_with_contrast(&cfg, &ctx, &out, extra)?;
             pics.finish()?;
-            // The run is complete: its checkpoints would only resume a finished run.
-            let _ = std::fs::remove_dir_all(out.join("checkpoints"));
-            print_soilbag_table(&cfg, &bagged, &nobag);
+            finished(&out);
+            print_soilbag_table(&cfg, &bagged.summary(), &nobag.summary());
         }
         Ok(())
     }
@@ -486,12 +533,9 @@ fn print_estimates(cfg: &SoilbagConfig, engine: crate::engine::EngineKind) -> Cl
     Ok(())
 }
 
-fn print_soilbag_table(
-    cfg: &SoilbagConfig,
-    bagged: &crate::lab::soilbag::SoilbagResult,
-    nobag: &crate::lab::soilbag::SoilbagResult,
-) {
-    let s = bagged.summary();
+/// Prints the soilbag run's table from its summaries, the bagged specimen's and its
+/// contrast's: what a finished run reports again on `--resume`.
+fn print_soilbag_table(cfg: &SoilbagConfig, s: &SoilbagSummary, nobag: &SoilbagSummary) {
     println!(
         "\n{} engine, {} preset: {} soil disks, {} bag disks, dt = {:.3e} s{}",
         cfg.engine.name(),
@@ -505,22 +549,22 @@ fn print_soilbag_table(
         "{:>9} {:>9} {:>9} {:>8} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>9} {:>9}",
         "s2 target", "s2", "s1", "s1 peak", "(a)", "(b)", "(c)", "(d)", "strain", "B x H", "mean T", "no bag s1"
     );
-    for (k, c) in bagged.curves.iter().enumerate() {
+    for k in 0..s.confining_kpa.len() {
         println!(
             "{:>9} {:>9.2} {:>9.2} {:>8.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>8.4} {:>8} {:>9.1} {:>9.2}{}",
-            c.confining_kpa,
-            c.sigma2_at_break_kpa,
-            c.sigma1_at_break_kpa,
-            c.sigma1_peak_kpa,
+            s.confining_kpa[k],
+            s.sigma2_at_break_kpa[k],
+            s.sigma1_at_break_kpa[k],
+            s.sigma1_peak_kpa[k],
             s.theory_sigma1_at_measured_sigma2_kpa[k],
             s.theory_soil_phi_kpa[k],
             s.theory_failure_geometry_kpa[k],
             s.theory_measured_tension_kpa[k],
-            c.axial_strain_at_break,
-            format!("{:.3}x{:.3}", c.at_break.bag_b_m, c.at_break.bag_h_m),
-            c.at_break.mean_tension_n_per_m,
-            nobag.curves[k].sigma1_peak_kpa,
-            if c.broke { "" } else { "  (bag did not break)" }
+            s.axial_strain_at_break[k],
+            format!("{:.3}x{:.3}", s.bag_b_at_break_m[k], s.bag_h_at_break_m[k]),
+            s.mean_tension_at_break_n_per_m[k],
+            nobag.sigma1_peak_kpa[k],
+            if s.broke[k] { "" } else { "  (bag did not break)" }
         );
     }
     println!(

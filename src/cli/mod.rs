@@ -34,11 +34,15 @@ pub mod exit {
     pub const RUN: u8 = 3;
     /// `validate`: the report has checks that do not pass.
     pub const CHECKS: u8 = 4;
+    /// A long run stopped by SIGINT or SIGTERM after saving its checkpoints: `--resume`
+    /// continues it.
+    pub const STOPPED: u8 = 5;
 }
 
 const EXIT_CODES: &str = "Exit codes: 0 done, 1 a file could not be read or written, 2 bad input or a \
                           refused command, 3 a failed run (unstable, not reached), 4 validation checks \
-                          that do not pass.";
+                          that do not pass, 5 a long run stopped by SIGINT or SIGTERM after saving its \
+                          checkpoints (--resume continues it).";
 
 /// Why a command stopped: the message for the user and the exit code.
 #[derive(Clone, Debug, PartialEq)]
@@ -189,6 +193,11 @@ fn clap_exit(e: clap::Error) -> ExitCode {
 fn finish(result: CliResult) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // Whatever a case reports, a signal stopped the run.
+        Err(e) if crate::lab::checkpoint::stop_requested() => {
+            eprintln!("error: {}", e.message);
+            ExitCode::from(exit::STOPPED)
+        }
         Err(e) => {
             // An empty message: the command has already said what went wrong.
             if !e.message.is_empty() {

@@ -37,7 +37,7 @@ pub struct ExperimentFile {
 pub struct OutputSection {
     /// The results folder (relative to the working directory); `--out` overrides it.
     pub dir: Option<String>,
-    /// Seconds of wall time between checkpoints of a long test (default 60; 0 = at every
+    /// Seconds of wall time between checkpoints of a long test (default 300; 0 = at every
     /// record).
     pub checkpoint_seconds: Option<f64>,
 }

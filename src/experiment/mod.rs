@@ -91,9 +91,9 @@ impl Experiment {
         }
     }
 
-    /// Seconds between checkpoints (default 60).
+    /// Seconds between checkpoints (default [`crate::lab::checkpoint::DEFAULT_SECONDS`]).
     pub fn checkpoint_seconds(&self) -> f64 {
-        self.file.output.as_ref().and_then(|o| o.checkpoint_seconds).unwrap_or(60.0)
+        self.file.output.as_ref().and_then(|o| o.checkpoint_seconds).unwrap_or(crate::lab::checkpoint::DEFAULT_SECONDS)
     }
 
     /// Whether to run cases and points in parallel (default true).

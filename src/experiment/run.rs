@@ -10,15 +10,12 @@
 //! checkpoints: an interrupted one starts again.
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 use serde_json::{json, Value};
 
 use super::{locate, parse, Experiment, ExperimentError, Point, RunFailure, Source};
 use crate::error::Error;
-use crate::lab::checkpoint::{Checkpoints, FileStore};
 use crate::lab::context::RunContext;
-use crate::lab::guard::WallSpeedGuard;
 use crate::lab::{dispatch, LabTest, SweepPoint, TestVisitor};
 use crate::output::write_json;
 
@@ -55,7 +52,19 @@ const MARKERS: [&str; 5] = ["summary.json", "checkpoints", "points", "experiment
 /// unless `opts.force`.
 pub fn run(exp: &Experiment, opts: &RunOptions) -> Result<RunReport, ExperimentError> {
     let dir = opts.out.clone().unwrap_or_else(|| exp.default_dir());
-    let held: Vec<&str> = MARKERS.iter().copied().filter(|m| dir.join(m).exists()).collect();
+    let mut held: Vec<&str> = MARKERS.iter().copied().filter(|m| dir.join(m).exists()).collect();
+    if held == ["experiment.toml"] {
+        // No results and no checkpoints: what is left of a run that failed (or was killed
+        // before its first checkpoint), which nothing would resume.
+        if !opts.quiet {
+            eprintln!(
+                "{}: holds only the record of a run that did not finish (no results, no checkpoints); running again \
+                 there",
+                dir.display()
+            );
+        }
+        held.clear();
+    }
     if !held.is_empty() {
         if !opts.force {
             return Err(ExperimentError::Refused(format!(
@@ -342,7 +351,8 @@ fn read_summary(exp: &Experiment, pdir: &Path) -> Result<Value, ExperimentError>
 struct RunPoint<'a> {
     point: &'a Point,
     ctx: RunContext,
-    checkpoints: Checkpoints,
+    checkpoints: &'a Path,
+    every: f64,
     dir: &'a Path,
 }
 
@@ -355,8 +365,7 @@ impl TestVisitor for RunPoint<'_> {
             ctx.threads = T::threads(&cfg);
         }
         if T::CHECKPOINTED {
-            ctx.checkpoints = self.checkpoints;
-            ctx.observers.push(Arc::new(WallSpeedGuard));
+            ctx = ctx.checkpointed(self.checkpoints, self.every);
         }
         Ok(T::table_summary(&T::run(&cfg, &ctx, self.dir)?))
     }
@@ -367,9 +376,8 @@ fn run_point(exp: &Experiment, p: &Point, pdir: &Path, every: f64, quiet: bool) 
     let fail = |e: Error| run_error(exp, Some(p), e);
     std::fs::create_dir_all(pdir).map_err(|e| io_error(exp, pdir, e))?;
     let ctx = RunContext { quiet, parallel: exp.parallel(), ..RunContext::default() };
-    let checkpoints = Checkpoints::new(Arc::new(FileStore::new(pdir.join("checkpoints"), every)));
-    let summary = dispatch(exp.test(), RunPoint { point: p, ctx, checkpoints, dir: pdir }).map_err(fail)?;
     let cp = pdir.join("checkpoints");
+    let summary = dispatch(exp.test(), RunPoint { point: p, ctx, checkpoints: &cp, every, dir: pdir }).map_err(fail)?;
     if cp.exists() {
         std::fs::remove_dir_all(&cp).map_err(|e| io_error(exp, &cp, e))?;
     }

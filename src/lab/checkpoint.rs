@@ -9,7 +9,8 @@
 
 use std::collections::HashMap;
 use std::path::PathBuf;
-use std::sync::{Arc, Mutex};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, Once, OnceLock};
 use std::time::Instant;
 
 use serde::de::DeserializeOwned;
@@ -17,6 +18,40 @@ use serde::{Deserialize, Serialize};
 
 use crate::dynamics::World;
 use crate::error::{Error, Result};
+
+/// Wall time between checkpoints of a long test, unless a command or file says otherwise
+/// (s): every command, experiment file and study takes the same.
+pub const DEFAULT_SECONDS: f64 = 300.0;
+
+/// What a case stopped by a signal says: where it is, and how it goes on.
+pub const STOPPED: &str = "stopped by a signal (SIGINT or SIGTERM) after saving its checkpoint; the same command with \
+                           --resume continues it";
+
+/// Set by SIGINT or SIGTERM once [`stop_on_signals`] has been called.
+fn stop_flag() -> &'static Arc<AtomicBool> {
+    static STOP: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    STOP.get_or_init(Arc::default)
+}
+
+/// Whether a signal has asked the running long tests to stop.
+pub fn stop_requested() -> bool {
+    stop_flag().load(Ordering::SeqCst)
+}
+
+/// From now on, SIGINT and SIGTERM (Ctrl-C, a batch scheduler's end of job) ask the running
+/// long tests to stop: each case saves a checkpoint at its next record point, whatever its
+/// interval, and fails with [`STOPPED`]; a second signal ends the process at once. Called
+/// by every run that checkpoints ([`crate::lab::context::RunContext::checkpointed`]).
+pub fn stop_on_signals() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+            // The shutdown first: it looks at the flag before the second handler sets it.
+            let _ = signal_hook::flag::register_conditional_shutdown(signal, 128 + signal, Arc::clone(stop_flag()));
+            let _ = signal_hook::flag::register(signal, Arc::clone(stop_flag()));
+        }
+    });
+}
 
 /// The version of the checkpoint format. 2: the biaxial tests' driver state is the shared
 /// compression driver's (`lab::compression`), with the box walls named.
@@ -76,11 +111,20 @@ impl Checkpoints {
         self.0.as_ref().is_some_and(|s| s.due(test, case))
     }
 
-    /// Saves `world` and `driver` as the latest checkpoint of `case`.
+    /// Saves `world` and `driver` as the latest checkpoint of `case`; once a signal has
+    /// asked the run to stop ([`stop_on_signals`]), the case stops there with [`STOPPED`].
     pub fn save<D: Serialize>(&self, test: &str, case: &str, world: &World, driver: &D) -> Result<()> {
         let Some(store) = &self.0 else { return Ok(()) };
         let bytes = encode(test, case, world, driver)?;
-        store.save(test, case, &bytes)
+        store.save(test, case, &bytes)?;
+        if stop_requested() {
+            return Err(Error::NotReached {
+                what: format!("the end of {test} {case}"),
+                detail: STOPPED.into(),
+                setting: None,
+            });
+        }
+        Ok(())
     }
 
     /// The latest checkpoint of `case`, if the store has one.
@@ -142,7 +186,7 @@ impl FileStore {
 
 impl CheckpointStore for FileStore {
     fn due(&self, test: &str, case: &str) -> bool {
-        if self.every <= 0.0 {
+        if self.every <= 0.0 || stop_requested() {
             return true;
         }
         let last = self.last.lock().map(|m| m.get(&format!("{test}/{case}")).copied()).unwrap_or(None);

@@ -2,7 +2,11 @@
 //! and checkpoints. Passed beside a test's configuration to its run function, so that the
 //! configuration holds only what shapes the results (and compares and fingerprints as such).
 
-use super::checkpoint::Checkpoints;
+use std::path::Path;
+use std::sync::Arc;
+
+use super::checkpoint::{Checkpoints, FileStore};
+use super::guard::WallSpeedGuard;
 use super::observe::Observers;
 
 /// The run context of a lab test. The default prints progress, runs the pressures of a
@@ -40,6 +44,18 @@ impl RunContext {
     /// The default context without progress lines (tests).
     pub fn quiet() -> Self {
         RunContext { quiet: true, ..Self::default() }
+    }
+
+    /// The context of a long test's run: checkpoints as files in `dir` every `every`
+    /// seconds of wall time (0: at every record point), resumed from there, and the
+    /// wall-speed guard watching it. Every command that runs a long test runs it so.
+    /// SIGINT and SIGTERM then save a last checkpoint and stop the run
+    /// ([`crate::lab::checkpoint::stop_on_signals`]).
+    pub fn checkpointed(mut self, dir: &Path, every: f64) -> Self {
+        super::checkpoint::stop_on_signals();
+        self.checkpoints = Checkpoints::new(Arc::new(FileStore::new(dir.to_path_buf(), every)));
+        self.observers.push(Arc::new(WallSpeedGuard));
+        self
     }
 
     /// The threads a test runs its cases on, as [`crate::lab::jobs::map`] takes them:

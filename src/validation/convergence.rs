@@ -5,15 +5,12 @@
 //! study can go on over several sessions; `summary.json` lists every finished run.
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
 use super::{git_state, utc_now};
 use crate::engine::EngineKind;
 use crate::error::{Error, Result};
-use crate::lab::checkpoint::Checkpoints;
-use crate::lab::checkpoint::FileStore;
 use crate::lab::context::RunContext;
 use crate::lab::soilbag::run::{contrast_of, CONTRAST_STRAIN};
 use crate::lab::soilbag::{
@@ -328,11 +325,7 @@ pub fn run_case(
     let mut cfg = case.config(engine);
     cfg.soil_phi = soil_phi.to_vec();
     let store = checkpoints.join(&case.name);
-    let ctx = RunContext {
-        parallel: false,
-        checkpoints: Checkpoints::new(Arc::new(FileStore::new(store.clone(), checkpoint_seconds))),
-        ..RunContext::default()
-    };
+    let ctx = RunContext { parallel: false, ..RunContext::default() }.checkpointed(&store, checkpoint_seconds);
     let r = run_soilbag(&cfg, &ctx, Some(&dir))?;
     write_soilbag_outputs(&r, &dir, None, None)?;
     let mut run = StudyRun {
