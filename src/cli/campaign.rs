@@ -8,6 +8,7 @@ use super::lab::{read_soil_summary, COMMITTED_SOIL_SUMMARY};
 use super::options::{parse_count, parse_engine, parse_seconds, Engines};
 use super::{exit, CliError, CliResult, Runnable};
 use crate::engine::EngineKind;
+use crate::lab::plan::human_duration;
 use crate::lab::soilbag::SoilPhi;
 use crate::lab::{Preset, TestKind};
 use crate::validation::convergence::{plan, run_case, write_study_summary};
@@ -37,6 +38,10 @@ pub struct ValidateArgs {
     /// Only rebuild REPORT.md from the runs in the folder.
     #[arg(long)]
     pub report_only: bool,
+    /// Start the paper campaign (hours); without it, `validate` says what it would run and
+    /// how long that should take, and stops.
+    #[arg(long)]
+    pub yes: bool,
     /// Soilbag runs made a few pressures at a time (folders with a run.json), comma-separated,
     /// to merge into the campaign's soilbag run of their engine; then rebuilds the report.
     #[arg(long, value_name = "DIR,...", value_delimiter = ',')]
@@ -68,6 +73,9 @@ impl Runnable for ValidateArgs {
         let report = if self.report_only || !self.merge_soilbag.is_empty() {
             write_report(&c.root, preset)?
         } else {
+            if preset == Preset::Paper && !self.yes {
+                return Err(ask_first(&c));
+            }
             run_campaign(&c)?
         };
         let ran = report.checks.iter().filter(|c| c.status != Status::NotRun).count();
@@ -93,6 +101,30 @@ impl Runnable for ValidateArgs {
         }
         Ok(())
     }
+}
+
+/// What the paper campaign `c` would run and how long that should take, and the refusal to
+/// start it without `--yes`: it takes hours and writes into its folder (the tracked
+/// `validation/` by default).
+fn ask_first(c: &Campaign) -> CliError {
+    let mut total = 0.0;
+    eprintln!("the {} campaign would run, into {}:", c.preset.name(), c.root.display());
+    for (t, engines) in c.todo() {
+        let names: Vec<&str> = engines.iter().map(|e| e.name()).collect();
+        if names.is_empty() {
+            eprintln!("  {}: kept (--reuse)", t.name());
+            continue;
+        }
+        let s = c.expected_seconds(t, &engines);
+        total += s;
+        eprintln!("  {} on {}: about {}", t.name(), names.join(" and "), human_duration(s));
+    }
+    eprintln!("  in all about {} on this machine", human_duration(total));
+    CliError::input(format!(
+        "the paper campaign takes hours and writes into {}: pass --yes to start it (--quick runs the small \
+         presets into out/validation_quick in minutes)",
+        c.root.display()
+    ))
 }
 
 /// The soilbag's studies of its loading: the convergence study (rate, damping, density
@@ -131,7 +163,7 @@ pub struct ConvergenceArgs {
     #[arg(long, value_name = "DIR")]
     pub checkpoints: Option<PathBuf>,
     /// Wall time between checkpoints (s).
-    #[arg(long, value_name = "S", default_value = "600", value_parser = parse_seconds)]
+    #[arg(long, value_name = "S", default_value_t = crate::lab::checkpoint::DEFAULT_SECONDS, value_parser = parse_seconds)]
     pub checkpoint_seconds: f64,
     /// The soil test's summary.json for the theory lines' friction angles.
     #[arg(long, value_name = "FILE", default_value = COMMITTED_SOIL_SUMMARY)]

@@ -112,8 +112,19 @@ struct CampaignRun<'a> {
 
 impl TestVisitor for CampaignRun<'_> {
     type Output = Result<()>;
+    /// A long test checkpoints into the run's folder (a campaign run again resumes it) and
+    /// is watched by the wall-speed guard, as every command runs it.
     fn visit<T: LabTest>(self) -> Result<()> {
-        T::run(&T::campaign(self.preset, self.engine), self.ctx, self.dir).map(|_| ())
+        let checkpoints = self.dir.join("checkpoints");
+        let ctx = match T::CHECKPOINTED {
+            true => self.ctx.clone().checkpointed(&checkpoints, crate::lab::checkpoint::DEFAULT_SECONDS),
+            false => self.ctx.clone(),
+        };
+        T::run(&T::campaign(self.preset, self.engine), &ctx, self.dir)?;
+        if checkpoints.exists() {
+            std::fs::remove_dir_all(&checkpoints).map_err(|e| Error::io(&checkpoints, e))?;
+        }
+        Ok(())
     }
 }
 
@@ -134,31 +145,42 @@ pub fn run_one(preset: Preset, test: TestKind, engine: EngineKind, dir: &Path, q
         dirty,
         finished_utc: utc_now(),
         wall_seconds: clock.elapsed().as_secs_f64(),
-        command: format!("cargo run --release --example validate{}", if paper { "" } else { " -- --quick" }),
+        command: format!("cargo run --release --example validate -- {}", if paper { "--yes" } else { "--quick" }),
     };
     write_json(dir.join("run.json"), &info)?;
     Ok(info)
 }
 
+impl Campaign {
+    /// What the campaign will run: each test with the engines it runs on (none where
+    /// `reuse` keeps the runs there).
+    pub fn todo(&self) -> Vec<(TestKind, Vec<EngineKind>)> {
+        self.tests
+            .iter()
+            .map(|&t| {
+                let engines = self
+                    .engines
+                    .iter()
+                    .copied()
+                    .filter(|&e| !(self.reuse && RunInfo::read(&run_dir(&self.root, self.preset, t, e)).is_some()))
+                    .collect();
+                (t, engines)
+            })
+            .collect()
+    }
+
+    /// The rough wall time of test `t` on `engines` (s): they run side by side, so a test
+    /// costs its slower engine.
+    pub fn expected_seconds(&self, t: TestKind, engines: &[EngineKind]) -> f64 {
+        engines.iter().map(|&e| expected_seconds(t, self.preset, e)).fold(0.0, f64::max)
+    }
+}
+
 /// Runs the campaign (each test on all its engines at once, in parallel threads; the tests
 /// parallelise their own cases too), then writes the report.
 pub fn run_campaign(c: &Campaign) -> Result<report::Report> {
-    let todo: Vec<(TestKind, Vec<EngineKind>)> = c
-        .tests
-        .iter()
-        .map(|&t| {
-            let engines = c
-                .engines
-                .iter()
-                .copied()
-                .filter(|&e| !(c.reuse && RunInfo::read(&run_dir(&c.root, c.preset, t, e)).is_some()))
-                .collect();
-            (t, engines)
-        })
-        .collect();
-    // Engines of one test run side by side, so a test costs its slower engine.
-    let cost =
-        |t: TestKind, es: &[EngineKind]| es.iter().map(|&e| expected_seconds(t, c.preset, e)).fold(0.0, f64::max);
+    let todo = c.todo();
+    let cost = |t: TestKind, es: &[EngineKind]| c.expected_seconds(t, es);
     let total: f64 = todo.iter().map(|(t, es)| cost(*t, es)).sum();
     let clock = Instant::now();
     let mut done_cost = 0.0;
