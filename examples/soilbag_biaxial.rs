@@ -5,5 +5,5 @@
 //! `cargo run --release --example soilbag_biaxial -- --help` lists them with their defaults.
 
 fn main() -> std::process::ExitCode {
-    soilbag::cli::example_main::<soilbag::cli::lab::SoilbagArgs>("soilbag_biaxial")
+    soilbag::cli::example_main::<soilbag::cli::soilbag::SoilbagArgs>("soilbag_biaxial")
 }

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use clap::Parser;
 
-use super::lab::{read_soil_summary, COMMITTED_SOIL_SUMMARY};
 use super::options::{parse_count, parse_engine, parse_seconds, Engines};
+use super::soilbag::{read_soil_summary, COMMITTED_SOIL_SUMMARY};
 use super::{exit, CliError, CliResult, Runnable};
 use crate::engine::EngineKind;
 use crate::lab::plan::human_duration;

@@ -13,6 +13,7 @@ pub mod experiment;
 pub mod export;
 pub mod lab;
 pub mod options;
+pub mod soilbag;
 
 use std::ffi::OsString;
 use std::fmt;
@@ -117,7 +118,7 @@ pub enum Commands {
     BagFriction(lab::BagFrictionArgs),
     /// The soilbag biaxial test against the Matsuoka-Liu theory (Figs. 8-10): the main job.
     #[command(visible_alias = "soilbag")]
-    SoilbagBiaxial(lab::SoilbagArgs),
+    SoilbagBiaxial(soilbag::SoilbagArgs),
     /// Beyond the paper: two stacked soilbags, the upper one pushed over the lower one.
     StackedShear(lab::StackedShearArgs),
     /// Beyond the paper: a wall of three courses of three soilbags under a top plate.

@@ -4,11 +4,13 @@
 //! constant rate until the bag breaks.
 //!
 //! The test in files of one job each: the configuration and presets here, the filling in
-//! [`build`], what it records and gives in [`records`], the compression in [`run`], the summary, the theory lines and
+//! [`build`], what it records and gives in [`records`], the compression as the driver runs
+//! it in [`compression`], the runs in [`run`], the summary, the theory lines and
 //! the merge of campaign folders in [`summary`], the CSV files and figures in [`figures`],
 //! and the test as the campaign and the experiments run it in [`test`].
 
 pub mod build;
+pub mod compression;
 pub mod figures;
 pub mod records;
 pub mod run;
@@ -114,7 +116,7 @@ pub struct SoilbagConfig {
     /// Give up if the bag has not broken by this axial strain (also the end without a bag).
     pub max_strain: f64,
     /// After the first break, compress until sigma1 has dropped by
-    /// [`run::POST_BREAK_DROP`], or at most this much more strain (the release travels
+    /// [`compression::POST_BREAK_DROP`], or at most this much more strain (the release travels
     /// round the bag at the bag's wave speed).
     pub post_break_strain: f64,
     /// The strength is sigma1 averaged over this much axial strain just before the first

@@ -22,11 +22,13 @@
 //! while they are loaded: the run reports that instead of shearing them.
 //!
 //! The test in files of one job each: the configuration and presets here, the stack in
-//! [`build`], what it records and gives in [`result`], the shears in [`run`], the summary in [`summary`], the CSV files and figures
+//! [`build`], what it records and gives in [`result`], the loading in [`load`], the shears
+//! in [`run`], the summary in [`summary`], the CSV files and figures
 //! in [`figures`], and the test as the experiments run it in [`test`].
 
 pub mod build;
 pub mod figures;
+pub mod load;
 pub mod measure;
 pub mod result;
 pub mod run;
@@ -35,9 +37,10 @@ pub mod test;
 
 pub use build::{build_stack, StackedModel};
 pub use figures::write_stacked_outputs;
+pub use load::{load_for_shear, LoadedStack};
 pub use measure::{read_stack, StackReading};
 pub use result::{case_name, ShearCurve, ShearRecord, ShearSeries, StackBurst, StackedShearResult};
-pub use run::{load_for_shear, run_shear, run_stacked, LoadedStack};
+pub use run::{run_shear, run_stacked};
 pub use summary::{ShearBagSummary, StackedShearSummary};
 pub use test::StackedShear;
 
