@@ -133,6 +133,7 @@ pub struct BiaxialSection {
     pub confining_kpa: Option<Vec<f64>>,
     pub final_strain: Option<f64>,
     pub residual_window: Option<f64>,
+    pub contact_damping: Option<f64>,
     pub loading: Option<LoadingSection>,
 }
 
@@ -333,6 +334,7 @@ impl BiaxialSection {
         set!(c.confining_kpa, self.confining_kpa);
         set!(c.final_strain, self.final_strain);
         set!(c.residual_window, self.residual_window);
+        set!(c.contact_damping, self.contact_damping);
         if let Some(l) = &self.loading {
             l.apply(&mut c.loading);
         }

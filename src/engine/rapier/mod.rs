@@ -21,7 +21,7 @@ use super::{Engine, EngineKind, Isa};
 use crate::dynamics::stages::lap;
 use crate::dynamics::{disk_energy, disk_load, BlockSum, PairSlots, StageTimes, World, BLOCK};
 use crate::error::Result;
-use crate::math::{vec2, Vec2};
+use crate::math::{lanes, vec2, Vec2};
 use crate::model::Model;
 use crate::neighbour::{disk_near_wall, disks_within, SkinCheck};
 
@@ -156,6 +156,7 @@ impl RapierEngine {
                 // The number of substeps: one makes the step exactly symplectic Euler at dt.
                 num_solver_iterations: 1,
                 num_internal_pgs_iterations: 1,
+                num_internal_stabilization_iterations: 0,
                 max_ccd_substeps: 0,
                 // The default caps the speed at 400 L m/s, silently.
                 normalized_max_linear_velocity: Real::MAX,
@@ -384,15 +385,17 @@ impl RapierEngine {
     /// index is its disk's (read from the handle rather than the body's `user_data`: 1-3%
     /// faster on the bench scenes).
     fn write_forces(&mut self) {
-        if self.world.settings.local_damping > 0.0 {
-            self.write_forces_with::<true>()
-        } else {
-            self.write_forces_with::<false>()
+        match (self.general, self.world.settings.local_damping > 0.0) {
+            (false, false) => self.write_forces_with::<false, false>(),
+            (false, true) => self.write_forces_with::<false, true>(),
+            (true, false) => self.write_forces_with::<true, false>(),
+            (true, true) => self.write_forces_with::<true, true>(),
         }
     }
 
-    /// [`Self::write_forces`], with the local damping on (`DAMPED`) or off.
-    fn write_forces_with<const DAMPED: bool>(&mut self) {
+    /// [`Self::write_forces`], for disks with prescribed velocities or external forces
+    /// (`GENERAL`) or not, and with the local damping on (`DAMPED`) or off.
+    fn write_forces_with<const GENERAL: bool, const DAMPED: bool>(&mut self) {
         let w = &mut self.world;
         let alpha = w.settings.local_damping;
         let p = &w.particles;
@@ -402,13 +405,17 @@ impl RapierEngine {
         let (acc_force, acc_torque) = (&w.acc_force[..n], &w.acc_torque[..n]);
         for (h, rb) in self.dynamics.bodies.iter_mut() {
             let i = h.into_raw_parts().0 as usize;
-            let fix = fixity[i];
-            let sums = (acc_force[i], external[i], acc_torque[i]);
-            let (f, t) = disk_load::<DAMPED>(alpha, sums, (vel[i], omega[i]), fix);
+            let fix = if GENERAL { fixity[i] } else { crate::model::Fixity::FREE };
+            let ext = if GENERAL { external[i] } else { Vec2::zeros() };
+            let (f, t) = disk_load::<DAMPED>(alpha, (acc_force[i], ext, acc_torque[i]), (vel[i], omega[i]), fix);
             force[i] = f;
             torque[i] = t;
-            let f = vec2(if fix.x { 0.0 } else { f.x }, if fix.y { 0.0 } else { f.y });
-            let t = if fix.rotation { 0.0 } else { t };
+            // A prescribed degree of freedom gets no force, so its velocity persists.
+            let (f, t) = if GENERAL {
+                (vec2(if fix.x { 0.0 } else { f.x }, if fix.y { 0.0 } else { f.y }), if fix.rotation { 0.0 } else { t })
+            } else {
+                (f, t)
+            };
             rb.reset_forces(false);
             rb.reset_torques(false);
             rb.add_force(to_rapier(f), false);
@@ -440,11 +447,15 @@ impl RapierEngine {
         // Empty when stale: the displacement is then recomputed before the next step.
         let ref_pos = self.check.ref_pos(n);
         let mut max_disp2 = self.check.max_disp2();
-        let mut all_ok = true;
         let (force, torque) = (&w.force[..n], &w.torque[..n]);
         let (acc_force, acc_torque) = (&mut w.acc_force[..n], &mut w.acc_torque[..n]);
         let (external, fixity) = (&p.external_force[..n], &p.fixity[..n]);
-        let (mut energy, mut block) = (BlockSum::<2>::default(), [0.0; 2]);
+        let (mut energy, mut block, mut left) = (BlockSum::<2>::default(), [0.0; 2], BLOCK);
+        // The check of `World::check_particle` without branches, as the reference engine's:
+        // a position outside the domain or not a number fails the comparisons, `w - w` is
+        // zero for a finite spin; the first failure is reported by that check below.
+        let (lo, hi) = (lanes(lo), lanes(hi));
+        let (mut inside, mut probe_w) = (lo.simd_le(lo), 0.0);
         // In the arena's order, which needs no handle lookups; a body's index is its disk's.
         for (h, rb) in self.dynamics.bodies.iter() {
             let i = h.into_raw_parts().0 as usize;
@@ -456,9 +467,11 @@ impl RapierEngine {
             let [damping, input] = disk_energy::<GENERAL, DAMPED>(sums, moved, (p.vel[i], v), (p.omega[i], om), fix);
             block[0] += damping;
             block[1] += input;
-            if (i + 1) % BLOCK == 0 {
+            left -= 1;
+            if left == 0 {
                 energy.add(std::mem::take(&mut block));
                 energy.close();
+                left = BLOCK;
             }
             acc_force[i] = Vec2::zeros();
             acc_torque[i] = 0.0;
@@ -466,19 +479,22 @@ impl RapierEngine {
             p.vel[i] = v;
             p.omega[i] = om;
             p.rot[i] += om * dt;
-            // The check of `World::check_particle`, without branches; the first failure is
-            // reported by that check below.
-            all_ok &= x.x >= lo.x && x.y >= lo.y && x.x <= hi.x && x.y <= hi.y;
-            all_ok &= x.x.is_finite() && x.y.is_finite() && v.x.is_finite() && v.y.is_finite();
-            all_ok &= om.is_finite();
+            let xl = lanes(x);
+            inside = inside & xl.simd_ge(lo) & xl.simd_le(hi);
+            probe_w += om - om;
             if let Some(&x0) = ref_pos.get(i) {
-                max_disp2 = max_disp2.max((x - x0).norm_squared());
+                let [dx, dy] = (xl - lanes(x0)).to_array();
+                let d2 = dx * dx + dy * dy;
+                if d2 > max_disp2 {
+                    max_disp2 = d2;
+                }
             }
         }
-        if n % BLOCK != 0 {
+        if left != BLOCK {
             energy.add(block);
             energy.close();
         }
+        let all_ok = inside.all() && probe_w == 0.0;
         w.acc_dirty = false;
         let [damping, input] = energy.total();
         w.energy.damping += 0.5 * dt * damping;

@@ -126,8 +126,19 @@ pub struct BiaxialConfig {
     pub residual_window: f64,
     /// Loading settings.
     pub loading: Loading,
+    /// Critical damping ratio of viscous dashpots on every grain pair, normal and shear (0:
+    /// none, the paper's model), as the soilbag test's `contact_damping`; the walls'
+    /// contacts stay elastic. Left out of the JSON when zero, so that configurations'
+    /// fingerprints stay those of committed runs.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub contact_damping: f64,
     /// Engine.
     pub engine: EngineKind,
+}
+
+/// Whether a ratio is off.
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl BiaxialConfig {
@@ -140,6 +151,7 @@ impl BiaxialConfig {
             final_strain: 0.15,
             residual_window: 0.02,
             loading: Loading::standard(),
+            contact_damping: 0.0,
             engine,
         }
     }
@@ -170,6 +182,9 @@ impl BiaxialConfig {
         }
         if !(self.final_strain > 0.0 && self.final_strain < 0.5) {
             return Err(Error::invalid("final_strain", self.final_strain, "0 < strain < 0.5"));
+        }
+        if !(self.contact_damping >= 0.0 && self.contact_damping < 1.0) {
+            return Err(Error::invalid("contact_damping", self.contact_damping, "0 <= ratio < 1"));
         }
         if !(self.residual_window > 0.0 && self.residual_window < self.final_strain) {
             return Err(Error::invalid("residual_window", self.residual_window, "0 < window < final_strain"));
