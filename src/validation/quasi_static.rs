@@ -30,18 +30,51 @@ pub const RATES: [f64; 3] = [0.2, 0.1, 0.05];
 /// most, and the highest.
 pub const PRESSURES: [f64; 2] = [25.0, 100.0];
 
-/// Every run of the study, cheapest first: each rate at every setting and pressure before
-/// the next halving.
+/// The candidate for the preset: local damping, dashpot ratio and strain rate (1/s). Its
+/// runs get three seeds at every pressure.
+pub const CANDIDATE: (f64, f64, f64) = (0.0, 0.05, 0.2);
+
+/// The seeds of the candidate's runs (the first is the packing every other run has).
+pub const SEEDS: [u64; 3] = [1, 2, 3];
+
+/// Every pressure of the paper's test (kPa).
+pub const ALL_PRESSURES: [f64; 4] = [25.0, 50.0, 75.0, 100.0];
+
+/// Every run of the study, in the order that settles the preset soonest: each setting at
+/// the fastest rate; the candidate's seeds at every pressure (the scatter every later
+/// comparison needs); then each halving, the candidate's setting first.
 pub fn plan() -> Vec<StudyCase> {
+    let case = |p: f64, (local, dashpot): (f64, f64), rate: f64, seed: u64| {
+        let mut c = StudyCase::base(GROUP, p);
+        c.strain_rate = rate;
+        c.local_damping = local;
+        c.contact_damping = dashpot;
+        c.seed = seed;
+        c.named()
+    };
+    let (local, dashpot, fast) = CANDIDATE;
+    let mut settings = SETTINGS.to_vec();
+    settings.sort_by_key(|s| *s != (local, dashpot));
     let mut out = Vec::new();
-    for rate in RATES {
-        for (local, dashpot) in SETTINGS {
+    let mut push = |c: StudyCase| {
+        if !out.iter().any(|o: &StudyCase| o.name == c.name) {
+            out.push(c);
+        }
+    };
+    for &setting in &settings {
+        for p in PRESSURES {
+            push(case(p, setting, RATES[0], SEEDS[0]));
+        }
+    }
+    for seed in SEEDS {
+        for p in ALL_PRESSURES {
+            push(case(p, (local, dashpot), fast, seed));
+        }
+    }
+    for rate in &RATES[1..] {
+        for &setting in &settings {
             for p in PRESSURES {
-                let mut c = StudyCase::base(GROUP, p);
-                c.strain_rate = rate;
-                c.local_damping = local;
-                c.contact_damping = dashpot;
-                out.push(c.named());
+                push(case(p, setting, *rate, SEEDS[0]));
             }
         }
     }
@@ -217,6 +250,8 @@ mod tests {
         names.sort();
         names.dedup();
         assert_eq!(names.len(), p.len());
-        assert_eq!(p.len(), RATES.len() * SETTINGS.len() * PRESSURES.len());
+        // The candidate's two first pressures at the first seed are runs of the rate series.
+        let seeds = SEEDS.len() * ALL_PRESSURES.len() - PRESSURES.len();
+        assert_eq!(p.len(), RATES.len() * SETTINGS.len() * PRESSURES.len() + seeds);
     }
 }
