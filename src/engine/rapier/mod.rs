@@ -438,6 +438,8 @@ impl RapierEngine {
 
     /// [`Self::read_back`], for disks with prescribed velocities or external forces
     /// (`GENERAL`) or not, and with the local damping on (`DAMPED`) or off.
+    // `x - x` is meant: zero exactly when `x` is finite.
+    #[allow(clippy::eq_op)]
     fn read_back_with<const GENERAL: bool, const DAMPED: bool>(&mut self) -> Result<()> {
         let w = &mut self.world;
         let dt = w.dt();
