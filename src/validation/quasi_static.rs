@@ -71,6 +71,10 @@ pub fn plan() -> Vec<StudyCase> {
             push(case(p, (local, dashpot), fast, seed));
         }
     }
+    // The candidate at twice its rate: whether a faster preset would do.
+    for p in PRESSURES {
+        push(case(p, (local, dashpot), 2.0 * fast, SEEDS[0]));
+    }
     for rate in &RATES[1..] {
         for &setting in &settings {
             for p in PRESSURES {
@@ -94,6 +98,55 @@ pub struct ZeroRate {
     pub method: String,
 }
 
+/// The candidate's seeds at one pressure.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SeedScatter {
+    /// Confining pressure (kPa).
+    pub confining_kpa: f64,
+    /// The seeds run.
+    pub seeds: Vec<u64>,
+    /// sigma1 at the first break of each (kPa).
+    pub sigma1_kpa: Vec<f64>,
+    /// Their mean (kPa).
+    pub mean_kpa: f64,
+    /// Their sample standard deviation (kPa).
+    pub std_kpa: f64,
+}
+
+/// The candidate's seeds at each pressure with runs.
+fn seed_scatter(runs: &[StudyRun]) -> Vec<SeedScatter> {
+    let (local, dashpot, rate) = CANDIDATE;
+    let mut out = Vec::new();
+    for p in ALL_PRESSURES {
+        let mut these: Vec<&StudyRun> = runs
+            .iter()
+            .filter(|r| {
+                let c = &r.case;
+                c.confining_kpa == p
+                    && c.local_damping == local
+                    && c.contact_damping == dashpot
+                    && c.strain_rate == rate
+            })
+            .collect();
+        these.sort_by_key(|r| r.case.seed);
+        if these.is_empty() {
+            continue;
+        }
+        let sigma1: Vec<f64> = these.iter().map(|r| r.sigma1_at_first_break_kpa).collect();
+        let n = sigma1.len() as f64;
+        let mean = sigma1.iter().sum::<f64>() / n;
+        let var = if n > 1.0 { sigma1.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+        out.push(SeedScatter {
+            confining_kpa: p,
+            seeds: these.iter().map(|r| r.case.seed).collect(),
+            sigma1_kpa: sigma1,
+            mean_kpa: mean,
+            std_kpa: var.sqrt(),
+        });
+    }
+    out
+}
+
 /// The preset the study chose.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PresetChoice {
@@ -112,6 +165,9 @@ pub struct QuasiStaticSummary {
     pub runs: Vec<StudyRun>,
     /// The zero-rate strength at each pressure with enough runs.
     pub zero_rate: Vec<ZeroRate>,
+    /// The candidate's seeds at each pressure: the scatter the comparisons are judged by.
+    #[serde(default)]
+    pub seeds: Vec<SeedScatter>,
     /// The preset chosen, once the study has chosen one.
     pub preset: Option<PresetChoice>,
 }
@@ -144,7 +200,8 @@ fn zero_rates(runs: &[StudyRun]) -> Vec<ZeroRate> {
                 .iter()
                 .filter(|r| {
                     let c = &r.case;
-                    c.confining_kpa == p && c.local_damping == local && c.contact_damping == dashpot
+                    let setting = c.local_damping == local && c.contact_damping == dashpot;
+                    c.confining_kpa == p && setting && c.seed == SEEDS[0]
                 })
                 .map(|r| (r.case.strain_rate, r.sigma1_at_first_break_kpa))
                 .collect();
@@ -195,6 +252,7 @@ pub fn write_summary(root: &Path, soil_phi: &[SoilPhi]) -> Result<QuasiStaticSum
         std::fs::read_to_string(root.join("summary.json")).ok().and_then(|t| serde_json::from_str(&t).ok());
     let s = QuasiStaticSummary {
         zero_rate: zero_rates(&runs),
+        seeds: seed_scatter(&runs),
         runs,
         // The choice is made from the study's results and written by hand into the file.
         preset: previous.and_then(|p| p.preset),
@@ -252,6 +310,7 @@ mod tests {
         assert_eq!(names.len(), p.len());
         // The candidate's two first pressures at the first seed are runs of the rate series.
         let seeds = SEEDS.len() * ALL_PRESSURES.len() - PRESSURES.len();
-        assert_eq!(p.len(), RATES.len() * SETTINGS.len() * PRESSURES.len() + seeds);
+        let faster = PRESSURES.len();
+        assert_eq!(p.len(), RATES.len() * SETTINGS.len() * PRESSURES.len() + seeds + faster);
     }
 }
