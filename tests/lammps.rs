@@ -56,6 +56,16 @@ fn dense_box_on_two_mpi_ranks_matches_lammps() {
 }
 
 #[test]
+fn contact_dashpots_match_lammps_tsuji_damping() {
+    if !lmp_found() {
+        return;
+    }
+    for beta in [0.05, 0.3] {
+        assert_checks(&soilbag::export::crosscheck::dashpot_check(beta, &scratch(&format!("dashpot_{beta}"))).unwrap());
+    }
+}
+
+#[test]
 fn bag_tensile_quick_matches_lammps() {
     if !lmp_found() {
         return;

@@ -80,6 +80,61 @@ pub fn box_check(disks: usize, steps: u64, ranks: usize, dir: &Path) -> Result<V
     Ok(out)
 }
 
+/// Two unequal disks meeting obliquely with contact dashpots (critical ratio `beta`, normal
+/// and shear): the velocities after they part, ours against LAMMPS's `damping tsuji`, which
+/// is our normal dashpot with each contact's own mass (each velocity within 0.05% of the
+/// pair's approach speed). No friction cap is reached: the shear dashpot acts throughout on
+/// both sides.
+pub fn dashpot_check(beta: f64, dir: &Path) -> Result<Vec<Check>> {
+    use crate::export::lammps::{Column, LammpsOptions};
+    use crate::model::{ContactParams, TimeStep};
+    use crate::scenes::{soil_model, SOIL};
+    let (kn, r1, r2, speed) = (1e8, 1e-3, 0.6e-3, 0.02);
+    let mut m = soil_model(kn, 0.5 * kn, 5.0, 2160.0);
+    m.pairs.set(
+        SOIL,
+        SOIL,
+        ContactParams { normal_damping: beta, shear_damping: beta, ..ContactParams::linear(kn, 0.5 * kn, 5.0) },
+    );
+    // Touching along a line 20 degrees off the x axis, moving along it: an oblique impact.
+    let u = crate::math::vec2(20f64.to_radians().cos(), 20f64.to_radians().sin());
+    let a = m.add_disk(crate::math::vec2(0.0, 0.0), r1, SOIL);
+    let b = m.add_disk((r1 + r2 + 1e-8) * u, r2, SOIL);
+    m.particles.vel[a] = crate::math::vec2(speed, 0.0);
+    m.particles.vel[b] = crate::math::vec2(-speed, 0.0);
+    let m_eff = m.particles.mass[a] * m.particles.mass[b] / (m.particles.mass[a] + m.particles.mass[b]);
+    let period = std::f64::consts::PI * (m_eff / kn).sqrt();
+    let dt = period / 4000.0;
+    m.settings.time_step = TimeStep::Fixed(dt);
+    let steps = (3.0 * period / dt) as u64;
+    let mut o = LammpsOptions::new("dashpot", steps, steps);
+    for (k, name) in [(a, "a"), (b, "b")] {
+        o.columns.push(Column::new(&format!("vx_{name}"), &format!("vx[atom({k})]")));
+        o.columns.push(Column::new(&format!("vy_{name}"), &format!("vy[atom({k})]")));
+    }
+    let world = World::new(&m)?;
+    let deck = deck_from_world(&world, &o)?;
+    run_lmp_once(dir, &deck, 1)?;
+    let (h, rows) = read_csv(&dir.join("final.csv"))?;
+    let mut e = ReferenceEngine::from_world(world);
+    e.run(steps)?;
+    let p = &e.world().particles;
+    // The check means something only if the disks met and parted.
+    if (p.vel[a].x - speed).abs() < 0.5 * speed || !e.world().contacts.is_empty() {
+        return Err(Error::invalid("dashpot_check", p.vel[a].x, "disks that collide and part within the run"));
+    }
+    let mut out = Vec::new();
+    for (k, name) in [(a, "a"), (b, "b")] {
+        for (axis, ours) in [("vx", p.vel[k].x), ("vy", p.vel[k].y)] {
+            let lmp = column(&h, &rows, &format!("{axis}_{name}"))?[0];
+            // Relative to the approach speed: a component near zero has no scale of its own.
+            let c = Check::new(&format!("dashpot_{beta}"), &format!("{axis} of disk {name} (m/s)"), ours, lmp, 5e-4);
+            out.push(Check { rel_diff: (lmp - ours).abs() / speed, ..c });
+        }
+    }
+    Ok(out)
+}
+
 /// The tensile strip of `cfg` (local damping off on both sides): stiffness and strength,
 /// ours against LAMMPS (0.5%).
 pub fn tensile_check(cfg: &TensileConfig, name: &str, dir: &Path) -> Result<Vec<Check>> {

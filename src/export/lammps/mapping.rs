@@ -69,9 +69,16 @@ fn solver_notes(w: &World) -> Vec<String> {
     }
     if w.pairs.has_dashpots() {
         notes.push(
-            "contact dashpots are mapped with damping mass_velocity at each pair of groups' mean effective mass; \
-             ours use each contact's own mass and keep the normal force >= 0, and switch the shear dashpot off \
-             while sliding, so damped runs differ"
+            "contact dashpots are mapped to damping tsuji with limit_damping: the same normal dashpot with each \
+             contact's own mass; LAMMPS keeps the shear dashpot while a contact slides (capping the total), ours \
+             switches it off"
+                .into(),
+        );
+    }
+    if w.bonds.params.iter().any(|p| p.has_dashpots()) {
+        notes.push(
+            "the bonds' dashpots are not exported: LAMMPS 29 Sep 2021's harmonic bonds have none; compare with \
+             bond dashpots off on our side"
                 .into(),
         );
     }

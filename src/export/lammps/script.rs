@@ -5,7 +5,6 @@ use std::fmt::Write as _;
 
 use super::mapping::Mapping;
 use super::{num, LammpsOptions};
-use crate::dynamics::World;
 use crate::error::Result;
 use crate::math::Vec2;
 use crate::model::{ContactParams, Span, WallControl};
@@ -89,7 +88,7 @@ impl Mapping<'_> {
         if opts.wall_skips.contains(&(k, group)) {
             return None;
         }
-        Some(granular(w.pairs.get(w.walls[k].group, group), mean_mass(w, type_group[t])))
+        Some(granular(w.pairs.get(w.walls[k].group, group)))
     }
 
     /// A group per class of the types present that every wall meets alike (one fix per wall
@@ -142,11 +141,7 @@ impl Mapping<'_> {
             for b in a..ntypes {
                 let (ga, gb) = (type_group[a], type_group[b]);
                 let c = w.pairs.get(crate::model::GroupId(ga as u16), crate::model::GroupId(gb as u16));
-                let m_eff = match (mean_mass(w, ga), mean_mass(w, gb)) {
-                    (Some(x), Some(y)) => Some(x * y / (x + y)),
-                    _ => None,
-                };
-                let _ = writeln!(s, "pair_coeff {} {} {}", a + 1, b + 1, granular(c, m_eff));
+                let _ = writeln!(s, "pair_coeff {} {} {}", a + 1, b + 1, granular(c));
             }
         }
         for &(a, b) in excluded.iter() {
@@ -406,28 +401,54 @@ impl Mapping<'_> {
     }
 }
 
-/// The mean mass of the disks of group `g`, if it has any.
-fn mean_mass(w: &World, g: usize) -> Option<f64> {
-    let p = &w.particles;
-    let (sum, k) = (0..p.len()).filter(|&i| p.group[i].index() == g).fold((0.0, 0), |(s, k), i| (s + p.mass[i], k + 1));
-    (k > 0).then(|| sum / k as f64)
+/// Tsuji's fit of the damping coefficient to the coefficient of restitution `e`, as LAMMPS's
+/// `damping tsuji` evaluates it: the normal dashpot is `alpha(e) sqrt(m_eff kn) vn`.
+fn tsuji_alpha(e: f64) -> f64 {
+    1.2728 - 4.2783 * e + 11.087 * e.powi(2) - 22.348 * e.powi(3) + 27.467 * e.powi(4) - 18.022 * e.powi(5)
+        + 4.8218 * e.powi(6)
+}
+
+/// The coefficient of restitution for which Tsuji's fit gives `alpha` (0 < alpha < 1.2728),
+/// by bisection: the fit falls from 1.27 at `e = 0` to 0 near `e = 1`.
+fn tsuji_restitution(alpha: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if tsuji_alpha(mid) > alpha {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }
 
 /// The `granular` model of a contact: Hooke's normal spring and the linear tangential
-/// history, with mass-velocity damping at the effective mass `m_eff` where it has dashpots.
-fn granular(c: &ContactParams, m_eff: Option<f64>) -> String {
-    // Critical damping ratio beta -> mass_velocity eta0 = 2 beta sqrt(k / m_eff).
-    let eta_n = match m_eff {
-        Some(m) if c.normal_damping > 0.0 => 2.0 * c.normal_damping * (c.kn / m).sqrt(),
-        _ => 0.0,
-    };
-    let xgt = if eta_n > 0.0 { c.shear_damping / c.normal_damping * (c.ks / c.kn).sqrt() } else { 0.0 };
-    format!(
-        "hooke {} {} tangential linear_history {} {} {} damping mass_velocity",
-        num(c.kn),
-        num(eta_n),
-        num(c.ks),
-        num(xgt),
-        num(c.mu)
-    )
+/// history; where it has dashpots, LAMMPS's `damping tsuji`, whose normal dashpot
+/// `alpha sqrt(m_eff kn) vn` is ours, `2 beta sqrt(m_eff kn) vn`, with each contact's own
+/// mass, given the restitution that makes `alpha = 2 beta`, and `limit_damping`, which keeps
+/// the normal force from pulling, as ours does; the tangential dashpot is the normal one's
+/// coefficient times `xgammat`, ours with `beta_s sqrt(ks) / (beta_n sqrt(kn))`.
+fn granular(c: &ContactParams) -> String {
+    if c.normal_damping > 0.0 {
+        let e = tsuji_restitution(2.0 * c.normal_damping);
+        let xgt = c.shear_damping / c.normal_damping * (c.ks / c.kn).sqrt();
+        format!(
+            "hooke {} {} tangential linear_history {} {} {} damping tsuji limit_damping",
+            num(c.kn),
+            num(e),
+            num(c.ks),
+            num(xgt),
+            num(c.mu)
+        )
+    } else {
+        format!(
+            "hooke {} {} tangential linear_history {} {} {} damping mass_velocity",
+            num(c.kn),
+            num(0.0),
+            num(c.ks),
+            num(0.0),
+            num(c.mu)
+        )
+    }
 }
