@@ -42,7 +42,8 @@ pub const ALL_PRESSURES: [f64; 4] = [25.0, 50.0, 75.0, 100.0];
 
 /// Every run of the study, in the order that settles the preset soonest: each setting at
 /// the fastest rate; the candidate's seeds at every pressure (the scatter every later
-/// comparison needs); then each halving, the candidate's setting first.
+/// comparison needs) and the candidate at twice its rate; then the candidate's halvings,
+/// then the other settings' (local damping converges slowly, and its runs cost most).
 pub fn plan() -> Vec<StudyCase> {
     let case = |p: f64, (local, dashpot): (f64, f64), rate: f64, seed: u64| {
         let mut c = StudyCase::base(GROUP, p);
@@ -75,8 +76,9 @@ pub fn plan() -> Vec<StudyCase> {
     for p in PRESSURES {
         push(case(p, (local, dashpot), 2.0 * fast, SEEDS[0]));
     }
-    for rate in &RATES[1..] {
-        for &setting in &settings {
+    // Each halving of the candidate's setting, then of the others (slow to converge).
+    for &setting in &settings {
+        for rate in &RATES[1..] {
             for p in PRESSURES {
                 push(case(p, setting, *rate, SEEDS[0]));
             }
