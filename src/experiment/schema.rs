@@ -100,6 +100,8 @@ pub struct SpecimenSection {
     pub height: Option<f64>,
     pub porosity: Option<f64>,
     pub density: Option<f64>,
+    /// The packing's random seed.
+    pub seed: Option<u64>,
     /// A packing CSV to start from (path relative to the working directory).
     pub packing: Option<String>,
     pub grading: Option<GradingSection>,
@@ -292,6 +294,7 @@ impl SpecimenSection {
         set!(s.height, self.height);
         set!(s.porosity, self.porosity);
         set!(s.density, self.density);
+        set!(s.seed, self.seed);
         if let Some(p) = &self.packing {
             s.packing = Some(p.clone());
         }
