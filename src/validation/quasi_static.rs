@@ -30,18 +30,57 @@ pub const RATES: [f64; 3] = [0.2, 0.1, 0.05];
 /// most, and the highest.
 pub const PRESSURES: [f64; 2] = [25.0, 100.0];
 
-/// Every run of the study, cheapest first: each rate at every setting and pressure before
-/// the next halving.
+/// The candidate for the preset: local damping, dashpot ratio and strain rate (1/s). Its
+/// runs get three seeds at every pressure.
+pub const CANDIDATE: (f64, f64, f64) = (0.0, 0.05, 0.2);
+
+/// The seeds of the candidate's runs (the first is the packing every other run has).
+pub const SEEDS: [u64; 3] = [1, 2, 3];
+
+/// Every pressure of the paper's test (kPa).
+pub const ALL_PRESSURES: [f64; 4] = [25.0, 50.0, 75.0, 100.0];
+
+/// Every run of the study, in the order that settles the preset soonest: each setting at
+/// the fastest rate; the candidate's seeds at every pressure (the scatter every later
+/// comparison needs) and the candidate at twice its rate; then the candidate's halvings,
+/// then the other settings' (local damping converges slowly, and its runs cost most).
 pub fn plan() -> Vec<StudyCase> {
+    let case = |p: f64, (local, dashpot): (f64, f64), rate: f64, seed: u64| {
+        let mut c = StudyCase::base(GROUP, p);
+        c.strain_rate = rate;
+        c.local_damping = local;
+        c.contact_damping = dashpot;
+        c.seed = seed;
+        c.named()
+    };
+    let (local, dashpot, fast) = CANDIDATE;
+    let mut settings = SETTINGS.to_vec();
+    settings.sort_by_key(|s| *s != (local, dashpot));
     let mut out = Vec::new();
-    for rate in RATES {
-        for (local, dashpot) in SETTINGS {
+    let mut push = |c: StudyCase| {
+        if !out.iter().any(|o: &StudyCase| o.name == c.name) {
+            out.push(c);
+        }
+    };
+    for &setting in &settings {
+        for p in PRESSURES {
+            push(case(p, setting, RATES[0], SEEDS[0]));
+        }
+    }
+    for seed in SEEDS {
+        for p in ALL_PRESSURES {
+            push(case(p, (local, dashpot), fast, seed));
+        }
+    }
+    // The candidate at twice its rate: whether a faster preset would do.
+    for p in PRESSURES {
+        push(case(p, (local, dashpot), 2.0 * fast, SEEDS[0]));
+    }
+    // Each halving of the candidate's setting, then of the others (slow to converge).
+    for &setting in &settings {
+        for rate in &RATES[1..] {
             for p in PRESSURES {
-                let mut c = StudyCase::base(GROUP, p);
-                c.strain_rate = rate;
-                c.local_damping = local;
-                c.contact_damping = dashpot;
-                out.push(c.named());
+                push(case(p, setting, *rate, SEEDS[0]));
             }
         }
     }
@@ -59,6 +98,55 @@ pub struct ZeroRate {
     pub uncertainty_kpa: f64,
     /// How it was found.
     pub method: String,
+}
+
+/// The candidate's seeds at one pressure.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SeedScatter {
+    /// Confining pressure (kPa).
+    pub confining_kpa: f64,
+    /// The seeds run.
+    pub seeds: Vec<u64>,
+    /// sigma1 at the first break of each (kPa).
+    pub sigma1_kpa: Vec<f64>,
+    /// Their mean (kPa).
+    pub mean_kpa: f64,
+    /// Their sample standard deviation (kPa).
+    pub std_kpa: f64,
+}
+
+/// The candidate's seeds at each pressure with runs.
+fn seed_scatter(runs: &[StudyRun]) -> Vec<SeedScatter> {
+    let (local, dashpot, rate) = CANDIDATE;
+    let mut out = Vec::new();
+    for p in ALL_PRESSURES {
+        let mut these: Vec<&StudyRun> = runs
+            .iter()
+            .filter(|r| {
+                let c = &r.case;
+                c.confining_kpa == p
+                    && c.local_damping == local
+                    && c.contact_damping == dashpot
+                    && c.strain_rate == rate
+            })
+            .collect();
+        these.sort_by_key(|r| r.case.seed);
+        if these.is_empty() {
+            continue;
+        }
+        let sigma1: Vec<f64> = these.iter().map(|r| r.sigma1_at_first_break_kpa).collect();
+        let n = sigma1.len() as f64;
+        let mean = sigma1.iter().sum::<f64>() / n;
+        let var = if n > 1.0 { sigma1.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+        out.push(SeedScatter {
+            confining_kpa: p,
+            seeds: these.iter().map(|r| r.case.seed).collect(),
+            sigma1_kpa: sigma1,
+            mean_kpa: mean,
+            std_kpa: var.sqrt(),
+        });
+    }
+    out
 }
 
 /// The preset the study chose.
@@ -79,6 +167,9 @@ pub struct QuasiStaticSummary {
     pub runs: Vec<StudyRun>,
     /// The zero-rate strength at each pressure with enough runs.
     pub zero_rate: Vec<ZeroRate>,
+    /// The candidate's seeds at each pressure: the scatter the comparisons are judged by.
+    #[serde(default)]
+    pub seeds: Vec<SeedScatter>,
     /// The preset chosen, once the study has chosen one.
     pub preset: Option<PresetChoice>,
 }
@@ -111,7 +202,8 @@ fn zero_rates(runs: &[StudyRun]) -> Vec<ZeroRate> {
                 .iter()
                 .filter(|r| {
                     let c = &r.case;
-                    c.confining_kpa == p && c.local_damping == local && c.contact_damping == dashpot
+                    let setting = c.local_damping == local && c.contact_damping == dashpot;
+                    c.confining_kpa == p && setting && c.seed == SEEDS[0]
                 })
                 .map(|r| (r.case.strain_rate, r.sigma1_at_first_break_kpa))
                 .collect();
@@ -162,6 +254,7 @@ pub fn write_summary(root: &Path, soil_phi: &[SoilPhi]) -> Result<QuasiStaticSum
         std::fs::read_to_string(root.join("summary.json")).ok().and_then(|t| serde_json::from_str(&t).ok());
     let s = QuasiStaticSummary {
         zero_rate: zero_rates(&runs),
+        seeds: seed_scatter(&runs),
         runs,
         // The choice is made from the study's results and written by hand into the file.
         preset: previous.and_then(|p| p.preset),
@@ -217,6 +310,9 @@ mod tests {
         names.sort();
         names.dedup();
         assert_eq!(names.len(), p.len());
-        assert_eq!(p.len(), RATES.len() * SETTINGS.len() * PRESSURES.len());
+        // The candidate's two first pressures at the first seed are runs of the rate series.
+        let seeds = SEEDS.len() * ALL_PRESSURES.len() - PRESSURES.len();
+        let faster = PRESSURES.len();
+        assert_eq!(p.len(), RATES.len() * SETTINGS.len() * PRESSURES.len() + seeds + faster);
     }
 }
