@@ -132,10 +132,12 @@ fn a_packing_with_overlapping_disks_is_refused_naming_their_rows() {
 #[test]
 fn the_consolidation_damping_applies_until_the_compression_starts() {
     let mut cfg = BiaxialConfig::quick(EngineKind::Reference);
+    let alpha = cfg.loading.consolidation_damping();
+    assert!(alpha > 0.0);
+    cfg.loading.consolidation_local_damping = None;
+    cfg.loading.local_damping = alpha;
     let specimen = pack(&cfg.specimen).unwrap();
     let damped = consolidated_specimen(&cfg, &specimen, 50.0, true).unwrap();
-    let alpha = cfg.loading.local_damping;
-    assert!(alpha > 0.0);
     cfg.loading.consolidation_local_damping = Some(alpha);
     cfg.loading.local_damping = 0.0;
     let undamped = consolidated_specimen(&cfg, &specimen, 50.0, true).unwrap();

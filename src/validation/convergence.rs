@@ -61,10 +61,28 @@ pub const HALF_SIZE_POROSITY: f64 = 0.165;
 /// The study's base rate (1/s), the paper's: every group but the rate group runs at it.
 pub const STUDY_BASE_RATE: f64 = 0.1;
 
+/// The strain rate the convergence study chose for the old preset (1/s): the fastest of its
+/// rates at which halving it changed sigma1 at the first break by less than 3% at 25 and
+/// 100 kPa.
+pub const CONVERGED_RATE: f64 = 0.025;
+
+/// The paper soilbag as the studies run it: PFC's local damping 0.7 in consolidation and
+/// compression, no dashpots, at [`CONVERGED_RATE`]. The preset has since moved to the
+/// setting the quasi-static study chose; the studies keep this one as their base, so that
+/// their runs' names, configurations and checkpoints stay what they were.
+pub fn study_preset(engine: EngineKind) -> SoilbagConfig {
+    let mut c = SoilbagConfig::paper(engine);
+    c.loading.local_damping = crate::paper::LOCAL_DAMPING;
+    c.loading.consolidation_local_damping = None;
+    c.loading.strain_rate = CONVERGED_RATE;
+    c.contact_damping = 0.0;
+    c
+}
+
 impl StudyCase {
     /// The paper preset's case at `confining_kpa`, bagged, at the study's base rate.
     pub(crate) fn base(group: &str, confining_kpa: f64) -> StudyCase {
-        let c = SoilbagConfig::paper(EngineKind::Reference);
+        let c = study_preset(EngineKind::Reference);
         StudyCase {
             name: String::new(),
             group: group.into(),
@@ -83,7 +101,7 @@ impl StudyCase {
 
     /// Names the case by what it changes from the paper preset.
     pub(crate) fn named(mut self) -> StudyCase {
-        let p = SoilbagConfig::paper(EngineKind::Reference);
+        let p = study_preset(EngineKind::Reference);
         let mut name = format!("{}_{}_{}kpa_rate{}", self.specimen, self.size, self.confining_kpa, self.strain_rate);
         if self.local_damping != p.loading.local_damping {
             name += &format!("_local{}", self.local_damping);
@@ -106,7 +124,7 @@ impl StudyCase {
 
     /// The soilbag configuration of this case on `engine`.
     pub fn config(&self, engine: EngineKind) -> SoilbagConfig {
-        let mut c = SoilbagConfig::paper(engine);
+        let mut c = study_preset(engine);
         c.confining_kpa = vec![self.confining_kpa];
         c.loading.strain_rate = self.strain_rate;
         // Without local damping nothing damps the bag's bonds: the specimen is built and
@@ -430,14 +448,14 @@ mod tests {
         names.sort();
         names.dedup();
         assert_eq!(names.len(), p.len(), "two runs share a name");
-        let paper = SoilbagConfig::paper(EngineKind::Reference);
-        // The damping group's first run is the paper preset at the study's base rate.
+        let paper = study_preset(EngineKind::Reference);
+        // The damping group's first run is the study's preset at the study's base rate.
         let mut at_base_rate = paper.clone();
         at_base_rate.loading.strain_rate = STUDY_BASE_RATE;
         let base = &p.iter().find(|c| c.group == "damping").unwrap();
         assert_eq!(base.config(EngineKind::Reference).fingerprint(), at_base_rate.fingerprint());
-        // The preset is the rate group's converged run.
-        let rate = crate::lab::soilbag::PAPER_STRAIN_RATE;
+        // The study's preset is the rate group's converged run.
+        let rate = CONVERGED_RATE;
         let converged =
             p.iter().find(|c| c.group == "rate" && c.specimen == "bagged" && c.strain_rate == rate).unwrap();
         assert_eq!(converged.config(EngineKind::Reference).fingerprint(), paper.fingerprint());

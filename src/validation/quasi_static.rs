@@ -315,4 +315,17 @@ mod tests {
         let faster = PRESSURES.len();
         assert_eq!(p.len(), RATES.len() * SETTINGS.len() * PRESSURES.len() + seeds + faster);
     }
+
+    #[test]
+    fn the_paper_preset_is_the_candidate() {
+        use crate::engine::EngineKind;
+        use crate::lab::soilbag::SoilbagConfig;
+        let (_, _, rate) = CANDIDATE;
+        let c = plan()
+            .into_iter()
+            .find(|c| c.contact_damping > 0.0 && c.strain_rate == rate && c.seed == SEEDS[0])
+            .unwrap();
+        let preset = SoilbagConfig::paper(EngineKind::Reference);
+        assert_eq!(c.config(EngineKind::Reference).fingerprint(), preset.fingerprint());
+    }
 }

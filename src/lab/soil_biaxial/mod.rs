@@ -17,7 +17,7 @@ pub mod test;
 pub use figures::write_biaxial_outputs;
 pub use result::{BiaxialCurve, BiaxialRecord, BiaxialResult, BiaxialRow};
 pub use run::{consolidated_specimen, plan_biaxial, run_biaxial, run_pressure};
-pub use summary::BiaxialSummary;
+pub use summary::{BiaxialSummary, PhiWindow};
 pub use test::SoilBiaxial;
 
 use serde::{Deserialize, Serialize};
@@ -40,6 +40,11 @@ pub struct BiaxialConfig {
     pub final_strain: f64,
     /// The residual strength is the mean deviatoric stress over this last strain range.
     pub residual_window: f64,
+    /// Further strain ranges `[from, to]` over which the summary gives the mobilised
+    /// friction angle at each pressure and its fit (`phi_windows` there): the soilbag's
+    /// strain at its first break, say, beside the paper's end of test.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub phi_windows: Vec<StrainWindow>,
     /// Loading settings.
     pub loading: Loading,
     /// Critical damping ratio of viscous dashpots on every grain pair, normal and shear (0:
@@ -57,17 +62,43 @@ fn is_zero(x: &f64) -> bool {
     *x == 0.0
 }
 
+/// A range of axial strain.
+#[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StrainWindow {
+    /// Its start.
+    pub from: f64,
+    /// Its end.
+    pub to: f64,
+}
+
+/// The strain range of the paper's end of test (15%), where its friction angle is read.
+pub const PAPER_WINDOW: StrainWindow = StrainWindow { from: 0.13, to: 0.15 };
+
+/// The soilbag's axial strain at its first break in the quasi-static study (0.36-0.42 at
+/// 25-100 kPa): the range whose friction angle the theory lines (b)-(d) take.
+pub const BAG_BREAK_WINDOW: StrainWindow = StrainWindow { from: 0.35, to: 0.42 };
+
 impl BiaxialConfig {
-    /// The paper's test: 0.1 x 0.2 m specimen, porosity 0.16, 25/50/75/100 kPa, 15% strain.
+    /// The paper's test: 0.1 x 0.2 m specimen, porosity 0.16, 25/50/75/100 kPa, loaded as
+    /// the paper soilbag is (its quasi-static setting: dashpots, no local damping, 0.2 /s)
+    /// to 45% strain, past the bag's strain at its first break; the friction angle is read
+    /// at the paper's 15%, over the bag's range, and over the last 2% of that range.
     pub fn paper(engine: EngineKind) -> Self {
+        let mut loading = Loading::standard();
+        loading.local_damping = 0.0;
+        loading.consolidation_local_damping = Some(crate::paper::LOCAL_DAMPING);
+        loading.strain_rate = crate::lab::soilbag::PAPER_STRAIN_RATE;
+        let bag_to = BAG_BREAK_WINDOW.to;
         BiaxialConfig {
             preset: "paper".into(),
             specimen: SpecimenConfig::paper(),
             confining_kpa: vec![25.0, 50.0, 75.0, 100.0],
-            final_strain: 0.15,
+            final_strain: 0.45,
             residual_window: 0.02,
-            loading: Loading::standard(),
-            contact_damping: 0.0,
+            phi_windows: vec![PAPER_WINDOW, BAG_BREAK_WINDOW, StrainWindow { from: bag_to - 0.02, to: bag_to }],
+            loading,
+            contact_damping: crate::lab::soilbag::PAPER_CONTACT_DAMPING,
             engine,
         }
     }
@@ -81,6 +112,7 @@ impl BiaxialConfig {
         c.specimen.height = 0.1;
         c.specimen.porosity = 0.17;
         c.final_strain = 0.10;
+        c.phi_windows.clear();
         c.loading.strain_rate = 0.2;
         c.loading.record_strain = 0.005;
         c
@@ -104,6 +136,15 @@ impl BiaxialConfig {
         }
         if !(self.residual_window > 0.0 && self.residual_window < self.final_strain) {
             return Err(Error::invalid("residual_window", self.residual_window, "0 < window < final_strain"));
+        }
+        for (k, &StrainWindow { from, to }) in self.phi_windows.iter().enumerate() {
+            if !(from >= 0.0 && from < to && to <= self.final_strain) {
+                return Err(Error::invalid(
+                    format!("phi_windows[{k}]"),
+                    format!("[{from}, {to}]"),
+                    "0 <= from < to <= final_strain",
+                ));
+            }
         }
         Ok(())
     }

@@ -92,6 +92,10 @@ pub struct BiaxialResult {
     pub fit_r2: f64,
     /// Grading of the specimen: diameter (m), fraction larger by number, the law's fraction.
     pub grading: Vec<(f64, f64, f64)>,
+    /// The configuration's strain ranges for the friction angle
+    /// ([`super::BiaxialConfig::phi_windows`]).
+    #[serde(default)]
+    pub phi_windows: Vec<super::StrainWindow>,
     /// Wall-clock time of the whole campaign in this run (s); a run resumed from a checkpoint
     /// counts from the resume.
     pub wall_seconds: f64,

@@ -226,6 +226,7 @@ pub fn run_biaxial(cfg: &BiaxialConfig, ctx: &RunContext, out_dir: Option<&Path>
             .iter()
             .map(|g| (g.diameter, g.fraction_larger, g.law))
             .collect(),
+        phi_windows: cfg.phi_windows.clone(),
         wall_seconds: clock.elapsed().as_secs_f64(),
     })
 }

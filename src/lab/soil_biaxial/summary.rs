@@ -2,9 +2,62 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::result::BiaxialResult;
+use super::result::{BiaxialCurve, BiaxialResult};
+use super::StrainWindow;
 use crate::dynamics::largest_balance_error;
+use crate::fit::fit_through_origin;
 use crate::paper;
+
+/// The friction angle mobilised over one strain range: per pressure, and fitted through
+/// the origin of the s-t plane as the test's own angle is.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PhiWindow {
+    /// Start of the range (axial strain).
+    pub from_strain: f64,
+    /// End of the range (axial strain).
+    pub to_strain: f64,
+    /// Mean `t` over the range, per pressure (kPa).
+    pub deviator_kpa: Vec<f64>,
+    /// Mean `s` over the range, per pressure (kPa).
+    pub mean_kpa: Vec<f64>,
+    /// `asin(t/s)` of those means, per pressure (degrees).
+    pub phi_deg: Vec<f64>,
+    /// The angle of the fit through the origin (degrees).
+    pub fit_phi_deg: f64,
+    /// R² of that fit.
+    pub fit_r2: f64,
+}
+
+impl PhiWindow {
+    /// The window `from..=to` of `curves`; `None` if a curve has no record in it.
+    pub fn of(curves: &[BiaxialCurve], StrainWindow { from, to }: StrainWindow) -> Option<PhiWindow> {
+        let mut w = PhiWindow {
+            from_strain: from,
+            to_strain: to,
+            deviator_kpa: Vec::new(),
+            mean_kpa: Vec::new(),
+            phi_deg: Vec::new(),
+            fit_phi_deg: f64::NAN,
+            fit_r2: f64::NAN,
+        };
+        for c in curves {
+            let inside: Vec<_> = c.records.iter().filter(|r| r.axial_strain >= from && r.axial_strain <= to).collect();
+            if inside.is_empty() {
+                return None;
+            }
+            let n = inside.len() as f64;
+            let t = inside.iter().map(|r| r.deviator_kpa()).sum::<f64>() / n;
+            let s = inside.iter().map(|r| r.mean_kpa()).sum::<f64>() / n;
+            w.deviator_kpa.push(t);
+            w.mean_kpa.push(s);
+            w.phi_deg.push((t / s).asin().to_degrees());
+        }
+        let points: Vec<(f64, f64)> = w.mean_kpa.iter().copied().zip(w.deviator_kpa.iter().copied()).collect();
+        let (sin_phi, r2) = fit_through_origin(&points);
+        (w.fit_phi_deg, w.fit_r2) = (sin_phi.asin().to_degrees(), r2);
+        Some(w)
+    }
+}
 
 /// The summary written as `summary.json`.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -48,6 +101,9 @@ pub struct BiaxialSummary {
     /// The energy balance's largest relative error over each pressure's run.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub energy_balance_error: Vec<f64>,
+    /// The friction angle over the configuration's `phi_windows` that the run reached.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub phi_windows: Vec<PhiWindow>,
     /// Time step (s).
     #[serde(alias = "dt")]
     pub dt_s: f64,
@@ -84,6 +140,7 @@ impl BiaxialResult {
                 .iter()
                 .map(|c| largest_balance_error(&c.records.iter().map(|r| r.energy).collect::<Vec<_>>()))
                 .collect(),
+            phi_windows: self.phi_windows.iter().filter_map(|&w| PhiWindow::of(c, w)).collect(),
             dt_s: self.dt,
             wall_seconds: self.wall_seconds,
         }

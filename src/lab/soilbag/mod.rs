@@ -49,21 +49,31 @@ pub const WALL: GroupId = GroupId(2);
 pub struct SoilPhi {
     /// Confining pressure of the soil test (kPa).
     pub confining_kpa: f64,
-    /// `asin(t/s)` of the residual state (degrees), as the paper takes the soil's strength.
+    /// `asin(t/s)` of the residual state (degrees), as the paper takes the soil's strength:
+    /// at the strain the bag reaches (see [`SoilPhi::from_biaxial`]).
     pub residual_phi_deg: f64,
     /// `asin(t/s)` at the peak of `t` (degrees), with `s = sigma2 + t` there.
     pub peak_phi_deg: f64,
 }
 
 impl SoilPhi {
-    /// The friction angles per pressure of a soil biaxial test's summary.
+    /// The friction angles per pressure of a soil biaxial test's summary: the residual one
+    /// over the bag's strain at its first break
+    /// ([`BAG_BREAK_WINDOW`](crate::lab::soil_biaxial::BAG_BREAK_WINDOW)) where the test
+    /// reached it, else over the test's last `residual_window`.
     pub fn from_biaxial(s: &BiaxialSummary) -> Vec<SoilPhi> {
+        let bag = crate::lab::soil_biaxial::BAG_BREAK_WINDOW;
+        let at_bag = s.phi_windows.iter().find(|w| (w.from_strain, w.to_strain) == (bag.from, bag.to));
         (0..s.confining_kpa.len())
             .map(|k| {
                 let (p, t_peak) = (s.confining_kpa[k], s.peak_deviator_kpa[k]);
+                let residual = match at_bag {
+                    Some(w) => w.phi_deg[k],
+                    None => (s.final_deviator_kpa[k] / s.final_mean_kpa[k]).asin().to_degrees(),
+                };
                 SoilPhi {
                     confining_kpa: p,
-                    residual_phi_deg: (s.final_deviator_kpa[k] / s.final_mean_kpa[k]).asin().to_degrees(),
+                    residual_phi_deg: residual,
                     peak_phi_deg: (t_peak / (p + t_peak)).asin().to_degrees(),
                 }
             })
@@ -158,15 +168,22 @@ const FINGERPRINT_TAIL: &str = ",\"parallel\":true,\"quiet\":false";
 
 /// Integral time of the paper soilbag's servo (s): long against the hundreds of steps the
 /// wall stress needs to answer a wall move (so the servo does not oscillate: 2,900 steps
-/// here), short against a record (0.0025 of strain, 0.1 s at the preset's rate), so the lag
+/// here), short against a record (0.0025 of strain, 0.0125 s at the preset's rate), so the lag
 /// of a proportional servo is gone within one. Chosen at 0.1 /s (0.0005 of strain there) and
 /// kept at the slower rates of the convergence study, which ran with it.
 pub const SERVO_INTEGRAL_TIME: f64 = 5e-3;
 
-/// The paper preset's axial strain rate (1/s): the fastest of the convergence study's rates
-/// at which halving it changes sigma1 at the first break by less than 3% at 25 and 100 kPa
-/// (the paper's 0.1 /s is 14% too strong at 25 kPa).
-pub const PAPER_STRAIN_RATE: f64 = 0.025;
+/// The paper preset's axial strain rate (1/s), from the quasi-static study
+/// (docs/MODEL.md §4.4): without local damping, with dashpots of
+/// [`PAPER_CONTACT_DAMPING`], sigma1 at the first break at 0.2 /s is that of the slower
+/// rates within the seeds' scatter, in 1.1-1.3 million steps.
+pub const PAPER_STRAIN_RATE: f64 = 0.2;
+
+/// The paper preset's dashpots: critical damping ratio on every contact and bond, normal
+/// and shear, in place of PFC's local damping during compression (which drags on a bag
+/// that flows coherently as a viscosity would, docs/MODEL.md §3.6). They take under 1% of
+/// the walls' work up to the first break.
+pub const PAPER_CONTACT_DAMPING: f64 = 0.05;
 
 impl SoilbagConfig {
     /// The paper's soilbag: B = 0.2 m, H = 0.1 m, 0.2 mm overlapping bag disks, 400 N/m,
@@ -178,6 +195,10 @@ impl SoilbagConfig {
         loading.servo_integral_time = Some(SERVO_INTEGRAL_TIME);
         loading.record_strain = 0.0025;
         loading.strain_rate = PAPER_STRAIN_RATE;
+        // Compression has dashpots only; building and consolidation keep PFC's local damping,
+        // which brings the packed bag to rest in a few tens of thousands of steps.
+        loading.local_damping = 0.0;
+        loading.consolidation_local_damping = Some(paper::LOCAL_DAMPING);
         SoilbagConfig {
             preset: "paper".into(),
             bag_b: 0.2,
@@ -195,7 +216,7 @@ impl SoilbagConfig {
             strength_window: default_strength_window(),
             snapshot_strain: 0.01,
             density_scaling: true,
-            contact_damping: 0.0,
+            contact_damping: PAPER_CONTACT_DAMPING,
             phi_deg: paper::PHI_DEG,
             soil_phi: Vec::new(),
             engine,
@@ -203,9 +224,11 @@ impl SoilbagConfig {
         }
     }
 
-    /// A small, fast version for tests and demonstrations, not for numbers (it is loaded 40
-    /// times faster than the paper preset): B = 0.1 m, H = 0.05 m, bag disks of 0.5 mm (so a
-    /// stiffer strip, kn x spacing = 2500 N/m, that breaks at 16% stretch), porosity 0.17.
+    /// A small, fast version for tests and demonstrations: B = 0.1 m, H = 0.05 m, bag disks
+    /// of 0.5 mm (so a stiffer strip, kn x spacing = 2500 N/m, that breaks at 16% stretch),
+    /// porosity 0.17, with the paper preset's damping at 1 /s, five times its rate: at
+    /// 50 kPa five seeds give sigma1 at the first break 108.4 +- 3.1 kPa there and
+    /// 106.8 +- 3.4 kPa at 0.5 /s, within the seeds' scatter of each other.
     pub fn quick(engine: EngineKind) -> Self {
         let mut c = Self::paper(engine);
         c.preset = "quick".into();
@@ -390,8 +413,13 @@ mod tests {
     #[test]
     fn fingerprints_are_those_of_the_configuration_with_its_old_run_context() {
         // Written by the quick soilbag example (reference engine) before the run context
-        // left the configuration: the fingerprints of earlier runs still hold.
-        let cfg = SoilbagConfig::quick(EngineKind::Reference);
+        // left the configuration, when the preset was damped locally throughout at 1 /s:
+        // the fingerprints of earlier runs still hold.
+        let mut cfg = SoilbagConfig::quick(EngineKind::Reference);
+        cfg.loading.local_damping = paper::LOCAL_DAMPING;
+        cfg.loading.consolidation_local_damping = None;
+        cfg.loading.strain_rate = 1.0;
+        cfg.contact_damping = 0.0;
         assert_eq!(cfg.fingerprint(), "f634a7a0140e46b3");
         assert_eq!(run::contrast_of(&cfg).fingerprint(), "03f3562d29e7778c");
     }

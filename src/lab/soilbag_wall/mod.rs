@@ -79,6 +79,8 @@ impl SoilbagWallConfig {
         let mut bag = SoilbagConfig::paper(engine);
         bag.loading.consolidation_local_damping = Some(bag.loading.consolidation_damping());
         bag.loading.local_damping = STACK_LOCAL_DAMPING;
+        // The wall is damped locally, as it was run: not yet moved to the soilbag's dashpots.
+        bag.contact_damping = 0.0;
         bag.bag_spacing = BagSpacing::Overlapping;
         SoilbagWallConfig {
             preset: "paper".into(),
@@ -100,6 +102,7 @@ impl SoilbagWallConfig {
         let mut bag = SoilbagConfig::quick(engine);
         bag.loading.consolidation_local_damping = Some(bag.loading.consolidation_damping());
         bag.loading.local_damping = STACK_LOCAL_DAMPING;
+        bag.contact_damping = 0.0;
         bag.bag_spacing = BagSpacing::Overlapping;
         c.bag = bag;
         c

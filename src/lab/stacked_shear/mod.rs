@@ -120,6 +120,8 @@ pub const STACK_LOADING_STEPS: u64 = 1_000_000;
 fn stack_loading(bag: &mut SoilbagConfig) {
     bag.loading.consolidation_local_damping = Some(bag.loading.consolidation_damping());
     bag.loading.local_damping = STACK_LOCAL_DAMPING;
+    // The stack is damped locally, as it was run: not yet moved to the soilbag's dashpots.
+    bag.contact_damping = 0.0;
     bag.loading.max_consolidation_steps = STACK_LOADING_STEPS;
 }
 
