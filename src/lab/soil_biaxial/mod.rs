@@ -79,6 +79,10 @@ pub const PAPER_WINDOW: StrainWindow = StrainWindow { from: 0.13, to: 0.15 };
 /// 25-100 kPa): the range whose friction angle the theory lines (b)-(d) take.
 pub const BAG_BREAK_WINDOW: StrainWindow = StrainWindow { from: 0.35, to: 0.42 };
 
+/// The last 0.02 of [`BAG_BREAK_WINDOW`], the width of the residual window: the window's
+/// own effect on the angle.
+pub const BAG_BREAK_TAIL: StrainWindow = StrainWindow { from: 0.40, to: 0.42 };
+
 impl BiaxialConfig {
     /// The paper's test: 0.1 x 0.2 m specimen, porosity 0.16, 25/50/75/100 kPa, loaded as
     /// the paper soilbag is (its quasi-static setting: dashpots, no local damping, 0.2 /s)
@@ -89,14 +93,13 @@ impl BiaxialConfig {
         loading.local_damping = 0.0;
         loading.consolidation_local_damping = Some(crate::paper::LOCAL_DAMPING);
         loading.strain_rate = crate::lab::soilbag::PAPER_STRAIN_RATE;
-        let bag_to = BAG_BREAK_WINDOW.to;
         BiaxialConfig {
             preset: "paper".into(),
             specimen: SpecimenConfig::paper(),
             confining_kpa: vec![25.0, 50.0, 75.0, 100.0],
             final_strain: 0.45,
             residual_window: 0.02,
-            phi_windows: vec![PAPER_WINDOW, BAG_BREAK_WINDOW, StrainWindow { from: bag_to - 0.02, to: bag_to }],
+            phi_windows: vec![PAPER_WINDOW, BAG_BREAK_WINDOW, BAG_BREAK_TAIL],
             loading,
             contact_damping: crate::lab::soilbag::PAPER_CONTACT_DAMPING,
             engine,
