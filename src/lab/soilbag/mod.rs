@@ -227,8 +227,9 @@ impl SoilbagConfig {
     /// A small, fast version for tests and demonstrations: B = 0.1 m, H = 0.05 m, bag disks
     /// of 0.5 mm (so a stiffer strip, kn x spacing = 2500 N/m, that breaks at 16% stretch),
     /// porosity 0.17, with the paper preset's damping at 1 /s, five times its rate: at
-    /// 50 kPa five seeds give sigma1 at the first break 108.4 +- 3.1 kPa there and
-    /// 106.8 +- 3.4 kPa at 0.5 /s, within the seeds' scatter of each other.
+    /// 50 kPa five seeds give sigma1 at the first break 108.4 +- 3.2 kPa there, 106.8 +- 3.5
+    /// at 0.5 /s and 111.4 +- 1.6 at 0.25 /s: no trend above the seeds' scatter, and 1 /s
+    /// within 3% of the slowest (`validation/studies/soilbag_quasi_static/quick/`).
     pub fn quick(engine: EngineKind) -> Self {
         let mut c = Self::paper(engine);
         c.preset = "quick".into();
