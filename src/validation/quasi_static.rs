@@ -149,15 +149,72 @@ fn seed_scatter(runs: &[StudyRun]) -> Vec<SeedScatter> {
     out
 }
 
-/// The preset the study chose.
+/// The paper preset's setting, and how it meets the study's criteria: its seeds' mean
+/// within 2% of the zero-rate strength at every pressure, the damping at most 2% of the
+/// walls' work up to the first break, at most 2.5 million steps.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PresetChoice {
-    /// Local damping.
+    /// Local damping while compressed.
     pub local_damping: f64,
     /// Critical damping ratio of the contact and bond dashpots.
     pub contact_damping: f64,
     /// Axial strain rate (1/s), or the rate law.
     pub strain_rate: String,
+    /// The pressures with a zero-rate estimate (kPa).
+    pub confining_kpa: Vec<f64>,
+    /// The preset's run of the first seed over the zero-rate strength (extrapolated from
+    /// that seed's runs) at each of them, less 1.
+    pub relative_to_zero_rate: Vec<f64>,
+    /// The zero-rate estimate's own uncertainty over its value at each of them.
+    pub zero_rate_relative_uncertainty: Vec<f64>,
+    /// The preset's seeds' standard deviation over their mean at each of them.
+    pub seeds_relative_std: Vec<f64>,
+    /// The largest share of the walls' work the damping took up to the first break in the
+    /// preset's runs.
+    pub largest_damping_share: f64,
+    /// The most steps to the first break in the preset's runs.
+    pub most_steps_to_first_break: u64,
+}
+
+impl PresetChoice {
+    /// The paper preset's setting against the study's `runs`, `seeds` and `zero_rate`.
+    fn of(runs: &[StudyRun], seeds: &[SeedScatter], zero_rate: &[ZeroRate]) -> PresetChoice {
+        let paper = crate::lab::soilbag::SoilbagConfig::paper(crate::engine::EngineKind::Reference);
+        let (local, dashpot, rate) = (paper.loading.local_damping, paper.contact_damping, paper.loading.strain_rate);
+        let setting = |c: &StudyCase| c.local_damping == local && c.contact_damping == dashpot && c.strain_rate == rate;
+        let preset_runs = runs.iter().filter(|r| setting(&r.case));
+        let (mut share, mut steps) = (0.0_f64, 0_u64);
+        for r in preset_runs {
+            share = share.max(r.damping_energy_share_at_break);
+            steps = steps.max(r.steps_to_first_break);
+        }
+        let mut choice = PresetChoice {
+            local_damping: local,
+            contact_damping: dashpot,
+            strain_rate: format!("{rate}"),
+            confining_kpa: Vec::new(),
+            relative_to_zero_rate: Vec::new(),
+            zero_rate_relative_uncertainty: Vec::new(),
+            seeds_relative_std: Vec::new(),
+            largest_damping_share: share,
+            most_steps_to_first_break: steps,
+        };
+        // The zero-rate estimates extrapolate the first seed's series: the preset's run of
+        // that seed is compared with them, the same specimen, so that only the rate differs.
+        for z in zero_rate {
+            let first = runs.iter().find(|r| {
+                let c = &r.case;
+                c.confining_kpa == z.confining_kpa && c.seed == SEEDS[0] && setting(c)
+            });
+            if let (Some(r), Some(s)) = (first, seeds.iter().find(|s| s.confining_kpa == z.confining_kpa)) {
+                choice.confining_kpa.push(z.confining_kpa);
+                choice.relative_to_zero_rate.push(r.sigma1_at_first_break_kpa / z.sigma1_kpa - 1.0);
+                choice.zero_rate_relative_uncertainty.push(z.uncertainty_kpa / z.sigma1_kpa);
+                choice.seeds_relative_std.push(s.std_kpa / s.mean_kpa);
+            }
+        }
+        choice
+    }
 }
 
 /// The study's summary file.
@@ -170,7 +227,7 @@ pub struct QuasiStaticSummary {
     /// The candidate's seeds at each pressure: the scatter the comparisons are judged by.
     #[serde(default)]
     pub seeds: Vec<SeedScatter>,
-    /// The preset chosen, once the study has chosen one.
+    /// The paper preset's setting and how it meets the criteria.
     pub preset: Option<PresetChoice>,
 }
 
@@ -250,15 +307,9 @@ pub fn write_summary(root: &Path, soil_phi: &[SoilPhi]) -> Result<QuasiStaticSum
         write_json(dir.join("study_run.json"), &run)?;
         runs.push(run);
     }
-    let previous: Option<QuasiStaticSummary> =
-        std::fs::read_to_string(root.join("summary.json")).ok().and_then(|t| serde_json::from_str(&t).ok());
-    let s = QuasiStaticSummary {
-        zero_rate: zero_rates(&runs),
-        seeds: seed_scatter(&runs),
-        runs,
-        // The choice is made from the study's results and written by hand into the file.
-        preset: previous.and_then(|p| p.preset),
-    };
+    let (zero_rate, seeds) = (zero_rates(&runs), seed_scatter(&runs));
+    let preset = Some(PresetChoice::of(&runs, &seeds, &zero_rate));
+    let s = QuasiStaticSummary { zero_rate, seeds, runs, preset };
     ensure_dir(root)?;
     write_json(root.join("summary.json"), &s)?;
     let mut fig = LinePlot::new(
