@@ -1,17 +1,13 @@
 //! The force layer: every interaction of docs/MODEL.md §2 evaluated from the current
 //! positions, in a fixed order, so both engines compute bit-identical forces from identical
-//! states.
+//! states. These are the loops; [`super::serial`] and [`super::parallel`] run them over a
+//! step's lists, and [`super::disk_load`] turns the sums into what moves each disk.
 
-use super::energy::{BlockSum, BLOCK};
-use super::{BondBreak, BondSet, WallLoad, World};
+use super::{BondBreak, BondSet, WallLoad};
 use crate::contact::store::{split_key, ContactStore};
-use crate::contact::{
-    contact_bond, effective_mass, linear_contact, local_damping, local_damping_lanes, spring_energy, BondForce,
-    LinearForce,
-};
-use crate::error::Result;
-use crate::math::{from_lanes, lanes, perp, Lanes, Vec2};
-use crate::model::{BondParams, ContactParams, Fixity, GroupId, PairTable, ParticleSet, Wall};
+use crate::contact::{contact_bond, effective_mass, linear_contact, spring_energy, BondForce, LinearForce};
+use crate::math::{perp, Vec2};
+use crate::model::{BondParams, ContactParams, GroupId, PairTable, ParticleSet, Wall};
 
 /// Overlap beyond this fraction of the smaller radius means the run is unstable.
 pub(super) const MAX_OVERLAP_FRACTION: f64 = 0.5;
@@ -431,159 +427,4 @@ pub(super) fn wall_loop<S: Sink, const DASHPOTS: bool>(
         loads[w] = load;
     }
     None
-}
-
-impl World {
-    /// Readies the accumulators of the force loops (zero, one per disk) and the walls'
-    /// loads (zero) for a step.
-    #[inline(always)]
-    pub(super) fn start_forces(&mut self) {
-        let n = self.particles.len();
-        if self.acc_dirty || self.acc_force.len() != n || self.acc_torque.len() != n {
-            self.acc_force.clear();
-            self.acc_force.resize(n, Vec2::zeros());
-            self.acc_torque.clear();
-            self.acc_torque.resize(n, 0.0);
-        }
-        self.acc_dirty = true;
-        for l in self.wall_loads.iter_mut() {
-            *l = Default::default();
-        }
-    }
-
-    /// The bonds, in their order and block by block, onto the disks (`bond_dashpots`: some
-    /// bond has a dashpot). Only for slots prepared for these bonds
-    /// (`PairSlots::prepared_for`), which checked their disks.
-    #[inline(always)]
-    pub(super) fn bond_forces(&mut self, bond_dashpots: bool) {
-        let (time, step, n) = (self.time, self.step, self.particles.len());
-        let kin = Kin::of(&self.particles, &self.pairs, self.step_info.dt);
-        let dashpots = kin.dashpots || bond_dashpots;
-        let mut sink = Direct { force: &mut self.acc_force[..n], torque: &mut self.acc_torque[..n] };
-        let first_break = self.bonds.breaks.len();
-        let (mut bonds, breaks) = BondRange::of(&mut self.bonds);
-        let (mut energy, mut b0) = (BlockSum::<2>::default(), 0);
-        while bonds.len() > 0 {
-            let k = BLOCK.min(bonds.len());
-            let (block, rest) = bonds.split_at(k);
-            let m = block.len();
-            // SAFETY: every bond's disks are below n (the caller's slots were prepared for them).
-            energy.add(unsafe {
-                if dashpots {
-                    bond_loop::<_, true>(&kin, (time, step), block, b0, &mut sink, breaks)
-                } else {
-                    bond_loop::<_, false>(&kin, (time, step), block, b0, &mut sink, breaks)
-                }
-            });
-            energy.close();
-            (bonds, b0) = (rest, b0 + m);
-        }
-        let [slip, dashpot] = energy.total();
-        self.energy.slip += slip;
-        self.energy.dashpot += dashpot;
-        self.energy.broken += self.bonds.breaks[first_break..].iter().map(|b| b.energy).sum::<f64>();
-    }
-
-    /// The error of a disk pair overlapping too deeply.
-    pub(super) fn too_deep_error(&self, i: usize, j: usize, overlap: f64) -> crate::Error {
-        self.unstable(
-            i,
-            &format!("its overlap with particle {j} is {overlap:.3e} m, over half the smaller radius"),
-            "the loading is too fast or the time step too large: lower the wall velocity or servo max_speed, raise damping, or use TimeStep::Auto",
-        )
-    }
-
-    /// The disk-wall contacts of the candidates `wall_pairs` (sorted, so grouped by wall),
-    /// onto the disks and the walls' loads.
-    #[inline(always)]
-    pub(super) fn wall_contact_forces(&mut self, wall_pairs: &[u64]) -> Result<()> {
-        let mut next: ContactStore = std::mem::take(&mut self.next_wall_contacts);
-        next.clear();
-        let n = self.particles.len();
-        let kin = Kin::of(&self.particles, &self.pairs, self.step_info.dt);
-        let mut sink = Direct { force: &mut self.acc_force[..n], torque: &mut self.acc_torque[..n] };
-        let stores = (&self.wall_contacts, &mut next);
-        let mut energy = [0.0; 2];
-        let (walls, loads, e) = (&self.walls[..], &mut self.wall_loads[..], &mut energy);
-        let too_deep = if kin.dashpots {
-            wall_loop::<_, true>(&kin, walls, wall_pairs, stores, loads, 0, &mut sink, e)
-        } else {
-            wall_loop::<_, false>(&kin, walls, wall_pairs, stores, loads, 0, &mut sink, e)
-        };
-        self.energy.slip += energy[0];
-        self.energy.dashpot += energy[1];
-        if let Some((i, w, overlap)) = too_deep {
-            self.next_wall_contacts = next;
-            return Err(self.wall_too_deep_error(i, w, overlap));
-        }
-        self.next_wall_contacts = std::mem::replace(&mut self.wall_contacts, next);
-        Ok(())
-    }
-
-    /// The error of a disk overlapping a wall too deeply.
-    pub(super) fn wall_too_deep_error(&self, i: usize, w: usize, overlap: f64) -> crate::Error {
-        self.unstable(
-            i,
-            &format!("its overlap with wall '{}' is {overlap:.3e} m, over half its radius", self.walls[w].name),
-            "the wall moves too fast or the time step is too large: lower the wall velocity or servo max_speed, or use TimeStep::Auto",
-        )
-    }
-}
-
-/// What moves a disk this step: its contact force plus its external force, and its torque,
-/// each free degree of freedom locally damped against the velocity `v`, `w` (`DAMPED`, with
-/// `alpha`); a prescribed one is not damped, its force is the reaction. Both engines call
-/// this in their pass over the disks after the forces, so both move them by the same bits.
-#[inline(always)]
-pub(crate) fn disk_load<const DAMPED: bool>(
-    alpha: f64,
-    (force, external, torque): (Vec2, Vec2, f64),
-    (v, w): (Vec2, f64),
-    fix: Fixity,
-) -> (Vec2, f64) {
-    let f = lanes(force) + lanes(external);
-    let f = if !DAMPED {
-        f
-    } else if fix.x || fix.y {
-        let (damped, f) = (local_damping_lanes(alpha, f, lanes(v)).to_array(), f.to_array());
-        Lanes::new([if fix.x { f[0] } else { damped[0] }, if fix.y { f[1] } else { damped[1] }])
-    } else {
-        local_damping_lanes(alpha, f, lanes(v))
-    };
-    let t = if DAMPED && !fix.rotation { local_damping(alpha, torque, w) } else { torque };
-    (from_lanes(f), t)
-}
-
-/// One disk's share of a step's energy, as `[damping, external]` sums of force times
-/// `v0 + v1` and torque times `w0 + w1` (the caller halves them and multiplies by the step,
-/// block by block): what local damping took (the undamped load less what moved the disk)
-/// and, with `GENERAL`, what external forces and prescribed velocities put in (a prescribed
-/// degree of freedom's contact force is a reaction the prescription works against). `sums`
-/// are the force loops' sums, `moved` what `disk_load` made of them; leapfrog's kinetic
-/// energy changes by exactly what moved the disk times `(v0 + v1) / 2 dt`.
-#[inline(always)]
-pub(crate) fn disk_energy<const GENERAL: bool, const DAMPED: bool>(
-    (sum_f, external, sum_t): (Vec2, Vec2, f64),
-    (f, t): (Vec2, f64),
-    (v0, v1): (Vec2, Vec2),
-    (w0, w1): (f64, f64),
-    fix: Fixity,
-) -> [f64; 2] {
-    let (vs, ws) = (lanes(v0) + lanes(v1), w0 + w1);
-    let damping = if DAMPED {
-        let [x, y] = ((lanes(sum_f) + lanes(external) - lanes(f)) * vs).to_array();
-        x + y + (sum_t - t) * ws
-    } else {
-        0.0
-    };
-    let input = if GENERAL {
-        let [vx, vy] = vs.to_array();
-        let part = |fixed: bool, sum: f64, ext: f64, v: f64| if fixed { -sum * v } else { ext * v };
-        part(fix.x, sum_f.x, external.x, vx)
-            + part(fix.y, sum_f.y, external.y, vy)
-            + if fix.rotation { -sum_t * ws } else { 0.0 }
-    } else {
-        0.0
-    };
-    [damping, input]
 }

@@ -3,17 +3,19 @@
 //! control and the stability checks.
 
 mod bonds;
+mod disk_load;
 mod energy;
 mod forces;
 mod parallel;
+mod serial;
 mod slots;
 pub mod stages;
 mod timestep;
 
 pub use bonds::{BondBreak, BondSet};
+pub(crate) use disk_load::{disk_energy, disk_load};
 pub use energy::{largest_balance_error, EnergyBudget, EnergyColumns, EnergyLedger};
 pub(crate) use energy::{BlockSum, BLOCK};
-pub(crate) use forces::{disk_energy, disk_load};
 pub(crate) use slots::PairSlots;
 pub use stages::StageTimes;
 pub use timestep::{critical_step, dashpot_factor, scale_density, stiffness_sums, DensityScaling};

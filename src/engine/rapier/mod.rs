@@ -13,17 +13,23 @@
 //!   of its intersection graph closer than the skin are the candidate pairs, kept until a
 //!   disk has moved half the skin (or a disk and a wall together the skin): the criterion of
 //!   the reference engine's Verlet list, so no pair touches before it is a candidate.
+//!
+//! [`detect`] is the detection world's part of a step, [`transfer`] the loads handed to the
+//! dynamics world and the disks read back from it.
 
-use rapier2d_f64::math::{Pose, Real, Vector};
+mod detect;
+mod transfer;
+
+use rapier2d_f64::math::{Real, Vector};
 use rapier2d_f64::prelude::*;
 
 use super::{Engine, EngineKind, Isa};
 use crate::dynamics::stages::lap;
-use crate::dynamics::{disk_energy, disk_load, BlockSum, PairSlots, StageTimes, World, BLOCK};
+use crate::dynamics::{PairSlots, StageTimes, World};
 use crate::error::Result;
-use crate::math::{lanes, vec2, Vec2};
+use crate::math::{vec2, Vec2};
 use crate::model::Model;
-use crate::neighbour::{disk_near_wall, disks_within, SkinCheck};
+use crate::neighbour::SkinCheck;
 
 /// Tag bit of a wall in the collider lookup table.
 const WALL_TAG: u32 = 1 << 31;
@@ -267,248 +273,6 @@ impl RapierEngine {
     /// The number of candidate pairs (disk-disk, disk-wall) of the last detection.
     pub fn candidate_pairs(&self) -> (usize, usize) {
         (self.pairs.len(), self.wall_pairs.len())
-    }
-
-    /// Hands disks changed through `world_mut` (teleported, resized, re-massed) to Rapier.
-    fn push_changes(&mut self) {
-        let p = &self.world.particles;
-        for i in 0..p.len() {
-            let rb = &self.dynamics.bodies[self.disk_bodies[i]];
-            let kinematics = p.pos[i] != from_rapier(rb.translation())
-                || p.vel[i] != from_rapier(rb.linvel())
-                || p.omega[i] != rb.angvel();
-            let mass = p.mass[i] != self.known_mass[i] || p.inertia[i] != self.known_inertia[i];
-            let radius = p.radius[i] != self.known_radius[i];
-            if !(kinematics || mass || radius) {
-                continue;
-            }
-            let rb = &mut self.dynamics.bodies[self.disk_bodies[i]];
-            if kinematics {
-                rb.set_translation(to_rapier(p.pos[i]), false);
-                rb.set_linvel(to_rapier(p.vel[i]), false);
-                rb.set_angvel(p.omega[i], false);
-            }
-            if mass {
-                rb.set_additional_mass_properties(MassProperties::new(Vector::ZERO, p.mass[i], p.inertia[i]), false);
-                self.known_mass[i] = p.mass[i];
-                self.known_inertia[i] = p.inertia[i];
-            }
-            if radius {
-                self.detection.colliders[self.disk_colliders[i]].set_shape(SharedShape::ball(p.radius[i]));
-                self.known_radius[i] = p.radius[i];
-            }
-        }
-    }
-
-    /// Puts the colliders at the current poses, runs Rapier's detection and takes the
-    /// candidate pairs from it.
-    fn detect(&mut self) {
-        let w = &self.world;
-        let colliders = &mut self.detection.colliders;
-        for (&ch, &x) in self.disk_colliders.iter().zip(&w.particles.pos) {
-            colliders[ch].set_translation(to_rapier(x));
-        }
-        for ((&ch, wall), known) in self.wall_colliders.iter().zip(&w.walls).zip(&mut self.wall_lengths) {
-            if wall.length() != *known {
-                *known = wall.length();
-                colliders[ch].set_shape(SharedShape::cuboid(0.5 * *known, self.wall_thickness));
-            }
-            let d = wall.b - wall.a;
-            colliders[ch].set_position(Pose::new(to_rapier(wall.midpoint()), d.y.atan2(d.x)));
-        }
-        self.detection.step();
-        self.collect_pairs();
-        let w = &self.world;
-        self.check.reset(&w.particles.pos, &w.particles.radius, &w.walls);
-        self.detections += 1;
-    }
-
-    /// The pairs of Rapier's intersection graph closer than the skin, as sorted keys of the
-    /// force layer. Rapier lists them in its graph's order; a bucket sort on the first disk
-    /// (then a sort of each disk's few partners) is linear.
-    fn collect_pairs(&mut self) {
-        self.unsorted.clear();
-        self.wall_pairs.clear();
-        let (p, walls, skin) = (&self.world.particles, &self.world.walls, self.check.skin());
-        let n = p.len();
-        self.bucket.clear();
-        self.bucket.resize(n + 1, 0);
-        let lut = &self.lut;
-        for (c1, c2, _) in self.detection.narrow_phase.intersection_pairs() {
-            let a = lut[c1.into_raw_parts().0 as usize];
-            let b = lut[c2.into_raw_parts().0 as usize];
-            let disk_wall = |disk: u32, wall: u32| {
-                let (x, r) = (p.pos[disk as usize], p.radius[disk as usize]);
-                disk_near_wall(&walls[wall as usize], x, r, skin).then_some(((wall as u64) << 32) | disk as u64)
-            };
-            match (a & WALL_TAG != 0, b & WALL_TAG != 0) {
-                (false, false) => {
-                    let (i, j) = (a.min(b) as usize, a.max(b) as usize);
-                    if disks_within(p.pos[i], p.radius[i], p.pos[j], p.radius[j], skin) {
-                        self.bucket[i + 1] += 1;
-                        self.unsorted.push(((i as u64) << 32) | j as u64);
-                    }
-                }
-                (false, true) => self.wall_pairs.extend(disk_wall(a, b & !WALL_TAG)),
-                (true, false) => self.wall_pairs.extend(disk_wall(b, a & !WALL_TAG)),
-                (true, true) => {}
-            }
-        }
-        for i in 0..n {
-            self.bucket[i + 1] += self.bucket[i];
-        }
-        self.pairs.clear();
-        self.pairs.resize(self.unsorted.len(), 0);
-        // Scatter with `bucket[i]` as the fill cursor of disk i: afterwards it holds the end of
-        // bucket i, which is the start of bucket i + 1.
-        for &key in &self.unsorted {
-            let slot = &mut self.bucket[(key >> 32) as usize];
-            self.pairs[*slot as usize] = key;
-            *slot += 1;
-        }
-        let mut start = 0;
-        for i in 0..n {
-            let end = self.bucket[i] as usize;
-            if end - start > 1 {
-                self.pairs[start..end].sort_unstable();
-            }
-            start = end;
-        }
-        self.wall_pairs.sort_unstable();
-    }
-
-    /// Adds the external forces and the local damping to the contact forces (`disk_load`,
-    /// left in `World::force` as the reference engine leaves them) and replaces every disk's
-    /// user force and torque by the result, in one pass; prescribed degrees of freedom get
-    /// none, so their velocity persists. `iter_mut` marks every body modified at once, which
-    /// is cheaper than one lookup (and one modified-list check) per disk; a body's arena
-    /// index is its disk's (read from the handle rather than the body's `user_data`: 1-3%
-    /// faster on the bench scenes).
-    fn write_forces(&mut self) {
-        match (self.general, self.world.settings.local_damping > 0.0) {
-            (false, false) => self.write_forces_with::<false, false>(),
-            (false, true) => self.write_forces_with::<false, true>(),
-            (true, false) => self.write_forces_with::<true, false>(),
-            (true, true) => self.write_forces_with::<true, true>(),
-        }
-    }
-
-    /// [`Self::write_forces`], for disks with prescribed velocities or external forces
-    /// (`GENERAL`) or not, and with the local damping on (`DAMPED`) or off.
-    fn write_forces_with<const GENERAL: bool, const DAMPED: bool>(&mut self) {
-        let w = &mut self.world;
-        let alpha = w.settings.local_damping;
-        let p = &w.particles;
-        let n = p.len();
-        let (vel, omega, external, fixity) = (&p.vel[..n], &p.omega[..n], &p.external_force[..n], &p.fixity[..n]);
-        let (force, torque) = (&mut w.force[..n], &mut w.torque[..n]);
-        let (acc_force, acc_torque) = (&w.acc_force[..n], &w.acc_torque[..n]);
-        for (h, rb) in self.dynamics.bodies.iter_mut() {
-            let i = h.into_raw_parts().0 as usize;
-            let fix = if GENERAL { fixity[i] } else { crate::model::Fixity::FREE };
-            let ext = if GENERAL { external[i] } else { Vec2::zeros() };
-            let (f, t) = disk_load::<DAMPED>(alpha, (acc_force[i], ext, acc_torque[i]), (vel[i], omega[i]), fix);
-            force[i] = f;
-            torque[i] = t;
-            // A prescribed degree of freedom gets no force, so its velocity persists.
-            let (f, t) = if GENERAL {
-                (vec2(if fix.x { 0.0 } else { f.x }, if fix.y { 0.0 } else { f.y }), if fix.rotation { 0.0 } else { t })
-            } else {
-                (f, t)
-            };
-            rb.reset_forces(false);
-            rb.reset_torques(false);
-            rb.add_force(to_rapier(f), false);
-            rb.add_torque(t, false);
-        }
-    }
-
-    /// Reads the integrated disks back, checks them, tracks their displacement since the
-    /// last detection, and adds the step's damping and external work to the energy ledger
-    /// (`disk_energy`, block by block as the reference engine does); zeroes the force loops'
-    /// sums for the next step.
-    fn read_back(&mut self) -> Result<()> {
-        match (self.general, self.world.settings.local_damping > 0.0) {
-            (false, false) => self.read_back_with::<false, false>(),
-            (false, true) => self.read_back_with::<false, true>(),
-            (true, false) => self.read_back_with::<true, false>(),
-            (true, true) => self.read_back_with::<true, true>(),
-        }
-    }
-
-    /// [`Self::read_back`], for disks with prescribed velocities or external forces
-    /// (`GENERAL`) or not, and with the local damping on (`DAMPED`) or off.
-    // `x - x` is meant: zero exactly when `x` is finite.
-    #[allow(clippy::eq_op)]
-    fn read_back_with<const GENERAL: bool, const DAMPED: bool>(&mut self) -> Result<()> {
-        let w = &mut self.world;
-        let dt = w.dt();
-        let (lo, hi) = w.settings.domain;
-        let p = &mut w.particles;
-        let n = p.len();
-        // Empty when stale: the displacement is then recomputed before the next step.
-        let ref_pos = self.check.ref_pos(n);
-        let mut max_disp2 = self.check.max_disp2();
-        let (force, torque) = (&w.force[..n], &w.torque[..n]);
-        let (acc_force, acc_torque) = (&mut w.acc_force[..n], &mut w.acc_torque[..n]);
-        let (external, fixity) = (&p.external_force[..n], &p.fixity[..n]);
-        let (mut energy, mut block, mut left) = (BlockSum::<2>::default(), [0.0; 2], BLOCK);
-        // The check of `World::check_particle` without branches, as the reference engine's:
-        // a position outside the domain or not a number fails the comparisons, `w - w` is
-        // zero for a finite spin; the first failure is reported by that check below.
-        let (lo, hi) = (lanes(lo), lanes(hi));
-        let (mut inside, mut probe_w) = (lo.simd_le(lo), 0.0);
-        // In the arena's order, which needs no handle lookups; a body's index is its disk's.
-        for (h, rb) in self.dynamics.bodies.iter() {
-            let i = h.into_raw_parts().0 as usize;
-            let (x, v, om) = (from_rapier(rb.translation()), from_rapier(rb.linvel()), rb.angvel());
-            let ext = if GENERAL { external[i] } else { Vec2::zeros() };
-            let sums = (acc_force[i], ext, acc_torque[i]);
-            let moved = (force[i], torque[i]);
-            let fix = if GENERAL { fixity[i] } else { crate::model::Fixity::FREE };
-            let [damping, input] = disk_energy::<GENERAL, DAMPED>(sums, moved, (p.vel[i], v), (p.omega[i], om), fix);
-            block[0] += damping;
-            block[1] += input;
-            left -= 1;
-            if left == 0 {
-                energy.add(std::mem::take(&mut block));
-                energy.close();
-                left = BLOCK;
-            }
-            acc_force[i] = Vec2::zeros();
-            acc_torque[i] = 0.0;
-            p.pos[i] = x;
-            p.vel[i] = v;
-            p.omega[i] = om;
-            p.rot[i] += om * dt;
-            let xl = lanes(x);
-            inside = inside & xl.simd_ge(lo) & xl.simd_le(hi);
-            probe_w += om - om;
-            if let Some(&x0) = ref_pos.get(i) {
-                let [dx, dy] = (xl - lanes(x0)).to_array();
-                let d2 = dx * dx + dy * dy;
-                if d2 > max_disp2 {
-                    max_disp2 = d2;
-                }
-            }
-        }
-        if left != BLOCK {
-            energy.add(block);
-            energy.close();
-        }
-        let all_ok = inside.all() && probe_w == 0.0;
-        w.acc_dirty = false;
-        let [damping, input] = energy.total();
-        w.energy.damping += 0.5 * dt * damping;
-        w.energy.external_work += 0.5 * dt * input;
-        self.check.record(max_disp2);
-        if !all_ok {
-            // Report exactly what the per-disk check says, for the first disk that fails it.
-            for i in 0..n {
-                self.world.check_particle(i)?;
-            }
-        }
-        Ok(())
     }
 }
 
