@@ -305,14 +305,41 @@ fn an_unstable_run_names_particle_step_and_fix() {
     assert!(err.contains("suggested fix:"), "{err}");
     assert!(err.contains("soil_biaxial.loading.strain_rate"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
-    // So fast that the platens would pass through the disks unseen: caught before compression.
+    // So fast that the platens would pass through the disks unseen: refused before anything
+    // is built, as check refuses it, and no folder made.
     let text = SMALL_BIAXIAL.replace("record_strain = 0.001", "record_strain = 0.001\nstrain_rate = 1e5");
     let file = write(&d, "wilder.toml", &text);
-    let o = run(&["run", &file, "--out", d.join("out2").to_str().unwrap(), "--quiet"]);
+    let out2 = d.join("out2");
+    let o = run(&["run", &file, "--out", out2.to_str().unwrap(), "--quiet"]);
     let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(3), "{err}");
-    assert!(err.contains("pass through it unseen") && err.contains("suggested fix:"), "{err}");
-    assert!(err.contains("soil_biaxial.loading.strain_rate"), "{err}");
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("wilder.toml:"), "{err}");
+    assert!(err.contains("soil_biaxial.loading.strain_rate = 100000: allowed at most"), "{err}");
+    assert!(!out2.exists(), "{err}");
+}
+
+#[test]
+fn run_refuses_a_loading_the_time_step_cannot_follow_as_check_does_before_building() {
+    // The brief's case: the quick soilbag at 1e6 /s. `run` used to build the bag,
+    // consolidate it and fail unstable, leaving a folder that blocked a rerun.
+    let d = scratch("too_fast_run");
+    let out = d.join("out");
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/experiments/soilbag_quick.toml"))
+        .unwrap()
+        .replace("strain_rate = 1.0", "strain_rate = 1e6")
+        .replace("dir = \"out/soilbag_quick\"", &format!("dir = {:?}", out.display().to_string()));
+    let file = write(&d, "too_fast.toml", &text);
+    let checked = run(&["check", "--brief", &file]);
+    let ran = run(&["run", &file, "--quiet"]);
+    let err = stderr(&ran);
+    assert_eq!(ran.status.code(), Some(2), "{err}");
+    assert_eq!(checked.status.code(), Some(2), "{}", stderr(&checked));
+    let refusal = |text: &str| text.lines().find(|l| l.contains("error:")).map(String::from);
+    assert!(refusal(&err).is_some(), "{err}");
+    assert_eq!(refusal(&err), refusal(&stderr(&checked)));
+    assert!(err.contains("soilbag.loading.strain_rate = 1000000: allowed at most"), "{err}");
+    // Refused while the file was read, before the folder and the build.
+    assert!(!out.exists(), "{err}");
 }
 
 #[test]

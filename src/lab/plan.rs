@@ -8,7 +8,7 @@ use std::time::Instant;
 use super::guard::MAX_WALL_STEP_FRACTION;
 use crate::engine::EngineKind;
 use crate::error::{Error, Result};
-use crate::model::Model;
+use crate::model::{GroupId, Model, PairTable};
 
 /// Particle-steps timed to measure a scene's rate (after [`WARM_UP_STEPS`] untimed
 /// steps), so that a small scene is timed long enough to mean something.
@@ -75,16 +75,18 @@ pub struct CaseEstimate {
     pub peak_memory_mb: Option<f64>,
 }
 
-/// Checks that no wall of `plan` moves more than [`MAX_WALL_STEP_FRACTION`] of the smallest
-/// disk radius per step of `dt`: an error that names the setting, its value and the
-/// largest value that would do.
-pub fn check_wall_speeds(plan: &CasePlan, dt: f64) -> Result<()> {
-    let r_min = plan.model.particles.radius.iter().copied().fold(f64::INFINITY, f64::min);
+/// Checks that no wall moves more than [`MAX_WALL_STEP_FRACTION`] of the smallest disk
+/// radius (of `radius`, the scene's disks) per step of `dt`: an error that names the setting,
+/// its value and the largest value that would do. The plan of a case makes this check on its
+/// scene as built, and the compression driver makes it again on the scene it builds, before
+/// the consolidation.
+pub fn check_wall_speeds(radius: &[f64], speeds: &[WallSpeed], dt: f64) -> Result<()> {
+    let r_min = radius.iter().copied().fold(f64::INFINITY, f64::min);
     if !r_min.is_finite() {
         return Ok(());
     }
     let limit = MAX_WALL_STEP_FRACTION * r_min / dt;
-    for s in &plan.speeds {
+    for s in speeds {
         if s.speed > limit {
             return Err(Error::invalid(
                 s.field,
@@ -101,12 +103,68 @@ pub fn check_wall_speeds(plan: &CasePlan, dt: f64) -> Result<()> {
     Ok(())
 }
 
+/// The most contacts the smallest disk of a scene can have: six, as many disks of its size
+/// as fit around it; larger neighbours (a wall is one, of infinite radius) leave room for
+/// fewer. Disks pressed into each other by a few percent of their radius (a packing keeps
+/// less than [`crate::lab::specimen::MAX_MEAN_OVERLAP_RATIO`] on average, a packing file at
+/// most [`crate::lab::specimen::PACKING_OVERLAP_TOLERANCE`] per pair) make room for no
+/// seventh: that needs overlaps of a quarter of a radius.
+pub const MOST_CONTACTS_OF_THE_SMALLEST: f64 = 6.0;
+
+/// The largest `r_min / dt` (m/s) of a scene whose time step is chosen automatically from
+/// its disks of density `density` (kg/m^3), by the pair table `pairs` with no bonds on them,
+/// at `safety`, and whose smallest disk is one of them: known before the scene is built.
+///
+/// The step is `dt = safety f min_i sqrt(m_i / k_i)`, with `f` the dashpots' factor
+/// ([`crate::dynamics::dashpot_factor`]), `m_i = rho pi r_i^2` and `k_i` the stiffness on
+/// disk `i`: its contacts' `kn + ks`, each at most the stiffest pair of its group `k_max`,
+/// and at least 4 `k_max` ([`crate::dynamics::stiffness_sums`]). A disk of radius
+/// `r` among disks no smaller than `r_min` touches at most `N(r)` of them, six at `r_min`
+/// ([`MOST_CONTACTS_OF_THE_SMALLEST`]) and `N(r) <= 6 r^2 / r_min^2` beyond, so every disk
+/// has `sqrt(m_i / k_i) >= r_min sqrt(rho pi / (6 k_max))` and
+///
+/// `r_min / dt <= sqrt(6 k_max / (rho pi)) / (safety f)`,
+///
+/// within `sqrt(6 / 4)` of the truth: the smallest disk itself, at 4 `k_max` or more, has
+/// `r_min / dt >= sqrt(4 k_max / (rho pi)) / (safety f)`.
+pub fn most_radius_per_step(pairs: &PairTable, group: GroupId, density: f64, safety: f64) -> f64 {
+    let k_max = pairs.max_stiffness_of(group);
+    let f = crate::dynamics::dashpot_factor(pairs, &[]);
+    (MOST_CONTACTS_OF_THE_SMALLEST * k_max / (density * std::f64::consts::PI)).sqrt() / (safety * f)
+}
+
+/// Refuses, before anything is built, a wall speed certainly too fast for the time step:
+/// one of `speeds` (each the speed for the shortest the scene can be) that moves a wall more
+/// than [`MAX_WALL_STEP_FRACTION`] of the smallest disk radius per step even at the largest
+/// `r_min / dt` the scene can have, `radius_per_step` ([`most_radius_per_step`]). What
+/// passes is checked again on the scene as built ([`check_wall_speeds`]).
+pub fn refuse_certainly_too_fast(speeds: &[WallSpeed], radius_per_step: f64) -> Result<()> {
+    let limit = MAX_WALL_STEP_FRACTION * radius_per_step;
+    for s in speeds {
+        if s.speed > limit {
+            return Err(Error::invalid(
+                s.field,
+                s.value,
+                format!(
+                    "at most {:.3e}, whatever the scene as built: it moves a wall at {:.3e} m/s or more, and the time \
+                     step of these disks is at least r_min / ({radius_per_step:.3e} m/s), r_min the smallest disk \
+                     radius, so the wall would move more than {MAX_WALL_STEP_FRACTION} of the smallest disk radius \
+                     per step and disks could pass through it",
+                    s.value * limit / s.speed,
+                    s.speed
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Builds `plan`'s scene on `engine`, refuses wall speeds it cannot follow, and times
 /// about [`TIMED_PARTICLE_STEPS`] of it for the expected run time.
 pub fn estimate(plan: &CasePlan, engine: EngineKind) -> Result<CaseEstimate> {
     let mut e = engine.build(&plan.model)?;
     let dt = e.world().dt();
-    check_wall_speeds(plan, dt)?;
+    check_wall_speeds(&plan.model.particles.radius, &plan.speeds, dt)?;
     let disks = e.world().particles.len();
     let timed = (TIMED_PARTICLE_STEPS / disks.max(1) as u64).clamp(TIMED_STEPS.0, TIMED_STEPS.1);
     e.run(WARM_UP_STEPS)?;
@@ -197,8 +255,10 @@ mod tests {
     #[test]
     fn a_wall_faster_than_a_quarter_radius_per_step_is_refused_with_the_largest_value_that_would_do() {
         // r = 1 mm, dt = 1e-6 s: at most 250 m/s, i.e. strain_rate = 500.
-        assert!(check_wall_speeds(&plan(240.0), 1e-6).is_ok());
-        match check_wall_speeds(&plan(260.0), 1e-6) {
+        let ok = plan(240.0);
+        assert!(check_wall_speeds(&ok.model.particles.radius, &ok.speeds, 1e-6).is_ok());
+        let fast = plan(260.0);
+        match check_wall_speeds(&fast.model.particles.radius, &fast.speeds, 1e-6) {
             Err(Error::InvalidInput { field, value, allowed }) => {
                 assert_eq!(field, "loading.strain_rate");
                 assert!(value.contains("520"), "{value}");
@@ -206,6 +266,33 @@ mod tests {
             }
             other => panic!("expected a refusal, got {other:?}"),
         }
+    }
+
+    #[test]
+    fn the_bound_before_building_is_reached_by_a_disk_ringed_by_six() {
+        // A disk with six of its size around it, touching: the most contacts it can have,
+        // so its step is the shortest the bound allows; without the ring, four contacts'.
+        let mut pairs = PairTable::new(1);
+        pairs.set(GroupId(0), GroupId(0), ContactParams::linear(1e8, 5e7, 0.5));
+        let (rho, r) = (2000.0, 1e-3);
+        let bound = most_radius_per_step(&pairs, GroupId(0), rho, 0.8);
+        let mut ring = Model::new(vec![Group { name: "soil".into(), density: rho }], pairs.clone());
+        ring.add_disk(vec2(0.0, 0.0), r, GroupId(0));
+        for k in 0..6 {
+            let a = k as f64 * std::f64::consts::PI / 3.0;
+            // A hair closer than touching, so that every one counts as a contact.
+            ring.add_disk((2.0 * r - 1e-12) * vec2(a.cos(), a.sin()), r, GroupId(0));
+        }
+        let dt = crate::dynamics::World::new(&ring).unwrap().dt();
+        assert!((r / dt - bound).abs() < 1e-6 * bound, "r / dt = {}, bound {bound}", r / dt);
+        let mut alone = Model::new(vec![Group { name: "soil".into(), density: rho }], pairs);
+        alone.add_disk(vec2(0.0, 0.0), r, GroupId(0));
+        let dt = crate::dynamics::World::new(&alone).unwrap().dt();
+        assert!((r / dt - bound * (4.0f64 / 6.0).sqrt()).abs() < 1e-6 * bound);
+        // Refused above the bound's speed only.
+        let speeds = |speed| [WallSpeed { field: "loading.strain_rate", value: speed, speed }];
+        assert!(refuse_certainly_too_fast(&speeds(0.25 * bound * 0.999), bound).is_ok());
+        assert!(refuse_certainly_too_fast(&speeds(0.25 * bound * 1.001), bound).is_err());
     }
 
     #[test]

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::dynamics::World;
 use crate::engine::Engine;
 use crate::error::{check_positive, Error, Result};
+use crate::lab::plan::WallSpeed;
 use crate::model::{Servo, WallControl};
 use crate::paper;
 
@@ -96,6 +97,21 @@ impl Loading {
         let mut s = Servo::new(target, self.servo_alpha, self.servo_max_speed);
         s.integral_time = self.servo_integral_time;
         WallControl::Servo(s)
+    }
+
+    /// The speed of each platen (m/s) of a specimen `h0` high: they close at the strain
+    /// rate, so each moves at half of it.
+    pub fn platen_speed(&self, h0: f64) -> f64 {
+        0.5 * self.strain_rate * h0
+    }
+
+    /// The settings that move walls, with the speeds they give a specimen `h0` high: the
+    /// platens' and the servo's most.
+    pub fn wall_speeds(&self, h0: f64) -> Vec<WallSpeed> {
+        vec![
+            WallSpeed { field: "loading.strain_rate", value: self.strain_rate, speed: self.platen_speed(h0) },
+            WallSpeed { field: "loading.servo_max_speed", value: self.servo_max_speed, speed: self.servo_max_speed },
+        ]
     }
 }
 

@@ -24,7 +24,7 @@ pub use loading::{
 
 use super::context::RunContext;
 use super::observe::Frame;
-use super::plan::{CasePlan, WallSpeed};
+use super::plan::{check_wall_speeds, CasePlan};
 use crate::dynamics::{EnergyBudget, World};
 use crate::engine::{Engine, EngineKind};
 use crate::error::{Error, Result};
@@ -139,7 +139,7 @@ pub fn plan_compression<T: CompressionTest>(test: &T, loading: &Loading, label: 
     let Specimen { model, walls, built, .. } = test.build()?;
     let world = World::new(&model)?;
     let (dt, h0) = (world.dt(), world.wall_span(walls.left));
-    let v = 0.5 * loading.strain_rate * h0;
+    let v = loading.platen_speed(h0);
     let Schedule { max_steps, .. } = test.schedule(h0, v, dt);
     let (steps, steps_note) = match test.planned_end_strain(&built) {
         Some((end, how)) => {
@@ -148,11 +148,7 @@ pub fn plan_compression<T: CompressionTest>(test: &T, loading: &Loading, label: 
         }
         None => (max_steps, "to the last strain; consolidation not counted".to_string()),
     };
-    let speeds = vec![
-        WallSpeed { field: "loading.strain_rate", value: loading.strain_rate, speed: v },
-        WallSpeed { field: "loading.servo_max_speed", value: loading.servo_max_speed, speed: loading.servo_max_speed },
-    ];
-    Ok(CasePlan { label, model, steps, max_steps, steps_note, speeds })
+    Ok(CasePlan { label, model, steps, max_steps, steps_note, speeds: loading.wall_speeds(h0) })
 }
 
 /// How much the expected end of a compression may move before the progress says so.
@@ -245,6 +241,10 @@ pub fn consolidated<T: CompressionTest>(
     progress.note("building the specimen");
     let Specimen { model, walls, servo, target, built } = test.build()?;
     let mut e = engine.build(&model)?;
+    // The plan's refusal, on the very scene: before the consolidation, which would run for
+    // nothing.
+    let w = e.world();
+    check_wall_speeds(&w.particles.radius, &loading.wall_speeds(w.wall_span(walls.left)), w.dt())?;
     progress.note(&format!(
         "consolidating {} disks to {:.1} kPa (dt = {:.3e} s)",
         e.world().particles.len(),
@@ -267,7 +267,7 @@ pub fn consolidated<T: CompressionTest>(
         sigma2: 0.5 * (w.wall_stress(walls.left) + w.wall_stress(walls.right)),
         energy: EnergyBudget::default(),
     };
-    let v = 0.5 * loading.strain_rate * h0;
+    let v = loading.platen_speed(h0);
     let schedule = test.schedule(h0, v, w.dt());
     e.world_mut().set_wall_control(walls.top, WallControl::Velocity(vec2(0.0, -v)));
     e.world_mut().set_wall_control(walls.bottom, WallControl::Velocity(vec2(0.0, v)));
@@ -304,7 +304,7 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
         }
     };
     let DriverState { walls, h0, mut records, mut stop_step, k: done, test: mut state, energy0 } = st;
-    let v = 0.5 * drive.loading.strain_rate * h0;
+    let v = drive.loading.platen_speed(h0);
     let schedule = test.schedule(h0, v, e.world().dt());
     let Schedule { record_steps, max_steps } = schedule;
     if fresh {

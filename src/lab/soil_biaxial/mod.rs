@@ -25,7 +25,9 @@ use serde::{Deserialize, Serialize};
 use crate::engine::EngineKind;
 use crate::error::{check_positive, Error, Result};
 use crate::lab::compression::Loading;
-use crate::lab::specimen::SpecimenConfig;
+use crate::lab::plan::{most_radius_per_step, refuse_certainly_too_fast};
+use crate::lab::specimen::{soil_groups, SpecimenConfig, SOIL};
+use crate::model::{PairTable, Settings};
 
 /// A soil biaxial campaign.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -84,6 +86,31 @@ impl BiaxialConfig {
         c.loading.strain_rate = 0.2;
         c.loading.record_strain = 0.005;
         c
+    }
+    /// Puts `contact_damping`'s dashpots on the grain pairs of `pairs`, the specimen's
+    /// table; the walls' contacts stay elastic.
+    pub fn damp_grain_pairs(&self, pairs: &mut PairTable) {
+        let d = self.contact_damping;
+        if d > 0.0 {
+            let mut c = *pairs.get(SOIL, SOIL);
+            (c.normal_damping, c.shear_damping) = (d, d);
+            pairs.set(SOIL, SOIL, c);
+        }
+    }
+
+    /// Refuses, from the configuration alone, a loading certainly too fast for the time
+    /// step ([`crate::lab::plan::most_radius_per_step`]): the packed specimen stands
+    /// `specimen.height` high between its platens, and its disks set the step. A packing
+    /// file sets its own box, so its specimen is only checked as built.
+    pub fn check_loading_speed(&self) -> Result<()> {
+        if self.specimen.packing.is_some() {
+            return Ok(());
+        }
+        let mut pairs = soil_groups(&self.specimen).pairs;
+        self.damp_grain_pairs(&mut pairs);
+        let safety = Settings::default().safety;
+        let radius_per_step = most_radius_per_step(&pairs, SOIL, self.specimen.density, safety);
+        refuse_certainly_too_fast(&self.loading.wall_speeds(self.specimen.height), radius_per_step)
     }
 
     /// Checks the fields.

@@ -40,13 +40,7 @@ impl CompressionTest for SoilCompression<'_> {
     fn build(&self) -> Result<compression::Specimen<()>> {
         let mut model = self.specimen.model.clone();
         model.settings.local_damping = self.cfg.loading.consolidation_damping();
-        let d = self.cfg.contact_damping;
-        if d > 0.0 {
-            let soil = crate::lab::specimen::SOIL;
-            let mut c = *model.pairs.get(soil, soil);
-            (c.normal_damping, c.shear_damping) = (d, d);
-            model.pairs.set(soil, soil, c);
-        }
+        self.cfg.damp_grain_pairs(&mut model.pairs);
         Ok(compression::Specimen {
             model,
             walls: self.specimen.walls,

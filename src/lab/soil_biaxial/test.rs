@@ -43,7 +43,8 @@ impl crate::lab::LabTest for SoilBiaxial {
 
     fn check(cfg: &BiaxialConfig) -> Result<()> {
         cfg.validate()?;
-        crate::lab::specimen::check_porosity_floor(cfg.specimen.porosity, "specimen.porosity")
+        crate::lab::specimen::check_porosity_floor(cfg.specimen.porosity, "specimen.porosity")?;
+        cfg.check_loading_speed()
     }
 
     /// The grading's checks name its fields under `grading.`; it is the specimen's.

@@ -158,7 +158,7 @@ impl BagCompression<'_> {
 
     /// Axial strain per step of the compression of a specimen `h0` high.
     fn strain_per_step_of(&self, h0: f64, dt: f64) -> f64 {
-        Self::strain_per_step(h0, 0.5 * self.cfg.loading.strain_rate * h0, dt)
+        Self::strain_per_step(h0, self.cfg.loading.platen_speed(h0), dt)
     }
 }
 

@@ -28,6 +28,7 @@ use serde::{Deserialize, Serialize};
 
 use super::bag::{paper_bond, BagSpacing};
 use super::compression::Loading;
+use super::plan::{most_radius_per_step, refuse_certainly_too_fast};
 use super::soil_biaxial::BiaxialSummary;
 use super::specimen::SpecimenConfig;
 use crate::engine::EngineKind;
@@ -296,6 +297,30 @@ impl SoilbagConfig {
             }
         }
         Ok(())
+    }
+    /// The largest `r_min / dt` (m/s) the built bag can have, known from the configuration
+    /// alone ([`crate::lab::plan::most_radius_per_step`]): with density scaling the soil's
+    /// disks set the step, and the bag's disks, of radius `bag_disk_radius`, may be the
+    /// smallest. `None` without density scaling, where the bag's disks set the step too,
+    /// with their bonds: the scene is then only checked as built.
+    pub fn most_radius_per_step(&self) -> Option<f64> {
+        if !self.density_scaling {
+            return None;
+        }
+        let smallest = if self.with_bag { (2.0 * self.bag_disk_radius / self.soil.grading.dmin).min(1.0) } else { 1.0 };
+        let safety = crate::model::Settings::default().safety;
+        Some(smallest * most_radius_per_step(&self.pairs(), SOIL, self.soil.density, safety))
+    }
+
+    /// Refuses, from the configuration alone, a loading certainly too fast for the time
+    /// step ([`SoilbagConfig::most_radius_per_step`]). Between the platens stand the bag's
+    /// two walls of disks and at least half the smallest grain (a grain pressed into both
+    /// box walls by half its radius would have stopped the consolidation).
+    pub fn check_loading_speed(&self) -> Result<()> {
+        let Some(radius_per_step) = self.most_radius_per_step() else { return Ok(()) };
+        let walls_of_disks = if self.with_bag { 4.0 * self.bag_disk_radius } else { 0.0 };
+        let h = walls_of_disks + 0.5 * self.soil.grading.dmin;
+        refuse_certainly_too_fast(&self.loading.wall_speeds(h), radius_per_step)
     }
 
     /// Checks that the soil, packed inside the bag (B - 4 rb by H - 4 rb, as

@@ -61,7 +61,8 @@ impl LabTest for Soilbag {
     fn check(cfg: &SoilbagConfig) -> Result<()> {
         cfg.validate()?;
         cfg.check_soil_fits()?;
-        crate::lab::specimen::check_porosity_floor(cfg.soil.porosity, "specimen.porosity")
+        crate::lab::specimen::check_porosity_floor(cfg.soil.porosity, "specimen.porosity")?;
+        cfg.check_loading_speed()
     }
 
     /// The soil's checks name its fields under `specimen.` and `grading.`; it is `soil`.

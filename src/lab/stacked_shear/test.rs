@@ -10,7 +10,7 @@ use super::StackedShearConfig;
 use crate::engine::EngineKind;
 use crate::error::Result;
 use crate::lab::context::RunContext;
-use crate::lab::plan::{CasePlan, WallSpeed};
+use crate::lab::plan::{refuse_certainly_too_fast, CasePlan, WallSpeed};
 use crate::lab::{LabTest, Preset, SweepPoint, TestKind};
 
 /// Two stacked soilbags in shear, as a [`LabTest`].
@@ -61,9 +61,21 @@ impl LabTest for StackedShear {
         Ok(())
     }
 
+    /// Besides the fields, a shear certainly too fast for the time step of the bags'
+    /// disks ([`crate::lab::soilbag::SoilbagConfig::most_radius_per_step`]), before they
+    /// are built.
     fn check(cfg: &StackedShearConfig) -> Result<()> {
         cfg.validate()?;
-        crate::lab::specimen::check_porosity_floor(cfg.bag.soil.porosity, "bag.specimen.porosity")
+        crate::lab::specimen::check_porosity_floor(cfg.bag.soil.porosity, "bag.specimen.porosity")?;
+        let shear = [WallSpeed { field: "shear_speed", value: cfg.shear_speed, speed: cfg.shear_speed }];
+        for &bag in &cfg.bag_types {
+            for &kpa in &cfg.sigma_v_kpa {
+                if let Some(radius_per_step) = cfg.bag_config(bag, kpa * 1e3).most_radius_per_step() {
+                    refuse_certainly_too_fast(&shear, radius_per_step)?;
+                }
+            }
+        }
+        Ok(())
     }
 
     fn key_of(field: &str) -> String {
