@@ -15,7 +15,7 @@ use soilbag::lab::soil_biaxial::{BiaxialConfig, SoilBiaxial};
 use soilbag::lab::soilbag::{Soilbag, SoilbagConfig};
 use soilbag::lab::soilbag_wall::{SoilbagWall, SoilbagWallConfig};
 use soilbag::lab::stacked_shear::{StackedShear, StackedShearConfig};
-use soilbag::lab::LabTest;
+use soilbag::lab::{LabTest, Registered};
 use soilbag::EngineKind;
 
 fn bin() -> Command {
@@ -70,7 +70,7 @@ fn every_bundled_experiment_passes_check() {
 #[test]
 fn bundled_paper_and_quick_files_are_the_presets() {
     let e = EngineKind::Reference;
-    fn config<T: LabTest>(name: &str) -> T::Config {
+    fn config<T: LabTest + Registered>(name: &str) -> T::Config {
         let exp = experiment::load(name).unwrap();
         assert_eq!(exp.test(), T::KIND, "{name}");
         exp.points[0].config::<T>().unwrap()

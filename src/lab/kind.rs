@@ -1,9 +1,8 @@
-//! Which lab test ([`TestKind`], declared by the list in [`super::registry`]), and which of
-//! its presets: the names the experiment files, the campaign's folders and the command lines
-//! share.
+//! Which lab test ([`TestKind`], declared by the list in [`super::registry`]): its name in
+//! the experiment files, the campaign's folders and the command lines, and the campaign's
+//! tests.
 
-use serde::{Deserialize, Serialize};
-
+use super::preset::allowed;
 use super::registry::dispatch;
 pub use super::registry::TestKind;
 use super::test::{LabTest, TestVisitor};
@@ -41,49 +40,10 @@ impl TestKind {
     }
 }
 
-/// The starting values of a lab test, which an experiment file changes.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Preset {
-    /// The paper's specimens and loading.
-    Paper,
-    /// A small, short version of them, for tests and quick campaigns.
-    Quick,
-}
-
-impl Preset {
-    /// Both, the paper's first.
-    pub const ALL: [Preset; 2] = [Preset::Paper, Preset::Quick];
-
-    /// `paper` or `quick`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Preset::Paper => "paper",
-            Preset::Quick => "quick",
-        }
-    }
-
-    /// Parses a [`Preset::name`].
-    pub fn parse(s: &str) -> Result<Preset> {
-        Preset::ALL
-            .into_iter()
-            .find(|p| p.name() == s)
-            .ok_or_else(|| Error::invalid("preset", s, allowed(&Preset::ALL.map(Preset::name))))
-    }
-}
-
-/// `a, b or c`.
-fn allowed(names: &[&str]) -> String {
-    match names.split_last() {
-        Some((last, [])) => last.to_string(),
-        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
-        None => String::new(),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lab::Preset;
 
     #[test]
     fn names_round_trip() {

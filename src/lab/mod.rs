@@ -16,6 +16,7 @@ pub mod jobs;
 pub mod kind;
 pub mod observe;
 pub mod plan;
+pub mod preset;
 pub mod registry;
 pub mod soil_biaxial;
 pub mod soilbag;
@@ -26,7 +27,8 @@ pub mod sweep;
 pub mod test;
 pub mod theory;
 
-pub use kind::{Preset, TestKind};
-pub use registry::dispatch;
+pub use kind::TestKind;
+pub use preset::Preset;
+pub use registry::{dispatch, Registered};
 pub use sweep::SweepPoint;
 pub use test::{LabTest, TestVisitor};

@@ -8,7 +8,15 @@ use serde::{Deserialize, Serialize};
 
 use super::test::TestVisitor;
 
-/// Declares the tests: the [`TestKind`] enum with its [`TestKind::ALL`], and [`dispatch`].
+/// Which test a test's type is: given to each type of the list, so that the type needs
+/// not name its kind (and the list stays the one place that pairs them).
+pub trait Registered {
+    /// Its kind.
+    const KIND: TestKind;
+}
+
+/// Declares the tests: the [`TestKind`] enum with its [`TestKind::ALL`], [`dispatch`], and
+/// each type's [`Registered::KIND`].
 macro_rules! tests {
     ($($(#[$doc:meta])* $kind:ident => $ty:ty,)*) => {
         /// One of the lab tests; its name ([`TestKind::name`]) is also its section in an
@@ -23,6 +31,10 @@ macro_rules! tests {
             /// Every test, in the order of the list.
             pub const ALL: &'static [TestKind] = &[$(TestKind::$kind,)*];
         }
+
+        $(impl Registered for $ty {
+            const KIND: TestKind = TestKind::$kind;
+        })*
 
         /// Calls `v` with the type of test `kind`.
         pub fn dispatch<V: TestVisitor>(kind: TestKind, v: V) -> V::Output {

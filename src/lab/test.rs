@@ -1,7 +1,7 @@
 //! What every lab test is to the layers above it (the experiment runner and the campaign):
 //! a configuration with presets, a run that writes its outputs into a folder, and a typed
 //! summary it writes as `summary.json` and reads back. [`super::registry`] is the one list
-//! of the tests, and its `dispatch` goes from a [`TestKind`] to the test's type: a new test
+//! of the tests, and its `dispatch` goes from a [`super::TestKind`] to the test's type: a new test
 //! is a module that implements [`LabTest`] and one line there.
 
 use std::path::Path;
@@ -10,16 +10,14 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 use super::context::RunContext;
-use super::kind::{Preset, TestKind};
 use super::plan::CasePlan;
+use super::preset::Preset;
 use super::sweep::SweepPoint;
 use crate::engine::EngineKind;
 use crate::error::{Error, Result};
 
 /// A lab test of the paper.
 pub trait LabTest {
-    /// Which test this is.
-    const KIND: TestKind;
     /// Its name in files, folders and command lines (`soil_biaxial`): its section in an
     /// experiment file, its folder in a campaign.
     const NAME: &'static str;

@@ -14,7 +14,6 @@ use crate::lab::context::RunContext;
 pub struct BagFriction;
 
 impl crate::lab::LabTest for BagFriction {
-    const KIND: crate::lab::TestKind = crate::lab::TestKind::BagFriction;
     const NAME: &'static str = "bag_friction";
     const IN_CAMPAIGN: bool = true;
     const CHECKPOINTED: bool = false;

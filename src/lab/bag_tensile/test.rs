@@ -11,7 +11,6 @@ use crate::lab::context::RunContext;
 pub struct BagTensile;
 
 impl crate::lab::LabTest for BagTensile {
-    const KIND: crate::lab::TestKind = crate::lab::TestKind::BagTensile;
     const NAME: &'static str = "bag_tensile";
     const IN_CAMPAIGN: bool = true;
     const CHECKPOINTED: bool = false;

@@ -14,7 +14,6 @@ use crate::lab::context::RunContext;
 pub struct SoilBiaxial;
 
 impl crate::lab::LabTest for SoilBiaxial {
-    const KIND: crate::lab::TestKind = crate::lab::TestKind::SoilBiaxial;
     const NAME: &'static str = "soil_biaxial";
     const IN_CAMPAIGN: bool = true;
     const CHECKPOINTED: bool = true;

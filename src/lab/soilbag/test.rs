@@ -10,7 +10,7 @@ use crate::error::Result;
 use crate::lab::context::RunContext;
 use crate::lab::plan::CasePlan;
 use crate::lab::sweep::{kpa_label, SweepCurves, SweepPoint};
-use crate::lab::{LabTest, Preset, TestKind};
+use crate::lab::{LabTest, Preset};
 use crate::plot::{LegendPosition, LinePlot};
 
 /// The pressures of the validation campaign's paper soilbag run (kPa), Fig. 9's points;
@@ -21,7 +21,6 @@ pub const CAMPAIGN_PAPER_KPA: [f64; 4] = [25.0, 50.0, 75.0, 100.0];
 pub struct Soilbag;
 
 impl LabTest for Soilbag {
-    const KIND: TestKind = TestKind::Soilbag;
     const NAME: &'static str = "soilbag";
     const IN_CAMPAIGN: bool = true;
     const CHECKPOINTED: bool = true;

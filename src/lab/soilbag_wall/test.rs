@@ -11,13 +11,12 @@ use crate::engine::EngineKind;
 use crate::error::Result;
 use crate::lab::context::RunContext;
 use crate::lab::plan::CasePlan;
-use crate::lab::{LabTest, Preset, TestKind};
+use crate::lab::{LabTest, Preset};
 
 /// A wall of soilbags under vertical load, as a [`LabTest`].
 pub struct SoilbagWall;
 
 impl LabTest for SoilbagWall {
-    const KIND: TestKind = TestKind::SoilbagWall;
     const NAME: &'static str = "soilbag_wall";
     const IN_CAMPAIGN: bool = false;
     const CHECKPOINTED: bool = true;

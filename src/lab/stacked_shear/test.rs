@@ -11,13 +11,12 @@ use crate::engine::EngineKind;
 use crate::error::Result;
 use crate::lab::context::RunContext;
 use crate::lab::plan::{refuse_certainly_too_fast, CasePlan, WallSpeed};
-use crate::lab::{LabTest, Preset, SweepPoint, TestKind};
+use crate::lab::{LabTest, Preset, SweepPoint};
 
 /// Two stacked soilbags in shear, as a [`LabTest`].
 pub struct StackedShear;
 
 impl LabTest for StackedShear {
-    const KIND: TestKind = TestKind::StackedShear;
     const NAME: &'static str = "stacked_shear";
     const IN_CAMPAIGN: bool = false;
     const CHECKPOINTED: bool = true;

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use super::ENGINES;
 use crate::engine::EngineKind;
 use crate::error::Result;
-use crate::lab::{LabTest, Preset, TestKind};
+use crate::lab::{LabTest, Preset, Registered, TestKind};
 use crate::output::CsvTable;
 use crate::validation::{run_dir, RunInfo};
 
@@ -43,7 +43,7 @@ pub(super) struct Pair<S>(pub(super) [Option<Run<S>>; 2]);
 
 impl<S> Pair<S> {
     /// The runs of test `T`, read by its own [`LabTest::read_summary`].
-    pub(super) fn load<T: LabTest<Summary = S>>(root: &Path, preset: Preset) -> Result<Pair<S>> {
+    pub(super) fn load<T: LabTest<Summary = S> + Registered>(root: &Path, preset: Preset) -> Result<Pair<S>> {
         Self::load_with(root, preset, T::KIND, T::read_summary)
     }
 
