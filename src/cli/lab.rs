@@ -1,6 +1,6 @@
 //! The lab tests as commands (`soilbag soil-biaxial`, ...), which the examples of the same
 //! names run too, and the folder handling they share with the main job ([`super::soilbag`]):
-//! the paper's four, and the stacked shear and the wall beyond it.
+//! the paper's four, and the stacked shear and the wall beyond them.
 
 use std::path::{Path, PathBuf};
 
