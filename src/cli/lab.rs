@@ -122,10 +122,12 @@ pub struct LabArgs {
 }
 
 impl LabArgs {
-    /// The output folder (`--out` or `out/TEST`) claimed for `cfg` and the run context of
+    /// `cfg` checked ([`LabTest::check`]), the output folder (`--out` or `out/TEST`) claimed for it and the run context of
     /// test `T` there (checkpoints and the wall-speed guard for a long test); `None` when
     /// `--resume` finds the run finished (its results printed).
     fn start<T: LabTest>(&self, cfg: &T::Config) -> Result<Option<(PathBuf, RunContext)>, CliError> {
+        // What `check` refuses before building, refused here before the folder is claimed.
+        T::check(cfg)?;
         let dir = self.out.clone().unwrap_or_else(|| PathBuf::from("out").join(T::NAME));
         if claim(&dir, cfg, self.force, self.resume)? == Claim::Finished {
             print_finished::<T>(&dir)?;

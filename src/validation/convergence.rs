@@ -14,8 +14,9 @@ use crate::error::{Error, Result};
 use crate::lab::context::RunContext;
 use crate::lab::soilbag::run::{contrast_of, CONTRAST_STRAIN};
 use crate::lab::soilbag::{
-    read_soilbag_summary, run_soilbag, write_soilbag_outputs, SoilPhi, SoilbagConfig, SoilbagSummary,
+    read_soilbag_summary, run_soilbag, write_soilbag_outputs, SoilPhi, Soilbag, SoilbagConfig, SoilbagSummary,
 };
+use crate::lab::LabTest;
 use crate::output::{ensure_dir, write_json};
 use crate::plot::{LegendPosition, LinePlot};
 
@@ -320,10 +321,12 @@ pub fn run_case(
     if let Ok(text) = std::fs::read_to_string(dir.join("study_run.json")) {
         return serde_json::from_str(&text).map_err(|e| Error::io(dir.join("study_run.json"), e));
     }
-    let (commit, dirty) = git_state();
-    ensure_dir(&dir)?;
     let mut cfg = case.config(engine);
     cfg.soil_phi = soil_phi.to_vec();
+    // What `check` refuses before building, refused before the folder is made.
+    Soilbag::check(&cfg)?;
+    let (commit, dirty) = git_state();
+    ensure_dir(&dir)?;
     let store = checkpoints.join(&case.name);
     let ctx = RunContext { parallel: false, ..RunContext::default() }.checkpointed(&store, checkpoint_seconds);
     let r = run_soilbag(&cfg, &ctx, Some(&dir))?;
@@ -444,6 +447,10 @@ mod tests {
         let half = p.iter().find(|c| c.size == "half").unwrap().config(EngineKind::Reference);
         assert_eq!((half.bag_b, half.bag_h, half.bag_disk_radius), (0.1, 0.05, paper.bag_disk_radius));
         let unbagged = p.iter().find(|c| c.specimen == "unbagged").unwrap().config(EngineKind::Reference);
+        // Every run passes the checks `run_case` makes before it builds.
+        for c in &p {
+            Soilbag::check(&c.config(EngineKind::Reference)).unwrap_or_else(|e| panic!("{}: {e}", c.name));
+        }
         assert!(!unbagged.with_bag && unbagged.max_strain == CONTRAST_STRAIN);
     }
 }

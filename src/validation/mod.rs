@@ -120,7 +120,10 @@ impl TestVisitor for CampaignRun<'_> {
             true => self.ctx.clone().checkpointed(&checkpoints, crate::lab::checkpoint::DEFAULT_SECONDS),
             false => self.ctx.clone(),
         };
-        T::run(&T::campaign(self.preset, self.engine), &ctx, self.dir)?;
+        let cfg = T::campaign(self.preset, self.engine);
+        // What `check` refuses before building, refused before the run builds.
+        T::check(&cfg)?;
+        T::run(&cfg, &ctx, self.dir)?;
         if checkpoints.exists() {
             std::fs::remove_dir_all(&checkpoints).map_err(|e| Error::io(&checkpoints, e))?;
         }
@@ -361,6 +364,24 @@ pub fn utc_now() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_campaign_run_passes_the_checks_it_makes_before_building() {
+        struct Check(Preset, EngineKind);
+        impl TestVisitor for Check {
+            type Output = Result<()>;
+            fn visit<T: LabTest>(self) -> Result<()> {
+                T::check(&T::campaign(self.0, self.1))
+            }
+        }
+        for &t in TestKind::ALL {
+            for p in Preset::ALL {
+                for e in [EngineKind::Reference, EngineKind::Rapier] {
+                    dispatch(t, Check(p, e)).unwrap_or_else(|err| panic!("{} {p:?} {e:?}: {err}", t.name()));
+                }
+            }
+        }
+    }
 
     #[test]
     fn merged_commits_are_listed_once_each() {

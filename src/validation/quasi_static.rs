@@ -314,5 +314,11 @@ mod tests {
         let seeds = SEEDS.len() * ALL_PRESSURES.len() - PRESSURES.len();
         let faster = PRESSURES.len();
         assert_eq!(p.len(), RATES.len() * SETTINGS.len() * PRESSURES.len() + seeds + faster);
+        // Every run passes the checks `run_case` makes before it builds.
+        for c in &p {
+            let cfg = c.config(crate::engine::EngineKind::Reference);
+            <crate::lab::soilbag::Soilbag as crate::lab::LabTest>::check(&cfg)
+                .unwrap_or_else(|e| panic!("{}: {e}", c.name));
+        }
     }
 }
