@@ -14,7 +14,6 @@ use crate::lab::context::RunContext;
 pub struct SoilBiaxial;
 
 impl crate::lab::LabTest for SoilBiaxial {
-    const KIND: crate::lab::TestKind = crate::lab::TestKind::SoilBiaxial;
     const NAME: &'static str = "soil_biaxial";
     const IN_CAMPAIGN: bool = true;
     const CHECKPOINTED: bool = true;
@@ -43,7 +42,8 @@ impl crate::lab::LabTest for SoilBiaxial {
 
     fn check(cfg: &BiaxialConfig) -> Result<()> {
         cfg.validate()?;
-        crate::lab::specimen::check_porosity_floor(cfg.specimen.porosity, "specimen.porosity")
+        crate::lab::specimen::check_porosity_floor(cfg.specimen.porosity, "specimen.porosity")?;
+        cfg.check_loading_speed()
     }
 
     /// The grading's checks name its fields under `grading.`; it is the specimen's.
