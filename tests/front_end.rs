@@ -64,6 +64,24 @@ fn help_and_version_work_everywhere_and_show_the_defaults() {
 }
 
 #[test]
+fn every_lab_command_runs_rapier_by_default_and_names_its_own_folders() {
+    for (c, name) in [
+        ("soil-biaxial", "soil_biaxial"),
+        ("bag-tensile", "bag_tensile"),
+        ("bag-friction", "bag_friction"),
+        ("soilbag-biaxial", "soilbag_biaxial"),
+        ("stacked-shear", "stacked_shear"),
+        ("soilbag-wall", "soilbag_wall"),
+    ] {
+        let (out, _) = text(&run(&[c, "--help"]));
+        assert!(out.contains("[default: rapier]"), "{c}:\n{out}");
+        for folder in [format!("out/{name},"), format!("out/{name}_quick ")] {
+            assert!(out.contains(&folder), "{c} --help names {folder}:\n{out}");
+        }
+    }
+}
+
+#[test]
 fn bad_options_are_input_errors_that_say_what_is_allowed() {
     let cases: [(&[&str], &str); 7] = [
         (&["bag-tensile", "--preset", "huge"], "paper or quick"),

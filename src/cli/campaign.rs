@@ -153,7 +153,8 @@ pub struct ConvergenceArgs {
     /// Runs at a time (each on one core).
     #[arg(long, value_name = "N", default_value = "1", value_parser = parse_count)]
     pub jobs: usize,
-    /// The engine.
+    /// The engine: the study's runs in validation/studies are the reference engine's, so
+    /// it is this command's default, unlike the others' (rapier); both give the same bits.
     #[arg(long, default_value = "reference", value_parser = parse_engine)]
     pub engine: EngineKind,
     /// The study's folder [default: validation/studies/soilbag_STUDY].

@@ -76,6 +76,16 @@ pub(super) fn claim(dir: &Path, cfg: &impl serde::Serialize, force: bool, resume
     Ok(Claim::Run)
 }
 
+/// The default output folder of a command's run: `out/NAME` for the paper preset and
+/// `out/NAME_quick` for the quick one, so that a quick run never meets an unfinished paper
+/// run's checkpoints.
+pub(super) fn default_out(name: &str, preset: Preset) -> PathBuf {
+    match preset {
+        Preset::Paper => PathBuf::from("out").join(name),
+        Preset::Quick => PathBuf::from("out").join(format!("{name}_quick")),
+    }
+}
+
 /// A finished run's checkpoints would only resume a finished run: they go.
 pub(super) fn finished(dir: &Path) {
     let _ = std::fs::remove_dir_all(dir.join("checkpoints"));
@@ -94,13 +104,15 @@ fn print_finished<T: LabTest>(dir: &Path) -> CliResult {
 /// The options every lab-test command shares.
 #[derive(Debug, clap::Args)]
 pub struct LabArgs {
-    /// The engine.
-    #[arg(long, default_value = "reference", value_parser = parse_engine)]
+    /// The engine (both give the same results bit for bit; the reference engine is about 3
+    /// times faster).
+    #[arg(long, default_value = EngineKind::DEFAULT.name(), value_parser = parse_engine)]
     pub engine: EngineKind,
     /// The paper's test, or a small quick one (seconds to minutes).
     #[arg(long, default_value = "paper", value_parser = parse_preset)]
     pub preset: Preset,
-    /// Output folder [default: out/TEST, e.g. out/bag_tensile].
+    /// Output folder [default: out/TEST for the paper preset, out/TEST_quick for the quick
+    /// one; each command's help names its own].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Overwrite the results (and checkpoints) of an earlier run in the output folder.
@@ -126,7 +138,7 @@ impl LabArgs {
     /// test `T` there (checkpoints and the wall-speed guard for a long test); `None` when
     /// `--resume` finds the run finished (its results printed).
     fn start<T: LabTest>(&self, cfg: &T::Config) -> Result<Option<(PathBuf, RunContext)>, CliError> {
-        let dir = self.out.clone().unwrap_or_else(|| PathBuf::from("out").join(T::NAME));
+        let dir = self.out.clone().unwrap_or_else(|| default_out(T::NAME, self.preset));
         if claim(&dir, cfg, self.force, self.resume)? == Claim::Finished {
             print_finished::<T>(&dir)?;
             return Ok(None);
@@ -142,6 +154,7 @@ impl LabArgs {
 /// The soil biaxial test of the paper (§2.1, Figs. 1-3): four confining pressures, the s-t
 /// fit and the friction angle.
 #[derive(Debug, Parser)]
+#[command(mut_arg("out", |a| a.help("Output folder [default: out/soil_biaxial, or out/soil_biaxial_quick with --preset quick]")))]
 pub struct SoilBiaxialArgs {
     /// The options of every lab test.
     #[command(flatten)]
@@ -192,6 +205,7 @@ impl Runnable for SoilBiaxialArgs {
 /// The bag tensile test (Fig. 4): a strip of overlapping bonded disks pulled to failure; its
 /// stiffness against the analytic one and its strength.
 #[derive(Debug, Parser)]
+#[command(mut_arg("out", |a| a.help("Output folder [default: out/bag_tensile, or out/bag_tensile_quick with --preset quick]")))]
 pub struct BagTensileArgs {
     /// The options of every lab test.
     #[command(flatten)]
@@ -234,6 +248,7 @@ impl Runnable for BagTensileArgs {
 /// The interface friction test of two bag layers (Figs. 5-6): overlapping against
 /// non-overlapping bag disks.
 #[derive(Debug, Parser)]
+#[command(mut_arg("out", |a| a.help("Output folder [default: out/bag_friction, or out/bag_friction_quick with --preset quick]")))]
 pub struct BagFrictionArgs {
     /// The options of every lab test.
     #[command(flatten)]
@@ -277,6 +292,7 @@ impl Runnable for BagFrictionArgs {
 /// the lower one; peak and residual interface friction of overlapping and non-overlapping
 /// bags, and their envelopes.
 #[derive(Debug, Parser)]
+#[command(mut_arg("out", |a| a.help("Output folder [default: out/stacked_shear, or out/stacked_shear_quick with --preset quick]")))]
 pub struct StackedShearArgs {
     /// The options of every lab test.
     #[command(flatten)]
@@ -339,6 +355,7 @@ impl Runnable for StackedShearArgs {
 /// how the load spreads through it, and what one machine takes to run it. For a run that
 /// checkpoints, use `soilbag run soilbag_wall_paper`.
 #[derive(Debug, Parser)]
+#[command(mut_arg("out", |a| a.help("Output folder [default: out/soilbag_wall, or out/soilbag_wall_quick with --preset quick]")))]
 pub struct SoilbagWallArgs {
     /// The options of every lab test.
     #[command(flatten)]

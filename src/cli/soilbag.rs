@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Parser;
 
-use super::lab::{claim, finished, Claim};
+use super::lab::{claim, default_out, finished, Claim};
 use super::options::{parse_kpa, parse_preset, parse_seconds, Engines, PictureArgs};
 use super::{CliError, CliResult, Runnable};
 use crate::lab::checkpoint::DEFAULT_SECONDS;
@@ -34,9 +34,10 @@ pub struct SoilbagArgs {
     /// The paper's soilbag, or a small quick one (minutes, not converged).
     #[arg(long, default_value = "paper", value_parser = parse_preset)]
     pub preset: Preset,
-    /// Output folder (one subfolder per engine).
-    #[arg(long, default_value = "out/soilbag_biaxial")]
-    pub out: PathBuf,
+    /// Output folder, one subfolder per engine [default: out/soilbag_biaxial, or
+    /// out/soilbag_biaxial_quick with --preset quick].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
     /// The soil test's summary.json whose friction angle per pressure the theory lines take
     /// [default for the paper preset: the committed campaign's soil test, if present].
     #[arg(long, value_name = "FILE")]
@@ -96,7 +97,8 @@ impl Runnable for SoilbagArgs {
             if let Some(s) = &soil {
                 cfg.soil_phi = SoilPhi::from_biaxial(s);
             }
-            let out = self.out.join(engine.name());
+            let out =
+                self.out.clone().unwrap_or_else(|| default_out("soilbag_biaxial", self.preset)).join(engine.name());
             if claim(&out, &cfg, self.force, self.resume)? == Claim::Finished {
                 println!("{}: the run there is finished, nothing to compute; its results:", out.display());
                 let nobag = read_soilbag_summary(&out.join("no_bag"))?;

@@ -26,6 +26,11 @@ pub enum EngineKind {
 }
 
 impl EngineKind {
+    /// The engine every command and experiment file runs when none is named: the Rapier
+    /// engine, the project's physics library (the reference engine gives the same bits,
+    /// faster).
+    pub const DEFAULT: EngineKind = EngineKind::Rapier;
+
     /// The name used on command lines and in outputs.
     pub fn name(self) -> &'static str {
         match self {

@@ -165,7 +165,7 @@ pub(super) fn configure<T: LabTest>(
             return Err(at(&k, format!("{k}: not a key of the {} test: {why}", name.replace('_', " "))));
         }
     }
-    let preset = T::preset(file.preset.unwrap_or(Preset::Paper), file.engine.unwrap_or(EngineKind::Reference));
+    let preset = T::preset(file.preset.unwrap_or(Preset::Paper), file.engine.unwrap_or(EngineKind::DEFAULT));
     let internal = |e: String| InputError {
         file: source.file.clone(),
         line: None,

@@ -18,7 +18,7 @@ pub struct ExperimentFile {
     pub preset: Option<Preset>,
     /// Free text.
     pub description: Option<String>,
-    /// `reference` or `rapier` (default: the preset's, `reference`).
+    /// `reference` or `rapier` (default [`EngineKind::DEFAULT`], `rapier`).
     pub engine: Option<EngineKind>,
     /// Seed of the soil packing (soil tests only).
     pub seed: Option<u64>,
