@@ -591,12 +591,46 @@ fn offscreen(path: &std::path::Path, opts: &Options) {
     );
 }
 
+/// Ends the demo, with the exit code of bad input, when there is no display to open its
+/// window on: what to do instead.
+fn no_display(why: &str) -> ! {
+    eprintln!(
+        "error: the teaching demo's window needs a display ({why}); without one, draw its panels into a picture \
+         with --offscreen FILE.png, or run the window under a virtual display: xvfb-run -a cargo run --release \
+         --example teaching_demo --features viewer"
+    );
+    std::process::exit(2)
+}
+
+/// Where no display can be opened (no DISPLAY or WAYLAND_DISPLAY, or one that does not
+/// answer, which the windowing library reports by a panic), [`no_display`] says so.
+fn exit_cleanly_without_a_display() {
+    #[cfg(all(unix, not(target_os = "macos")))]
+    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+        no_display("DISPLAY is not set");
+    }
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let text = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        if text.contains("XOpenDisplay") || text.contains("display") {
+            no_display(&text);
+        }
+        default(info)
+    }));
+}
+
 fn main() {
     let opts = Options::parse();
     if let Some(path) = opts.offscreen.clone() {
         offscreen(&path, &opts);
         return;
     }
+    exit_cleanly_without_a_display();
     let conf = macroquad::window::Conf {
         window_title: "soilbag: teaching demo".into(),
         window_width: WIN.0 as i32,

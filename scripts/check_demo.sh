@@ -30,6 +30,18 @@ check() { # FILE LINE: the demo's report line names the colours and soil pixels 
     echo "ok: $1 has $colours distinct colours and $soil px of soil"
 }
 
+# Without a display the window cannot open: a message naming --offscreen and xvfb-run, exit 2,
+# no panic.
+set +e
+msg=$(env -u DISPLAY -u WAYLAND_DISPLAY "$bin" 2>&1)
+code=$?
+set -e
+if [[ $code -ne 2 || "$msg" != *"--offscreen FILE.png"* || "$msg" != *"xvfb-run"* || "$msg" == *panicked* ]]; then
+    echo "FAIL: without a display the demo exited $code: $msg"
+    exit 1
+fi
+echo "ok: without a display the demo says what to do (exit 2)"
+
 line=$("$bin" --offscreen "$out/demo_offscreen.png" --frames "$frames" | tail -1)
 echo "$line"
 check "$out/demo_offscreen.png" "$line"
