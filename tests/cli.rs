@@ -106,9 +106,9 @@ fn bundled_paper_and_quick_files_are_the_presets() {
 }
 
 #[test]
-fn the_readme_example_passes_check() {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
-    let start = readme.find("```toml\n").expect("README has a TOML example") + "```toml\n".len();
+fn the_usage_page_example_passes_check() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/USAGE.md")).unwrap();
+    let start = readme.find("```toml\n").expect("docs/USAGE.md has a TOML example") + "```toml\n".len();
     let end = start + readme[start..].find("```").unwrap();
     let d = scratch("readme");
     let file = write(&d, "example.toml", &readme[start..end]);

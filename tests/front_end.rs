@@ -105,6 +105,75 @@ fn bad_options_are_input_errors_that_say_what_is_allowed() {
 }
 
 #[test]
+fn each_message_names_the_option_its_value_and_what_is_allowed() {
+    let readme = concat!(env!("CARGO_MANIFEST_DIR"), "/README.md");
+    let cases: [(&[&str], &[&str]); 5] = [
+        (&["soilbag-biaxial", "--confining", "-50"], &["'-50'", "--confining", "finite pressure in kPa > 0"]),
+        (&["soilbag-biaxial", "--confining", "inf"], &["'inf'", "finite pressure in kPa > 0"]),
+        (&["bag-tensile", "--checkpoint-seconds", "-1"], &["'-1'", "--checkpoint-seconds", "finite number of seconds"]),
+        (&["bag-tensile", "--vtk-every", "-2"], &["'-2'", "--vtk-every", ">= 1"]),
+        (&["bag-tensile", "--out", readme], &["--out", "README.md", "a file", "folder"]),
+    ];
+    for (args, want) in cases {
+        let o = run(args);
+        let (_, err) = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        for w in want {
+            assert!(err.contains(w), "{args:?} says {w}: {err}");
+        }
+        assert!(!err.contains("unexpected argument"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn help_is_a_command_with_help_of_its_own() {
+    for args in [&["help", "--help"][..], &["help"], &["help", "run"], &["help", "export", "lammps"]] {
+        let o = run(args);
+        let (out, err) = text(&o);
+        assert!(o.status.success(), "{args:?}: {err}");
+        assert!(out.contains("Usage: soilbag"), "{args:?}: {out}");
+    }
+    assert!(text(&run(&["help", "run"])).0.contains("Usage: soilbag run"));
+    let o = run(&["help", "fly"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("allowed: soil-biaxial"), "{}", text(&o).1);
+}
+
+#[test]
+fn a_missing_input_file_is_a_file_error_whichever_option_names_it() {
+    let d = scratch("missing");
+    let missing_toml = d.join("nowhere.toml");
+    let missing_csv = d.join("nowhere.csv");
+    for args in [
+        vec!["check", missing_toml.to_str().unwrap()],
+        vec!["run", missing_toml.to_str().unwrap()],
+        vec!["bench", "--packing", missing_csv.to_str().unwrap(), "--steps", "5"],
+    ] {
+        let o = run(&args);
+        let (_, err) = text(&o);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains("nowhere."), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_closed_pipe_ends_the_output_quietly() {
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_soilbag"))
+        .args(["check", "--no-estimate", "soilbag_quick", "bag_tensile_quick", "soil_biaxial_quick"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The reader goes away before the first line: every line printed meets a closed pipe.
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{err}");
+    assert!(!o.status.success(), "a closed pipe is not a success: {:?}", o.status);
+}
+
+#[test]
 fn a_test_command_takes_key_equals_value_and_keeps_earlier_results() {
     let d = scratch("keep");
     let out = d.join("tensile");

@@ -37,7 +37,7 @@ pub struct BenchArgs {
     #[arg(long, value_enum, default_value = "both")]
     pub engine: Engines,
     /// Threads of the reference engine (the Rapier engine runs on one).
-    #[arg(long, value_name = "K", default_value = "1", value_parser = parse_count)]
+    #[arg(long, value_name = "K", default_value = "1", value_parser = parse_count, allow_negative_numbers = true)]
     pub threads: usize,
     /// Scenes, comma-separated: a number of disks in a dense box, `soil` or `soilbag`.
     #[arg(long, value_delimiter = ',', default_value = "1000,5000,20000,100000,soil,soilbag")]

@@ -151,7 +151,7 @@ pub struct ConvergenceArgs {
     #[arg(long, value_name = "GROUP,...", value_delimiter = ',')]
     pub groups: Vec<String>,
     /// Runs at a time (each on one core).
-    #[arg(long, value_name = "N", default_value = "1", value_parser = parse_count)]
+    #[arg(long, value_name = "N", default_value = "1", value_parser = parse_count, allow_negative_numbers = true)]
     pub jobs: usize,
     /// The engine: the study's runs in validation/studies are the reference engine's, so
     /// it is this command's default, unlike the others' (rapier); both give the same bits.
@@ -164,7 +164,7 @@ pub struct ConvergenceArgs {
     #[arg(long, value_name = "DIR")]
     pub checkpoints: Option<PathBuf>,
     /// Wall time between checkpoints (s).
-    #[arg(long, value_name = "S", default_value_t = crate::lab::checkpoint::DEFAULT_SECONDS, value_parser = parse_seconds)]
+    #[arg(long, value_name = "S", default_value_t = crate::lab::checkpoint::DEFAULT_SECONDS, value_parser = parse_seconds, allow_negative_numbers = true)]
     pub checkpoint_seconds: f64,
     /// The soil test's summary.json for the theory lines' friction angles.
     #[arg(long, value_name = "FILE", default_value = COMMITTED_SOIL_SUMMARY)]

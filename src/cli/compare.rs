@@ -25,19 +25,19 @@ type Res<T> = std::result::Result<T, CliError>;
 #[derive(Debug, Parser)]
 pub struct CompareArgs {
     /// Output folder.
-    #[arg(long, value_name = "DIR", default_value = "out/compare_engines")]
+    #[arg(long, value_name = "DIR", default_value = "out/compare_engines", value_parser = super::options::parse_out_dir)]
     pub out: PathBuf,
     /// Steps to run.
     #[arg(long, value_name = "N", default_value = "6000")]
     pub steps: u64,
     /// Steps between records.
-    #[arg(long, value_name = "N", default_value = "200", value_parser = parse_count)]
+    #[arg(long, value_name = "N", default_value = "200", value_parser = parse_count, allow_negative_numbers = true)]
     pub every: usize,
     /// Columns of disks in the box.
-    #[arg(long, value_name = "C", default_value = "20", value_parser = parse_count)]
+    #[arg(long, value_name = "C", default_value = "20", value_parser = parse_count, allow_negative_numbers = true)]
     pub cols: usize,
     /// Rows of disks in the box.
-    #[arg(long, value_name = "R", default_value = "15", value_parser = parse_count)]
+    #[arg(long, value_name = "R", default_value = "15", value_parser = parse_count, allow_negative_numbers = true)]
     pub rows: usize,
     /// Without the bonded chain on top.
     #[arg(long)]
@@ -46,10 +46,10 @@ pub struct CompareArgs {
     #[arg(long)]
     pub bench: bool,
     /// Disks of the dense box of `--bench`.
-    #[arg(long, value_name = "N", default_value = "5000", value_parser = parse_count)]
+    #[arg(long, value_name = "N", default_value = "5000", value_parser = parse_count, allow_negative_numbers = true)]
     pub n: usize,
     /// Timed steps of `--bench`.
-    #[arg(long, value_name = "N", default_value = "500", value_parser = parse_count)]
+    #[arg(long, value_name = "N", default_value = "500", value_parser = parse_count, allow_negative_numbers = true)]
     pub bench_steps: usize,
 }
 

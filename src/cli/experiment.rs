@@ -124,7 +124,7 @@ pub struct RunArgs {
     #[arg(long, value_name = "DIR", conflicts_with_all = ["out", "force"])]
     pub resume: Option<PathBuf>,
     /// Output folder [default: the file's [output] dir, or out/NAME].
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR", value_parser = super::options::parse_out_dir)]
     pub out: Option<PathBuf>,
     /// Overwrite the results of an earlier run in the output folder.
     #[arg(long)]
@@ -134,7 +134,7 @@ pub struct RunArgs {
     pub quiet: bool,
     /// Wall time between checkpoints (s) [default: the file's, or 300]; 0 checkpoints at every
     /// record.
-    #[arg(long, value_name = "S", value_parser = parse_seconds)]
+    #[arg(long, value_name = "S", value_parser = parse_seconds, allow_negative_numbers = true)]
     pub checkpoint_seconds: Option<f64>,
 }
 

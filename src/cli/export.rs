@@ -47,13 +47,13 @@ pub struct LammpsArgs {
     #[arg(long, value_parser = parse_scene)]
     pub scene: Option<String>,
     /// Output folder [default: out/lammps/EXPERIMENT or out/lammps/SCENE].
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR", value_parser = super::options::parse_out_dir)]
     pub out: Option<PathBuf>,
     /// Run `lmp` on the deck (on each deck in turn).
     #[arg(long)]
     pub run: bool,
     /// MPI ranks for `--run`.
-    #[arg(long, value_name = "N", default_value = "1", value_parser = parse_count)]
+    #[arg(long, value_name = "N", default_value = "1", value_parser = parse_count, allow_negative_numbers = true)]
     pub np: usize,
     /// Instead: run the cross-checks (the dense box on 1 and 2 ranks, the quick strip, the
     /// quick friction test's two bags) in DIR/runs/ and write DIR/summary.json.
@@ -64,7 +64,7 @@ pub struct LammpsArgs {
     #[arg(long, requires = "check")]
     pub soilbag: bool,
     /// With --soilbag: our runs, the first from the exported state, the others nudged.
-    #[arg(long, value_name = "N", default_value = "8", value_parser = parse_count, requires = "soilbag")]
+    #[arg(long, value_name = "N", default_value = "8", value_parser = parse_count, allow_negative_numbers = true, requires = "soilbag")]
     pub soilbag_runs: usize,
     /// With --check: also the paper's strip.
     #[arg(long, requires = "check")]

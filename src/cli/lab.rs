@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Parser;
 
-use super::options::{parse_engine, parse_preset, parse_seconds, PictureArgs};
+use super::options::{parse_engine, parse_out_dir, parse_preset, parse_seconds, PictureArgs};
 use super::{CliError, CliResult, Runnable};
 use crate::engine::EngineKind;
 use crate::lab::bag_friction::{run_friction, write_friction_outputs, BagFriction};
@@ -113,7 +113,7 @@ pub struct LabArgs {
     pub preset: Preset,
     /// Output folder [default: out/TEST for the paper preset, out/TEST_quick for the quick
     /// one; each command's help names its own].
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR", value_parser = parse_out_dir)]
     pub out: Option<PathBuf>,
     /// Overwrite the results (and checkpoints) of an earlier run in the output folder.
     #[arg(long, conflicts_with = "resume")]
@@ -123,7 +123,7 @@ pub struct LabArgs {
     #[arg(long)]
     pub resume: bool,
     /// Wall time between checkpoints of a long test (s); 0 checkpoints at every record.
-    #[arg(long, value_name = "S", default_value_t = DEFAULT_SECONDS, value_parser = parse_seconds)]
+    #[arg(long, value_name = "S", default_value_t = DEFAULT_SECONDS, value_parser = parse_seconds, allow_negative_numbers = true)]
     pub checkpoint_seconds: f64,
     /// No progress lines.
     #[arg(long)]

@@ -100,7 +100,7 @@ pub trait Runnable {
 
 /// `soilbag`: two-dimensional DEM of geotextile soilbags.
 #[derive(Debug, Parser)]
-#[command(name = "soilbag", version, about, long_about = None, after_help = EXIT_CODES)]
+#[command(name = "soilbag", version, about, long_about = None, after_help = EXIT_CODES, disable_help_subcommand = true)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
@@ -140,6 +140,34 @@ pub enum Commands {
     Compare(compare::CompareArgs),
     /// Export a scene to another code (LAMMPS), and check our engines against it.
     Export(export::ExportArgs),
+    /// Print the help of the tool or of a command (`soilbag help run`, `soilbag help export
+    /// lammps`).
+    Help(HelpArgs),
+}
+
+/// `soilbag help [COMMAND]...`: what `--help` prints, as a command of its own (so that it has
+/// a `--help` too).
+#[derive(Debug, clap::Args)]
+pub struct HelpArgs {
+    /// The command (and subcommand) whose help to print [default: the tool's].
+    #[arg(value_name = "COMMAND")]
+    pub command: Vec<String>,
+}
+
+impl Runnable for HelpArgs {
+    fn run(self) -> CliResult {
+        use clap::CommandFactory;
+        let mut cmd = Cli::command();
+        cmd.build();
+        let mut at = &mut cmd;
+        for name in &self.command {
+            let known: Vec<String> = at.get_subcommands().map(|c| c.get_name().to_string()).collect();
+            at = at.find_subcommand_mut(name).ok_or_else(|| {
+                CliError::input(format!("help {name}: no such command; allowed: {}", known.join(", ")))
+            })?;
+        }
+        at.print_long_help().map_err(|e| CliError::file(e.to_string()))
+    }
 }
 
 impl Runnable for Commands {
@@ -159,6 +187,7 @@ impl Runnable for Commands {
             Commands::Bench(a) => a.run(),
             Commands::Compare(a) => a.run(),
             Commands::Export(a) => a.run(),
+            Commands::Help(a) => a.run(),
         }
     }
 }
@@ -169,6 +198,7 @@ where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
 {
+    quiet_on_a_closed_pipe();
     match Cli::try_parse_from(args) {
         Ok(cli) => finish(cli.command.run()),
         Err(e) => clap_exit(e),
@@ -178,11 +208,23 @@ where
 /// An example's `main`: the command `A` under the example's `name`, on the process's
 /// arguments.
 pub fn example_main<A: Parser + Runnable>(name: &'static str) -> ExitCode {
+    quiet_on_a_closed_pipe();
     let mut cmd = A::command().name(name).bin_name(name).version(env!("CARGO_PKG_VERSION")).after_help(EXIT_CODES);
     let parsed = cmd.try_get_matches_from_mut(std::env::args_os()).and_then(|m| A::from_arg_matches(&m));
     match parsed {
         Ok(a) => finish(a.run()),
         Err(e) => clap_exit(e.format(&mut cmd)),
+    }
+}
+
+/// A closed pipe on the output (`soilbag check FILE | head -2`) ends the program quietly, as
+/// it ends `ls`: SIGPIPE gets its default action back (Rust ignores it, and printing to the
+/// closed pipe would panic).
+fn quiet_on_a_closed_pipe() {
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to its default, before any other thread runs.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 

@@ -32,7 +32,7 @@ pub fn parse_count(s: &str) -> Result<usize, String> {
 pub fn parse_seconds(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
-        _ => Err("allowed: a number of seconds >= 0".into()),
+        _ => Err("allowed: a finite number of seconds >= 0".into()),
     }
 }
 
@@ -40,8 +40,17 @@ pub fn parse_seconds(s: &str) -> Result<f64, String> {
 pub fn parse_kpa(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
         Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
-        _ => Err("allowed: a pressure in kPa > 0".into()),
+        _ => Err("allowed: a finite pressure in kPa > 0".into()),
     }
+}
+
+/// An output folder: a new one or an existing folder, not a file.
+pub fn parse_out_dir(s: &str) -> Result<PathBuf, String> {
+    let p = PathBuf::from(s);
+    if p.exists() && !p.is_dir() {
+        return Err("that is a file; allowed: a folder for the results (new, or an existing folder)".into());
+    }
+    Ok(p)
 }
 
 /// One engine or both, for the commands that can compare them.
@@ -74,7 +83,7 @@ pub struct PictureArgs {
     #[arg(long, value_name = "DIR", help_heading = "Pictures")]
     pub vtk: Option<PathBuf>,
     /// Save every N-th record point in the VTK series.
-    #[arg(long, value_name = "N", default_value = "1", value_parser = parse_count, help_heading = "Pictures")]
+    #[arg(long, value_name = "N", default_value = "1", value_parser = parse_count, allow_negative_numbers = true, help_heading = "Pictures")]
     pub vtk_every: usize,
     /// How the VTK files store their arrays: binary (zlib-compressed, base64; smaller and
     /// exact) or ascii (numbers as text).
@@ -84,7 +93,7 @@ pub struct PictureArgs {
     #[arg(long, value_name = "FILE.gif", value_parser = parse_gif, help_heading = "Pictures")]
     pub animate: Option<PathBuf>,
     /// Draw every N-th record point into the animation.
-    #[arg(long, value_name = "N", default_value = "1", value_parser = parse_count, help_heading = "Pictures")]
+    #[arg(long, value_name = "N", default_value = "1", value_parser = parse_count, allow_negative_numbers = true, help_heading = "Pictures")]
     pub animate_every: usize,
     /// Write PNG and SVG stills (start, before the first break, end) into this folder.
     #[arg(long, value_name = "DIR", help_heading = "Pictures")]

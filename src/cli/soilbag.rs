@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use clap::Parser;
 
 use super::lab::{claim, default_out, finished, Claim};
-use super::options::{parse_kpa, parse_preset, parse_seconds, Engines, PictureArgs};
+use super::options::{parse_kpa, parse_out_dir, parse_preset, parse_seconds, Engines, PictureArgs};
 use super::{CliError, CliResult, Runnable};
 use crate::lab::checkpoint::DEFAULT_SECONDS;
 use crate::lab::context::RunContext;
@@ -29,14 +29,14 @@ pub struct SoilbagArgs {
     #[arg(long, value_enum, default_value = "rapier")]
     pub engine: Engines,
     /// Confining pressures (kPa), comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "50", value_parser = parse_kpa)]
+    #[arg(long, value_delimiter = ',', default_value = "50", value_parser = parse_kpa, allow_negative_numbers = true)]
     pub confining: Vec<f64>,
     /// The paper's soilbag, or a small quick one (minutes, not converged).
     #[arg(long, default_value = "paper", value_parser = parse_preset)]
     pub preset: Preset,
     /// Output folder, one subfolder per engine [default: out/soilbag_biaxial, or
     /// out/soilbag_biaxial_quick with --preset quick].
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR", value_parser = parse_out_dir)]
     pub out: Option<PathBuf>,
     /// The soil test's summary.json whose friction angle per pressure the theory lines take
     /// [default for the paper preset: the committed campaign's soil test, if present].
@@ -50,7 +50,7 @@ pub struct SoilbagArgs {
     #[arg(long)]
     pub resume: bool,
     /// Wall time between checkpoints (s); 0 checkpoints at every record.
-    #[arg(long, value_name = "S", default_value_t = DEFAULT_SECONDS, value_parser = parse_seconds)]
+    #[arg(long, value_name = "S", default_value_t = DEFAULT_SECONDS, value_parser = parse_seconds, allow_negative_numbers = true)]
     pub checkpoint_seconds: f64,
     /// Start at once, without first building each case and timing a few hundred of its
     /// steps to print what the run will do and how long it should take.

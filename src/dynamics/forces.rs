@@ -489,7 +489,7 @@ impl World {
         self.unstable(
             i,
             &format!("its overlap with particle {j} is {overlap:.3e} m, over half the smaller radius"),
-            "the loading is too fast or the time step too large: lower the wall velocity or servo max_speed, raise damping, or use TimeStep::Auto",
+            "the loading is too fast or the time step too large: lower the loading rate (the wall velocity or the servo's max_speed), raise the damping, or take a smaller time step",
         )
     }
 
@@ -525,7 +525,7 @@ impl World {
         self.unstable(
             i,
             &format!("its overlap with wall '{}' is {overlap:.3e} m, over half its radius", self.walls[w].name),
-            "the wall moves too fast or the time step is too large: lower the wall velocity or servo max_speed, or use TimeStep::Auto",
+            "the wall moves too fast or the time step is too large: lower the loading rate (the wall velocity or the servo's max_speed), or take a smaller time step",
         )
     }
 }

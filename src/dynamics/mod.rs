@@ -277,7 +277,7 @@ impl World {
             return Err(self.unstable(
                 i,
                 "its position or velocity is not a number",
-                "the time step is too large for the stiffness and mass (use TimeStep::Auto or a smaller step), or an input is not finite",
+                "the time step is too large for the stiffness and mass (take a smaller one), or an input is not finite",
             ));
         }
         if x.x < lo.x || x.y < lo.y || x.x > hi.x || x.y > hi.y {

@@ -35,6 +35,8 @@ impl fmt::Display for InputError {
 pub enum ExperimentError {
     /// A bad experiment file or value.
     Input(InputError),
+    /// An experiment file that could not be read (missing, unreadable).
+    File(InputError),
     /// A command the tool refuses (an output folder that holds results, nothing to resume).
     Refused(String),
     /// A run that failed: unstable, a state not reached, or a file not written.
@@ -60,6 +62,7 @@ impl ExperimentError {
     pub fn exit_code(&self) -> i32 {
         match self {
             ExperimentError::Input(_) | ExperimentError::Refused(_) => 2,
+            ExperimentError::File(_) => 1,
             ExperimentError::Run(r) if matches!(r.error, Error::Io { .. }) => 1,
             ExperimentError::Run(_) => 3,
         }
@@ -69,7 +72,7 @@ impl ExperimentError {
 impl fmt::Display for ExperimentError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            ExperimentError::Input(e) => write!(f, "{e}"),
+            ExperimentError::Input(e) | ExperimentError::File(e) => write!(f, "{e}"),
             ExperimentError::Refused(m) => write!(f, "{m}"),
             ExperimentError::Run(r) => {
                 let RunFailure { file, point, error, advice } = r.as_ref();

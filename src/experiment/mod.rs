@@ -107,7 +107,7 @@ pub fn load(arg: &str) -> Result<Experiment, ExperimentError> {
     let path = Path::new(arg);
     if path.is_file() {
         let text = std::fs::read_to_string(path).map_err(|e| {
-            ExperimentError::Input(InputError { file: arg.into(), line: None, key: None, message: e.to_string() })
+            ExperimentError::File(InputError { file: arg.into(), line: None, key: None, message: e.to_string() })
         })?;
         let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "experiment".into());
         return Ok(parse(&name, Source { file: arg.into(), text })?);
@@ -116,15 +116,23 @@ pub fn load(arg: &str) -> Result<Experiment, ExperimentError> {
     let stem = stem.strip_prefix("experiments/").unwrap_or(stem);
     match bundled::get(stem) {
         Some(text) => Ok(parse(stem, Source { file: format!("experiments/{stem}.toml"), text: text.into() })?),
-        None => Err(ExperimentError::Input(InputError {
-            file: arg.into(),
-            line: None,
-            key: None,
-            message: format!(
-                "no such file, and no bundled experiment of that name (bundled: {}; `soilbag list` describes them)",
-                bundled::names().join(", ")
-            ),
-        })),
+        None => {
+            let e = InputError {
+                file: arg.into(),
+                line: None,
+                key: None,
+                message: format!(
+                    "no such file, and no bundled experiment of that name (bundled: {}; `soilbag list` describes \
+                     them)",
+                    bundled::names().join(", ")
+                ),
+            };
+            // A path is a file that could not be read, as a missing --packing file is; a
+            // bare word is a name that is not bundled.
+            let looks_like_a_path =
+                arg.ends_with(".toml") || arg.contains(std::path::MAIN_SEPARATOR) || arg.contains('/');
+            Err(if looks_like_a_path { ExperimentError::File(e) } else { ExperimentError::Input(e) })
+        }
     }
 }
 

@@ -161,6 +161,14 @@ pub fn decode<D: DeserializeOwned>(test: &str, case: &str, bytes: &[u8]) -> Resu
             format!("holds format {} of {} {}, expected format {FORMAT}", c.format, c.test, c.case),
         ));
     }
+    // Checked as an experiment file is: a disk that could not be built is refused here,
+    // not met later as an unstable run.
+    c.world.particles.validate(c.world.groups.len()).map_err(|e| match e {
+        Error::InvalidInput { field, value, allowed } => {
+            Error::InvalidInput { field: format!("{what}: {field}"), value, allowed }
+        }
+        e => e,
+    })?;
     Ok((c.world, c.driver))
 }
 
@@ -218,5 +226,23 @@ impl CheckpointStore for FileStore {
 impl std::fmt::Debug for Checkpoints {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "Checkpoints({})", if self.0.is_some() { "on" } else { "off" })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_checkpoint_with_a_negative_radius_is_refused_when_read() {
+        let world = World::new(&crate::scenes::hex_box(4, 4, 1).unwrap()).unwrap();
+        let bytes = encode("soilbag", "50kpa", &world, &0u32).unwrap();
+        assert!(decode::<u32>("soilbag", "50kpa", &bytes).is_ok());
+        let mut json: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+        json["world"]["particles"]["radius"][2] = serde_json::json!(-0.001);
+        let err = decode::<u32>("soilbag", "50kpa", &serde_json::to_vec(&json).unwrap()).unwrap_err();
+        assert!(matches!(err, Error::InvalidInput { .. }), "{err}");
+        let msg = err.to_string();
+        assert!(msg.contains("checkpoint of soilbag 50kpa") && msg.contains("particles[2].radius = -0.001"), "{msg}");
     }
 }

@@ -186,50 +186,10 @@ impl Model {
             check_non_negative(format!("groups[{k}].density"), g.density)?;
         }
         self.pairs.validate(&names)?;
+        self.particles.validate(self.groups.len())?;
         let p = &self.particles;
         let n = p.len();
-        for (name, len) in [
-            ("vel", p.vel.len()),
-            ("rot", p.rot.len()),
-            ("omega", p.omega.len()),
-            ("radius", p.radius.len()),
-            ("mass", p.mass.len()),
-            ("inertia", p.inertia.len()),
-            ("group", p.group.len()),
-            ("fixity", p.fixity.len()),
-            ("external_force", p.external_force.len()),
-        ] {
-            if len != n {
-                return Err(Error::invalid(
-                    format!("particles.{name}"),
-                    format!("{len} entries"),
-                    format!("{n} entries, one per disk"),
-                ));
-            }
-        }
         for i in 0..n {
-            check_positive(format!("particles[{i}].radius"), p.radius[i])?;
-            check_positive(format!("particles[{i}].mass"), p.mass[i])?;
-            check_positive(format!("particles[{i}].inertia"), p.inertia[i])?;
-            for (c, v) in [
-                ("pos.x", p.pos[i].x),
-                ("pos.y", p.pos[i].y),
-                ("vel.x", p.vel[i].x),
-                ("vel.y", p.vel[i].y),
-                ("rot", p.rot[i]),
-                ("omega", p.omega[i]),
-                ("external_force.x", p.external_force[i].x),
-                ("external_force.y", p.external_force[i].y),
-            ] {
-                check_finite(format!("particles[{i}].{c}"), v)?;
-            }
-            if p.group[i].index() >= self.groups.len() {
-                return Err(Error::invalid(
-                    format!("particles[{i}].group"),
-                    p.group[i].0,
-                    format!("< {}", self.groups.len()),
-                ));
-            }
             let (lo, hi) = self.settings.domain;
             let x = p.pos[i];
             if x.x < lo.x || x.y < lo.y || x.x > hi.x || x.y > hi.y {

@@ -1,5 +1,6 @@
 //! Disks stored as a structure of arrays.
 
+use crate::error::{check_finite, check_positive, Error, Result};
 use crate::math::Vec2;
 use serde::{Deserialize, Serialize};
 
@@ -108,5 +109,56 @@ impl ParticleSet {
     /// Total area of disks `range` (m², per metre of thickness).
     pub fn area_of(&self, range: std::ops::Range<usize>) -> f64 {
         self.radius[range].iter().map(|r| std::f64::consts::PI * r * r).sum()
+    }
+}
+
+impl ParticleSet {
+    /// Checks the disks alone: one entry per disk in every array, positive radius, mass and
+    /// inertia, finite positions, velocities, rotations and forces, and groups below
+    /// `n_groups`. [`crate::model::Model::validate`] calls it, and so does a checkpoint when
+    /// it is read.
+    pub fn validate(&self, n_groups: usize) -> Result<()> {
+        let p = self;
+        let n = p.len();
+        for (name, len) in [
+            ("vel", p.vel.len()),
+            ("rot", p.rot.len()),
+            ("omega", p.omega.len()),
+            ("radius", p.radius.len()),
+            ("mass", p.mass.len()),
+            ("inertia", p.inertia.len()),
+            ("group", p.group.len()),
+            ("fixity", p.fixity.len()),
+            ("external_force", p.external_force.len()),
+        ] {
+            if len != n {
+                return Err(Error::invalid(
+                    format!("particles.{name}"),
+                    format!("{len} entries"),
+                    format!("{n} entries, one per disk"),
+                ));
+            }
+        }
+        for i in 0..n {
+            check_positive(format!("particles[{i}].radius"), p.radius[i])?;
+            check_positive(format!("particles[{i}].mass"), p.mass[i])?;
+            check_positive(format!("particles[{i}].inertia"), p.inertia[i])?;
+            for (c, v) in [
+                ("pos.x", p.pos[i].x),
+                ("pos.y", p.pos[i].y),
+                ("vel.x", p.vel[i].x),
+                ("vel.y", p.vel[i].y),
+                ("rot", p.rot[i]),
+                ("omega", p.omega[i]),
+                ("external_force.x", p.external_force[i].x),
+                ("external_force.y", p.external_force[i].y),
+            ] {
+                check_finite(format!("particles[{i}].{c}"), v)?;
+            }
+            if p.group[i].index() >= n_groups {
+                return Err(Error::invalid(format!("particles[{i}].group"), p.group[i].0, format!("< {}", n_groups)));
+            }
+        }
+        Ok(())
     }
 }
