@@ -147,7 +147,7 @@ def check_part(pvd, part, against):
 
 
 def check_glyphs(disks, t, name):
-    """The README's recipe: a Glyph filter straight on the disks, a circle of radius `radius`
+    """docs/USAGE.md's recipe: a Glyph filter straight on the disks, a circle of radius `radius`
     around each."""
     g = simple.Glyph(Input=disks, GlyphType="2D Glyph")
     g.GlyphType.GlyphType = "Circle"
