@@ -183,6 +183,15 @@ fn a_test_command_takes_key_equals_value_and_keeps_earlier_results() {
     assert!(o.status.success(), "{err}");
     assert!(stdout.contains("stiffness"), "{stdout}");
     let first = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    // The folder says what made it.
+    let made: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(made["version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(made["engine"], "rapier");
+    assert!(made["command"][1] == "bag-tensile" && made["command"][2] == "--preset=quick", "{made}");
+    let started = made["started_utc"].as_str().unwrap();
+    assert!(started.len() == 20 && started.ends_with('Z'), "{started}");
+    assert!(made["commit"].as_str().is_some_and(|c| !c.is_empty()), "{made}");
     let o = run(&["bag-tensile", "--preset=quick", &out_arg]);
     let (_, err) = text(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");

@@ -143,6 +143,9 @@ impl LabArgs {
             print_finished::<T>(&dir)?;
             return Ok(None);
         }
+        if !self.resume {
+            crate::output::Provenance::now(self.engine.name()).write(&dir)?;
+        }
         let mut ctx = RunContext { quiet: self.quiet, ..RunContext::default() };
         if T::CHECKPOINTED {
             ctx = ctx.checkpointed(&dir.join("checkpoints"), self.checkpoint_seconds);

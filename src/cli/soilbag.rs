@@ -105,6 +105,9 @@ impl Runnable for SoilbagArgs {
                 print_soilbag_table(&cfg, &read_soilbag_summary(&out)?, &nobag);
                 continue;
             }
+            if !self.resume {
+                crate::output::Provenance::now(engine.name()).write(&out)?;
+            }
             let mut ctx = RunContext { quiet: self.quiet, ..RunContext::default() }
                 .checkpointed(&out.join("checkpoints"), self.checkpoint_seconds);
             let options = self.pictures.options();

@@ -84,7 +84,14 @@ pub fn run(exp: &Experiment, opts: &RunOptions) -> Result<RunReport, ExperimentE
     std::fs::create_dir_all(&dir).map_err(|e| io_error(exp, &dir, e))?;
     std::fs::write(dir.join("experiment.toml"), &exp.source.text)
         .map_err(|e| io_error(exp, &dir.join("experiment.toml"), e))?;
+    let engine = exp.file.engine.unwrap_or(crate::engine::EngineKind::DEFAULT);
+    let provenance = crate::output::Provenance::now(engine.name());
     let info = json!({
+        "version": provenance.version,
+        "commit": provenance.commit,
+        "started_utc": provenance.started_utc,
+        "command": provenance.command,
+        "engine": provenance.engine,
         "name": exp.name,
         "file": exp.source.file,
         "text_hash": crate::output::fingerprint(&exp.source.text),

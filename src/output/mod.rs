@@ -1,10 +1,12 @@
 //! Writing results, one job per file: folders and fingerprints here, JSON in [`json`], CSV
-//! tables in [`csv`], progress lines on long runs in [`progress`]. (Least-squares fits of
+//! tables in [`csv`], progress lines on long runs in [`progress`], what made a run folder in
+//! [`provenance`]. (Least-squares fits of
 //! results are in [`crate::fit`].)
 
 pub mod csv;
 pub mod json;
 pub mod progress;
+pub mod provenance;
 
 use std::path::{Path, PathBuf};
 
@@ -12,6 +14,7 @@ pub use self::csv::{exponent_form, write_csv, write_rows, CsvLog, CsvTable};
 use crate::error::{Error, Result};
 pub use json::{nan, write_json};
 pub use progress::{Progress, PLAIN_PROGRESS_SECONDS};
+pub use provenance::Provenance;
 
 /// Creates `dir` (and parents) and returns it.
 pub fn ensure_dir(dir: impl AsRef<Path>) -> Result<PathBuf> {
