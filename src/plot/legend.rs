@@ -20,6 +20,8 @@ pub enum LegendPosition {
     LowerLeft,
     /// Inside the plot, bottom right.
     LowerRight,
+    /// Outside the plot, beside it on the right: never over a curve.
+    Right,
     /// No legend.
     Hidden,
 }
@@ -62,12 +64,7 @@ pub(super) fn draw_legend(
     let (lw, r) = (px(2.0) as u32, px(4.0));
     let half = px(15.0);
     let (pad, gap, row, m) = (px(7.0), px(8.0), px(20.0), px(10.0));
-    let mut text_w = 0;
-    for e in entries {
-        let (w, _) = area.estimate_text_size(&e.label, &font).map_err(de)?;
-        text_w = text_w.max(w as i32);
-    }
-    let bw = 2 * pad + 2 * half + gap + text_w;
+    let bw = legend_width(area, entries, s)? - 2 * m;
     let bh = 2 * pad + row * entries.len() as i32;
     let left = matches!(position, LegendPosition::UpperLeft | LegendPosition::LowerLeft);
     let upper = matches!(position, LegendPosition::UpperLeft | LegendPosition::UpperRight);
@@ -93,6 +90,24 @@ pub(super) fn draw_legend(
         area.draw(&Text::new(e.label.clone(), (cx + half + gap, cy), text_style)).map_err(de)?;
     }
     Ok(())
+}
+
+/// The width in pixels of the legend of `entries` with its margins: the room
+/// [`LegendPosition::Right`] takes beside the plot.
+pub(super) fn legend_width(
+    area: &DrawingArea<BitMapBackend<'_>, Shift>,
+    entries: &[LegendEntry],
+    s: f64,
+) -> Result<i32, String> {
+    let px = |v: f64| (v * s).round().max(1.0) as i32;
+    let font = TextStyle::from((FONT, px(14.0)).into_font()).color(&BLACK);
+    let (half, pad, gap, m) = (px(15.0), px(7.0), px(8.0), px(10.0));
+    let mut text_w = 0;
+    for e in entries {
+        let (w, _) = area.estimate_text_size(&e.label, &font).map_err(de)?;
+        text_w = text_w.max(w as i32);
+    }
+    Ok(2 * m + 2 * pad + 2 * half + gap + text_w)
 }
 
 /// Draws one marker centred at pixel `c`.

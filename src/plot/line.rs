@@ -7,7 +7,7 @@ use plotters::prelude::*;
 
 use super::axes::{auto_range, check_range, clip_polyline, AxisRange, Mesh};
 use super::error::{de, DrawResult};
-use super::legend::{draw_legend, draw_marker, LegendEntry, LegendPosition, Marker};
+use super::legend::{draw_legend, draw_marker, legend_width, LegendEntry, LegendPosition, Marker};
 use super::multi::{render_multi_rgb, save_multi_png};
 use super::style::{scale, Colour, FONT};
 use super::PlotError;
@@ -186,9 +186,44 @@ impl LinePlot {
         let s = scale(w, h);
         let px = |v: f64| (v * s).round().max(1.0) as u32;
 
+        // The legend's rows, known before anything is drawn: a legend beside the plot takes
+        // its room first.
+        let entries: Vec<LegendEntry> = self
+            .series
+            .iter()
+            .enumerate()
+            .filter(|(_, series)| !series.label.is_empty())
+            .map(|(i, series)| {
+                let n = series.points.len();
+                let has_markers = matches!(series.style, SeriesStyle::Markers | SeriesStyle::LineMarkers) || n == 1;
+                LegendEntry {
+                    label: series.label.clone(),
+                    colour: series.colour.resolve(i),
+                    line: series.style != SeriesStyle::Markers && n > 1,
+                    dashed: series.style == SeriesStyle::Dashed,
+                    marker: has_markers.then_some(Marker::for_index(i)),
+                }
+            })
+            .collect();
+        let beside = self.legend == LegendPosition::Right && !entries.is_empty();
+        let (area, side) = if beside {
+            // The title over the whole width, then the plot and the legend side by side.
+            let below = if self.title.is_empty() {
+                area.clone()
+            } else {
+                area.titled(&self.title, (FONT, px(22.0))).map_err(de)?
+            };
+            let room = legend_width(area, &entries, s)?.min(w as i32 / 2);
+            let (plot, side) = below.split_horizontally(w as i32 - room);
+            (plot, Some(side))
+        } else {
+            (area.clone(), None)
+        };
+        let area = &area;
+
         let mut builder = ChartBuilder::on(area);
         builder.margin(px(12.0)).margin_right(px(22.0)).x_label_area_size(px(48.0)).y_label_area_size(px(70.0));
-        if !self.title.is_empty() {
+        if !self.title.is_empty() && !beside {
             builder.caption(&self.title, (FONT, px(22.0)));
         }
         let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(de)?;
@@ -197,7 +232,6 @@ impl LinePlot {
 
         let lw = px(2.0);
         let r = px(4.0) as i32;
-        let mut entries = Vec::new();
         for (i, series) in self.series.iter().enumerate() {
             let colour = series.colour.resolve(i);
             let line_style = colour.stroke_width(lw);
@@ -234,19 +268,15 @@ impl LinePlot {
                     draw_marker(&pixels, (bx - ox, by - oy), marker, colour, lw, r)?;
                 }
             }
-            if !series.label.is_empty() {
-                entries.push(LegendEntry {
-                    label: series.label.clone(),
-                    colour,
-                    line: has_line && pts.len() > 1,
-                    dashed,
-                    marker: has_markers.then_some(marker),
-                });
-            }
         }
 
-        if self.legend != LegendPosition::Hidden && !entries.is_empty() {
-            draw_legend(&chart.plotting_area().strip_coord_spec(), &entries, self.legend, s)?;
+        match side {
+            // Beside the plot, level with its top.
+            Some(side) => draw_legend(&side.margin(px(12.0), 0, 0, 0), &entries, LegendPosition::UpperLeft, s)?,
+            None if self.legend != LegendPosition::Hidden && !entries.is_empty() => {
+                draw_legend(&chart.plotting_area().strip_coord_spec(), &entries, self.legend, s)?
+            }
+            None => {}
         }
         Ok(())
     }

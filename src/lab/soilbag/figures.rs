@@ -45,28 +45,45 @@ pub fn write_soilbag_outputs(
     contrast: Option<&SoilbagResult>,
 ) -> Result<()> {
     ensure_dir(dir)?;
-    write_json(dir.join("summary.json"), &r.summary())?;
+    let summary = r.summary();
+    write_json(dir.join("summary.json"), &summary)?;
+    // Wider than the other figures: their legends stand beside the plot.
     let png = |p: &LinePlot, name: &str| -> Result<()> {
         let path = dir.join(name);
-        p.save_png(&path, FIGURE_SIZE.0, FIGURE_SIZE.1).map_err(|e| Error::io(&path, e))
+        p.save_png(&path, FIGURE_SIZE.0 * 4 / 3, FIGURE_SIZE.1).map_err(|e| Error::io(&path, e))
     };
     let eng = r.config.engine.name();
-    for c in &r.curves {
+    let (what, tag) = if r.config.with_bag { ("soilbag", "bag") } else { ("the soil without a bag", "no bag") };
+    for (k, c) in r.curves.iter().enumerate() {
         write_rows::<SoilbagRecord>(dir.join(format!("soilbag_{}kpa.csv", c.confining_kpa)), &c.records)?;
-        let mut fig8 = LinePlot::new(
-            format!("Fig. 8: soilbag at {} kPa ({eng})", c.confining_kpa),
-            "axial strain",
-            "stress (kPa)",
-        )
-        .line("sigma1 (bag)", c.records.iter().map(|x| (x.axial_strain, x.sigma1_kpa)))
-        .line("(sigma1 - sigma2)/2 (bag)", c.records.iter().map(|x| (x.axial_strain, x.deviator_kpa)));
+        let mut fig8 =
+            LinePlot::new(format!("Fig. 8: {what} at {} kPa ({eng})", c.confining_kpa), "axial strain", "stress (kPa)")
+                .line(format!("sigma1 ({tag})"), c.records.iter().map(|x| (x.axial_strain, x.sigma1_kpa)))
+                .line(
+                    format!("(sigma1 - sigma2)/2 ({tag})"),
+                    c.records.iter().map(|x| (x.axial_strain, x.deviator_kpa)),
+                );
+        // The theory lines the run prints, (a) to (d), across the strains of the run.
+        let last_strain = c.records.last().map_or(0.0, |x| x.axial_strain);
+        if r.config.with_bag && c.broke {
+            for (label, values) in [
+                ("theory (a): paper phi", &summary.theory_sigma1_at_measured_sigma2_kpa),
+                ("theory (b): soil test phi", &summary.theory_soil_phi_kpa),
+                ("theory (c): (b), B x H at break", &summary.theory_failure_geometry_kpa),
+                ("theory (d): (c), measured T", &summary.theory_measured_tension_kpa),
+            ] {
+                if let Some(&v) = values.get(k).filter(|v| v.is_finite()) {
+                    fig8 = fig8.dashed(label, [(0.0, v), (last_strain, v)]);
+                }
+            }
+        }
         if let Some(nb) = contrast.and_then(|n| n.curves.iter().find(|x| x.confining_kpa == c.confining_kpa)) {
             fig8 = fig8.dashed("sigma1 (no bag)", nb.records.iter().map(|x| (x.axial_strain, x.sigma1_kpa)));
         }
         if c.broke {
             fig8 = fig8.markers("strength at the first bond break", [(c.axial_strain_at_break, c.sigma1_at_break_kpa)]);
         }
-        fig8 = fig8.legend(LegendPosition::LowerRight);
+        fig8 = fig8.legend(LegendPosition::Right);
         png(&fig8, &format!("fig8_soilbag_{}kpa.png", c.confining_kpa))?;
         if c.snapshots.is_empty() || c.snapshots[0].tension.is_empty() {
             continue;
@@ -106,6 +123,7 @@ pub fn write_soilbag_outputs(
             "tensile strength",
             [(0.0, r.config.bond.tensile_strength), (*pos.last().unwrap(), r.config.bond.tensile_strength)],
         );
+        fig10 = fig10.legend(LegendPosition::Right);
         png(&fig10, &format!("fig10_tension_{}kpa.png", c.confining_kpa))?;
         let n = last.midpoints.len();
         let outline = SegmentPlot::new(
