@@ -102,7 +102,10 @@ impl Runnable for SoilbagArgs {
             if claim(&out, &cfg, self.force, self.resume)? == Claim::Finished {
                 println!("{}: the run there is finished, nothing to compute; its results:", out.display());
                 let nobag = read_soilbag_summary(&out.join("no_bag"))?;
-                print_soilbag_table(&cfg, &read_soilbag_summary(&out)?, &nobag);
+                let s = read_soilbag_summary(&out)?;
+                // The two cases ran side by side: the longer is about the run's wall time.
+                let wall = s.wall_seconds.max(nobag.wall_seconds);
+                print_soilbag_table(&cfg, &s, &nobag, wall);
                 continue;
             }
             if !self.resume {
@@ -129,10 +132,11 @@ impl Runnable for SoilbagArgs {
                 print_estimates(&cfg, engine)?;
             }
             let extra = soil.as_ref().map(|s| (s.phi_deg, "measured"));
+            let started = std::time::Instant::now();
             let (bagged, nobag) = run_soilbag_with_contrast(&cfg, &ctx, &out, extra)?;
             pics.finish()?;
             finished(&out);
-            print_soilbag_table(&cfg, &bagged.summary(), &nobag.summary());
+            print_soilbag_table(&cfg, &bagged.summary(), &nobag.summary(), started.elapsed().as_secs_f64());
         }
         Ok(())
     }
@@ -156,7 +160,7 @@ fn print_estimates(cfg: &SoilbagConfig, engine: crate::engine::EngineKind) -> Cl
     // Every case runs on a thread of its own, side by side.
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     eprintln!(
-        "  in all about {} of one core; side by side on this machine's {cores} cores about {}, now",
+        "  in all about {} of one core; side by side on this machine's {cores} cores about {}",
         human_duration(total),
         human_duration(longest.max(total / cores as f64))
     );
@@ -164,8 +168,8 @@ fn print_estimates(cfg: &SoilbagConfig, engine: crate::engine::EngineKind) -> Cl
 }
 
 /// Prints the soilbag run's table from its summaries, the bagged specimen's and its
-/// contrast's: what a finished run reports again on `--resume`.
-fn print_soilbag_table(cfg: &SoilbagConfig, s: &SoilbagSummary, nobag: &SoilbagSummary) {
+/// contrast's, and the run's wall time: what a finished run reports again on `--resume`.
+fn print_soilbag_table(cfg: &SoilbagConfig, s: &SoilbagSummary, nobag: &SoilbagSummary, wall_seconds: f64) {
     println!(
         "\n{} engine, {} preset: {} soil disks, {} bag disks, dt = {:.3e} s{}",
         cfg.engine.name(),
@@ -204,9 +208,7 @@ fn print_soilbag_table(cfg: &SoilbagConfig, s: &SoilbagSummary, nobag: &SoilbagS
         cfg.strength_window, s.phi_source
     );
     println!(
-        "theory with phi = {} deg (Kp = {:.3}); wall time {:.1} s",
-        s.phi_deg_used,
-        s.kp,
-        s.wall_seconds + nobag.wall_seconds
+        "theory with phi = {} deg (Kp = {:.3}); wall time {:.1} s (the bagged specimen and its contrast side by side)",
+        s.phi_deg_used, s.kp, wall_seconds
     );
 }
