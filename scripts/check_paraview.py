@@ -159,9 +159,13 @@ def check_glyphs(disks, t, name):
     xs = [d.GetPoint(k)[0] for k in range(d.GetNumberOfPoints())]
     lo, hi = min(x - q for x, q in zip(xs, r)), max(x + q for x, q in zip(xs, r))
     b = circles.GetBounds()
-    check(circles.GetNumberOfCells() == len(xs) and abs(b[0] - lo) < 1e-9 and abs(b[1] - hi) < 1e-9,
+    # The Glyph filter writes its points as float32: a bound is right to a few units in the
+    # last place of float32 at the size of the coordinates (2**-23 relative), not to 1e-9 m.
+    tol = 4 * 2.0**-23 * max(abs(lo), abs(hi), max(r))
+    check(circles.GetNumberOfCells() == len(xs) and abs(b[0] - lo) <= tol and abs(b[1] - hi) <= tol,
           f"{name}: Glyph (2D circle, scale by radius, factor 2) draws {circles.GetNumberOfCells()} circles"
-          f" spanning x {b[0]:.6g} to {b[1]:.6g} m, the disks' edges {lo:.6g} to {hi:.6g} m")
+          f" spanning x {b[0]:.6g} to {b[1]:.6g} m, the disks' edges {lo:.6g} to {hi:.6g} m"
+          f" (to {tol:.1e} m, float32)")
 
 
 def name_in_points(d, key):

@@ -326,3 +326,30 @@ fn paraview_reads_the_binary_series_as_the_ascii_one() {
     assert!(out.status.success(), "pvpython scripts/check_paraview.py failed");
     assert!(text.contains("PASS") && !text.contains("FAIL") && !text.contains("SKIP"));
 }
+
+#[test]
+fn paraview_reads_a_quick_soilbag_series() {
+    let Some(pv) = pvpython() else {
+        println!("SKIP: pvpython not found (apt-get install paraview)");
+        return;
+    };
+    let dir = temp_dir("paraview_soilbag");
+    let (out, vtk) = (dir.join("run"), dir.join("vtk"));
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_soilbag"))
+        .args(["soilbag-biaxial", "--preset", "quick", "--engine", "reference", "--no-estimate", "--quiet"])
+        .arg("--out")
+        .arg(&out)
+        .arg("--vtk")
+        .arg(&vtk)
+        .args(["--vtk-every", "10"])
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/check_paraview.py");
+    let check = std::process::Command::new(pv).arg(script).arg(vtk.join("soilbag_50kpa.pvd")).output().unwrap();
+    let text = String::from_utf8_lossy(&check.stdout);
+    println!("{text}{}", String::from_utf8_lossy(&check.stderr));
+    assert!(check.status.success(), "pvpython scripts/check_paraview.py failed");
+    // The Glyph check is among them: its bounds are float32, its tolerance too.
+    assert!(text.contains("PASS") && text.contains("Glyph") && !text.contains("FAIL"), "{text}");
+}
