@@ -159,8 +159,12 @@ fn a_missing_input_file_is_a_file_error_whichever_option_names_it() {
 #[test]
 fn a_closed_pipe_ends_the_output_quietly() {
     use std::process::Stdio;
+    // Over 100 KB of output, more than a pipe holds: the program meets the closed pipe
+    // however late the reader's end goes.
     let mut child = Command::new(env!("CARGO_BIN_EXE_soilbag"))
-        .args(["check", "--no-estimate", "soilbag_quick", "bag_tensile_quick", "soil_biaxial_quick"])
+        .arg("check")
+        .arg("--no-estimate")
+        .args(std::iter::repeat_n("soilbag_paper", 100))
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
