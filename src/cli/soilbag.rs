@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 
 use clap::Parser;
 
-use super::lab::{claim, finished, Claim};
-use super::options::{parse_kpa, parse_preset, parse_seconds, Engines, PictureArgs};
+use super::lab::{claim, default_out, finished, Claim};
+use super::options::{parse_kpa, parse_out_dir, parse_preset, parse_seconds, Engines, PictureArgs};
 use super::{CliError, CliResult, Runnable};
 use crate::lab::checkpoint::DEFAULT_SECONDS;
 use crate::lab::context::RunContext;
@@ -29,14 +29,15 @@ pub struct SoilbagArgs {
     #[arg(long, value_enum, default_value = "rapier")]
     pub engine: Engines,
     /// Confining pressures (kPa), comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "50", value_parser = parse_kpa)]
+    #[arg(long, value_delimiter = ',', default_value = "50", value_parser = parse_kpa, allow_negative_numbers = true)]
     pub confining: Vec<f64>,
     /// The paper's soilbag, or a small quick one (minutes, not converged).
     #[arg(long, default_value = "paper", value_parser = parse_preset)]
     pub preset: Preset,
-    /// Output folder (one subfolder per engine).
-    #[arg(long, default_value = "out/soilbag_biaxial")]
-    pub out: PathBuf,
+    /// Output folder, one subfolder per engine [default: out/soilbag_biaxial, or
+    /// out/soilbag_biaxial_quick with --preset quick].
+    #[arg(long, value_name = "DIR", value_parser = parse_out_dir)]
+    pub out: Option<PathBuf>,
     /// The soil test's summary.json whose friction angle per pressure the theory lines take
     /// [default for the paper preset: the committed campaign's soil test, if present].
     #[arg(long, value_name = "FILE")]
@@ -49,7 +50,7 @@ pub struct SoilbagArgs {
     #[arg(long)]
     pub resume: bool,
     /// Wall time between checkpoints (s); 0 checkpoints at every record.
-    #[arg(long, value_name = "S", default_value_t = DEFAULT_SECONDS, value_parser = parse_seconds)]
+    #[arg(long, value_name = "S", default_value_t = DEFAULT_SECONDS, value_parser = parse_seconds, allow_negative_numbers = true)]
     pub checkpoint_seconds: f64,
     /// Start at once, without first building each case and timing a few hundred of its
     /// steps to print what the run will do and how long it should take.
@@ -96,12 +97,19 @@ impl Runnable for SoilbagArgs {
             if let Some(s) = &soil {
                 cfg.soil_phi = SoilPhi::from_biaxial(s);
             }
-            let out = self.out.join(engine.name());
+            let out =
+                self.out.clone().unwrap_or_else(|| default_out("soilbag_biaxial", self.preset)).join(engine.name());
             if claim(&out, &cfg, self.force, self.resume)? == Claim::Finished {
                 println!("{}: the run there is finished, nothing to compute; its results:", out.display());
                 let nobag = read_soilbag_summary(&out.join("no_bag"))?;
-                print_soilbag_table(&cfg, &read_soilbag_summary(&out)?, &nobag);
+                let s = read_soilbag_summary(&out)?;
+                // The two cases ran side by side: the longer is about the run's wall time.
+                let wall = s.wall_seconds.max(nobag.wall_seconds);
+                print_soilbag_table(&cfg, &s, &nobag, wall);
                 continue;
+            }
+            if !self.resume {
+                crate::output::Provenance::now(engine.name()).write(&out)?;
             }
             let mut ctx = RunContext { quiet: self.quiet, ..RunContext::default() }
                 .checkpointed(&out.join("checkpoints"), self.checkpoint_seconds);
@@ -124,10 +132,11 @@ impl Runnable for SoilbagArgs {
                 print_estimates(&cfg, engine)?;
             }
             let extra = soil.as_ref().map(|s| (s.phi_deg, "measured"));
+            let started = std::time::Instant::now();
             let (bagged, nobag) = run_soilbag_with_contrast(&cfg, &ctx, &out, extra)?;
             pics.finish()?;
             finished(&out);
-            print_soilbag_table(&cfg, &bagged.summary(), &nobag.summary());
+            print_soilbag_table(&cfg, &bagged.summary(), &nobag.summary(), started.elapsed().as_secs_f64());
         }
         Ok(())
     }
@@ -151,7 +160,7 @@ fn print_estimates(cfg: &SoilbagConfig, engine: crate::engine::EngineKind) -> Cl
     // Every case runs on a thread of its own, side by side.
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     eprintln!(
-        "  in all about {} of one core; side by side on this machine's {cores} cores about {}, now",
+        "  in all about {} of one core; side by side on this machine's {cores} cores about {}",
         human_duration(total),
         human_duration(longest.max(total / cores as f64))
     );
@@ -159,8 +168,8 @@ fn print_estimates(cfg: &SoilbagConfig, engine: crate::engine::EngineKind) -> Cl
 }
 
 /// Prints the soilbag run's table from its summaries, the bagged specimen's and its
-/// contrast's: what a finished run reports again on `--resume`.
-fn print_soilbag_table(cfg: &SoilbagConfig, s: &SoilbagSummary, nobag: &SoilbagSummary) {
+/// contrast's, and the run's wall time: what a finished run reports again on `--resume`.
+fn print_soilbag_table(cfg: &SoilbagConfig, s: &SoilbagSummary, nobag: &SoilbagSummary, wall_seconds: f64) {
     println!(
         "\n{} engine, {} preset: {} soil disks, {} bag disks, dt = {:.3e} s{}",
         cfg.engine.name(),
@@ -199,9 +208,7 @@ fn print_soilbag_table(cfg: &SoilbagConfig, s: &SoilbagSummary, nobag: &SoilbagS
         cfg.strength_window, s.phi_source
     );
     println!(
-        "theory with phi = {} deg (Kp = {:.3}); wall time {:.1} s",
-        s.phi_deg_used,
-        s.kp,
-        s.wall_seconds + nobag.wall_seconds
+        "theory with phi = {} deg (Kp = {:.3}); wall time {:.1} s (the bagged specimen and its contrast side by side)",
+        s.phi_deg_used, s.kp, wall_seconds
     );
 }
