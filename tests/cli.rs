@@ -293,7 +293,9 @@ fn a_porosity_that_cannot_be_reached_is_located() {
 #[test]
 fn an_unstable_run_names_particle_step_and_fix() {
     let d = scratch("unstable");
-    let text = SMALL_BIAXIAL.replace("record_strain = 0.001", "record_strain = 0.001\nstrain_rate = 1000.0");
+    // 3000 /s: inside what check allows, but no specimen follows it (the preset's dashpots
+    // keep a run at 1000 /s together, with a deviator a hundred times the soil's).
+    let text = SMALL_BIAXIAL.replace("record_strain = 0.001", "record_strain = 0.001\nstrain_rate = 3000.0");
     let file = write(&d, "wild.toml", &text);
     let out = d.join("out");
     let o = run(&["run", &file, "--out", out.to_str().unwrap(), "--quiet"]);
