@@ -174,10 +174,10 @@ const FINGERPRINT_TAIL: &str = ",\"parallel\":true,\"quiet\":false";
 /// kept at the slower rates of the convergence study, which ran with it.
 pub const SERVO_INTEGRAL_TIME: f64 = 5e-3;
 
-/// The paper preset's axial strain rate (1/s), from the quasi-static study
+/// The paper preset's axial strain rate (1/s), the quasi-static study's candidate
 /// (docs/MODEL.md §4.4): without local damping, with dashpots of
-/// [`PAPER_CONTACT_DAMPING`], sigma1 at the first break at 0.2 /s is that of the slower
-/// rates within the seeds' scatter, in 1.1-1.3 million steps.
+/// [`PAPER_CONTACT_DAMPING`], 1.1-1.3 million steps to the first break, sigma1 there
+/// within the other settings' zero-rate estimates; its own halvings are to confirm it.
 pub const PAPER_STRAIN_RATE: f64 = 0.2;
 
 /// The paper preset's dashpots: critical damping ratio on every contact and bond, normal
