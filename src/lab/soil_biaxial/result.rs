@@ -40,6 +40,21 @@ impl BiaxialRecord {
     }
 }
 
+/// The means of `t` and `s` (kPa) over the records with axial strain in `from..=to`; `None`
+/// if there is none.
+pub fn window_means(records: &[BiaxialRecord], from: f64, to: f64) -> Option<(f64, f64)> {
+    let inside: Vec<&BiaxialRecord> =
+        records.iter().filter(|r| r.axial_strain >= from && r.axial_strain <= to).collect();
+    if inside.is_empty() {
+        return None;
+    }
+    let n = inside.len() as f64;
+    Some((
+        inside.iter().map(|r| r.deviator_kpa()).sum::<f64>() / n,
+        inside.iter().map(|r| r.mean_kpa()).sum::<f64>() / n,
+    ))
+}
+
 /// The compression at one confining pressure.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BiaxialCurve {

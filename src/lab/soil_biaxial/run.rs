@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::result::{BiaxialCurve, BiaxialRecord, BiaxialResult, BiaxialRow};
+use super::result::{window_means, BiaxialCurve, BiaxialRecord, BiaxialResult, BiaxialRow};
 use super::BiaxialConfig;
 use crate::dynamics::{EnergyColumns, World};
 use crate::error::Result;
@@ -134,9 +134,9 @@ pub fn run_pressure(
         records[1..].iter().fold(0.0, |m: f64, r| m.max((r.sigma2_kpa - confining_kpa).abs() / confining_kpa));
     let peak = records.iter().map(|r| r.deviator_kpa()).fold(f64::MIN, f64::max);
     let last = records.last().map(|r| r.axial_strain).unwrap_or(0.0);
-    let tail: Vec<&BiaxialRecord> = records.iter().filter(|r| r.axial_strain >= last - cfg.residual_window).collect();
-    let final_deviator = tail.iter().map(|r| r.deviator_kpa()).sum::<f64>() / tail.len() as f64;
-    let final_mean = tail.iter().map(|r| r.mean_kpa()).sum::<f64>() / tail.len() as f64;
+    // The last record is in its own window, so there is always one.
+    let (final_deviator, final_mean) =
+        window_means(&records, last - cfg.residual_window, last).unwrap_or((f64::NAN, f64::NAN));
     let p = &done.engine.world().particles;
     let d_mean = 2.0 * p.radius.iter().sum::<f64>() / p.len() as f64;
     let inertial_number = cfg.loading.strain_rate * d_mean * (cfg.specimen.density / sigma_c).sqrt();

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::result::{BiaxialCurve, BiaxialResult};
+use super::result::{window_means, BiaxialCurve, BiaxialResult};
 use super::StrainWindow;
 use crate::dynamics::largest_balance_error;
 use crate::fit::fit_through_origin;
@@ -41,13 +41,7 @@ impl PhiWindow {
             fit_r2: f64::NAN,
         };
         for c in curves {
-            let inside: Vec<_> = c.records.iter().filter(|r| r.axial_strain >= from && r.axial_strain <= to).collect();
-            if inside.is_empty() {
-                return None;
-            }
-            let n = inside.len() as f64;
-            let t = inside.iter().map(|r| r.deviator_kpa()).sum::<f64>() / n;
-            let s = inside.iter().map(|r| r.mean_kpa()).sum::<f64>() / n;
+            let (t, s) = window_means(&c.records, from, to)?;
             w.deviator_kpa.push(t);
             w.mean_kpa.push(s);
             w.phi_deg.push((t / s).asin().to_degrees());
