@@ -84,6 +84,13 @@ pub fn plan() -> Vec<StudyCase> {
             }
         }
     }
+    // The candidate's other seeds at half its rate: one first break is one event, so the
+    // rate's effect is judged on the seeds' means, not on one specimen's series.
+    for seed in &SEEDS[1..] {
+        for p in PRESSURES {
+            push(case(p, (local, dashpot), 0.5 * fast, *seed));
+        }
+    }
     out
 }
 
@@ -100,11 +107,14 @@ pub struct ZeroRate {
     pub method: String,
 }
 
-/// The candidate's seeds at one pressure.
+/// The candidate's seeds at one pressure and rate.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SeedScatter {
     /// Confining pressure (kPa).
     pub confining_kpa: f64,
+    /// Axial strain rate (1/s).
+    #[serde(default)]
+    pub strain_rate: f64,
     /// The seeds run.
     pub seeds: Vec<u64>,
     /// sigma1 at the first break of each (kPa).
@@ -115,11 +125,11 @@ pub struct SeedScatter {
     pub std_kpa: f64,
 }
 
-/// The candidate's seeds at each pressure with runs.
+/// The candidate's setting at each pressure and rate with runs, fastest rate first.
 fn seed_scatter(runs: &[StudyRun]) -> Vec<SeedScatter> {
-    let (local, dashpot, rate) = CANDIDATE;
+    let (local, dashpot, fast) = CANDIDATE;
     let mut out = Vec::new();
-    for p in ALL_PRESSURES {
+    for (p, rate) in ALL_PRESSURES.iter().flat_map(|&p| [fast, 0.5 * fast].map(|r| (p, r))) {
         let mut these: Vec<&StudyRun> = runs
             .iter()
             .filter(|r| {
@@ -140,6 +150,7 @@ fn seed_scatter(runs: &[StudyRun]) -> Vec<SeedScatter> {
         let var = if n > 1.0 { sigma1.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
         out.push(SeedScatter {
             confining_kpa: p,
+            strain_rate: rate,
             seeds: these.iter().map(|r| r.case.seed).collect(),
             sigma1_kpa: sigma1,
             mean_kpa: mean,
@@ -206,7 +217,8 @@ impl PresetChoice {
                 let c = &r.case;
                 c.confining_kpa == z.confining_kpa && c.seed == SEEDS[0] && setting(c)
             });
-            if let (Some(r), Some(s)) = (first, seeds.iter().find(|s| s.confining_kpa == z.confining_kpa)) {
+            let at_rate = seeds.iter().find(|s| s.confining_kpa == z.confining_kpa && s.strain_rate == rate);
+            if let (Some(r), Some(s)) = (first, at_rate) {
                 choice.confining_kpa.push(z.confining_kpa);
                 choice.relative_to_zero_rate.push(r.sigma1_at_first_break_kpa / z.sigma1_kpa - 1.0);
                 choice.zero_rate_relative_uncertainty.push(z.uncertainty_kpa / z.sigma1_kpa);
@@ -224,7 +236,8 @@ pub struct QuasiStaticSummary {
     pub runs: Vec<StudyRun>,
     /// The zero-rate strength at each pressure with enough runs.
     pub zero_rate: Vec<ZeroRate>,
-    /// The candidate's seeds at each pressure: the scatter the comparisons are judged by.
+    /// The candidate's seeds at each pressure, at its rate and at half of it: the scatter
+    /// the comparisons are judged by, and the rate's effect on the seeds' mean.
     #[serde(default)]
     pub seeds: Vec<SeedScatter>,
     /// The paper preset's setting and how it meets the criteria.
@@ -364,7 +377,8 @@ mod tests {
         // The candidate's two first pressures at the first seed are runs of the rate series.
         let seeds = SEEDS.len() * ALL_PRESSURES.len() - PRESSURES.len();
         let faster = PRESSURES.len();
-        assert_eq!(p.len(), RATES.len() * SETTINGS.len() * PRESSURES.len() + seeds + faster);
+        let halved = (SEEDS.len() - 1) * PRESSURES.len();
+        assert_eq!(p.len(), RATES.len() * SETTINGS.len() * PRESSURES.len() + seeds + faster + halved);
         // Every run passes the checks `run_case` makes before it builds.
         for c in &p {
             let cfg = c.config(crate::engine::EngineKind::Reference);
