@@ -20,6 +20,24 @@ pub fn fit_line(points: &[(f64, f64)]) -> (f64, f64, f64) {
     (a, b, r_squared(points, |x| a + b * x))
 }
 
+/// The intercept of the least-squares line `y = a + b x` and its standard error, from the
+/// residuals' scatter (`None` with fewer than three points, or all at one `x`). Returns
+/// `(a, se_a, b, se_b)`.
+pub fn intercept_with_error(points: &[(f64, f64)]) -> Option<(f64, f64, f64, f64)> {
+    let n = points.len() as f64;
+    let mx = points.iter().map(|p| p.0).sum::<f64>() / n;
+    let sxx: f64 = points.iter().map(|(x, _)| (x - mx) * (x - mx)).sum();
+    if points.len() < 3 || sxx <= 0.0 {
+        return None;
+    }
+    let (a, b, _) = fit_line(points);
+    let ss_res: f64 = points.iter().map(|(x, y)| (y - a - b * x).powi(2)).sum();
+    let s2 = ss_res / (n - 2.0);
+    let se_b = (s2 / sxx).sqrt();
+    let se_a = (s2 * (1.0 / n + mx * mx / sxx)).sqrt();
+    Some((a, se_a, b, se_b))
+}
+
 /// `1 - SS_res / SS_tot` of a model against points, with the total about the mean of y.
 pub fn r_squared(points: &[(f64, f64)], model: impl Fn(f64) -> f64) -> f64 {
     let n = points.len() as f64;
@@ -47,5 +65,18 @@ mod tests {
         let pts: Vec<(f64, f64)> = (1..6).map(|i| (i as f64, 2.0 + 0.5 * i as f64)).collect();
         let (a, b, r2) = fit_line(&pts);
         assert!((a - 2.0).abs() < 1e-12 && (b - 0.5).abs() < 1e-12 && (r2 - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_intercepts_error_matches_the_textbook_case() {
+        // y = 1, 2, 2, 3 at x = 0..3: a = 1.1, b = 0.6, residuals -0.1 0.3 -0.3 0.1,
+        // s^2 = 0.2 / 2, Sxx = 5: se_b = sqrt(0.02), se_a = sqrt(0.1 (1/4 + 2.25/5)).
+        let pts = [(0.0, 1.0), (1.0, 2.0), (2.0, 2.0), (3.0, 3.0)];
+        let (a, se_a, b, se_b) = intercept_with_error(&pts).unwrap();
+        assert!((a - 1.1).abs() < 1e-12 && (b - 0.6).abs() < 1e-12);
+        assert!((se_b - 0.02_f64.sqrt()).abs() < 1e-12);
+        assert!((se_a - (0.1 * (0.25 + 0.45_f64)).sqrt()).abs() < 1e-12);
+        assert!(intercept_with_error(&pts[..2]).is_none());
+        assert!(intercept_with_error(&[(1.0, 1.0), (1.0, 2.0), (1.0, 3.0)]).is_none());
     }
 }
