@@ -173,8 +173,7 @@ pub struct PresetChoice {
     pub strain_rate: String,
     /// The pressures with a zero-rate estimate (kPa).
     pub confining_kpa: Vec<f64>,
-    /// The preset's run of the first seed over the zero-rate strength (extrapolated from
-    /// that seed's runs) at each of them, less 1.
+    /// The preset's seeds' mean over the zero-rate strength at each of them, less 1.
     pub relative_to_zero_rate: Vec<f64>,
     /// The zero-rate estimate's own uncertainty over its value at each of them.
     pub zero_rate_relative_uncertainty: Vec<f64>,
@@ -210,17 +209,13 @@ impl PresetChoice {
             largest_damping_share: share,
             most_steps_to_first_break: steps,
         };
-        // The zero-rate estimates extrapolate the first seed's series: the preset's run of
-        // that seed is compared with them, the same specimen, so that only the rate differs.
+        // The zero-rate estimates fit every seed: the preset's seeds' mean is compared with
+        // them, so that one first break's scatter does not decide.
         for z in zero_rate {
-            let first = runs.iter().find(|r| {
-                let c = &r.case;
-                c.confining_kpa == z.confining_kpa && c.seed == SEEDS[0] && setting(c)
-            });
             let at_rate = seeds.iter().find(|s| s.confining_kpa == z.confining_kpa && s.strain_rate == rate);
-            if let (Some(r), Some(s)) = (first, at_rate) {
+            if let Some(s) = at_rate {
                 choice.confining_kpa.push(z.confining_kpa);
-                choice.relative_to_zero_rate.push(r.sigma1_at_first_break_kpa / z.sigma1_kpa - 1.0);
+                choice.relative_to_zero_rate.push(s.mean_kpa / z.sigma1_kpa - 1.0);
                 choice.zero_rate_relative_uncertainty.push(z.uncertainty_kpa / z.sigma1_kpa);
                 choice.seeds_relative_std.push(s.std_kpa / s.mean_kpa);
             }
@@ -259,10 +254,16 @@ fn richardson(series: &[(f64, f64)]) -> Option<(f64, f64, Option<f64>)> {
     Some((2.0 * slow - fast, (slow - fast).abs(), q))
 }
 
-/// The zero-rate estimates at each pressure: every setting's Richardson estimate, their mean
-/// as the value, and as its uncertainty the larger of their half spread and the largest
-/// single estimate's own.
+/// The zero-rate estimates at each pressure. The value is the intercept of a least-squares
+/// line of sigma1 on the rate through the candidate setting's runs at its rate and slower,
+/// every seed, with the intercept's standard error as its uncertainty: one first break is
+/// one event, and its scatter between runs (other seeds, or one packing at another rate)
+/// is larger than one series' halvings, so a two-point extrapolation of one series only
+/// amplifies it. Each setting's Richardson extrapolation of the first seed's series is
+/// written beside it, the evidence that the settings share the limit. Without three such
+/// runs, the mean of the Richardson estimates stands in.
 fn zero_rates(runs: &[StudyRun]) -> Vec<ZeroRate> {
+    let (c_local, c_dashpot, c_rate) = CANDIDATE;
     let mut out = Vec::new();
     for p in PRESSURES {
         let mut estimates = Vec::new();
@@ -284,6 +285,32 @@ fn zero_rates(runs: &[StudyRun]) -> Vec<ZeroRate> {
                 notes.push(format!("local {local} dashpot {dashpot}: {s0:.2} +- {u:.2} kPa{q}"));
             }
         }
+        let candidate: Vec<(f64, f64)> = runs
+            .iter()
+            .filter(|r| {
+                let c = &r.case;
+                c.confining_kpa == p
+                    && c.local_damping == c_local
+                    && c.contact_damping == c_dashpot
+                    && c.strain_rate <= c_rate
+            })
+            .map(|r| (r.case.strain_rate, r.sigma1_at_first_break_kpa))
+            .collect();
+        let richardsons = format!("each setting's Richardson extrapolation of seed {}: {}", SEEDS[0], notes.join("; "));
+        if let Some((a, se_a, b, se_b)) = crate::fit::intercept_with_error(&candidate) {
+            out.push(ZeroRate {
+                confining_kpa: p,
+                sigma1_kpa: a,
+                uncertainty_kpa: se_a,
+                method: format!(
+                    "intercept of the least-squares line of sigma1 on the rate through the {} runs of local \
+                     damping {c_local}, dashpots {c_dashpot} at {c_rate} /s and slower, every seed (slope \
+                     {b:.1} +- {se_b:.1} kPa per 1/s), its standard error as the uncertainty; {richardsons}",
+                    candidate.len()
+                ),
+            });
+            continue;
+        }
         if estimates.is_empty() {
             continue;
         }
@@ -294,10 +321,7 @@ fn zero_rates(runs: &[StudyRun]) -> Vec<ZeroRate> {
             confining_kpa: p,
             sigma1_kpa: mean,
             uncertainty_kpa: (0.5 * (hi - lo)).max(own),
-            method: format!(
-                "mean of each setting's Richardson extrapolation (first order, the two slowest rates): {}",
-                notes.join("; ")
-            ),
+            method: format!("mean of {richardsons}, the larger of their half spread and the largest own uncertainty"),
         });
     }
     out
@@ -336,15 +360,28 @@ pub fn write_summary(root: &Path, soil_phi: &[SoilPhi]) -> Result<QuasiStaticSum
                 .runs
                 .iter()
                 .filter(|r| {
-                    r.case.confining_kpa == p && r.case.local_damping == local && r.case.contact_damping == dashpot
+                    let c = &r.case;
+                    c.confining_kpa == p
+                        && c.local_damping == local
+                        && c.contact_damping == dashpot
+                        && c.seed == SEEDS[0]
                 })
                 .map(|r| (r.case.strain_rate, r.sigma1_at_first_break_kpa))
                 .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             if !pts.is_empty() {
-                fig = fig.line_markers(format!("{p} kPa, local damping {local}, dashpots {dashpot}"), pts);
+                fig = fig.line_markers(
+                    format!("{p} kPa, local damping {local}, dashpots {dashpot}, seed {}", SEEDS[0]),
+                    pts,
+                );
             }
         }
+    }
+    let means: Vec<(f64, f64)> =
+        s.seeds.iter().filter(|m| m.seeds.len() > 1).map(|m| (m.strain_rate, m.mean_kpa)).collect();
+    if !means.is_empty() {
+        let (local, dashpot, _) = CANDIDATE;
+        fig = fig.markers(format!("seeds' mean, local damping {local}, dashpots {dashpot}"), means);
     }
     let path = root.join("fig_rate.png");
     let top = s.runs.iter().map(|r| r.sigma1_at_first_break_kpa).fold(0.0, f64::max);
