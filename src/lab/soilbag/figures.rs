@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 use crate::lab::theory;
 use crate::output::{ensure_dir, write_csv, write_json, write_rows};
 use crate::paper;
-use crate::plot::{LegendPosition, LinePlot, SegmentPlot};
+use crate::plot::{Colour, LegendPosition, LinePlot, SegmentPlot, Series, SeriesStyle};
 
 /// Size of the line figures (pixels).
 const FIGURE_SIZE: (u32, u32) = (900, 650);
@@ -141,11 +141,12 @@ pub fn write_soilbag_outputs(
     Ok(())
 }
 
-/// Fig. 9 from a summary: the DEM strength at each pressure against the theory taken four
-/// ways (see [`SoilbagSummary`]): line (a) over the whole range, (b)-(d) at the pressures
-/// run; `extra_phi` adds line (a) with another friction angle. Saved as
-/// `dir/fig9_strength.png`.
-fn draw_fig9(s: &SoilbagSummary, dir: &Path, extra_phi: Option<(f64, &str)>) -> Result<()> {
+/// Fig. 9 from a summary: the DEM strength at each pressure (the seeds' mean, with bars of
+/// one standard deviation where several seeds ran) against the theory: line (a) over the
+/// whole range, (c) and (d) at the pressures run (see [`SoilbagSummary`]); the unbagged
+/// specimens' peak where `dir/no_bag/summary.json` exists; `extra_phi` adds line (a) with
+/// another friction angle. Saved as `dir/fig9_strength.png`.
+pub fn draw_fig9(s: &SoilbagSummary, dir: &Path, extra_phi: Option<(f64, &str)>) -> Result<()> {
     let t = if s.with_bag { s.tensile_strength_n_per_m } else { 0.0 };
     let smax = s.confining_kpa.iter().copied().fold(0.0, f64::max) * 1.1;
     let line = |phi: f64| {
@@ -154,23 +155,38 @@ fn draw_fig9(s: &SoilbagSummary, dir: &Path, extra_phi: Option<(f64, &str)>) -> 
             .map(move |p| (p, theory::sigma1_at_failure(phi, p * 1e3, t, s.bag_b_m, s.bag_h_m) / 1e3))
     };
     let at = |v: &[f64]| s.sigma2_at_break_kpa.iter().copied().zip(v.iter().copied()).collect::<Vec<_>>();
+    let several = s.seeds.iter().map(|x| x.len()).max().unwrap_or(1) > 1;
+    let label = match several {
+        true => "DEM: sigma1 just before the first bond break, seeds' mean and sd".to_string(),
+        false => "DEM: sigma1 just before the first bond break".to_string(),
+    };
+    let dem = Colour::Rgb(0, 0, 0);
     let mut fig9 = LinePlot::new(
         format!("Fig. 9: soilbag strength against theory ({})", s.engine),
         "sigma2 (kPa)",
         "sigma1 at failure (kPa)",
     )
-    .markers(
-        "DEM: sigma1 just before the first bond break",
-        s.sigma2_at_break_kpa.iter().copied().zip(s.sigma1_at_break_kpa.iter().copied()),
-    )
-    .line(format!("(a) Matsuoka-Liu, paper phi = {} deg, B x H as built", paper::PHI_DEG), line(paper::PHI_DEG));
+    .series(Series::new(label, at(&s.sigma1_at_break_kpa), SeriesStyle::Markers).colour(dem));
+    for (k, &sd) in s.sigma1_at_break_std_kpa.iter().enumerate().filter(|(_, &sd)| sd > 0.0) {
+        let (x, y) = (s.sigma2_at_break_kpa[k], s.sigma1_at_break_kpa[k]);
+        fig9 = fig9.series(Series::new("", [(x, y - sd), (x, y + sd)], SeriesStyle::Line).colour(dem));
+    }
+    if let Ok(nb) = super::read_soilbag_summary(&dir.join("no_bag")) {
+        let pts: Vec<(f64, f64)> =
+            nb.sigma2_at_break_kpa.iter().copied().zip(nb.sigma1_peak_kpa.iter().copied()).collect();
+        fig9 = fig9.markers("DEM without the bag: peak sigma1", pts);
+    }
+    fig9 = fig9
+        .line(format!("(a) Matsuoka-Liu, paper phi = {} deg, B x H as built", paper::PHI_DEG), line(paper::PHI_DEG));
     if let Some((phi, label)) = extra_phi {
         fig9 = fig9.dashed(format!("(a) with {label} phi = {phi:.2} deg"), line(phi));
     }
     if s.with_bag {
         fig9 = fig9
-            .line(format!("(b) soil test's phi per pressure ({})", s.phi_source), at(&s.theory_soil_phi_kpa))
-            .line("(c) as (b), B x H at the first break", at(&s.theory_failure_geometry_kpa))
+            .line(
+                format!("(c) soil test's phi ({}), B x H at the first break", s.phi_source),
+                at(&s.theory_failure_geometry_kpa),
+            )
             .line("(d) as (c), measured mean tension for T", at(&s.theory_measured_tension_kpa));
     }
     let path = dir.join("fig9_strength.png");
@@ -218,14 +234,14 @@ pub fn merge_soilbag_outputs(
             }
         }
     }
-    if merged.confining_kpa.len() > 1 {
-        draw_fig9(&merged, dest, extra_phi)?;
-    }
-    write_json(dest.join("summary.json"), &merged)?;
     let contrasts: Vec<std::path::PathBuf> = parts.iter().map(|d| d.join("no_bag")).collect();
     if contrasts.iter().all(|d| d.join("summary.json").exists()) {
         let refs: Vec<&Path> = contrasts.iter().map(|d| d.as_path()).collect();
         merge_soilbag_outputs(&refs, &dest.join("no_bag"), None, soil_phi)?;
     }
+    if merged.confining_kpa.len() > 1 {
+        draw_fig9(&merged, dest, extra_phi)?;
+    }
+    write_json(dest.join("summary.json"), &merged)?;
     Ok(merged)
 }

@@ -178,8 +178,9 @@ pub fn run_soilbag_with_contrast(
     } else {
         (run_soilbag(cfg, ctx, Some(dir))?, run_soilbag(&plain, ctx, Some(dir))?)
     };
-    write_soilbag_outputs(&bagged, dir, extra_phi, Some(&nobag))?;
+    // The contrast first: the bagged run's Fig. 9 draws its peaks.
     write_soilbag_outputs(&nobag, &dir.join("no_bag"), None, None)?;
+    write_soilbag_outputs(&bagged, dir, extra_phi, Some(&nobag))?;
     Ok((bagged, nobag))
 }
 

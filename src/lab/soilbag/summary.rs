@@ -124,9 +124,86 @@ pub struct SoilbagSummary {
     pub wall_seconds: f64,
     /// [`super::SoilbagConfig::fingerprint`] of the run.
     pub config_fingerprint: String,
+    /// The soil seeds run at each pressure: `sigma1_at_break_kpa` is their mean, every other
+    /// per-pressure field the first seed's run (empty lists where not recorded).
+    #[serde(default)]
+    pub seeds: Vec<Vec<u64>>,
+    /// sigma1 at the first break of each seed at each pressure (kPa).
+    #[serde(default)]
+    pub sigma1_at_break_per_seed_kpa: Vec<Vec<f64>>,
+    /// The seeds' sample standard deviation of sigma1 at the first break (kPa; 0 with one).
+    #[serde(default)]
+    pub sigma1_at_break_std_kpa: Vec<f64>,
 }
 
 impl SoilbagSummary {
+    /// This summary with the seed lists filled for a run that did not record them (its
+    /// seeds unknown, its own sigma1 the one value), so that every list has one entry per
+    /// pressure.
+    fn with_seed_lists(&self) -> SoilbagSummary {
+        let mut s = self.clone();
+        let n = s.confining_kpa.len();
+        if s.seeds.len() != n || s.sigma1_at_break_per_seed_kpa.len() != n || s.sigma1_at_break_std_kpa.len() != n {
+            s.seeds = vec![Vec::new(); n];
+            s.sigma1_at_break_per_seed_kpa = s.sigma1_at_break_kpa.iter().map(|&x| vec![x]).collect();
+            s.sigma1_at_break_std_kpa = vec![0.0; n];
+        }
+        s
+    }
+
+    /// Adds the runs `others` (named for the messages) of this summary's configuration with
+    /// other soil seeds: `seed_of` tells a run's seed from its configuration fingerprint
+    /// (`None`: not a run of this configuration). At each pressure `sigma1_at_break_kpa`
+    /// becomes the seeds' mean and `sigma1_at_break_std_kpa` their sample standard
+    /// deviation; a pressure this summary lacks, or a seed given twice, is refused.
+    pub fn add_seeds(
+        &mut self,
+        others: &[(String, SoilbagSummary)],
+        seed_of: impl Fn(&str) -> Option<u64>,
+    ) -> Result<()> {
+        *self = self.with_seed_lists();
+        for (name, o) in others {
+            let Some(seed) = seed_of(&o.config_fingerprint) else {
+                return Err(Error::invalid(
+                    format!("{name}/summary.json: config_fingerprint"),
+                    &o.config_fingerprint,
+                    format!("a run of {}'s configuration with another soil seed", self.preset),
+                ));
+            };
+            for (k, &p) in o.confining_kpa.iter().enumerate() {
+                let Some(j) = self.confining_kpa.iter().position(|&q| q == p) else {
+                    return Err(Error::invalid(
+                        format!("{name}/summary.json: confining_kpa"),
+                        p,
+                        format!("one of the campaign's pressures {:?} kPa", self.confining_kpa),
+                    ));
+                };
+                let value = o.sigma1_at_break_kpa[k];
+                if let Some(i) = self.seeds[j].iter().position(|&x| x == seed) {
+                    // The same run added again: nothing to add.
+                    if self.sigma1_at_break_per_seed_kpa[j].get(i) == Some(&value) {
+                        continue;
+                    }
+                    return Err(Error::invalid(
+                        format!("{name}: seed"),
+                        seed,
+                        format!("a seed not already run at {p} kPa ({:?}) with another result", self.seeds[j]),
+                    ));
+                }
+                self.seeds[j].push(seed);
+                self.sigma1_at_break_per_seed_kpa[j].push(value);
+            }
+        }
+        for (j, values) in self.sigma1_at_break_per_seed_kpa.iter().enumerate() {
+            let n = values.len() as f64;
+            let mean = values.iter().sum::<f64>() / n;
+            let var = if n > 1.0 { values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+            self.sigma1_at_break_kpa[j] = mean;
+            self.sigma1_at_break_std_kpa[j] = var.sqrt();
+        }
+        Ok(())
+    }
+
     /// The theory's sigma1 at failure (kPa) for `sigma2` (kPa), friction angle `phi`, bag
     /// tension `t` (N/m) and size `b` x `h` (m); without a bag, no tension.
     fn theory_kpa(&self, phi_deg: f64, sigma2_kpa: f64, t: f64, b: f64, h: f64) -> f64 {
@@ -225,6 +302,9 @@ impl SoilbagResult {
             inertial_number: each(&|x| x.inertial_number),
             wall_seconds: self.wall_seconds,
             config_fingerprint: c.fingerprint(),
+            seeds: cs.iter().map(|_| vec![c.soil.seed]).collect(),
+            sigma1_at_break_per_seed_kpa: cs.iter().map(|x| vec![x.sigma1_at_break_kpa]).collect(),
+            sigma1_at_break_std_kpa: cs.iter().map(|_| 0.0).collect(),
         };
         s.apply_soil_phi(&c.soil_phi);
         s
@@ -287,7 +367,8 @@ impl SoilbagSummary {
                 format!("a pressure not already in {}", parts[w[0].1].0),
             ));
         }
-        let as_json = |s: &SoilbagSummary| serde_json::to_value(s).map_err(|e| Error::io("summary.json", e));
+        let as_json =
+            |s: &SoilbagSummary| serde_json::to_value(s.with_seed_lists()).map_err(|e| Error::io("summary.json", e));
         let values = parts.iter().map(|(_, s)| as_json(s)).collect::<Result<Vec<_>>>()?;
         let mut merged = values[rows.first().map(|r| r.1).unwrap_or(0)].clone();
         if let Some(fields) = merged.as_object_mut() {
