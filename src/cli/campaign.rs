@@ -13,7 +13,7 @@ use crate::lab::soilbag::SoilPhi;
 use crate::lab::{Preset, TestKind};
 use crate::validation::convergence::{plan, run_case, write_study_summary};
 use crate::validation::report::{write_report, Status};
-use crate::validation::{merge_soilbag_runs, run_campaign, Campaign};
+use crate::validation::{add_soilbag_seeds, merge_soilbag_runs, run_campaign, Campaign};
 
 /// The validation campaign: every test of the paper on both engines, and REPORT.md with the
 /// engines side by side. The paper presets (into validation/) take hours on a 2-core
@@ -46,6 +46,12 @@ pub struct ValidateArgs {
     /// to merge into the campaign's soilbag run of their engine; then rebuilds the report.
     #[arg(long, value_name = "DIR,...", value_delimiter = ',')]
     pub merge_soilbag: Vec<PathBuf>,
+    /// Soilbag runs of the campaign's configuration with other soil seeds (folders with a
+    /// summary.json, e.g. the quasi-static study's runs of the preset), comma-separated:
+    /// each pressure's strength becomes the seeds' mean, with their standard deviation;
+    /// then rebuilds the report.
+    #[arg(long, value_name = "DIR,...", value_delimiter = ',')]
+    pub add_seeds: Vec<PathBuf>,
 }
 
 fn parse_test(s: &str) -> Result<TestKind, String> {
@@ -70,7 +76,11 @@ impl Runnable for ValidateArgs {
             let info = merge_soilbag_runs(&c.root, &self.merge_soilbag)?;
             eprintln!("[validate] soilbag on {}: {}", info.engine, info.command);
         }
-        let report = if self.report_only || !self.merge_soilbag.is_empty() {
+        if !self.add_seeds.is_empty() {
+            add_soilbag_seeds(&c.root, &self.add_seeds)?;
+            eprintln!("[validate] soilbag: {} runs of other seeds added", self.add_seeds.len());
+        }
+        let report = if self.report_only || !self.merge_soilbag.is_empty() || !self.add_seeds.is_empty() {
             write_report(&c.root, preset)?
         } else {
             if preset == Preset::Paper && !self.yes {

@@ -19,7 +19,7 @@ use crate::engine::EngineKind;
 use crate::error::{Error, Result};
 use crate::lab::context::RunContext;
 use crate::lab::soil_biaxial::BiaxialSummary;
-use crate::lab::soilbag::{merge_soilbag_outputs, read_soilbag_summary, SoilPhi};
+use crate::lab::soilbag::{draw_fig9, merge_soilbag_outputs, read_soilbag_summary, SoilPhi, Soilbag};
 use crate::lab::test::read_json;
 use crate::lab::{dispatch, LabTest, Preset, TestKind, TestVisitor};
 use crate::output::{ensure_dir, write_json};
@@ -279,6 +279,51 @@ pub fn merge_soilbag_runs(root: &Path, parts: &[PathBuf]) -> Result<RunInfo> {
     };
     write_json(dest.join("run.json"), &info)?;
     Ok(info)
+}
+
+/// The most seeds [`add_soilbag_seeds`] looks through to tell a run's seed.
+const MOST_SEEDS: u64 = 1000;
+
+/// Adds soilbag runs of the campaign's configuration with other soil seeds (output folders
+/// with a `summary.json`, e.g. the quasi-static study's runs of the preset) to the
+/// campaign's soilbag run of their engine: each pressure's `sigma1_at_break_kpa` becomes the
+/// seeds' mean, with `seeds` and `sigma1_at_break_std_kpa` beside it, and Fig. 9 draws the
+/// bars. A run whose configuration is not the campaign's with another seed (fingerprints
+/// compared seed by seed up to [`MOST_SEEDS`]) is refused.
+pub fn add_soilbag_seeds(root: &Path, parts: &[PathBuf]) -> Result<()> {
+    let Some(first) = parts.first() else {
+        return Err(Error::invalid("soilbag runs of other seeds", "none", "at least one output folder"));
+    };
+    let first = read_soilbag_summary(first)?;
+    let engine = EngineKind::parse(&first.engine)?;
+    let preset = Preset::parse(&first.preset)?;
+    let dest = run_dir(root, preset, TestKind::Soilbag, engine);
+    let mut s = read_soilbag_summary(&dest)?;
+    let seed_of = |fingerprint: &str| {
+        (1..=MOST_SEEDS).find(|&seed| {
+            let mut c = Soilbag::campaign(preset, engine);
+            c.soil.seed = seed;
+            c.fingerprint() == fingerprint
+        })
+    };
+    if seed_of(&s.config_fingerprint).is_none() {
+        return Err(Error::invalid(
+            format!("{}/summary.json: config_fingerprint", dest.display()),
+            &s.config_fingerprint,
+            format!(
+                "the {} preset's on {} (run the campaign's soilbag test again first)",
+                preset.name(),
+                engine.name()
+            ),
+        ));
+    }
+    let others =
+        parts.iter().map(|d| Ok((d.display().to_string(), read_soilbag_summary(d)?))).collect::<Result<Vec<_>>>()?;
+    s.add_seeds(&others, seed_of)?;
+    let soil =
+        read_json::<BiaxialSummary>(&run_dir(root, preset, TestKind::SoilBiaxial, engine).join("summary.json")).ok();
+    draw_fig9(&s, &dest, soil.map(|x| (x.phi_deg, "measured")))?;
+    write_json(dest.join("summary.json"), &s)
 }
 
 /// Appends the parts of one run record to `out`, each as `"[commit] command"`: a record that
