@@ -289,7 +289,9 @@ const MOST_SEEDS: u64 = 1000;
 /// campaign's soilbag run of their engine: each pressure's `sigma1_at_break_kpa` becomes the
 /// seeds' mean, with `seeds` and `sigma1_at_break_std_kpa` beside it, and Fig. 9 draws the
 /// bars. A run whose configuration is not the campaign's with another seed (fingerprints
-/// compared seed by seed up to [`MOST_SEEDS`]) is refused.
+/// compared seed by seed up to [`MOST_SEEDS`]) is refused; a study's run is judged by the
+/// configuration its `study_run.json` names, built by this code (its summary's fingerprint
+/// is of the configuration's form when it ran).
 pub fn add_soilbag_seeds(root: &Path, parts: &[PathBuf]) -> Result<()> {
     let Some(first) = parts.first() else {
         return Err(Error::invalid("soilbag runs of other seeds", "none", "at least one output folder"));
@@ -299,14 +301,20 @@ pub fn add_soilbag_seeds(root: &Path, parts: &[PathBuf]) -> Result<()> {
     let preset = Preset::parse(&first.preset)?;
     let dest = run_dir(root, preset, TestKind::Soilbag, engine);
     let mut s = read_soilbag_summary(&dest)?;
-    let seed_of = |fingerprint: &str| {
-        (1..=MOST_SEEDS).find(|&seed| {
-            let mut c = Soilbag::campaign(preset, engine);
-            c.soil.seed = seed;
-            c.fingerprint() == fingerprint
+    let campaign_with = |seed: u64| {
+        let mut c = Soilbag::campaign(preset, engine);
+        c.soil.seed = seed;
+        c.fingerprint()
+    };
+    let by_fingerprint = |fingerprint: &str| (1..=MOST_SEEDS).find(|&seed| campaign_with(seed) == fingerprint);
+    let seed_of = |dir: &str, summary: &crate::lab::soilbag::SoilbagSummary| {
+        by_fingerprint(&summary.config_fingerprint).or_else(|| {
+            let run = read_json::<convergence::StudyRun>(&Path::new(dir).join("study_run.json")).ok()?;
+            let seed = run.case.seed;
+            (run.case.config(engine).fingerprint() == campaign_with(seed)).then_some(seed)
         })
     };
-    if seed_of(&s.config_fingerprint).is_none() {
+    if by_fingerprint(&s.config_fingerprint).is_none() {
         return Err(Error::invalid(
             format!("{}/summary.json: config_fingerprint", dest.display()),
             &s.config_fingerprint,

@@ -151,19 +151,19 @@ impl SoilbagSummary {
         s
     }
 
-    /// Adds the runs `others` (named for the messages) of this summary's configuration with
-    /// other soil seeds: `seed_of` tells a run's seed from its configuration fingerprint
-    /// (`None`: not a run of this configuration). At each pressure `sigma1_at_break_kpa`
+    /// Adds the runs `others` (named by their folders) of this summary's configuration with
+    /// other soil seeds: `seed_of` tells a run's seed from its folder and summary (`None`:
+    /// not a run of this configuration). At each pressure `sigma1_at_break_kpa`
     /// becomes the seeds' mean and `sigma1_at_break_std_kpa` their sample standard
     /// deviation; a pressure this summary lacks, or a seed given twice, is refused.
     pub fn add_seeds(
         &mut self,
         others: &[(String, SoilbagSummary)],
-        seed_of: impl Fn(&str) -> Option<u64>,
+        seed_of: impl Fn(&str, &SoilbagSummary) -> Option<u64>,
     ) -> Result<()> {
         *self = self.with_seed_lists();
         for (name, o) in others {
-            let Some(seed) = seed_of(&o.config_fingerprint) else {
+            let Some(seed) = seed_of(name, o) else {
                 return Err(Error::invalid(
                     format!("{name}/summary.json: config_fingerprint"),
                     &o.config_fingerprint,
