@@ -126,13 +126,13 @@ pub struct SoilbagSummary {
     pub config_fingerprint: String,
     /// The soil seeds run at each pressure: `sigma1_at_break_kpa` is their mean, every other
     /// per-pressure field the first seed's run (empty lists where not recorded).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub seeds: Vec<Vec<u64>>,
     /// sigma1 at the first break of each seed at each pressure (kPa).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub sigma1_at_break_per_seed_kpa: Vec<Vec<f64>>,
     /// The seeds' sample standard deviation of sigma1 at the first break (kPa; 0 with one).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub sigma1_at_break_std_kpa: Vec<f64>,
 }
 
