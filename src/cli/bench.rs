@@ -260,7 +260,7 @@ impl Runnable for BenchArgs {
             None => self.scenes.iter().map(|s| Some(s.trim())).collect(),
         };
         if !self.json {
-            println!(
+            crate::outln!(
                 "{:<18} {:<10} {:>7} {:>9} {:>8} {:>16} {:>12} {:>10} {:>10}",
                 "scene",
                 "engine",
@@ -292,14 +292,14 @@ impl Runnable for BenchArgs {
                 if let Some(times) = e.stage_times() {
                     let total: f64 = times.per_step().iter().map(|s| s.1).sum();
                     for (stage, t) in times.per_step() {
-                        eprintln!("  {:<26} {:>9.1} us/step {:>5.1}%", stage, t * 1e6, 100.0 * t / total);
+                        crate::errln!("  {:<26} {:>9.1} us/step {:>5.1}%", stage, t * 1e6, 100.0 * t / total);
                     }
                 }
                 let w = e.world();
                 let n = w.particles.len();
                 rates.push((kind, n as f64 * self.steps as f64 / secs));
                 if self.digest {
-                    eprintln!("digest {name} {}: {:016x}", kind.name(), digest(w));
+                    crate::errln!("digest {name} {}: {:016x}", kind.name(), digest(w));
                 }
                 let line = BenchLine {
                     scene: name.clone(),
@@ -324,7 +324,7 @@ impl Runnable for BenchArgs {
                 let folder: String = name.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
                 let lmp = lammps_rate(&model, self.steps, &dir.join(folder))?;
                 let ratio = ours.map_or(String::new(), |o| format!("; the reference engine {:.2}x", o / lmp));
-                println!("{name:<18} lammps     1 rank  {lmp:>25.3e} particle-steps/s{ratio}");
+                crate::outln!("{name:<18} lammps     1 rank  {lmp:>25.3e} particle-steps/s{ratio}");
             }
         }
         Ok(())
@@ -334,10 +334,10 @@ impl Runnable for BenchArgs {
 fn print_line(l: &BenchLine, json: bool) -> CliResult {
     if json {
         let text = serde_json::to_string(l).map_err(|e| CliError::file(e.to_string()))?;
-        println!("{text}");
+        crate::outln!("{text}");
         return Ok(());
     }
-    println!(
+    crate::outln!(
         "{:<18} {:<10} {:>7} {:>9} {:>8} {:>16.3e} {:>12.1} {:>10.2} {:>10.1}",
         l.scene,
         l.engine,
@@ -351,7 +351,7 @@ fn print_line(l: &BenchLine, json: bool) -> CliResult {
     );
     if !l.wall_stress_kpa.is_empty() {
         let s: Vec<String> = l.wall_stress_kpa.iter().map(|(n, s)| format!("{n} {s:.2} kPa")).collect();
-        println!("  wall stresses at the end: {}", s.join(", "));
+        crate::outln!("  wall stresses at the end: {}", s.join(", "));
     }
     Ok(())
 }

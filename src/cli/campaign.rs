@@ -68,7 +68,7 @@ impl Runnable for ValidateArgs {
         }
         if !self.merge_soilbag.is_empty() {
             let info = merge_soilbag_runs(&c.root, &self.merge_soilbag)?;
-            eprintln!("[validate] soilbag on {}: {}", info.engine, info.command);
+            crate::errln!("[validate] soilbag on {}: {}", info.engine, info.command);
         }
         let report = if self.report_only || !self.merge_soilbag.is_empty() {
             write_report(&c.root, preset)?
@@ -88,11 +88,11 @@ impl Runnable for ValidateArgs {
             )));
         }
         for c in report.checks.iter().filter(|c| c.status != Status::Pass) {
-            println!("{:>6} {:<8} {}", c.id, format!("{:?}", c.status), c.what);
+            crate::outln!("{:>6} {:<8} {}", c.id, format!("{:?}", c.status), c.what);
         }
         let pass = report.checks.iter().filter(|c| c.status == Status::Pass).count();
         let fail = report.checks.iter().filter(|c| c.status == Status::Fail).count();
-        println!("{pass} of {} checks pass; report: {}", report.checks.len(), report.path.display());
+        crate::outln!("{pass} of {} checks pass; report: {}", report.checks.len(), report.path.display());
         if fail > 0 {
             return Err(CliError {
                 code: exit::CHECKS,
@@ -108,18 +108,18 @@ impl Runnable for ValidateArgs {
 /// `validation/` by default).
 fn ask_first(c: &Campaign) -> CliError {
     let mut total = 0.0;
-    eprintln!("the {} campaign would run, into {}:", c.preset.name(), c.root.display());
+    crate::errln!("the {} campaign would run, into {}:", c.preset.name(), c.root.display());
     for (t, engines) in c.todo() {
         let names: Vec<&str> = engines.iter().map(|e| e.name()).collect();
         if names.is_empty() {
-            eprintln!("  {}: kept (--reuse)", t.name());
+            crate::errln!("  {}: kept (--reuse)", t.name());
             continue;
         }
         let s = c.expected_seconds(t, &engines);
         total += s;
-        eprintln!("  {} on {}: about {}", t.name(), names.join(" and "), human_duration(s));
+        crate::errln!("  {} on {}: about {}", t.name(), names.join(" and "), human_duration(s));
     }
-    eprintln!("  in all about {} on this machine", human_duration(total));
+    crate::errln!("  in all about {} on this machine", human_duration(total));
     CliError::input(format!(
         "the paper campaign takes hours and writes into {}: pass --yes to start it (--quick runs the small \
          presets into out/validation_quick in minutes)",
@@ -207,16 +207,16 @@ impl Runnable for ConvergenceArgs {
             .collect();
         if self.summary {
             let runs = summarise(&dir)?;
-            eprintln!("{}: {runs} finished runs", dir.join("summary.json").display());
+            crate::errln!("{}: {runs} finished runs", dir.join("summary.json").display());
             return Ok(());
         }
         if self.list {
             for c in &chosen {
-                println!("{:10} {}", c.group, c.name);
+                crate::outln!("{:10} {}", c.group, c.name);
             }
             return Ok(());
         }
-        eprintln!(
+        crate::errln!(
             "{} runs, {} at a time, on the {} engine, into {}",
             chosen.len(),
             self.jobs,
@@ -226,9 +226,12 @@ impl Runnable for ConvergenceArgs {
         let failures: Vec<String> = crate::lab::jobs::map(self.jobs, &chosen, |case| {
             let mut failed = Vec::new();
             match run_case(case, self.engine, &dir, &checkpoints, self.checkpoint_seconds, &soil_phi) {
-                Ok(r) => eprintln!(
+                Ok(r) => crate::errln!(
                     "{}: sigma1 = {:.2} kPa at strain {:.4} ({:.0} s)",
-                    case.name, r.sigma1_at_first_break_kpa, r.axial_strain_at_break, r.wall_seconds
+                    case.name,
+                    r.sigma1_at_first_break_kpa,
+                    r.axial_strain_at_break,
+                    r.wall_seconds
                 ),
                 Err(e) => failed.push(format!("{}: {e}", case.name)),
             }

@@ -85,7 +85,7 @@ fn compare(args: &CompareArgs) -> Res<()> {
     let model = biaxial_box(args.cols, args.rows, 7, 0.1, 2e5, !args.no_chain)?;
     let mut engines: [Box<dyn Engine>; 2] = [EngineKind::Reference.build(&model)?, EngineKind::Rapier.build(&model)?];
     let w = engines[0].world();
-    println!(
+    crate::outln!(
         "{} disks, {} bonds, dt = {:.4e} s (critical estimate {:.4e} s), {} steps",
         w.particles.len(),
         w.bonds.len(),
@@ -94,7 +94,7 @@ fn compare(args: &CompareArgs) -> Res<()> {
         args.steps
     );
     let names = ["bottom", "top", "left", "right"];
-    println!(
+    crate::outln!(
         "{:>7} {:>10} {:>10} {:>10} | {:>11} {:>11} | {:>11} {:>11} | {:>9} {:>9}",
         "step",
         "time (s)",
@@ -134,7 +134,7 @@ fn compare(args: &CompareArgs) -> Res<()> {
         let t = a.world().time;
         let s: Vec<[f64; 4]> =
             engines.iter().map(|e| std::array::from_fn(|w| e.world().wall_stress(w))).collect::<Vec<_>>();
-        println!(
+        crate::outln!(
             "{done:>7} {t:>10.4e} {dx:>10.2e} {df:>10.2e} | {:>11.4e} {:>11.4e} | {:>11.4e} {:>11.4e} | {:>9.3} {:>9.3}",
             s[0][1], s[1][1], s[0][2], s[1][2], seconds[0], seconds[1]
         );
@@ -150,7 +150,7 @@ fn compare(args: &CompareArgs) -> Res<()> {
     }
     csv.flush().map_err(io)?;
     for (k, e) in engines.iter().enumerate() {
-        println!(
+        crate::outln!(
             "{:>9}: {:.3} s, {:.1} us per step",
             e.kind().name(),
             seconds[k],
@@ -171,7 +171,7 @@ fn compare(args: &CompareArgs) -> Res<()> {
     .line_markers("max position difference", diff.iter().map(|&(t, d)| (t * 1e3, d)));
     let png = args.out.join("compare_engines.png");
     save_multi_png(&[stresses, positions], 2, &png, 1600, 600).map_err(io)?;
-    println!("wrote {} and {}", csv_path.display(), png.display());
+    crate::outln!("wrote {} and {}", csv_path.display(), png.display());
     Ok(())
 }
 
@@ -188,10 +188,10 @@ fn bench(args: &CompareArgs) -> Res<()> {
     model.walls[1].control = WallControl::Velocity(vec2(0.0, -0.05));
     let model: Model = model;
     let n = model.particles.len();
-    println!("dense box of {n} disks, {} timed steps per engine", args.bench_steps as u64);
+    crate::outln!("dense box of {n} disks, {} timed steps per engine", args.bench_steps as u64);
     let mut reference = ReferenceEngine::new(&model)?;
     let us_ref = time_engine(&mut reference, args.bench_steps as u64)?;
-    println!(
+    crate::outln!(
         "reference: {us_ref:8.1} us/step, {:.3e} particle-steps/s ({} neighbour-list rebuilds)",
         n as f64 / us_ref * 1e6,
         reference.rebuilds()
@@ -199,14 +199,14 @@ fn bench(args: &CompareArgs) -> Res<()> {
     let mut rapier = RapierEngine::new(&model)?;
     let us_rap = time_engine(&mut rapier, args.bench_steps as u64)?;
     let (pairs, wall_pairs) = rapier.candidate_pairs();
-    println!(
+    crate::outln!(
         "rapier:    {us_rap:8.1} us/step, {:.3e} particle-steps/s ({pairs} + {wall_pairs} candidate pairs, {} detections, \
          skin {:.3e} m)",
         n as f64 / us_rap * 1e6,
         rapier.detections(),
         rapier.skin()
     );
-    println!(
+    crate::outln!(
         "max position difference after {} steps: {:e} m; dt = {:.4e} s",
         args.bench_steps as u64 + 20,
         max_position_difference(&reference, &rapier),

@@ -17,9 +17,9 @@ pub struct ListArgs {}
 
 impl Runnable for ListArgs {
     fn run(self) -> CliResult {
-        println!("bundled experiments (soilbag run NAME; their files are in experiments/):");
+        crate::outln!("bundled experiments (soilbag run NAME; their files are in experiments/):");
         for (name, text) in BUNDLED {
-            println!("  {name:<24} {}", description(text));
+            crate::outln!("  {name:<24} {}", description(text));
         }
         Ok(())
     }
@@ -50,7 +50,7 @@ impl Runnable for CheckArgs {
             match load(arg) {
                 Ok(exp) => {
                     let runs = exp.points.len();
-                    println!(
+                    crate::outln!(
                         "{}: ok: {} test, {} run{}, outputs in {}",
                         exp.source.file,
                         exp.test().name(),
@@ -67,13 +67,13 @@ impl Runnable for CheckArgs {
                         continue;
                     }
                     if let Err(e) = print_estimates(&exp) {
-                        eprintln!("error: {e}");
+                        crate::errln!("error: {e}");
                         failed = Some(CliError { code: e.exit_code() as u8, message: String::new() });
                     }
                 }
                 Err(e) => {
                     // Every file is checked; the messages come as they are found.
-                    eprintln!("error: {e}");
+                    crate::errln!("error: {e}");
                     failed = Some(CliError { code: e.exit_code() as u8, message: String::new() });
                 }
             }
@@ -93,23 +93,43 @@ fn print_config(test: crate::lab::TestKind, p: &crate::experiment::Point) {
     let mut t = toml::Table::new();
     t.insert(test.name().to_string(), p.config.clone());
     match toml::to_string(&t) {
-        Ok(t) => println!("# {head}\n{}", t.trim_end()),
-        Err(e) => println!("# {head}: cannot be shown as TOML ({e})"),
+        Ok(t) => crate::outln!("# {head}\n{}", t.trim_end()),
+        Err(e) => crate::outln!("# {head}: cannot be shown as TOML ({e})"),
     }
 }
 
-/// Builds and times every case of `exp`, printing each run's estimate as it comes.
+/// Builds and times every case of `exp`, printing each run's estimate as it comes, and on
+/// stderr what it is doing meanwhile (building a scene, timing it: minutes on a paper
+/// preset).
 fn print_estimates(exp: &crate::experiment::Experiment) -> Result<(), crate::experiment::ExperimentError> {
+    use crate::experiment::estimate::EstimateStep;
     use crate::lab::plan::human_duration;
-    println!("estimates (each case built as the run builds it and timed for a few hundred steps here):");
-    let runs = crate::experiment::estimate::estimate_experiment(exp, |r| {
-        let at = if r.label.is_empty() { String::new() } else { format!(" [{}]", r.label) };
-        for c in &r.cases {
-            println!("  {}{at}, {} engine: {}", c.label, r.engine.name(), c.details());
+    crate::outln!("estimates (each case built as the run builds it and timed for a few hundred steps here):");
+    let clock = std::time::Instant::now();
+    let at = |label: &str| if label.is_empty() { String::new() } else { format!(" [{label}]") };
+    let runs = crate::experiment::estimate::estimate_experiment(exp, |step| match step {
+        EstimateStep::Building(p) => {
+            crate::errln!("  building the scenes of {}{} ...", exp.source.file, at(&p.label))
+        }
+        EstimateStep::Timing(p, c) => crate::errln!(
+            "  timing {}{} ({} disks; {} s so far) ...",
+            c.label,
+            at(&p.label),
+            c.model.particles.len(),
+            clock.elapsed().as_secs()
+        ),
+        EstimateStep::Done(r) => {
+            for c in &r.cases {
+                crate::outln!("  {}{}, {} engine: {}", c.label, at(&r.label), r.engine.name(), c.details());
+            }
         }
     })?;
     let total: f64 = runs.iter().flat_map(|r| &r.cases).map(|c| c.seconds).sum();
-    println!("  in all about {} of one core (cases run side by side where the file allows)", human_duration(total));
+    crate::outln!(
+        "  in all about {} of one core (cases run side by side where the file allows); estimated in {:.0} s",
+        human_duration(total),
+        clock.elapsed().as_secs_f64()
+    );
     Ok(())
 }
 
@@ -151,7 +171,7 @@ impl Runnable for RunArgs {
             (None, Some(arg)) => {
                 let exp = load(&arg)?;
                 if !opts.quiet {
-                    eprintln!(
+                    crate::errln!(
                         "{}: {} test, {} run{}",
                         exp.source.file,
                         exp.test().name(),
@@ -164,10 +184,12 @@ impl Runnable for RunArgs {
             (None, None) => return Err(CliError::input("run needs an experiment (a TOML file or a bundled name)")),
         };
         if report.skipped > 0 {
-            println!("{} run(s) were already complete", report.skipped);
+            crate::outln!("{} run(s) were already complete", report.skipped);
         }
-        print!("{}", report.table);
-        println!("results in {}", report.dir.display());
+        if !report.table.is_empty() {
+            crate::outln!("{}", report.table.trim_end());
+        }
+        crate::outln!("results in {}", report.dir.display());
         Ok(())
     }
 }

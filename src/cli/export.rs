@@ -101,7 +101,11 @@ impl Runnable for LammpsArgs {
         let (name, decks) = match &self.experiment {
             Some(arg) => {
                 let exp = crate::experiment::load(arg)?;
-                eprintln!("exporting {} ({} run(s)): building each case's starting state", exp.name, exp.points.len());
+                crate::errln!(
+                    "exporting {} ({} run(s)): building each case's starting state",
+                    exp.name,
+                    exp.points.len()
+                );
                 (exp.name.clone(), experiment_scenes(&exp, false)?)
             }
             None => {
@@ -115,24 +119,24 @@ impl Runnable for LammpsArgs {
         for (sub, sc) in &decks {
             let d = dir.join(sub);
             let deck = sc.write(&d)?;
-            println!("wrote {} and {}", d.join(deck.data_file()).display(), d.join(deck.input_file()).display());
+            crate::outln!("wrote {} and {}", d.join(deck.data_file()).display(), d.join(deck.input_file()).display());
             written.push((sub.clone(), d, deck));
         }
         // The notes are the same for every case of one test: say each once.
         let mut said: Vec<&String> = Vec::new();
         for n in written.iter().flat_map(|w| &w.2.notes) {
             if !said.contains(&n) {
-                println!("note: {n}");
+                crate::outln!("note: {n}");
                 said.push(n);
             }
         }
         if self.experiment.is_some() {
             let script = dir.join("run_all.sh");
             write_run_all(&script, &written.iter().map(|w| (w.0.clone(), w.2.input_file())).collect::<Vec<_>>())?;
-            println!("run them all with: sh {} [ranks]", script.display());
+            crate::outln!("run them all with: sh {} [ranks]", script.display());
         } else {
             let (_, d, deck) = &written[0];
-            println!(
+            crate::outln!(
                 "run it with: cd {} && lmp -in {}   (or mpirun -np 2 lmp -in {})",
                 d.display(),
                 deck.input_file(),
@@ -141,9 +145,9 @@ impl Runnable for LammpsArgs {
         }
         if self.run {
             for (_, d, deck) in &written {
-                eprintln!("running lmp on {} ({} rank(s))", d.join(deck.input_file()).display(), self.np);
+                crate::errln!("running lmp on {} ({} rank(s))", d.join(deck.input_file()).display(), self.np);
                 run_lmp(d, deck, self.np)?;
-                println!("done: {}", d.join("history.csv").display());
+                crate::outln!("done: {}", d.join("history.csv").display());
             }
         }
         Ok(())
@@ -211,7 +215,7 @@ fn plot_soilbag(dir: &Path) -> CliResult {
         .legend(crate::plot::LegendPosition::UpperRight)
         .save_png(&png, 900, 700)
         .map_err(|e| CliError::file(format!("{}: {e}", png.display())))?;
-    println!("wrote {}", png.display());
+    crate::outln!("wrote {}", png.display());
     Ok(())
 }
 
@@ -222,7 +226,7 @@ fn check(dir: &Path, soilbag: bool, soilbag_runs: usize, paper: bool) -> CliResu
     let mut ok = |r: crate::Result<Vec<Check>>| match r {
         Ok(c) => c,
         Err(e) => {
-            eprintln!("error: {e}");
+            crate::errln!("error: {e}");
             errors.push(e.to_string());
             Vec::new()
         }
@@ -248,13 +252,13 @@ fn check(dir: &Path, soilbag: bool, soilbag_runs: usize, paper: bool) -> CliResu
                 soilbag_ensemble = Some(c);
             }
             Err(e) => {
-                eprintln!("error: {e}");
+                crate::errln!("error: {e}");
                 errors.push(e.to_string());
             }
         }
     }
     for c in &checks {
-        println!(
+        crate::outln!(
             "{:<36} {:<18} ours {:>14.6} lammps {:>14.6} rel diff {:.3e} (tolerance {}) {}",
             c.name,
             c.quantity,
@@ -274,7 +278,7 @@ fn check(dir: &Path, soilbag: bool, soilbag_runs: usize, paper: bool) -> CliResu
     }
     let path = dir.join("summary.json");
     write_json(&path, &json)?;
-    println!("wrote {}", path.display());
+    crate::outln!("wrote {}", path.display());
     let over = checks.iter().filter(|c| !c.passed()).count();
     if over > 0 || !errors.is_empty() {
         return Err(CliError {

@@ -69,7 +69,7 @@ pub(super) fn claim(dir: &Path, cfg: &impl serde::Serialize, force: bool, resume
         }
         std::fs::remove_dir_all(&checkpoints).map_err(|e| CliError::file(format!("{}: {e}", checkpoints.display())))?;
     } else if config_file.exists() && !summary.exists() {
-        eprintln!("{}: holds only the record of a run that did not finish; running again there", dir.display());
+        crate::errln!("{}: holds only the record of a run that did not finish; running again there", dir.display());
     }
     std::fs::create_dir_all(dir).map_err(|e| CliError::file(format!("{}: {e}", dir.display())))?;
     write_json(&config_file, cfg)?;
@@ -94,9 +94,9 @@ pub(super) fn finished(dir: &Path) {
 /// Prints the main results of test `T`'s finished run in `dir` (its headline keys).
 fn print_finished<T: LabTest>(dir: &Path) -> CliResult {
     let s = T::table_summary(&T::read_summary(dir)?);
-    println!("{}: the run there is finished, nothing to compute; its results:", dir.display());
+    crate::outln!("{}: the run there is finished, nothing to compute; its results:", dir.display());
     for key in T::HEADLINE {
-        println!("  {key} = {}", s.get(*key).map_or_else(|| "-".to_string(), |v| v.to_string()));
+        crate::outln!("  {key} = {}", s.get(*key).map_or_else(|| "-".to_string(), |v| v.to_string()));
     }
     Ok(())
 }
@@ -145,6 +145,7 @@ impl LabArgs {
             print_finished::<T>(&dir)?;
             return Ok(None);
         }
+        crate::output::log::open(&dir, self.resume)?;
         if !self.resume {
             crate::output::Provenance::now(self.engine.name()).write(&dir)?;
         }
@@ -179,7 +180,7 @@ impl Runnable for SoilBiaxialArgs {
         let Some((out, mut ctx)) = a.start::<SoilBiaxial>(&cfg)? else { return Ok(()) };
         let out = &out;
         let pictures = a.pictures.options().attach(&mut ctx.observers);
-        eprintln!(
+        crate::errln!(
             "soil biaxial test, {} preset, {} engine, pressures {:?} kPa -> {}",
             cfg.preset,
             a.engine.name(),
@@ -190,19 +191,25 @@ impl Runnable for SoilBiaxialArgs {
         pictures.finish()?;
         write_biaxial_outputs(&r, out)?;
         finished(out);
-        println!("{} disks, porosity {:.4}, dt {:.3e} s", r.n_particles, r.porosity, r.dt);
-        println!("{:>8} {:>10} {:>10} {:>10} {:>9}", "p (kPa)", "peak t", "final t", "final s", "I");
+        crate::outln!("{} disks, porosity {:.4}, dt {:.3e} s", r.n_particles, r.porosity, r.dt);
+        crate::outln!("{:>8} {:>10} {:>10} {:>10} {:>9}", "p (kPa)", "peak t", "final t", "final s", "I");
         for c in &r.curves {
-            println!(
+            crate::outln!(
                 "{:>8} {:>10.2} {:>10.2} {:>10.2} {:>9.1e}",
-                c.confining_kpa, c.peak_deviator_kpa, c.final_deviator_kpa, c.final_mean_kpa, c.inertial_number
+                c.confining_kpa,
+                c.peak_deviator_kpa,
+                c.final_deviator_kpa,
+                c.final_mean_kpa,
+                c.inertial_number
             );
         }
-        println!(
+        crate::outln!(
             "sin(phi) = {:.4} (paper 0.273), phi = {:.2} deg (paper 15.84), R2 = {:.4}",
-            r.sin_phi, r.phi_deg, r.fit_r2
+            r.sin_phi,
+            r.phi_deg,
+            r.fit_r2
         );
-        println!("wall time {:.1} s; outputs in {}", r.wall_seconds, out.display());
+        crate::outln!("wall time {:.1} s; outputs in {}", r.wall_seconds, out.display());
         Ok(())
     }
 }
@@ -227,25 +234,31 @@ impl Runnable for BagTensileArgs {
         pictures.finish()?;
         write_tensile_outputs(&r, &out)?;
         finished(&out);
-        println!("bag tensile test, {} engine, preset {}", a.engine.name(), a.preset.name());
-        println!("  strip: {} disks, spacing {:.3e} m, length {:.4} m", r.disks, r.spacing, r.initial_length);
-        println!(
+        crate::outln!("bag tensile test, {} engine, preset {}", a.engine.name(), a.preset.name());
+        crate::outln!("  strip: {} disks, spacing {:.3e} m, length {:.4} m", r.disks, r.spacing, r.initial_length);
+        crate::outln!(
             "  pull {:.2e} m/s per end; wave crosses the strip {:.0} times per unit strain; dt = {:.3e} s, {} steps",
-            cfg.pull_speed, r.wave_crossings_per_unit_strain, r.dt, r.steps
+            cfg.pull_speed,
+            r.wave_crossings_per_unit_strain,
+            r.dt,
+            r.steps
         );
-        println!(
+        crate::outln!(
             "  stiffness {:.3} N/m (analytic {:.3} N/m, {:+.3e} relative), R^2 = {:.8}",
             r.stiffness,
             r.analytic_stiffness,
             (r.stiffness - r.analytic_stiffness) / r.analytic_stiffness,
             r.linearity_r2
         );
-        println!(
+        crate::outln!(
             "  strength {:.3} N/m at strain {:.5}; {} bond(s) broken; premature: {}",
-            r.strength, r.strain_at_break, r.bonds_broken, r.premature_break
+            r.strength,
+            r.strain_at_break,
+            r.bonds_broken,
+            r.premature_break
         );
-        println!("  reaction vs bond force: max mismatch {:.2e} of the strength", r.max_reaction_bond_mismatch);
-        println!("  wall time {:.2} s; outputs in {}", r.wall_seconds, out.display());
+        crate::outln!("  reaction vs bond force: max mismatch {:.2e} of the strength", r.max_reaction_bond_mismatch);
+        crate::outln!("  wall time {:.2} s; outputs in {}", r.wall_seconds, out.display());
         Ok(())
     }
 }
@@ -270,25 +283,29 @@ impl Runnable for BagFrictionArgs {
         pictures.finish()?;
         write_friction_outputs(&r, &out)?;
         finished(&out);
-        println!(
+        crate::outln!(
             "bag interface friction, {} engine, preset {} (forces in N per metre of thickness)",
             a.engine.name(),
             a.preset.name()
         );
         for s in &r.series {
-            println!("  {:?}:", s.bag);
+            crate::outln!("  {:?}:", s.bag);
             for (f, p) in s.fn_n.iter().zip(&s.fs_peak_n) {
-                println!("    Fn = {f:6.2} N/m  peak Fs = {p:8.4} N/m  Fs/Fn = {:.4}", p / f);
+                crate::outln!("    Fn = {f:6.2} N/m  peak Fs = {p:8.4} N/m  Fs/Fn = {:.4}", p / f);
             }
-            println!(
+            crate::outln!(
                 "    mu_eff = {:.4} (through origin, R^2 = {:.5}); free line: Fs = {:.4} + {:.4} Fn (R^2 = {:.5})",
-                s.mu_eff, s.r2, s.line_intercept, s.line_slope, s.line_r2
+                s.mu_eff,
+                s.r2,
+                s.line_intercept,
+                s.line_slope,
+                s.line_r2
             );
         }
         let broken: usize = r.runs.iter().map(|x| x.bonds_broken).sum();
         let on = r.runs.iter().all(|x| x.upper_stayed_on_lower);
-        println!("  bonds broken: {broken}; upper strip stayed on the lower one: {on}");
-        println!("  wall time {:.1} s; outputs in {}", r.wall_seconds, out.display());
+        crate::outln!("  bonds broken: {broken}; upper strip stayed on the lower one: {on}");
+        crate::outln!("  wall time {:.1} s; outputs in {}", r.wall_seconds, out.display());
         Ok(())
     }
 }
@@ -314,19 +331,23 @@ impl Runnable for StackedShearArgs {
         pictures.finish()?;
         write_stacked_outputs(&r, &out)?;
         finished(&out);
-        println!(
+        crate::outln!(
             "stacked soilbags in shear, {} engine, preset {} (stresses over the bags' width as built)",
             a.engine.name(),
             a.preset.name()
         );
         for s in &r.series {
-            println!("  {}:", s.bag.name());
+            crate::outln!("  {}:", s.bag.name());
             for c in r.curves.iter().filter(|c| c.bag == s.bag) {
                 if let Some(b) = &c.burst {
-                    println!("    sigma_v = {:6.2} kPa  burst while loaded: {}", c.sigma_v_target_kpa, b.describe());
+                    crate::outln!(
+                        "    sigma_v = {:6.2} kPa  burst while loaded: {}",
+                        c.sigma_v_target_kpa,
+                        b.describe()
+                    );
                     continue;
                 }
-                println!(
+                crate::outln!(
                     "    sigma_v = {:6.2} kPa  peak tau/sigma_v = {:.4} at {:.2} mm  residual {:.4}  sank {:.2} mm",
                     c.sigma_v_target_kpa,
                     c.peak_tau_over_sigma,
@@ -335,7 +356,7 @@ impl Runnable for StackedShearArgs {
                     1e3 * c.settlement_m
                 );
             }
-            println!(
+            crate::outln!(
                 "    envelope: peak {:.2} deg (R^2 = {:.4}), residual {:.2} deg; peaks' line c = {:.3} kPa, phi = {:.2} \
                  deg (R^2 = {:.4})",
                 s.friction_angle_deg,
@@ -346,7 +367,7 @@ impl Runnable for StackedShearArgs {
                 s.coulomb_r2
             );
         }
-        println!(
+        crate::outln!(
             "  interface mu = {}; wall time {:.1} s; outputs in {}",
             cfg.interface_mu,
             r.wall_seconds,
@@ -377,7 +398,7 @@ impl Runnable for SoilbagWallArgs {
         pictures.finish()?;
         write_wall_outputs(&r, &out)?;
         finished(&out);
-        println!(
+        crate::outln!(
             "a {} x {} wall of soilbags, {} engine, preset {} (stresses over the wall's width as built)",
             cfg.rows,
             cfg.columns,
@@ -390,7 +411,7 @@ impl Runnable for SoilbagWallArgs {
                 (true, _) => "settled".to_string(),
                 _ => "not settled".to_string(),
             };
-            println!(
+            crate::outln!(
                 "  sigma_v = {:.2} kPa: {state} after {} steps, sank {:.2} mm; {} disks at {:.3e} particle-steps/s \
                  (build {:.0} s, loading {:.0} s)",
                 c.sigma_v_target_kpa,
@@ -404,10 +425,10 @@ impl Runnable for SoilbagWallArgs {
             for row in (0..cfg.rows).rev() {
                 let t: Vec<String> =
                     c.bags.iter().filter(|b| b.row == row).map(|b| format!("{:6.1}", b.mean_tension_n_per_m)).collect();
-                println!("    course {row}: mean skin tension {} N/m", t.join(" "));
+                crate::outln!("    course {row}: mean skin tension {} N/m", t.join(" "));
             }
         }
-        println!("  wall time {:.1} s; outputs in {}", r.wall_seconds, out.display());
+        crate::outln!("  wall time {:.1} s; outputs in {}", r.wall_seconds, out.display());
         Ok(())
     }
 }

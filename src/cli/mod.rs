@@ -238,13 +238,13 @@ fn finish(result: CliResult) -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         // Whatever a case reports, a signal stopped the run.
         Err(e) if crate::lab::checkpoint::stop_requested() => {
-            eprintln!("error: {}", e.message);
+            crate::errln!("error: {}", e.message);
             ExitCode::from(exit::STOPPED)
         }
         Err(e) => {
             // An empty message: the command has already said what went wrong.
             if !e.message.is_empty() {
-                eprintln!("error: {}", e.message);
+                crate::errln!("error: {}", e.message);
             }
             ExitCode::from(e.code)
         }

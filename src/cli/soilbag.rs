@@ -80,7 +80,7 @@ impl Runnable for SoilbagArgs {
         let soil = match &soil_summary {
             Some(path) => {
                 let s = read_soil_summary(path)?;
-                eprintln!(
+                crate::errln!(
                     "soil friction angles from {} (phi = {:.2} deg over all pressures)",
                     path.display(),
                     s.phi_deg
@@ -100,7 +100,7 @@ impl Runnable for SoilbagArgs {
             let out =
                 self.out.clone().unwrap_or_else(|| default_out("soilbag_biaxial", self.preset)).join(engine.name());
             if claim(&out, &cfg, self.force, self.resume)? == Claim::Finished {
-                println!("{}: the run there is finished, nothing to compute; its results:", out.display());
+                crate::outln!("{}: the run there is finished, nothing to compute; its results:", out.display());
                 let nobag = read_soilbag_summary(&out.join("no_bag"))?;
                 let s = read_soilbag_summary(&out)?;
                 // The two cases ran side by side: the longer is about the run's wall time.
@@ -108,6 +108,7 @@ impl Runnable for SoilbagArgs {
                 print_soilbag_table(&cfg, &s, &nobag, wall);
                 continue;
             }
+            crate::output::log::open(&out, self.resume)?;
             if !self.resume {
                 crate::output::Provenance::now(engine.name()).write(&out)?;
             }
@@ -116,7 +117,7 @@ impl Runnable for SoilbagArgs {
             let options = self.pictures.options();
             let options = if several { options.tagged(engine.name()) } else { options };
             let pics = options.attach(&mut ctx.observers);
-            eprintln!(
+            crate::errln!(
                 "soilbag biaxial test: {} preset, {} engine, B = {} m, H = {} m, sigma2 = {:?} kPa, strain rate \
                  {} /s; outputs in {}{}",
                 cfg.preset,
@@ -146,20 +147,22 @@ impl Runnable for SoilbagArgs {
 /// should take here (see [`crate::lab::plan`]).
 fn print_estimates(cfg: &SoilbagConfig, engine: crate::engine::EngineKind) -> CliResult {
     use crate::lab::plan::{estimate, human_duration, reset_peak_memory};
-    eprintln!("what it will do (each case built and timed for a few hundred steps here; --no-estimate skips this):");
+    crate::errln!(
+        "what it will do (each case built and timed for a few hundred steps here; --no-estimate skips this):"
+    );
     let mut plan = cfg.clone();
     plan.contrast = true;
     let (mut total, mut longest) = (0.0f64, 0.0f64);
     reset_peak_memory();
     for case in Soilbag::plan(&plan)? {
         let e = estimate(&case, engine)?;
-        eprintln!("  {}: {}", e.label, e.details());
+        crate::errln!("  {}: {}", e.label, e.details());
         total += e.seconds;
         longest = longest.max(e.seconds);
     }
     // Every case runs on a thread of its own, side by side.
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    eprintln!(
+    crate::errln!(
         "  in all about {} of one core; side by side on this machine's {cores} cores about {}",
         human_duration(total),
         human_duration(longest.max(total / cores as f64))
@@ -170,7 +173,7 @@ fn print_estimates(cfg: &SoilbagConfig, engine: crate::engine::EngineKind) -> Cl
 /// Prints the soilbag run's table from its summaries, the bagged specimen's and its
 /// contrast's, and the run's wall time: what a finished run reports again on `--resume`.
 fn print_soilbag_table(cfg: &SoilbagConfig, s: &SoilbagSummary, nobag: &SoilbagSummary, wall_seconds: f64) {
-    println!(
+    crate::outln!(
         "\n{} engine, {} preset: {} soil disks, {} bag disks, dt = {:.3e} s{}",
         cfg.engine.name(),
         cfg.preset,
@@ -179,12 +182,23 @@ fn print_soilbag_table(cfg: &SoilbagConfig, s: &SoilbagSummary, nobag: &SoilbagS
         s.dt_s,
         if s.density_scaling { " (bag density scaled)" } else { "" }
     );
-    println!(
+    crate::outln!(
         "{:>9} {:>9} {:>9} {:>8} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>9} {:>9}",
-        "s2 target", "s2", "s1", "s1 peak", "(a)", "(b)", "(c)", "(d)", "strain", "B x H", "mean T", "no bag s1"
+        "s2 target",
+        "s2",
+        "s1",
+        "s1 peak",
+        "(a)",
+        "(b)",
+        "(c)",
+        "(d)",
+        "strain",
+        "B x H",
+        "mean T",
+        "no bag s1"
     );
     for k in 0..s.confining_kpa.len() {
-        println!(
+        crate::outln!(
             "{:>9} {:>9.2} {:>9.2} {:>8.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>8.4} {:>8} {:>9.1} {:>9.2}{}",
             s.confining_kpa[k],
             s.sigma2_at_break_kpa[k],
@@ -201,14 +215,17 @@ fn print_soilbag_table(cfg: &SoilbagConfig, s: &SoilbagSummary, nobag: &SoilbagS
             if s.broke[k] { "" } else { "  (bag did not break)" }
         );
     }
-    println!(
+    crate::outln!(
         "stresses in kPa, B and H in m, T in N/m; s1 and s2 averaged over {} of axial strain before the first bond \
          break; theory (a) paper phi, B x H as built; (b) soil test phi at that pressure ({}); (c) as (b), B x H at \
          the break; (d) as (c), the mean tension for T",
-        cfg.strength_window, s.phi_source
+        cfg.strength_window,
+        s.phi_source
     );
-    println!(
+    crate::outln!(
         "theory with phi = {} deg (Kp = {:.3}); wall time {:.1} s (the bagged specimen and its contrast side by side)",
-        s.phi_deg_used, s.kp, wall_seconds
+        s.phi_deg_used,
+        s.kp,
+        wall_seconds
     );
 }

@@ -32,20 +32,40 @@ pub fn plan_point(test: TestKind, point: &Point) -> crate::Result<(EngineKind, V
     dispatch(test, Plan(point))
 }
 
+/// Where [`estimate_experiment`] is, for a caller that shows it (building a scene can take
+/// minutes).
+#[derive(Clone, Copy, Debug)]
+pub enum EstimateStep<'a> {
+    /// Building the scenes of a run's cases (a packing may take a while).
+    Building(&'a Point),
+    /// Timing a case's scene for a few hundred steps.
+    Timing(&'a Point, &'a CasePlan),
+    /// A run's estimate, made.
+    Done(&'a RunEstimate),
+}
+
 /// Builds every case of every run of `exp` and times a few steps of each; `each` sees
-/// every run's estimate as soon as it is made.
+/// every step as it starts, and every run's estimate as soon as it is made.
 pub fn estimate_experiment(
     exp: &Experiment,
-    mut each: impl FnMut(&RunEstimate),
+    mut each: impl FnMut(EstimateStep<'_>),
 ) -> Result<Vec<RunEstimate>, ExperimentError> {
     let mut out = Vec::with_capacity(exp.points.len());
     for p in &exp.points {
         let fail = |e| run_error(exp, Some(p), e);
         reset_peak_memory();
+        each(EstimateStep::Building(p));
         let (engine, plans) = plan_point(exp.test(), p).map_err(fail)?;
-        let cases = plans.iter().map(|c| estimate(c, engine)).collect::<crate::Result<Vec<_>>>().map_err(fail)?;
+        let cases = plans
+            .iter()
+            .map(|c| {
+                each(EstimateStep::Timing(p, c));
+                estimate(c, engine)
+            })
+            .collect::<crate::Result<Vec<_>>>()
+            .map_err(fail)?;
         let run = RunEstimate { label: p.label.clone(), engine, cases };
-        each(&run);
+        each(EstimateStep::Done(&run));
         out.push(run);
     }
     Ok(out)

@@ -57,7 +57,7 @@ pub fn run(exp: &Experiment, opts: &RunOptions) -> Result<RunReport, ExperimentE
         // No results and no checkpoints: what is left of a run that failed (or was killed
         // before its first checkpoint), which nothing would resume.
         if !opts.quiet {
-            eprintln!(
+            crate::errln!(
                 "{}: holds only the record of a run that did not finish (no results, no checkpoints); running again \
                  there",
                 dir.display()
@@ -82,6 +82,7 @@ pub fn run(exp: &Experiment, opts: &RunOptions) -> Result<RunReport, ExperimentE
         }
     }
     std::fs::create_dir_all(&dir).map_err(|e| io_error(exp, &dir, e))?;
+    crate::output::log::open(&dir, false).map_err(|e| run_error(exp, None, e))?;
     std::fs::write(dir.join("experiment.toml"), &exp.source.text)
         .map_err(|e| io_error(exp, &dir.join("experiment.toml"), e))?;
     let engine = exp.file.engine.unwrap_or(crate::engine::EngineKind::DEFAULT);
@@ -129,6 +130,7 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunReport, ExperimentErro
         }
     }
     let exp = parse(&name, Source { file: file.display().to_string(), text })?;
+    crate::output::log::open(dir, true).map_err(|e| run_error(&exp, None, e))?;
     execute(&exp, dir, opts, true)
 }
 
@@ -181,7 +183,7 @@ fn execute(exp: &Experiment, dir: &Path, opts: &RunOptions, resuming: bool) -> R
             return read_summary(exp, &pdir).map(|s| (s, true));
         }
         if !opts.quiet && n > 1 {
-            eprintln!("[run {}/{n}] {}: started, outputs in {}", k + 1, p.label, pdir.display());
+            crate::errln!("[run {}/{n}] {}: started, outputs in {}", k + 1, p.label, pdir.display());
         }
         if !opts.quiet && resuming {
             let cps: Vec<String> = std::fs::read_dir(pdir.join("checkpoints"))
@@ -194,14 +196,14 @@ fn execute(exp: &Experiment, dir: &Path, opts: &RunOptions, resuming: bool) -> R
                 })
                 .unwrap_or_default();
             if cps.is_empty() {
-                eprintln!("{}: no checkpoint, starting again", pdir.display());
+                crate::errln!("{}: no checkpoint, starting again", pdir.display());
             } else {
-                eprintln!("resuming from {}", cps.join(", "));
+                crate::errln!("resuming from {}", cps.join(", "));
             }
         }
         let s = run_point(exp, p, &pdir, every, opts.quiet)?;
         if !opts.quiet && n > 1 {
-            eprintln!("[run {}/{n}] {}: done", k + 1, p.label);
+            crate::errln!("[run {}/{n}] {}: done", k + 1, p.label);
         }
         Ok((s, false))
     });

@@ -261,7 +261,7 @@ pub fn soilbag_check(dir: &Path, members: usize, ranks: &[usize]) -> Result<Soil
         }
         let history = (m == 0).then(|| dir.join("ours_history.csv"));
         let b = ours_first_break(world, sc.options.steps, sc.options.output_every, WINDOW, history.as_deref())?;
-        eprintln!(
+        crate::errln!(
             "ours, run {} of {members}: first break at axial strain {:.5}, sigma1 {:.3} kPa",
             m + 1,
             b.axial_strain,
@@ -274,12 +274,13 @@ pub fn soilbag_check(dir: &Path, members: usize, ranks: &[usize]) -> Result<Soil
     for &r in ranks {
         let d = dir.join(lammps_dir(r));
         if !run_lmp_once(&d, &deck, r)? {
-            eprintln!("kept LAMMPS's finished run of this deck on {r} rank(s) in {}", d.display());
+            crate::errln!("kept LAMMPS's finished run of this deck on {r} rank(s) in {}", d.display());
         }
         let b = lammps_first_break(&d, WINDOW, ours[0])?;
-        eprintln!(
+        crate::errln!(
             "LAMMPS, {r} rank(s): first break at axial strain {:.5}, sigma1 {:.3} kPa",
-            b.axial_strain, b.sigma1_kpa
+            b.axial_strain,
+            b.sigma1_kpa
         );
         lammps.push(b);
     }

@@ -36,6 +36,9 @@ pub struct WallSpeed {
 pub struct CasePlan {
     /// What the case is, e.g. `soilbag 50 kPa`.
     pub label: String,
+    /// The label of its progress lines when it runs, under which [`estimate`] leaves its
+    /// expected time for the progress's time left ([`crate::output::progress::expect`]).
+    pub progress_label: String,
     /// Its scene as built (before any consolidation or settling).
     pub model: Model,
     /// The steps it is expected to take.
@@ -160,7 +163,8 @@ pub fn refuse_certainly_too_fast(speeds: &[WallSpeed], radius_per_step: f64) -> 
 }
 
 /// Builds `plan`'s scene on `engine`, refuses wall speeds it cannot follow, and times
-/// about [`TIMED_PARTICLE_STEPS`] of it for the expected run time.
+/// about [`TIMED_PARTICLE_STEPS`] of it for the expected run time, which then anchors the
+/// time left of the case's progress lines if it runs in this process.
 pub fn estimate(plan: &CasePlan, engine: EngineKind) -> Result<CaseEstimate> {
     let mut e = engine.build(&plan.model)?;
     let dt = e.world().dt();
@@ -173,6 +177,8 @@ pub fn estimate(plan: &CasePlan, engine: EngineKind) -> Result<CaseEstimate> {
     let secs = clock.elapsed().as_secs_f64().max(1e-9);
     let w = e.world();
     let rate = (disks as f64 * timed as f64) / secs;
+    let seconds = plan.steps as f64 * secs / timed as f64;
+    crate::output::progress::expect(&plan.progress_label, seconds);
     Ok(CaseEstimate {
         label: plan.label.clone(),
         disks,
@@ -182,21 +188,12 @@ pub fn estimate(plan: &CasePlan, engine: EngineKind) -> Result<CaseEstimate> {
         max_steps: plan.max_steps,
         steps_note: plan.steps_note.clone(),
         particle_steps_per_s: rate,
-        seconds: plan.steps as f64 * secs / timed as f64,
+        seconds,
         peak_memory_mb: peak_memory_mb(),
     })
 }
 
-/// A duration for people: `42 s`, `12 min`, `3.4 h`.
-pub fn human_duration(seconds: f64) -> String {
-    if seconds < 90.0 {
-        format!("{seconds:.0} s")
-    } else if seconds < 5400.0 {
-        format!("{:.0} min", seconds / 60.0)
-    } else {
-        format!("{:.1} h", seconds / 3600.0)
-    }
-}
+pub use crate::output::progress::human_duration;
 
 impl CaseEstimate {
     /// The estimate as the commands print it, without the case's label.
@@ -244,6 +241,7 @@ mod tests {
         model.add_disk(vec2(0.0, 0.0), 1e-3, GroupId(0));
         CasePlan {
             label: "one disk".into(),
+            progress_label: "one disk".into(),
             model,
             steps: 10,
             max_steps: 20,
@@ -293,12 +291,5 @@ mod tests {
         let speeds = |speed| [WallSpeed { field: "loading.strain_rate", value: speed, speed }];
         assert!(refuse_certainly_too_fast(&speeds(0.25 * bound * 0.999), bound).is_ok());
         assert!(refuse_certainly_too_fast(&speeds(0.25 * bound * 1.001), bound).is_err());
-    }
-
-    #[test]
-    fn durations_read_as_people_say_them() {
-        assert_eq!(human_duration(42.0), "42 s");
-        assert_eq!(human_duration(720.0), "12 min");
-        assert_eq!(human_duration(3.4 * 3600.0), "3.4 h");
     }
 }

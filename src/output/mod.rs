@@ -1,10 +1,11 @@
 //! Writing results, one job per file: folders and fingerprints here, JSON in [`json`], CSV
 //! tables in [`csv`], progress lines on long runs in [`progress`], what made a run folder in
-//! [`provenance`]. (Least-squares fits of
+//! [`provenance`], what it printed in [`log`]. (Least-squares fits of
 //! results are in [`crate::fit`].)
 
 pub mod csv;
 pub mod json;
+pub mod log;
 pub mod progress;
 pub mod provenance;
 
@@ -13,7 +14,7 @@ use std::path::{Path, PathBuf};
 pub use self::csv::{exponent_form, write_csv, write_rows, CsvLog, CsvTable};
 use crate::error::{Error, Result};
 pub use json::{nan, write_json};
-pub use progress::{Progress, PLAIN_PROGRESS_SECONDS};
+pub use progress::{Phase, Progress, PLAIN_PROGRESS_SECONDS};
 pub use provenance::Provenance;
 
 /// Creates `dir` (and parents) and returns it.

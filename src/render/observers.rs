@@ -331,7 +331,7 @@ impl Pictures {
         if let Some(v) = &self.vtk {
             for (pvd, n) in v.finish() {
                 let parts = pvd.with_extension("").display().to_string();
-                eprintln!(
+                crate::errln!(
                     "VTK series: {} ({n} states; one part each in {parts}_{{{}}}.pvd)",
                     pvd.display(),
                     PARTS.join(",")
@@ -340,12 +340,12 @@ impl Pictures {
         }
         if let Some(a) = &self.animation {
             for (path, n) in a.finish()? {
-                eprintln!("animation: {} ({n} frames, {})", path.display(), size_text(&path));
+                crate::errln!("animation: {} ({n} frames, {})", path.display(), size_text(&path));
             }
         }
         if let Some(s) = &self.snapshots {
             for path in s.finish()? {
-                eprintln!("snapshot: {}", path.display());
+                crate::errln!("snapshot: {}", path.display());
             }
         }
         Ok(())

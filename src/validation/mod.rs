@@ -191,13 +191,13 @@ pub fn run_campaign(c: &Campaign) -> Result<report::Report> {
     for (t, engines) in &todo {
         if engines.is_empty() {
             if !c.quiet {
-                eprintln!("[validate] {}: kept the runs already in {}", t.name(), c.root.display());
+                crate::errln!("[validate] {}: kept the runs already in {}", t.name(), c.root.display());
             }
             continue;
         }
         if !c.quiet {
             let names: Vec<&str> = engines.iter().map(|e| e.name()).collect();
-            eprintln!("[validate] {} ({}) on {} ...", t.name(), c.preset.name(), names.join(" and "));
+            crate::errln!("[validate] {} ({}) on {} ...", t.name(), c.preset.name(), names.join(" and "));
         }
         let results = crate::lab::jobs::map(0, engines, |&e| {
             run_one(c.preset, *t, e, &run_dir(&c.root, c.preset, *t, e), c.quiet)
@@ -209,11 +209,11 @@ pub fn run_campaign(c: &Campaign) -> Result<report::Report> {
         if !c.quiet {
             let elapsed = clock.elapsed().as_secs_f64();
             let left = elapsed * (total - done_cost) / done_cost.max(1e-9);
-            eprintln!("[validate] {} done; campaign elapsed {elapsed:.0} s, about {left:.0} s left", t.name());
+            crate::errln!("[validate] {} done; campaign elapsed {elapsed:.0} s, about {left:.0} s left", t.name());
         }
     }
     if !c.quiet {
-        eprintln!("[validate] {} runs made in {:.0} s", made.len(), clock.elapsed().as_secs_f64());
+        crate::errln!("[validate] {} runs made in {:.0} s", made.len(), clock.elapsed().as_secs_f64());
     }
     report::write_report(&c.root, c.preset)
 }

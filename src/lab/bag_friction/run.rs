@@ -188,7 +188,7 @@ pub fn run_friction(cfg: &FrictionConfig, ctx: &RunContext) -> Result<FrictionRe
         let run = run_friction_case(cfg, ctx, bag, fn_n);
         if !ctx.quiet {
             match &run {
-                Ok(r) => eprintln!(
+                Ok(r) => crate::errln!(
                     "[friction {}] {:?} Fn = {} N/m: peak Fs = {:.4} N/m ({:.1} s)",
                     cfg.engine.name(),
                     bag,
@@ -196,7 +196,7 @@ pub fn run_friction(cfg: &FrictionConfig, ctx: &RunContext) -> Result<FrictionRe
                     r.fs_peak_n,
                     r.wall_seconds
                 ),
-                Err(e) => eprintln!("[friction] {bag:?} Fn = {fn_n} N/m failed: {e}"),
+                Err(e) => crate::errln!("[friction] {bag:?} Fn = {fn_n} N/m failed: {e}"),
             }
         }
         run

@@ -63,6 +63,7 @@ impl crate::lab::LabTest for BagFriction {
                 let steps = cfg.settle_steps + push;
                 cases.push(crate::lab::plan::CasePlan {
                     label: format!("bag friction {} Fn = {fn_n} N/m", bag.name()),
+                    progress_label: format!("bag friction {} Fn = {fn_n} N/m", bag.name()),
                     model: setup.model,
                     steps,
                     max_steps: steps,

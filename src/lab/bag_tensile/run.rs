@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 use crate::fit::fit_line;
 use crate::lab::context::RunContext;
 use crate::lab::observe::Frame;
-use crate::output::Progress;
+use crate::output::{Phase, Progress};
 
 /// One recorded point of the tensile curve.
 #[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -100,6 +100,7 @@ pub fn run_tensile(cfg: &TensileConfig, ctx: &RunContext) -> Result<TensileResul
     let expected_break = cfg.bond.tensile_strength / chain.analytic_stiffness(&cfg.bond);
     let max_steps = (3.0 * expected_break * l0 / (2.0 * cfg.pull_speed) / dt).ceil() as u64 + 10;
     let mut progress = Progress::new(format!("tensile {}", cfg.engine.name()), ctx.quiet);
+    progress.phase(Phase::Pulling);
 
     let mut curve = Vec::new();
     let (mut strength, mut strain_at_break, mut first_break_tension) = (0.0f64, None::<f64>, 0.0);

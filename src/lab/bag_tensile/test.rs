@@ -55,6 +55,7 @@ impl crate::lab::LabTest for BagTensile {
         let steps_to = |strain: f64| (strain * chain.length / (2.0 * cfg.pull_speed) / dt).ceil() as u64;
         Ok(vec![crate::lab::plan::CasePlan {
             label: "bag tensile strip".into(),
+            progress_label: format!("tensile {}", cfg.engine.name()),
             model,
             steps: steps_to(expected_break + cfg.post_break_strain),
             max_steps: steps_to(3.0 * expected_break) + 10,

@@ -30,7 +30,7 @@ use crate::engine::{Engine, EngineKind};
 use crate::error::{Error, Result};
 use crate::math::vec2;
 use crate::model::{BoxWalls, Model, WallControl};
-use crate::output::{CsvLog, Progress};
+use crate::output::{CsvLog, Phase, Progress};
 
 /// A specimen ready for consolidation, as a test builds it.
 pub struct Specimen<B> {
@@ -135,7 +135,12 @@ pub trait CompressionTest {
 /// What the compression of `test` will do, before it runs (see [`crate::lab::plan`]): the
 /// specimen as built, and the steps from the schedule at the built height (consolidation,
 /// which runs until the walls settle, is not counted).
-pub fn plan_compression<T: CompressionTest>(test: &T, loading: &Loading, label: String) -> Result<CasePlan> {
+pub fn plan_compression<T: CompressionTest>(
+    test: &T,
+    loading: &Loading,
+    label: String,
+    progress_label: String,
+) -> Result<CasePlan> {
     let Specimen { model, walls, built, .. } = test.build()?;
     let world = World::new(&model)?;
     let (dt, h0) = (world.dt(), world.wall_span(walls.left));
@@ -148,7 +153,7 @@ pub fn plan_compression<T: CompressionTest>(test: &T, loading: &Loading, label: 
         }
         None => (max_steps, "to the last strain; consolidation not counted".to_string()),
     };
-    Ok(CasePlan { label, model, steps, max_steps, steps_note, speeds: loading.wall_speeds(h0) })
+    Ok(CasePlan { label, progress_label, model, steps, max_steps, steps_note, speeds: loading.wall_speeds(h0) })
 }
 
 /// How much the expected end of a compression may move before the progress says so.
@@ -238,6 +243,7 @@ pub fn consolidated<T: CompressionTest>(
     loading: &Loading,
     progress: &mut Progress,
 ) -> Result<Consolidated<T::Built>> {
+    progress.phase(Phase::Building);
     progress.note("building the specimen");
     let Specimen { model, walls, servo, target, built } = test.build()?;
     let mut e = engine.build(&model)?;
@@ -252,6 +258,7 @@ pub fn consolidated<T: CompressionTest>(
         e.world().dt()
     ));
     let servos = walls.all().map(|w| (w, servo));
+    progress.phase(Phase::Consolidating);
     let consolidation_steps = consolidate(e.as_mut(), loading, target, &servos, &mut |_, _| Ok(()))?;
     if e.world().settings.local_damping != loading.local_damping {
         e.world_mut().settings.local_damping = loading.local_damping;
@@ -322,6 +329,7 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
     // The pace is measured from the first record on: building and consolidating are not
     // compression.
     progress.starting_at(done as f64 / max_steps as f64);
+    progress.phase(if test.measured(&state) { Phase::AfterTheBreak } else { Phase::Compressing });
     let frame = |world: &World, strain: f64, r: &T::Record| {
         let (sigma1_kpa, sigma2_kpa) = test.stresses_kpa(r);
         drive.ctx.observers.observe(&Frame {
@@ -383,6 +391,9 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
                 }
                 _ => k as f64 / stop_step as f64,
             };
+            if test.measured(&state) {
+                progress.phase(Phase::AfterTheBreak);
+            }
             progress.update(fraction, || test.status(&rec, strain));
         }
         if k >= stop_step {

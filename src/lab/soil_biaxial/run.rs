@@ -177,7 +177,8 @@ pub fn plan_biaxial(cfg: &BiaxialConfig) -> Result<Vec<crate::lab::plan::CasePla
         .iter()
         .map(|&p| {
             let test = SoilCompression { cfg, specimen: &specimen, sigma_c: p * 1e3 };
-            compression::plan_compression(&test, &cfg.loading, format!("soil biaxial {p} kPa"))
+            let progress = format!("{} biaxial {p} kPa", cfg.engine.name());
+            compression::plan_compression(&test, &cfg.loading, format!("soil biaxial {p} kPa"), progress)
         })
         .collect()
 }

@@ -34,11 +34,7 @@ pub fn run_soilbag_pressure(
     let drive = Drive {
         test: "soilbag",
         case: format!("{}{confining_kpa}kpa", if cfg.with_bag { "" } else { "nobag_" }),
-        label: format!(
-            "{} soilbag {confining_kpa} kPa{}",
-            cfg.engine.name(),
-            if cfg.with_bag { "" } else { " (no bag)" }
-        ),
+        label: progress_label(cfg, confining_kpa),
         engine: cfg.engine,
         loading: &cfg.loading,
         log,
@@ -105,13 +101,21 @@ pub fn consolidated_soilbag(
     consolidated(&test, cfg.engine, &cfg.loading, &mut progress)
 }
 
+/// The label of the progress lines of `cfg`'s compression at `confining_kpa`.
+fn progress_label(cfg: &SoilbagConfig, confining_kpa: f64) -> String {
+    format!("{} soilbag {confining_kpa} kPa{}", cfg.engine.name(), if cfg.with_bag { "" } else { " (no bag)" })
+}
+
 /// What each pressure of `cfg` will do, before it runs (see [`crate::lab::plan`]).
 pub fn plan_soilbag(cfg: &SoilbagConfig) -> Result<Vec<CasePlan>> {
     cfg.validate()?;
     let what = if cfg.with_bag { "soilbag" } else { "soilbag without its bag" };
     cfg.confining_kpa
         .iter()
-        .map(|&p| plan_compression(&BagCompression { cfg, sigma2: p * 1e3 }, &cfg.loading, format!("{what} {p} kPa")))
+        .map(|&p| {
+            let test = BagCompression { cfg, sigma2: p * 1e3 };
+            plan_compression(&test, &cfg.loading, format!("{what} {p} kPa"), progress_label(cfg, p))
+        })
         .collect()
 }
 

@@ -17,7 +17,7 @@ use crate::lab::compression::{CONSOLIDATION_CHECK_STEPS, SETTLED_CHECKS, SETTLED
 use crate::lab::context::RunContext;
 use crate::lab::observe::Frame;
 use crate::math::Vec2;
-use crate::output::Progress;
+use crate::output::{Phase, Progress};
 
 /// The test's name in frames and checkpoints.
 const TEST: &str = "soilbag_wall";
@@ -161,6 +161,7 @@ pub fn run_wall_case(cfg: &SoilbagWallConfig, ctx: &RunContext, sigma_v: f64) ->
     let loading = &cfg.bag.loading;
     let budget = loading.max_consolidation_steps;
     progress.starting_at((e.world().step - st.start_step) as f64 / budget as f64);
+    progress.phase(Phase::Loading);
     let (settled, burst) = loop {
         e.run(CONSOLIDATION_CHECK_STEPS)?;
         let w = e.world();

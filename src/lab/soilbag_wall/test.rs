@@ -87,6 +87,7 @@ impl LabTest for SoilbagWall {
                 let budget = cfg.bag.loading.max_consolidation_steps;
                 Ok(CasePlan {
                     label: format!("soilbag wall {kpa} kPa"),
+                    progress_label: format!("{} soilbag wall {kpa} kPa", cfg.engine.name()),
                     model: w.model,
                     steps: budget,
                     max_steps: budget,

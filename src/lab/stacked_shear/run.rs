@@ -20,7 +20,7 @@ use crate::lab::bag::BagSpacing;
 use crate::lab::context::RunContext;
 use crate::lab::observe::Frame;
 use crate::math::{cross, Vec2};
-use crate::output::Progress;
+use crate::output::{Phase, Progress};
 
 /// The centroid of disks `r` of `pos`.
 fn centroid(pos: &[Vec2], r: std::ops::Range<usize>) -> Vec2 {
@@ -257,6 +257,7 @@ pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, si
     let steps_per_record = st.steps_per_record;
     let done = st.records.len() as u64 - 1;
     progress.starting_at(done as f64 / records_wanted as f64);
+    progress.phase(Phase::Shearing);
     for k in done + 1..=records_wanted {
         let (mut fx, mut fy) = (0.0, 0.0);
         for _ in 0..steps_per_record {
@@ -318,7 +319,7 @@ impl ShearState {
 }
 
 /// The progress lines' label of the shear of `bag` at `kpa`.
-fn shear_label(cfg: &StackedShearConfig, bag: BagSpacing, kpa: f64) -> String {
+pub(super) fn shear_label(cfg: &StackedShearConfig, bag: BagSpacing, kpa: f64) -> String {
     format!("{} stacked shear {} {kpa} kPa", cfg.engine.name(), bag.name())
 }
 

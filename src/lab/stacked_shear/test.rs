@@ -103,6 +103,7 @@ impl LabTest for StackedShear {
                 let shear = (cfg.max_shear_displacement / (cfg.shear_speed * dt)).ceil() as u64;
                 cases.push(CasePlan {
                     label: format!("stacked shear {} {kpa} kPa", bag.name()),
+                    progress_label: super::run::shear_label(cfg, bag, kpa),
                     model: s.model,
                     steps: shear,
                     max_steps: shear + cfg.bag.loading.max_consolidation_steps,
