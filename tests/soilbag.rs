@@ -75,7 +75,9 @@ fn the_bag_breaks_at_its_strength_and_makes_the_soil_stronger() {
 /// same campaign run at once; a pressure given twice or another configuration is refused.
 #[test]
 fn pressures_run_apart_merge_into_one_campaign() {
-    use soilbag::lab::soilbag::{merge_soilbag_outputs, read_soilbag_summary, write_soilbag_outputs};
+    use soilbag::lab::soilbag::{
+        merge_soilbag_outputs, read_soilbag_summary, write_contrast_outputs, write_soilbag_outputs,
+    };
     let root = std::env::temp_dir().join(format!("soilbag-merge-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&root);
     let mut cfg = SoilbagConfig::quick(EngineKind::Reference);
@@ -94,7 +96,7 @@ fn pressures_run_apart_merge_into_one_campaign() {
         let bagged = run_soilbag(&c, &RunContext::quiet(), Some(&dir)).unwrap();
         let nobag = run_soilbag(&plain, &RunContext::quiet(), Some(&dir)).unwrap();
         write_soilbag_outputs(&bagged, &dir, None, Some(&nobag)).unwrap();
-        write_soilbag_outputs(&nobag, &dir.join("no_bag"), None, None).unwrap();
+        write_contrast_outputs(&nobag, &dir.join("no_bag")).unwrap();
         dir
     };
     let (high, low, whole) = (run(&[50.0], "high"), run(&[25.0], "low"), run(&[25.0, 50.0], "whole"));
@@ -109,7 +111,16 @@ fn pressures_run_apart_merge_into_one_campaign() {
     assert_eq!(without_wall(&dest), without_wall(&whole));
     assert_eq!(without_wall(&dest.join("no_bag")), without_wall(&whole.join("no_bag")));
     for p in [25, 50] {
-        for f in [format!("soilbag_{p}kpa.csv"), format!("nobag_{p}kpa.csv"), format!("no_bag/soilbag_{p}kpa.csv")] {
+        // Each curve once: the contrast's beside the bagged one, not again in no_bag/, and
+        // without the bag's columns (all zero there).
+        assert!(!whole.join(format!("no_bag/soilbag_{p}kpa.csv")).exists());
+        assert!(!whole.join(format!("no_bag/nobag_{p}kpa.csv")).exists());
+        let header = soilbag::output::CsvTable::read(&whole.join(format!("nobag_{p}kpa.csv"))).unwrap();
+        assert!(header.headers().iter().any(|h| h == "sigma1_kpa"));
+        for bag_only in ["mean_tension_n_per_m", "tension_top_n_per_m", "bonds_broken", "energy_broken_j_per_m"] {
+            assert!(!header.headers().iter().any(|h| h == bag_only), "{bag_only} in the no-bag curve");
+        }
+        for f in [format!("soilbag_{p}kpa.csv"), format!("nobag_{p}kpa.csv")] {
             let read = |d: &std::path::Path| std::fs::read(d.join(&f)).unwrap();
             assert!(read(&dest) == read(&whole), "{f} differs from the run of both pressures");
         }

@@ -60,6 +60,8 @@ pub struct CsvLog {
     path: PathBuf,
     writer: csv::Writer<std::fs::File>,
     columns: usize,
+    /// The indices of the serialized fields written, when some are left out.
+    keep: Option<Vec<usize>>,
 }
 
 impl CsvLog {
@@ -71,7 +73,7 @@ impl CsvLog {
             csv::WriterBuilder::new().has_headers(false).from_path(&path).map_err(|e| Error::io(&path, e))?;
         writer.write_record(columns).map_err(|e| Error::io(&path, e))?;
         writer.flush().map_err(|e| Error::io(&path, e))?;
-        Ok(CsvLog { path, writer, columns: columns.len() })
+        Ok(CsvLog { path, writer, columns: columns.len(), keep: None })
     }
 
     /// Creates `path` for rows of `T`, with `T`'s field names as the header; write them with
@@ -83,9 +85,28 @@ impl CsvLog {
         CsvLog::create(path, &refs)
     }
 
+    /// As [`CsvLog::for_rows`], without the columns named in `omit` (those that mean
+    /// nothing for the case, as the bag's tensions for the soil without a bag).
+    pub fn for_rows_without<T: serde::Serialize + Default>(path: impl AsRef<Path>, omit: &[&str]) -> Result<CsvLog> {
+        let header = csv_header::<T>(path.as_ref())?;
+        let keep: Vec<usize> = (0..header.len()).filter(|&i| !omit.contains(&header[i].as_str())).collect();
+        let refs: Vec<&str> = keep.iter().map(|&i| header[i].as_str()).collect();
+        let mut log = CsvLog::create(path, &refs)?;
+        if keep.len() < header.len() {
+            log.keep = Some(keep);
+        }
+        Ok(log)
+    }
+
     /// Appends one row of a type with named fields and flushes it.
     pub fn serialize<T: serde::Serialize>(&mut self, row: &T) -> Result<()> {
-        self.writer.serialize(row).map_err(|e| Error::io(&self.path, e))?;
+        match &self.keep {
+            None => self.writer.serialize(row).map_err(|e| Error::io(&self.path, e))?,
+            Some(keep) => {
+                let all = record_of(row, &self.path)?;
+                self.writer.write_record(keep.iter().map(|&i| &all[i])).map_err(|e| Error::io(&self.path, e))?;
+            }
+        }
         self.writer.flush().map_err(|e| Error::io(&self.path, e))
     }
 
@@ -108,9 +129,27 @@ fn csv_header<T: serde::Serialize + Default>(path: &Path) -> Result<Vec<String>>
     Ok(header.iter().map(|s| s.to_string()).collect())
 }
 
+/// One row of `T` as csv's serde support writes it, field by field.
+fn record_of<T: serde::Serialize>(row: &T, path: &Path) -> Result<csv::StringRecord> {
+    let mut w = csv::WriterBuilder::new().has_headers(false).from_writer(Vec::new());
+    w.serialize(row).map_err(|e| Error::io(path, e))?;
+    let bytes = w.into_inner().map_err(|e| Error::io(path, e.into_error()))?;
+    let mut r = csv::ReaderBuilder::new().has_headers(false).from_reader(bytes.as_slice());
+    r.records().next().unwrap_or_else(|| Ok(csv::StringRecord::new())).map_err(|e| Error::io(path, e))
+}
+
 /// Writes a whole table of rows of `T` at once, `T`'s field names as the header.
 pub fn write_rows<T: serde::Serialize + Default>(path: impl AsRef<Path>, rows: &[T]) -> Result<()> {
-    let mut log = CsvLog::for_rows::<T>(path)?;
+    write_rows_without(path, rows, &[])
+}
+
+/// As [`write_rows`], without the columns named in `omit`.
+pub fn write_rows_without<T: serde::Serialize + Default>(
+    path: impl AsRef<Path>,
+    rows: &[T],
+    omit: &[&str],
+) -> Result<()> {
+    let mut log = CsvLog::for_rows_without::<T>(path, omit)?;
     for r in rows {
         log.serialize(r)?;
     }

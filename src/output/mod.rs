@@ -11,7 +11,7 @@ pub mod provenance;
 
 use std::path::{Path, PathBuf};
 
-pub use self::csv::{exponent_form, write_csv, write_rows, CsvLog, CsvTable};
+pub use self::csv::{exponent_form, write_csv, write_rows, write_rows_without, CsvLog, CsvTable};
 use crate::error::{Error, Result};
 pub use json::{nan, write_json};
 pub use progress::{Phase, Progress, PLAIN_PROGRESS_SECONDS};

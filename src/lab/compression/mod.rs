@@ -119,6 +119,11 @@ pub trait CompressionTest {
     fn measured(&self, _state: &Self::State) -> bool {
         false
     }
+    /// The columns of [`CompressionTest::Row`] that mean nothing for this case and are left
+    /// out of its CSV (the bag's for the soil without its bag).
+    fn omitted_columns(&self) -> &'static [&'static str] {
+        &[]
+    }
     /// The strain at which the compression is expected to end, estimated from the records
     /// so far, for the progress bar's 100%; `None`: at the last step of the schedule (or
     /// the one the test has moved it to).
@@ -318,7 +323,7 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
         stop_step = max_steps;
     }
     let mut csv = match drive.log {
-        Some(p) => Some(CsvLog::for_rows::<T::Row>(p)?),
+        Some(p) => Some(CsvLog::for_rows_without::<T::Row>(p, test.omitted_columns())?),
         None => None,
     };
     if let Some(c) = csv.as_mut() {

@@ -249,6 +249,14 @@ impl CompressionTest for BagCompression<'_> {
         *r
     }
 
+    fn omitted_columns(&self) -> &'static [&'static str] {
+        if self.cfg.with_bag {
+            &[]
+        } else {
+            &super::records::BAG_ONLY_COLUMNS
+        }
+    }
+
     fn measured(&self, st: &BagState) -> bool {
         st.break_step.is_some()
     }

@@ -4,12 +4,12 @@
 
 use std::path::Path;
 
-use super::records::{SoilbagRecord, SoilbagResult, TensionSnapshot};
+use super::records::{SoilbagRecord, SoilbagResult, TensionSnapshot, BAG_ONLY_COLUMNS};
 use super::summary::{read_soilbag_summary, SoilbagSummary};
 use super::SoilPhi;
 use crate::error::{Error, Result};
 use crate::lab::theory;
-use crate::output::{ensure_dir, write_csv, write_json, write_rows};
+use crate::output::{ensure_dir, write_csv, write_json, write_rows_without};
 use crate::paper;
 use crate::plot::{LegendPosition, LinePlot, SegmentPlot};
 
@@ -44,6 +44,24 @@ pub fn write_soilbag_outputs(
     extra_phi: Option<(f64, &str)>,
     contrast: Option<&SoilbagResult>,
 ) -> Result<()> {
+    write_outputs(r, dir, extra_phi, contrast, true)
+}
+
+/// Writes the unbagged contrast `nobag` of a soilbag run into `dir` (the run's `no_bag/`):
+/// `summary.json` and the figures. Its curves are not written again: they are the run's
+/// `nobag_<p>kpa.csv`, beside the bagged specimen's, logged while it ran.
+pub fn write_contrast_outputs(nobag: &SoilbagResult, dir: &Path) -> Result<()> {
+    write_outputs(nobag, dir, None, None, false)
+}
+
+/// [`write_soilbag_outputs`], the curves too when `curves`.
+fn write_outputs(
+    r: &SoilbagResult,
+    dir: &Path,
+    extra_phi: Option<(f64, &str)>,
+    contrast: Option<&SoilbagResult>,
+    curves: bool,
+) -> Result<()> {
     ensure_dir(dir)?;
     let summary = r.summary();
     write_json(dir.join("summary.json"), &summary)?;
@@ -55,7 +73,16 @@ pub fn write_soilbag_outputs(
     let eng = r.config.engine.name();
     let (what, tag) = if r.config.with_bag { ("soilbag", "bag") } else { ("the soil without a bag", "no bag") };
     for (k, c) in r.curves.iter().enumerate() {
-        write_rows::<SoilbagRecord>(dir.join(format!("soilbag_{}kpa.csv", c.confining_kpa)), &c.records)?;
+        if curves {
+            // The soil without its bag: its curve as its run logged it, without the bag's columns.
+            let (name, omit): (_, &[&str]) =
+                if r.config.with_bag { ("soilbag", &[]) } else { ("nobag", &BAG_ONLY_COLUMNS) };
+            write_rows_without::<SoilbagRecord>(
+                dir.join(format!("{name}_{}kpa.csv", c.confining_kpa)),
+                &c.records,
+                omit,
+            )?;
+        }
         let mut fig8 =
             LinePlot::new(format!("Fig. 8: {what} at {} kPa ({eng})", c.confining_kpa), "axial strain", "stress (kPa)")
                 .line(format!("sigma1 ({tag})"), c.records.iter().map(|x| (x.axial_strain, x.sigma1_kpa)))

@@ -18,7 +18,7 @@ pub mod summary;
 pub mod test;
 
 pub use build::{build_soilbag, SoilbagModel};
-pub use figures::{merge_soilbag_outputs, write_soilbag_outputs};
+pub use figures::{merge_soilbag_outputs, write_contrast_outputs, write_soilbag_outputs};
 pub use records::{SoilbagCurve, SoilbagRecord, SoilbagResult, TensionSnapshot};
 pub use run::{consolidated_soilbag, contrast_of, run_soilbag, run_soilbag_pressure, run_soilbag_with_contrast};
 pub use summary::{read_soilbag_summary, SoilbagSummary};

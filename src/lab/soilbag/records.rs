@@ -6,6 +6,21 @@ use serde::{Deserialize, Serialize};
 use super::SoilbagConfig;
 use crate::dynamics::EnergyColumns;
 
+/// The columns of a [`SoilbagRecord`] that only the bag gives (its tensions, its broken
+/// bonds and their energy): left out of the curves of the soil without its bag, where
+/// they would be all zero.
+pub const BAG_ONLY_COLUMNS: [&str; 9] = [
+    "mean_tension_n_per_m",
+    "min_tension_n_per_m",
+    "max_tension_n_per_m",
+    "tension_bottom_n_per_m",
+    "tension_right_n_per_m",
+    "tension_top_n_per_m",
+    "tension_left_n_per_m",
+    "bonds_broken",
+    "energy_broken_j_per_m",
+];
+
 /// One recorded point. The stresses are averaged over the steps since the previous record
 /// (the first record is the consolidated state at the start of compression); the geometry,
 /// the tensions, the porosity and the unbalanced force are those of the record's own step.

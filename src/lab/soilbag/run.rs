@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use super::build::SoilbagModel;
 use super::compression::{window_mean, BagCompression, BagState};
-use super::figures::write_soilbag_outputs;
+use super::figures::{write_contrast_outputs, write_soilbag_outputs};
 use super::records::{SoilbagCurve, SoilbagRecord, SoilbagResult};
 use super::SoilbagConfig;
 use crate::error::{Error, Result};
@@ -146,8 +146,8 @@ pub fn contrast_of(cfg: &SoilbagConfig) -> SoilbagConfig {
 }
 
 /// Runs the soilbag campaign of `cfg` and its unbagged contrast, and writes both: the
-/// bagged outputs into `dir`, the unbagged into `dir/no_bag` (their curves are logged as
-/// `nobag_*.csv` in `dir` while they run). With `ctx.parallel` the contrast runs beside the
+/// bagged outputs into `dir`, the unbagged into `dir/no_bag` but for their curves, logged as
+/// `nobag_*.csv` in `dir` while they run (each file once). With `ctx.parallel` the contrast runs beside the
 /// bagged specimen, on a core of its own, instead of after it (each case is deterministic,
 /// so the results are the same); if one fails, the other stops at its next record point and
 /// the first failure is returned. `extra_phi` adds a theory line with another friction angle
@@ -183,7 +183,7 @@ pub fn run_soilbag_with_contrast(
         (run_soilbag(cfg, ctx, Some(dir))?, run_soilbag(&plain, ctx, Some(dir))?)
     };
     write_soilbag_outputs(&bagged, dir, extra_phi, Some(&nobag))?;
-    write_soilbag_outputs(&nobag, &dir.join("no_bag"), None, None)?;
+    write_contrast_outputs(&nobag, &dir.join("no_bag"))?;
     Ok((bagged, nobag))
 }
 
