@@ -280,7 +280,7 @@ fn validate_on_an_empty_folder_is_an_error_not_zero_checks_passed() {
 }
 
 #[test]
-fn a_sweep_csv_keeps_small_values_exactly_and_a_column_per_list_element() {
+fn a_sweep_csv_keeps_small_values_exactly_and_names_the_swept_key_with_its_unit() {
     let d = scratch("sweep_csv");
     let file = write(
         &d,
@@ -292,7 +292,7 @@ fn a_sweep_csv_keeps_small_values_exactly_and_a_column_per_list_element() {
     assert!(o.status.success(), "{}", text(&o).1);
     let mut rdr = csv::Reader::from_path(out.join("summary.csv")).unwrap();
     let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
-    assert_eq!(header[0], "bag_tensile.disk_radius");
+    assert_eq!(header[0], "bag_tensile.disk_radius_m");
     // And a figure with both points' curves.
     assert!(std::fs::metadata(out.join("sweep_tensile_curves.png")).unwrap().len() > 10_000);
     let rows: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();

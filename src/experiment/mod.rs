@@ -28,6 +28,7 @@ pub mod file;
 pub mod keys;
 pub mod run;
 pub mod source;
+pub mod summary_csv;
 mod sweep;
 
 use std::path::Path;

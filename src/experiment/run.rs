@@ -233,14 +233,9 @@ fn execute(exp: &Experiment, dir: &Path, opts: &RunOptions, resuming: bool) -> R
         }
         row.extend(cells.iter().cloned());
         rows.push(row);
-        let mut crow: Vec<(String, String)> = Vec::new();
-        for (key, v) in &p.values {
-            crow.extend(csv_cells(key, serde_json::to_value(v).ok().as_ref()));
-        }
-        for h in headline.iter() {
-            crow.extend(csv_cells(h, s.get(*h)));
-        }
-        csv_rows.push(crow);
+        let swept: Vec<(String, Value)> =
+            p.values.iter().map(|(key, v)| (key.clone(), serde_json::to_value(v).unwrap_or(Value::Null))).collect();
+        csv_rows.extend(super::summary_csv::run_rows(&swept, headline, s));
         let values: serde_json::Map<String, Value> =
             p.values.iter().map(|(key, v)| (key.clone(), serde_json::to_value(v).unwrap_or(Value::Null))).collect();
         let rel = point_dir(dir, exp, k).strip_prefix(dir).map(|r| r.display().to_string()).unwrap_or_default();
@@ -266,7 +261,7 @@ fn execute(exp: &Experiment, dir: &Path, opts: &RunOptions, resuming: bool) -> R
         });
         write_json(dir.join("summary.json"), &combined).map_err(|e| run_error(exp, None, e))?;
         let path = dir.join("summary.csv");
-        write_sweep_csv(&path, &csv_rows).map_err(|e| io_error(exp, &path, e))?;
+        super::summary_csv::write_sweep_csv(&path, &csv_rows).map_err(|e| io_error(exp, &path, e))?;
         let points: Vec<SweepPoint> = (0..exp.points.len())
             .map(|k| SweepPoint { label: exp.points[k].label.clone(), dir: point_dir(dir, exp, k) })
             .collect();
@@ -274,37 +269,6 @@ fn execute(exp: &Experiment, dir: &Path, opts: &RunOptions, resuming: bool) -> R
         combined
     };
     Ok(RunReport { dir: dir.to_path_buf(), summary, table, skipped })
-}
-
-/// The CSV cells of one value: a number at full precision (integers as integers), a list
-/// as one column per element (`key[0]`, `key[1]`, ...), a string as it is.
-fn csv_cells(key: &str, v: Option<&Value>) -> Vec<(String, String)> {
-    match v {
-        None | Some(Value::Null) => vec![(key.to_string(), String::new())],
-        Some(Value::String(s)) => vec![(key.to_string(), s.clone())],
-        Some(Value::Array(a)) => {
-            a.iter().enumerate().flat_map(|(i, x)| csv_cells(&format!("{key}[{i}]"), Some(x))).collect()
-        }
-        Some(other) => vec![(key.to_string(), other.to_string())],
-    }
-}
-
-/// Writes the sweep's rows: the columns are every key of any row, in the order first seen;
-/// a row without one leaves its cell empty.
-fn write_sweep_csv(path: &Path, rows: &[Vec<(String, String)>]) -> Result<(), String> {
-    let mut columns: Vec<&str> = Vec::new();
-    for (k, _) in rows.iter().flatten() {
-        if !columns.contains(&k.as_str()) {
-            columns.push(k);
-        }
-    }
-    let mut w = csv::Writer::from_path(path).map_err(|e| e.to_string())?;
-    w.write_record(&columns).map_err(|e| e.to_string())?;
-    for r in rows {
-        let cells = columns.iter().map(|c| r.iter().find(|(k, _)| k == c).map(|(_, v)| v.as_str()).unwrap_or(""));
-        w.write_record(cells).map_err(|e| e.to_string())?;
-    }
-    w.flush().map_err(|e| e.to_string())
 }
 
 /// A summary value, short: numbers to 4 significant digits, lists joined with `;`.
