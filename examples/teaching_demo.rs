@@ -32,6 +32,8 @@ const WIN: (f32, f32) = (1200.0, 760.0);
 /// The specimen's panel (left, top, width, height); the curve goes under it.
 const SCENE: (f32, f32, f32, f32) = (10.0, 10.0, 780.0, 470.0);
 const CURVE: (f32, f32, f32, f32) = (10.0, 490.0, 780.0, 260.0);
+/// Tick labels of the window's curve (px): readable from the back of a lecture room.
+const TICK_PX: u16 = 17;
 
 /// What the user can set.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -323,11 +325,11 @@ fn draw_curve(sim: &Sim, p: &Params, (x, y, w, h): (f32, f32, f32, f32), font: O
         let e = e_max * k as f64 / 5.0;
         let (tx, _) = px(e, 0.0);
         draw_line(tx, b, tx, b + 4.0, 1.0, BLACK);
-        text(&format!("{e:.2}"), tx - 12.0, b + 18.0, 13, font, DARKGRAY);
+        text(&format!("{e:.2}"), tx - 14.0, b + 20.0, TICK_PX, font, DARKGRAY);
         let s = s_max * k as f64 / 5.0;
         let (_, ty) = px(0.0, s);
         draw_line(l - 4.0, ty, l, ty, 1.0, BLACK);
-        text(&format!("{s:.0}"), x + 6.0, ty + 4.0, 13, font, DARKGRAY);
+        text(&format!("{s:.0}"), x + 4.0, ty + 5.0, TICK_PX, font, DARKGRAY);
     }
     text("axial strain", l + 0.5 * pw - 35.0, y + h - 4.0, 14, font, BLACK);
     text("kPa", l + 6.0, y + 40.0, 13, font, DARKGRAY);
@@ -575,8 +577,12 @@ fn offscreen(path: &std::path::Path, opts: &Options) {
     let e_max = sim.curve.last().map(|c| c.0).unwrap_or(0.0).max(0.3);
     let plot = LinePlot::new("σ1 against axial strain", "axial strain", "σ1 (kPa)")
         .line("simulation", sim.curve.iter().copied())
-        .dashed("theory at bag breakage", [(0.0, theory), (e_max, theory)]);
-    let ph = CURVE.3 as u32;
+        .dashed("theory at bag breakage", [(0.0, theory), (e_max, theory)])
+        .legend(soilbag::plot::LegendPosition::LowerRight);
+    // At least 3/4 of the width tall: the plot's text scales with the smaller of width / 600
+    // and height / 450, and the window's panel height (260 px) would make its tick labels
+    // 8 px, unreadable on a projector; so they are 18 px.
+    let ph = (CURVE.3 as u32).max(w * 3 / 4);
     rgb.extend(plot.render_rgb(w, ph).unwrap_or_else(|e| fail(&e.to_string())));
     let sh = sh + ph;
     soilbag::render::raster::write_png(path, w, sh, &rgb).unwrap_or_else(|e| fail(&e.to_string()));

@@ -293,8 +293,14 @@ fn a_sweep_csv_keeps_small_values_exactly_and_names_the_swept_key_with_its_unit(
     let mut rdr = csv::Reader::from_path(out.join("summary.csv")).unwrap();
     let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
     assert_eq!(header[0], "bag_tensile.disk_radius_m");
-    // And a figure with both points' curves.
+    // And a figure with both points' curves, one of the strength against the swept radius,
+    // each with its SVG.
     assert!(std::fs::metadata(out.join("sweep_tensile_curves.png")).unwrap().len() > 10_000);
+    for f in ["sweep_tensile_curves.svg", "sweep_bag_tensile_strength.png", "sweep_bag_tensile_strength.svg"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let svg = std::fs::read_to_string(out.join("sweep_bag_tensile_strength.svg")).unwrap();
+    assert!(svg.contains("disk_radius (m)") && svg.contains("strip strength (N/m)"), "its axes");
     let rows: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
     assert_eq!(rows.len(), 2);
     // The swept values come back exactly (they were 0.0000 and 0.0001 at 4 decimals).

@@ -1,8 +1,9 @@
-//! Tests of the headless PNG plotting module.
+//! Tests of the headless PNG and SVG plotting module.
 
 use std::fs;
 use std::path::PathBuf;
 
+use soilbag::plot::svg_beside;
 use soilbag::plot::{
     render_multi_rgb, save_multi_png, viridis, Colour, LegendPosition, LinePlot, PlotError, SegmentPlot, Series,
     SeriesStyle, ValueSegment,
@@ -236,4 +237,32 @@ fn viridis_endpoints() {
     assert_eq!(viridis(-3.0), viridis(0.0));
     assert_eq!(viridis(7.0), viridis(1.0));
     assert_eq!(viridis(f64::NAN), viridis(0.0));
+}
+
+#[test]
+fn every_png_has_the_same_figure_as_svg_beside_it() {
+    let dir = temp_dir("svg");
+    let line = dir.join("line.png");
+    sample("Biaxial compression").save_png(&line, 800, 600).unwrap();
+    let seg = dir.join("bag.png");
+    SegmentPlot::new("Bag outline", "tension (kN/m)").segments(ellipse(48)).save_png(&seg, 700, 500).unwrap();
+    let multi = dir.join("multi.png");
+    save_multi_png(&[sample("Rapier"), sample("Reference")], 2, &multi, 1200, 500).unwrap();
+    for (png, title, width) in
+        [(&line, "Biaxial compression", 800), (&seg, "Bag outline", 700), (&multi, "Reference", 1200)]
+    {
+        let path = svg_beside(png);
+        assert_eq!(path.extension().unwrap(), "svg");
+        let svg = fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let head = svg.trim_start();
+        assert!(head.starts_with("<svg") || head.starts_with("<?xml"), "{}", &head[..head.len().min(60)]);
+        assert!(svg.trim_end().ends_with("</svg>"), "a whole SVG document");
+        assert!(svg.contains(&format!("width=\"{width}\"")), "its size");
+        assert!(svg.contains(title), "the title as text");
+        assert!(svg.contains("<polyline") || svg.contains("<path") || svg.contains("<line"), "drawn lines");
+    }
+    // A figure that cannot be drawn writes neither file.
+    let bad = dir.join("bad.png");
+    assert!(LinePlot::new("bad", "x", "y").save_png(&bad, 400, 300).is_err());
+    assert!(!bad.exists() && !svg_beside(&bad).exists());
 }

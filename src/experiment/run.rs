@@ -263,7 +263,15 @@ fn execute(exp: &Experiment, dir: &Path, opts: &RunOptions, resuming: bool) -> R
         let path = dir.join("summary.csv");
         super::summary_csv::write_sweep_csv(&path, &csv_rows).map_err(|e| io_error(exp, &path, e))?;
         let points: Vec<SweepPoint> = (0..exp.points.len())
-            .map(|k| SweepPoint { label: exp.points[k].label.clone(), dir: point_dir(dir, exp, k) })
+            .map(|k| SweepPoint {
+                label: exp.points[k].label.clone(),
+                values: exp.points[k]
+                    .values
+                    .iter()
+                    .map(|(key, v)| (key.clone(), serde_json::to_value(v).unwrap_or(Value::Null)))
+                    .collect(),
+                dir: point_dir(dir, exp, k),
+            })
             .collect();
         dispatch(exp.test(), SweepFigures(&points, dir)).map_err(|e| run_error(exp, None, e))?;
         combined
@@ -301,7 +309,17 @@ struct SweepFigures<'a>(&'a [SweepPoint], &'a Path);
 impl TestVisitor for SweepFigures<'_> {
     type Output = crate::error::Result<()>;
     fn visit<T: LabTest>(self) -> Self::Output {
-        T::sweep_figures(self.0, self.1)
+        T::sweep_figures(self.0, self.1)?;
+        if let Some((field, label)) = T::SWEEP_STRENGTH {
+            crate::lab::sweep::save_strength_figure(
+                self.0,
+                field,
+                label,
+                self.1,
+                &format!("sweep_{}_strength.png", T::NAME),
+            )?;
+        }
+        Ok(())
     }
 }
 

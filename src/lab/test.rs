@@ -29,6 +29,9 @@ pub trait LabTest {
     const CHECKPOINTED: bool;
     /// The summary keys an experiment's table shows, one column each.
     const HEADLINE: &'static [&'static str];
+    /// The summary field a sweep plots against its swept value, and its axis label
+    /// ([`crate::lab::sweep::save_strength_figure`]); `None`: no such figure.
+    const SWEEP_STRENGTH: Option<(&'static str, &'static str)> = None;
     /// Everything that shapes its results; as an experiment file's section, its field names
     /// are the keys.
     type Config: Clone + std::fmt::Debug + Send + Sync + Serialize + DeserializeOwned;

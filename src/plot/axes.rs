@@ -22,9 +22,9 @@ pub(super) struct Mesh<'a> {
 
 impl Mesh<'_> {
     /// Draws the mesh on `chart`, whose axes span `ranges`, at size scale `s`.
-    pub(super) fn draw(
+    pub(super) fn draw<DB: DrawingBackend>(
         &self,
-        chart: &mut ChartContext<'_, BitMapBackend<'_>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+        chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
         ((x0, x1), (y0, y1)): (AxisRange, AxisRange),
         s: f64,
     ) -> DrawResult {

@@ -1,4 +1,5 @@
-//! The image itself: size checks, rendering into a white RGB buffer, and writing PNG files.
+//! The image itself: size checks, rendering a [`Figure`] into a white RGB buffer or into SVG
+//! text (the same drawing on either backend), and writing PNG files with their SVG beside.
 
 use std::path::{Path, PathBuf};
 
@@ -36,11 +37,15 @@ pub(super) fn check_png_path(path: &Path) -> Result<(), PlotError> {
     }
 }
 
-/// Renders into a white RGB buffer; `draw` gets the whole image area.
-pub(super) fn render<F>(width: u32, height: u32, draw: F) -> Result<Vec<u8>, PlotError>
-where
-    F: FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> DrawResult,
-{
+/// Something drawn on any plotters backend: the PNG and the SVG of a figure come from the
+/// same drawing.
+pub(super) trait Figure {
+    /// Draws the figure on `root`, the whole image.
+    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult;
+}
+
+/// Renders `figure` into a white RGB buffer.
+pub(super) fn render<F: Figure>(width: u32, height: u32, figure: &F) -> Result<Vec<u8>, PlotError> {
     check_size(width, height)?;
     ensure_font()?;
     let draw_err = |message: String| PlotError::Draw { path: PathBuf::from("<memory>"), message };
@@ -48,10 +53,41 @@ where
     {
         let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| draw_err(de(e)))?;
-        draw(&root).map_err(draw_err)?;
+        figure.draw_on(&root).map_err(draw_err)?;
         root.present().map_err(|e| draw_err(de(e)))?;
     }
     Ok(buf)
+}
+
+/// Renders `figure` as SVG text on a white ground (`width` by `height` user units).
+pub(super) fn render_svg<F: Figure>(width: u32, height: u32, figure: &F) -> Result<String, PlotError> {
+    check_size(width, height)?;
+    ensure_font()?;
+    let draw_err = |message: String| PlotError::Draw { path: PathBuf::from("<memory>"), message };
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| draw_err(de(e)))?;
+        figure.draw_on(&root).map_err(draw_err)?;
+        root.present().map_err(|e| draw_err(de(e)))?;
+    }
+    Ok(text)
+}
+
+/// The SVG beside the PNG `png`: the same name ending in `.svg`.
+pub fn svg_beside(png: &Path) -> PathBuf {
+    png.with_extension("svg")
+}
+
+/// Writes `figure` as the PNG `path` and as SVG beside it ([`svg_beside`]); the files are
+/// only touched once drawing succeeded.
+pub(super) fn save_figure<F: Figure>(path: &Path, width: u32, height: u32, figure: &F) -> Result<(), PlotError> {
+    check_png_path(path)?;
+    let rgb = render(width, height, figure).map_err(|e| relabel(e, path))?;
+    let svg_path = svg_beside(path);
+    let svg = render_svg(width, height, figure).map_err(|e| relabel(e, &svg_path))?;
+    write_png(path, width, height, &rgb)?;
+    std::fs::write(&svg_path, svg).map_err(|e| PlotError::Draw { path: svg_path.clone(), message: e.to_string() })
 }
 
 /// Writes an RGB buffer as PNG; the file is only touched once drawing succeeded.

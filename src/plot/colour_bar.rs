@@ -12,8 +12,8 @@ use super::style::{viridis, FONT};
 
 /// Draws the viridis bar for values `v0..v1` with its ticks and the caption `label`
 /// into `bar`, its margins matching the plot beside it.
-pub(super) fn draw_colour_bar(
-    bar: &DrawingArea<BitMapBackend<'_>, Shift>,
+pub(super) fn draw_colour_bar<DB: DrawingBackend>(
+    bar: &DrawingArea<DB, Shift>,
     (v0, v1): (f64, f64),
     label: &str,
     margin: u32,
@@ -26,16 +26,15 @@ pub(super) fn draw_colour_bar(
     let strip = px(18.0).min(bw / 4).max(1);
     let desc_w = px(30.0).min(bw / 4);
     let right = bw.saturating_sub(strip + px(4.0) + desc_w);
-    let mut chart: ChartContext<'_, BitMapBackend<'_>, Cartesian2d<RangedCoordf64, RangedCoordf64>> =
-        ChartBuilder::on(bar)
-            .margin_top(top)
-            .margin_bottom(margin)
-            .margin_left(px(4.0))
-            .margin_right(desc_w)
-            .x_label_area_size(x_area)
-            .right_y_label_area_size(right)
-            .build_cartesian_2d(0.0..1.0, v0..v1)
-            .map_err(de)?;
+    let mut chart: ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>> = ChartBuilder::on(bar)
+        .margin_top(top)
+        .margin_bottom(margin)
+        .margin_left(px(4.0))
+        .margin_right(desc_w)
+        .x_label_area_size(x_area)
+        .right_y_label_area_size(right)
+        .build_cartesian_2d(0.0..1.0, v0..v1)
+        .map_err(de)?;
     let fv = tick_formatter(v0, v1);
     chart
         .configure_mesh()

@@ -51,8 +51,8 @@ pub(super) struct LegendEntry {
 }
 
 /// Draws a legend box into `area` (pixel coordinates of the plotting area).
-pub(super) fn draw_legend(
-    area: &DrawingArea<BitMapBackend<'_>, Shift>,
+pub(super) fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
     entries: &[LegendEntry],
     position: LegendPosition,
     s: f64,
@@ -94,8 +94,8 @@ pub(super) fn draw_legend(
 
 /// The width in pixels of the legend of `entries` with its margins: the room
 /// [`LegendPosition::Right`] takes beside the plot.
-pub(super) fn legend_width(
-    area: &DrawingArea<BitMapBackend<'_>, Shift>,
+pub(super) fn legend_width<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
     entries: &[LegendEntry],
     s: f64,
 ) -> Result<i32, String> {
@@ -111,8 +111,8 @@ pub(super) fn legend_width(
 }
 
 /// Draws one marker centred at pixel `c`.
-pub(super) fn draw_marker(
-    area: &DrawingArea<BitMapBackend<'_>, Shift>,
+pub(super) fn draw_marker<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
     c: (i32, i32),
     marker: Marker,
     colour: RGBColor,

@@ -170,7 +170,8 @@ impl LinePlot {
         Ok((x, y))
     }
 
-    /// Writes the plot as a PNG (the path must end in `.png`).
+    /// Writes the plot as a PNG (the path must end in `.png`), and the same figure as SVG
+    /// beside it (the name ending in `.svg`).
     pub fn save_png(&self, path: impl AsRef<Path>, width: u32, height: u32) -> Result<(), PlotError> {
         save_multi_png(std::slice::from_ref(self), 1, path, width, height)
     }
@@ -180,7 +181,7 @@ impl LinePlot {
         render_multi_rgb(std::slice::from_ref(self), 1, width, height)
     }
 
-    pub(super) fn draw(&self, area: &DrawingArea<BitMapBackend<'_>, Shift>) -> DrawResult {
+    pub(super) fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult {
         let ((x0, x1), (y0, y1)) = self.ranges().map_err(|e| e.to_string())?;
         let (w, h) = area.dim_in_pixel();
         let s = scale(w, h);

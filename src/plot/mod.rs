@@ -1,8 +1,10 @@
-//! Headless PNG plotting for soilbag studies.
+//! Headless PNG and SVG plotting for soilbag studies.
 //!
 //! Pure Rust (plotters' bitmap backend with an embedded DejaVu Sans font), so
 //! it needs no system font libraries and gives the same bytes for the same
-//! input. Two kinds of figure are provided:
+//! input. Every figure is drawn once, generically over plotters' `DrawingBackend`, and
+//! saved as PNG with the same drawing as SVG beside it ([`svg_beside`]). Two kinds of
+//! figure are provided:
 //!
 //! * [`LinePlot`]: x–y curves (lines, markers, dashed theory lines) with a
 //!   legend and automatic ranges; several can share one image through
@@ -31,6 +33,7 @@ mod style;
 
 pub(crate) use axes::clip_segment;
 pub use axes::AxisRange;
+pub use canvas::svg_beside;
 pub use error::PlotError;
 pub use legend::LegendPosition;
 pub use line::{LinePlot, Series, SeriesStyle};

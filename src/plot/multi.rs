@@ -2,11 +2,31 @@
 
 use std::path::Path;
 
-use super::canvas::{check_png_path, check_size, relabel, render, write_png, MIN_PANEL};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::canvas::{check_size, render, save_figure, Figure, MIN_PANEL};
+use super::error::DrawResult;
 use super::{LinePlot, PlotError};
 
-/// Renders `panels` in a grid of `cols` columns to an RGB buffer.
-pub fn render_multi_rgb(panels: &[LinePlot], cols: usize, width: u32, height: u32) -> Result<Vec<u8>, PlotError> {
+/// Line plots in a grid of `rows` by `cols`, row by row.
+struct Grid<'a> {
+    panels: &'a [LinePlot],
+    rows: usize,
+    cols: usize,
+}
+
+impl Figure for Grid<'_> {
+    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        for (p, area) in self.panels.iter().zip(root.split_evenly((self.rows, self.cols))) {
+            p.draw(&area)?;
+        }
+        Ok(())
+    }
+}
+
+/// `panels` in a grid of `cols` columns on an image of `width` by `height`, checked.
+fn grid(panels: &[LinePlot], cols: usize, width: u32, height: u32) -> Result<Grid<'_>, PlotError> {
     if panels.is_empty() {
         return Err(PlotError::Empty("no panels".into()));
     }
@@ -27,15 +47,16 @@ pub fn render_multi_rgb(panels: &[LinePlot], cols: usize, width: u32, height: u3
     for p in panels {
         p.ranges()?;
     }
-    render(width, height, |root| {
-        for (p, area) in panels.iter().zip(root.split_evenly((rows, cols))) {
-            p.draw(&area)?;
-        }
-        Ok(())
-    })
+    Ok(Grid { panels, rows, cols })
 }
 
-/// Writes `panels` in a grid of `cols` columns (rows as needed) to one PNG.
+/// Renders `panels` in a grid of `cols` columns to an RGB buffer.
+pub fn render_multi_rgb(panels: &[LinePlot], cols: usize, width: u32, height: u32) -> Result<Vec<u8>, PlotError> {
+    render(width, height, &grid(panels, cols, width, height)?)
+}
+
+/// Writes `panels` in a grid of `cols` columns (rows as needed) to one PNG, and the same
+/// figure as SVG beside it (the name ending in `.svg`).
 pub fn save_multi_png(
     panels: &[LinePlot],
     cols: usize,
@@ -44,7 +65,6 @@ pub fn save_multi_png(
     height: u32,
 ) -> Result<(), PlotError> {
     let path = path.as_ref();
-    check_png_path(path)?;
-    let rgb = render_multi_rgb(panels, cols, width, height).map_err(|e| relabel(e, path))?;
-    write_png(path, width, height, &rgb)
+    let g = grid(panels, cols, width, height).map_err(|e| super::canvas::relabel(e, path))?;
+    save_figure(path, width, height, &g)
 }

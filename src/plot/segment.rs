@@ -6,7 +6,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::axes::{check_range, extent, pad_range, widen_flat, AxisRange, Mesh};
-use super::canvas::{check_png_path, check_size, relabel, render, write_png, MIN_PANEL};
+use super::canvas::{check_size, relabel, render, save_figure, Figure, MIN_PANEL};
 use super::colour_bar::draw_colour_bar;
 use super::error::{de, DrawResult};
 use super::style::{scale, viridis, FONT};
@@ -112,16 +112,22 @@ impl SegmentPlot {
         Ok((x, y, v))
     }
 
-    /// Writes the plot as a PNG (the path must end in `.png`).
+    /// Writes the plot as a PNG (the path must end in `.png`), and the same figure as SVG
+    /// beside it (the name ending in `.svg`).
     pub fn save_png(&self, path: impl AsRef<Path>, width: u32, height: u32) -> Result<(), PlotError> {
         let path = path.as_ref();
-        check_png_path(path)?;
-        let rgb = self.render_rgb(width, height).map_err(|e| relabel(e, path))?;
-        write_png(path, width, height, &rgb)
+        self.check(width, height).map_err(|e| relabel(e, path))?;
+        save_figure(path, width, height, self)
     }
 
     /// Renders the plot to an RGB buffer (`width * height * 3` bytes, row-major).
     pub fn render_rgb(&self, width: u32, height: u32) -> Result<Vec<u8>, PlotError> {
+        self.check(width, height)?;
+        render(width, height, self)
+    }
+
+    /// Checks the image size and the ranges before anything is drawn.
+    fn check(&self, width: u32, height: u32) -> Result<(), PlotError> {
         if width < MIN_PANEL.0 + 60 || height < MIN_PANEL.1 {
             check_size(width, height)?;
             return Err(PlotError::InvalidInput(format!(
@@ -130,11 +136,12 @@ impl SegmentPlot {
                 MIN_PANEL.1
             )));
         }
-        self.ranges()?;
-        render(width, height, |root| self.draw(root))
+        self.ranges().map(|_| ())
     }
+}
 
-    fn draw(&self, root: &DrawingArea<BitMapBackend<'_>, Shift>) -> DrawResult {
+impl Figure for SegmentPlot {
+    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
         let ((mut x0, mut x1), (mut y0, mut y1), (v0, v1)) = self.ranges().map_err(|e| e.to_string())?;
         let (w, h) = root.dim_in_pixel();
         let s = scale(w, h);

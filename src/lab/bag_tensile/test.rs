@@ -16,6 +16,7 @@ impl crate::lab::LabTest for BagTensile {
     const CHECKPOINTED: bool = false;
     const HEADLINE: &'static [&'static str] =
         &["strength_n_per_m", "stiffness_n_per_m", "strain_at_break", "bonds_broken"];
+    const SWEEP_STRENGTH: Option<(&'static str, &'static str)> = Some(("strength_n_per_m", "strip strength (N/m)"));
     type Config = TensileConfig;
     const EXPECTED_SECONDS: (f64, f64, f64) = (64.0, 0.6, 3.0);
     type Summary = TensileSummary;
@@ -86,6 +87,7 @@ impl crate::lab::LabTest for BagTensile {
             case_label: str::to_string,
             x: ("strain", 1.0),
             y: "tension_n_per_m",
+            first_break: Some(("strain_at_break", "strength_n_per_m")),
         };
         curves.save(points, plot, dir, "sweep_tensile_curves.png")
     }

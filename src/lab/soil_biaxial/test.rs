@@ -19,6 +19,7 @@ impl crate::lab::LabTest for SoilBiaxial {
     const CHECKPOINTED: bool = true;
     const HEADLINE: &'static [&'static str] =
         &["confining_kpa", "peak_deviator_kpa", "final_deviator_kpa", "phi_deg", "fit_r2"];
+    const SWEEP_STRENGTH: Option<(&'static str, &'static str)> = Some(("peak_deviator_kpa", "peak deviator (kPa)"));
     type Config = BiaxialConfig;
     const EXPECTED_SECONDS: (f64, f64, f64) = (1850.0, 32.0, 4.4);
     const FIXED_KEYS: &'static [(&'static str, &'static str)] = &[("specimen.seed", "the top-level key seed sets it")];
@@ -86,6 +87,7 @@ impl crate::lab::LabTest for SoilBiaxial {
             case_label: crate::lab::sweep::kpa_label,
             x: ("axial_strain", 1.0),
             y: "deviator_kpa",
+            first_break: None,
         };
         curves.save(points, plot, dir, "sweep_deviator_curves.png")
     }

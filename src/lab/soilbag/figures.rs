@@ -207,10 +207,11 @@ fn draw_fig9(s: &SoilbagSummary, dir: &Path, extra_phi: Option<(f64, &str)>) -> 
 }
 
 /// Whether `name` is a file of pressure `p` (kPa) in a soilbag output folder: every curve,
-/// tension table and figure of one pressure is named `..._<p>kpa.csv` or `..._<p>kpa.png`.
+/// tension table and figure of one pressure is named `..._<p>kpa.csv`, `..._<p>kpa.png` or
+/// `..._<p>kpa.svg`.
 fn of_pressure(name: &str, p: f64) -> bool {
     let tag = format!("_{p}kpa");
-    [".csv", ".png"].iter().any(|ext| name.strip_suffix(ext).is_some_and(|stem| stem.ends_with(&tag)))
+    [".csv", ".png", ".svg"].iter().any(|ext| name.strip_suffix(ext).is_some_and(|stem| stem.ends_with(&tag)))
 }
 
 /// Merges soilbag output folders of one configuration at different pressures (e.g. a

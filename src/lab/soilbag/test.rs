@@ -32,6 +32,8 @@ impl LabTest for Soilbag {
         "broke",
         "max_tension_n_per_m",
     ];
+    const SWEEP_STRENGTH: Option<(&'static str, &'static str)> =
+        Some(("sigma1_at_break_kpa", "sigma1 at the first bond break (kPa)"));
     type Config = SoilbagConfig;
     const EXPECTED_SECONDS: (f64, f64, f64) = (5000.0, 140.0, 1.7);
     const FIXED_KEYS: &'static [(&'static str, &'static str)] = &[
@@ -119,6 +121,7 @@ impl LabTest for Soilbag {
             case_label: kpa_label,
             x: ("axial_strain", 1.0),
             y: "sigma1_kpa",
+            first_break: Some(("axial_strain_at_break", "sigma1_at_break_kpa")),
         };
         curves.save(points, plot, dir, "sweep_soilbag_curves.png")
     }

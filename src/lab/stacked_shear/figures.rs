@@ -216,6 +216,7 @@ pub fn write_sweep_curves(points: &[SweepPoint], dir: &Path) -> Result<()> {
         case_label: shear_label,
         x: ("shear_displacement_m", 1e3),
         y: "tau_over_sigma",
+        first_break: None,
     };
     curves.save(points, plot, dir, "sweep_shear_curves.png")
 }
@@ -331,11 +332,13 @@ mod tests {
         };
         assert_eq!(cases(&dir), ["overlapping 5 kPa"]);
         assert_eq!(cases(&other), ["non-overlapping 12.5 kPa", "overlapping 5 kPa"]);
-        let points =
-            [SweepPoint { label: "a".into(), dir: dir.clone() }, SweepPoint { label: "b".into(), dir: other.clone() }];
+        let points = [
+            SweepPoint { label: "a".into(), values: Vec::new(), dir: dir.clone() },
+            SweepPoint { label: "b".into(), values: Vec::new(), dir: other.clone() },
+        ];
         write_sweep_curves(&points, &dir).unwrap();
         assert!(std::fs::metadata(dir.join("sweep_shear_curves.png")).unwrap().len() > 10_000);
-        let missing = [SweepPoint { label: "c".into(), dir: dir.join("nowhere") }];
+        let missing = [SweepPoint { label: "c".into(), values: Vec::new(), dir: dir.join("nowhere") }];
         assert!(write_sweep_curves(&missing, &dir).is_err(), "a point without outputs is an error");
         std::fs::remove_dir_all(&dir).unwrap();
     }
