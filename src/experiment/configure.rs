@@ -208,6 +208,11 @@ pub(super) fn configure<T: LabTest>(
             message: e.to_string(),
         })
     })?;
+    for (key, message) in T::warnings(&cfg) {
+        let full = format!("{name}.{key}");
+        let at = source.key_line(&full).map_or(String::new(), |(line, _)| format!("{line}:"));
+        crate::errln!("warning: {}:{at} {}", source.file, message.replace(&key, &full));
+    }
     toml::Value::try_from(&cfg).map_err(|e| internal(e.to_string()))
 }
 

@@ -65,6 +65,13 @@ pub trait LabTest {
     /// before anything is built; an error names the field ([`LabTest::key_of`]).
     fn check(cfg: &Self::Config) -> Result<()>;
 
+    /// What `cfg` accepts but should warn about (a strain rate far above quasi-static), as
+    /// the dotted key of the field (its configuration path, as [`LabTest::check`] names it)
+    /// and the message; none by default.
+    fn warnings(_cfg: &Self::Config) -> Vec<(String, String)> {
+        Vec::new()
+    }
+
     /// The dotted path in the configuration of a field its checks and runs name, where
     /// shared code names it otherwise (the soil's `specimen.porosity` is the soilbag's
     /// `soil.porosity`); by default the field itself.

@@ -11,6 +11,14 @@ use crate::lab::plan::WallSpeed;
 use crate::model::{Servo, WallControl};
 use crate::paper;
 
+/// The strain rates (1/s) of the bundled experiment files' compressions, slowest and
+/// fastest: the quasi-static study's 0.05 and the quick preset's 1.
+pub const QUASI_STATIC_STRAIN_RATES: (f64, f64) = (0.05, 1.0);
+
+/// A strain rate (1/s) ten times the fastest bundled one: above it a run is accepted (it may
+/// be meant as a dynamic test) with a warning that it is not quasi-static.
+pub const FAR_ABOVE_QUASI_STATIC: f64 = 10.0;
+
 /// How to load a specimen in the biaxial apparatus (shared by the soil and soilbag tests, and the servo of the tests of several bags).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Loading {
@@ -63,6 +71,20 @@ impl Loading {
             max_consolidation_steps: 400_000,
             record_strain: 0.0025,
         }
+    }
+
+    /// A warning when the strain rate is far above quasi-static loading (more than
+    /// [`FAR_ABOVE_QUASI_STATIC`] /s), naming `key` (the field's dotted path in the file),
+    /// the value and the quasi-static range; `None` otherwise.
+    pub fn rate_warning(&self, key: &str) -> Option<String> {
+        (self.strain_rate > FAR_ABOVE_QUASI_STATIC).then(|| {
+            format!(
+                "{key} = {} /s is far above quasi-static loading: the bundled files compress at {} to {} /s (docs/MODEL.md \
+                 §4.4 tells how the strength depends on the rate), and above {FAR_ABOVE_QUASI_STATIC} /s inertia and the dashpots carry much of \
+                 the stress; the results are not those of a quasi-static test",
+                self.strain_rate, QUASI_STATIC_STRAIN_RATES.0, QUASI_STATIC_STRAIN_RATES.1
+            )
+        })
     }
 
     /// Checks the fields.

@@ -41,6 +41,14 @@ impl crate::lab::LabTest for SoilBiaxial {
         Ok(())
     }
 
+    fn warnings(cfg: &BiaxialConfig) -> Vec<(String, String)> {
+        cfg.loading
+            .rate_warning("loading.strain_rate")
+            .map(|w| ("loading.strain_rate".to_string(), w))
+            .into_iter()
+            .collect()
+    }
+
     fn check(cfg: &BiaxialConfig) -> Result<()> {
         cfg.validate()?;
         crate::lab::specimen::check_porosity_floor(cfg.specimen.porosity, "specimen.porosity")?;

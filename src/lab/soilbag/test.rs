@@ -59,6 +59,14 @@ impl LabTest for Soilbag {
         Ok(())
     }
 
+    fn warnings(cfg: &SoilbagConfig) -> Vec<(String, String)> {
+        cfg.loading
+            .rate_warning("loading.strain_rate")
+            .map(|w| ("loading.strain_rate".to_string(), w))
+            .into_iter()
+            .collect()
+    }
+
     fn check(cfg: &SoilbagConfig) -> Result<()> {
         cfg.validate()?;
         cfg.check_soil_fits()?;
