@@ -161,15 +161,65 @@ pub fn decode<D: DeserializeOwned>(test: &str, case: &str, bytes: &[u8]) -> Resu
             format!("holds format {} of {} {}, expected format {FORMAT}", c.format, c.test, c.case),
         ));
     }
-    // Checked as an experiment file is: a disk that could not be built is refused here,
-    // not met later as an unstable run.
-    c.world.particles.validate(c.world.groups.len()).map_err(|e| match e {
+    // Checked as an experiment file is: a disk, a bond or a contact law that could not be
+    // built is refused here, naming the field, not met later as an unstable run or a panic.
+    validate_world(&c.world).map_err(|e| match e {
         Error::InvalidInput { field, value, allowed } => {
             Error::InvalidInput { field: format!("{what}: {field}"), value, allowed }
         }
         e => e,
     })?;
     Ok((c.world, c.driver))
+}
+
+/// Checks a world read back from a checkpoint as a model is checked before it is built: its
+/// disks, its groups' contact table, its bonds (lengths, disk indices, parameters, rest
+/// lengths), the per-disk force arrays and the time step.
+fn validate_world(w: &World) -> Result<()> {
+    use crate::error::check_positive;
+    w.particles.validate(w.groups.len())?;
+    let names: Vec<String> = w.groups.iter().map(|g| g.name.clone()).collect();
+    if w.pairs.n_groups() != names.len() {
+        return Err(Error::invalid(
+            "pairs",
+            format!("{} groups", w.pairs.n_groups()),
+            format!("a table for the world's {} groups", names.len()),
+        ));
+    }
+    w.pairs.validate(&names)?;
+    let n = w.particles.len();
+    for (name, len) in [("force", w.force.len()), ("torque", w.torque.len())] {
+        if len != n {
+            return Err(Error::invalid(name, format!("{len} entries"), format!("{n} entries, one per disk")));
+        }
+    }
+    let b = &w.bonds;
+    let m = b.i.len();
+    for (name, len) in [
+        ("bonds.j", b.j.len()),
+        ("bonds.d0", b.d0.len()),
+        ("bonds.fn_", b.fn_.len()),
+        ("bonds.fs", b.fs.len()),
+        ("bonds.broken", b.broken.len()),
+        ("bonds.params", b.params.len()),
+    ] {
+        if len != m {
+            return Err(Error::invalid(name, format!("{len} entries"), format!("{m} entries, one per bond")));
+        }
+    }
+    for k in 0..m {
+        let (i, j) = (b.i[k] as usize, b.j[k] as usize);
+        if i >= n || j >= n || i == j {
+            return Err(Error::invalid(
+                format!("bonds[{k}]"),
+                format!("({i}, {j})"),
+                format!("two different existing disks (< {n})"),
+            ));
+        }
+        check_positive(format!("bonds[{k}].d0"), b.d0[k])?;
+        b.params[k].validate(&format!("bonds[{k}].params"))?;
+    }
+    check_positive("step_info.dt", w.step_info.dt)
 }
 
 /// Checkpoints as files `DIR/TEST_CASE.json`, written atomically (a temporary file, then a
@@ -244,5 +294,26 @@ mod tests {
         assert!(matches!(err, Error::InvalidInput { .. }), "{err}");
         let msg = err.to_string();
         assert!(msg.contains("checkpoint of soilbag 50kpa") && msg.contains("particles[2].radius = -0.001"), "{msg}");
+    }
+
+    #[test]
+    fn a_checkpoint_with_a_broken_bond_table_or_time_step_is_refused_naming_the_field() {
+        let mut model = crate::scenes::hex_box(4, 4, 1).unwrap();
+        let params = crate::model::BondParams::new(1e6, 1e6, 10.0, 10.0);
+        model.bonds.push(crate::model::BondSpec { i: 0, j: 1, params });
+        let world = World::new(&model).unwrap();
+        let bytes = encode("soilbag", "50kpa", &world, &0u32).unwrap();
+        assert!(decode::<u32>("soilbag", "50kpa", &bytes).is_ok());
+        let refused = |edit: &dyn Fn(&mut serde_json::Value)| {
+            let mut json: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+            edit(&mut json);
+            decode::<u32>("soilbag", "50kpa", &serde_json::to_vec(&json).unwrap()).unwrap_err().to_string()
+        };
+        let msg = refused(&|j| j["world"]["bonds"]["params"][0]["tensile_strength"] = serde_json::json!(-5.0));
+        assert!(msg.contains("checkpoint of soilbag 50kpa: bonds[0].params.tensile_strength = -5"), "{msg}");
+        let msg = refused(&|j| j["world"]["bonds"]["j"][0] = serde_json::json!(10_000));
+        assert!(msg.contains("bonds[0] = (0, 10000)"), "{msg}");
+        let msg = refused(&|j| j["world"]["step_info"]["dt"] = serde_json::json!(0.0));
+        assert!(msg.contains("step_info.dt = 0"), "{msg}");
     }
 }
