@@ -57,7 +57,7 @@ pub fn run(exp: &Experiment, opts: &RunOptions) -> Result<RunReport, ExperimentE
         // No results and no checkpoints: what is left of a run that failed (or was killed
         // before its first checkpoint), which nothing would resume.
         if !opts.quiet {
-            eprintln!(
+            crate::errln!(
                 "{}: holds only the record of a run that did not finish (no results, no checkpoints); running again \
                  there",
                 dir.display()
@@ -82,6 +82,7 @@ pub fn run(exp: &Experiment, opts: &RunOptions) -> Result<RunReport, ExperimentE
         }
     }
     std::fs::create_dir_all(&dir).map_err(|e| io_error(exp, &dir, e))?;
+    crate::output::log::open(&dir, false).map_err(|e| run_error(exp, None, e))?;
     std::fs::write(dir.join("experiment.toml"), &exp.source.text)
         .map_err(|e| io_error(exp, &dir.join("experiment.toml"), e))?;
     let engine = exp.file.engine.unwrap_or(crate::engine::EngineKind::DEFAULT);
@@ -129,6 +130,7 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunReport, ExperimentErro
         }
     }
     let exp = parse(&name, Source { file: file.display().to_string(), text })?;
+    crate::output::log::open(dir, true).map_err(|e| run_error(&exp, None, e))?;
     execute(&exp, dir, opts, true)
 }
 
@@ -181,7 +183,7 @@ fn execute(exp: &Experiment, dir: &Path, opts: &RunOptions, resuming: bool) -> R
             return read_summary(exp, &pdir).map(|s| (s, true));
         }
         if !opts.quiet && n > 1 {
-            eprintln!("[run {}/{n}] {}: started, outputs in {}", k + 1, p.label, pdir.display());
+            crate::errln!("[run {}/{n}] {}: started, outputs in {}", k + 1, p.label, pdir.display());
         }
         if !opts.quiet && resuming {
             let cps: Vec<String> = std::fs::read_dir(pdir.join("checkpoints"))
@@ -194,14 +196,14 @@ fn execute(exp: &Experiment, dir: &Path, opts: &RunOptions, resuming: bool) -> R
                 })
                 .unwrap_or_default();
             if cps.is_empty() {
-                eprintln!("{}: no checkpoint, starting again", pdir.display());
+                crate::errln!("{}: no checkpoint, starting again", pdir.display());
             } else {
-                eprintln!("resuming from {}", cps.join(", "));
+                crate::errln!("resuming from {}", cps.join(", "));
             }
         }
         let s = run_point(exp, p, &pdir, every, opts.quiet)?;
         if !opts.quiet && n > 1 {
-            eprintln!("[run {}/{n}] {}: done", k + 1, p.label);
+            crate::errln!("[run {}/{n}] {}: done", k + 1, p.label);
         }
         Ok((s, false))
     });
@@ -231,14 +233,9 @@ fn execute(exp: &Experiment, dir: &Path, opts: &RunOptions, resuming: bool) -> R
         }
         row.extend(cells.iter().cloned());
         rows.push(row);
-        let mut crow: Vec<(String, String)> = Vec::new();
-        for (key, v) in &p.values {
-            crow.extend(csv_cells(key, serde_json::to_value(v).ok().as_ref()));
-        }
-        for h in headline.iter() {
-            crow.extend(csv_cells(h, s.get(*h)));
-        }
-        csv_rows.push(crow);
+        let swept: Vec<(String, Value)> =
+            p.values.iter().map(|(key, v)| (key.clone(), serde_json::to_value(v).unwrap_or(Value::Null))).collect();
+        csv_rows.extend(super::summary_csv::run_rows(&swept, headline, s));
         let values: serde_json::Map<String, Value> =
             p.values.iter().map(|(key, v)| (key.clone(), serde_json::to_value(v).unwrap_or(Value::Null))).collect();
         let rel = point_dir(dir, exp, k).strip_prefix(dir).map(|r| r.display().to_string()).unwrap_or_default();
@@ -264,45 +261,22 @@ fn execute(exp: &Experiment, dir: &Path, opts: &RunOptions, resuming: bool) -> R
         });
         write_json(dir.join("summary.json"), &combined).map_err(|e| run_error(exp, None, e))?;
         let path = dir.join("summary.csv");
-        write_sweep_csv(&path, &csv_rows).map_err(|e| io_error(exp, &path, e))?;
+        super::summary_csv::write_sweep_csv(&path, &csv_rows).map_err(|e| io_error(exp, &path, e))?;
         let points: Vec<SweepPoint> = (0..exp.points.len())
-            .map(|k| SweepPoint { label: exp.points[k].label.clone(), dir: point_dir(dir, exp, k) })
+            .map(|k| SweepPoint {
+                label: exp.points[k].label.clone(),
+                values: exp.points[k]
+                    .values
+                    .iter()
+                    .map(|(key, v)| (key.clone(), serde_json::to_value(v).unwrap_or(Value::Null)))
+                    .collect(),
+                dir: point_dir(dir, exp, k),
+            })
             .collect();
         dispatch(exp.test(), SweepFigures(&points, dir)).map_err(|e| run_error(exp, None, e))?;
         combined
     };
     Ok(RunReport { dir: dir.to_path_buf(), summary, table, skipped })
-}
-
-/// The CSV cells of one value: a number at full precision (integers as integers), a list
-/// as one column per element (`key[0]`, `key[1]`, ...), a string as it is.
-fn csv_cells(key: &str, v: Option<&Value>) -> Vec<(String, String)> {
-    match v {
-        None | Some(Value::Null) => vec![(key.to_string(), String::new())],
-        Some(Value::String(s)) => vec![(key.to_string(), s.clone())],
-        Some(Value::Array(a)) => {
-            a.iter().enumerate().flat_map(|(i, x)| csv_cells(&format!("{key}[{i}]"), Some(x))).collect()
-        }
-        Some(other) => vec![(key.to_string(), other.to_string())],
-    }
-}
-
-/// Writes the sweep's rows: the columns are every key of any row, in the order first seen;
-/// a row without one leaves its cell empty.
-fn write_sweep_csv(path: &Path, rows: &[Vec<(String, String)>]) -> Result<(), String> {
-    let mut columns: Vec<&str> = Vec::new();
-    for (k, _) in rows.iter().flatten() {
-        if !columns.contains(&k.as_str()) {
-            columns.push(k);
-        }
-    }
-    let mut w = csv::Writer::from_path(path).map_err(|e| e.to_string())?;
-    w.write_record(&columns).map_err(|e| e.to_string())?;
-    for r in rows {
-        let cells = columns.iter().map(|c| r.iter().find(|(k, _)| k == c).map(|(_, v)| v.as_str()).unwrap_or(""));
-        w.write_record(cells).map_err(|e| e.to_string())?;
-    }
-    w.flush().map_err(|e| e.to_string())
 }
 
 /// A summary value, short: numbers to 4 significant digits, lists joined with `;`.
@@ -335,7 +309,17 @@ struct SweepFigures<'a>(&'a [SweepPoint], &'a Path);
 impl TestVisitor for SweepFigures<'_> {
     type Output = crate::error::Result<()>;
     fn visit<T: LabTest>(self) -> Self::Output {
-        T::sweep_figures(self.0, self.1)
+        T::sweep_figures(self.0, self.1)?;
+        if let Some((field, label)) = T::SWEEP_STRENGTH {
+            crate::lab::sweep::save_strength_figure(
+                self.0,
+                field,
+                label,
+                self.1,
+                &format!("sweep_{}_strength.png", T::NAME),
+            )?;
+        }
+        Ok(())
     }
 }
 

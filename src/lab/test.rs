@@ -29,6 +29,9 @@ pub trait LabTest {
     const CHECKPOINTED: bool;
     /// The summary keys an experiment's table shows, one column each.
     const HEADLINE: &'static [&'static str];
+    /// The summary field a sweep plots against its swept value, and its axis label
+    /// ([`crate::lab::sweep::save_strength_figure`]); `None`: no such figure.
+    const SWEEP_STRENGTH: Option<(&'static str, &'static str)> = None;
     /// Everything that shapes its results; as an experiment file's section, its field names
     /// are the keys.
     type Config: Clone + std::fmt::Debug + Send + Sync + Serialize + DeserializeOwned;
@@ -61,6 +64,13 @@ pub trait LabTest {
     /// Checks `cfg` as an experiment file's run would take it: every field in its range,
     /// before anything is built; an error names the field ([`LabTest::key_of`]).
     fn check(cfg: &Self::Config) -> Result<()>;
+
+    /// What `cfg` accepts but should warn about (a strain rate far above quasi-static), as
+    /// the dotted key of the field (its configuration path, as [`LabTest::check`] names it)
+    /// and the message; none by default.
+    fn warnings(_cfg: &Self::Config) -> Vec<(String, String)> {
+        Vec::new()
+    }
 
     /// The dotted path in the configuration of a field its checks and runs name, where
     /// shared code names it otherwise (the soil's `specimen.porosity` is the soilbag's

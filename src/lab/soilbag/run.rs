@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use super::build::SoilbagModel;
 use super::compression::{window_mean, BagCompression, BagState};
-use super::figures::write_soilbag_outputs;
+use super::figures::{write_contrast_outputs, write_soilbag_outputs};
 use super::records::{SoilbagCurve, SoilbagRecord, SoilbagResult};
 use super::SoilbagConfig;
 use crate::error::{Error, Result};
@@ -34,11 +34,7 @@ pub fn run_soilbag_pressure(
     let drive = Drive {
         test: "soilbag",
         case: format!("{}{confining_kpa}kpa", if cfg.with_bag { "" } else { "nobag_" }),
-        label: format!(
-            "{} soilbag {confining_kpa} kPa{}",
-            cfg.engine.name(),
-            if cfg.with_bag { "" } else { " (no bag)" }
-        ),
+        label: progress_label(cfg, confining_kpa),
         engine: cfg.engine,
         loading: &cfg.loading,
         log,
@@ -105,13 +101,21 @@ pub fn consolidated_soilbag(
     consolidated(&test, cfg.engine, &cfg.loading, &mut progress)
 }
 
+/// The label of the progress lines of `cfg`'s compression at `confining_kpa`.
+fn progress_label(cfg: &SoilbagConfig, confining_kpa: f64) -> String {
+    format!("{} soilbag {confining_kpa} kPa{}", cfg.engine.name(), if cfg.with_bag { "" } else { " (no bag)" })
+}
+
 /// What each pressure of `cfg` will do, before it runs (see [`crate::lab::plan`]).
 pub fn plan_soilbag(cfg: &SoilbagConfig) -> Result<Vec<CasePlan>> {
     cfg.validate()?;
     let what = if cfg.with_bag { "soilbag" } else { "soilbag without its bag" };
     cfg.confining_kpa
         .iter()
-        .map(|&p| plan_compression(&BagCompression { cfg, sigma2: p * 1e3 }, &cfg.loading, format!("{what} {p} kPa")))
+        .map(|&p| {
+            let test = BagCompression { cfg, sigma2: p * 1e3 };
+            plan_compression(&test, &cfg.loading, format!("{what} {p} kPa"), progress_label(cfg, p))
+        })
         .collect()
 }
 
@@ -142,8 +146,8 @@ pub fn contrast_of(cfg: &SoilbagConfig) -> SoilbagConfig {
 }
 
 /// Runs the soilbag campaign of `cfg` and its unbagged contrast, and writes both: the
-/// bagged outputs into `dir`, the unbagged into `dir/no_bag` (their curves are logged as
-/// `nobag_*.csv` in `dir` while they run). With `ctx.parallel` the contrast runs beside the
+/// bagged outputs into `dir`, the unbagged into `dir/no_bag` but for their curves, logged as
+/// `nobag_*.csv` in `dir` while they run (each file once). With `ctx.parallel` the contrast runs beside the
 /// bagged specimen, on a core of its own, instead of after it (each case is deterministic,
 /// so the results are the same); if one fails, the other stops at its next record point and
 /// the first failure is returned. `extra_phi` adds a theory line with another friction angle
@@ -179,7 +183,7 @@ pub fn run_soilbag_with_contrast(
         (run_soilbag(cfg, ctx, Some(dir))?, run_soilbag(&plain, ctx, Some(dir))?)
     };
     // The contrast first: the bagged run's Fig. 9 draws its peaks.
-    write_soilbag_outputs(&nobag, &dir.join("no_bag"), None, None)?;
+    write_contrast_outputs(&nobag, &dir.join("no_bag"))?;
     write_soilbag_outputs(&bagged, dir, extra_phi, Some(&nobag))?;
     Ok((bagged, nobag))
 }
