@@ -75,3 +75,30 @@ fn files_written_before_the_names_were_unified_still_read() {
     assert!(a.bonds_broken > 0 && a.bonds_broken == b.bonds_broken && a.axial_strain == b.axial_strain);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Bookkeeping, not physics: the seeds of the quasi-static study's preset runs at 25 kPa
+/// joined into one summary give their mean and sample standard deviation, and the same seed
+/// with another result is refused.
+#[test]
+fn seeds_join_into_their_mean_and_standard_deviation() {
+    use soilbag::lab::soilbag::read_soilbag_summary;
+    let runs = Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/studies/soilbag_quasi_static/runs");
+    let run = |seed: &str| runs.join(format!("bagged_paper_25kpa_rate0.2_local0_dashpot0.05{seed}"));
+    let mut s = read_soilbag_summary(&run("")).unwrap();
+    let others: Vec<(String, _)> = ["_seed2", "_seed3"]
+        .iter()
+        .map(|t| (run(t).display().to_string(), read_soilbag_summary(&run(t)).unwrap()))
+        .collect();
+    let values: Vec<f64> =
+        std::iter::once(&s).chain(others.iter().map(|o| &o.1)).map(|x| x.sigma1_at_break_kpa[0]).collect();
+    let seed_of =
+        |dir: &str, _: &soilbag::lab::soilbag::SoilbagSummary| Some(if dir.ends_with("seed2") { 2 } else { 3 });
+    s.add_seeds(&others, seed_of, 1).unwrap();
+    let mean = values.iter().sum::<f64>() / 3.0;
+    let sd = (values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 2.0).sqrt();
+    assert_eq!(s.seeds, vec![vec![1, 2, 3]]);
+    assert!((s.sigma1_at_break_kpa[0] - mean).abs() < 1e-12 && (s.sigma1_at_break_std_kpa[0] - sd).abs() < 1e-12);
+    // Seed 2 again with seed 3's result.
+    let clash = |_: &str, _: &soilbag::lab::soilbag::SoilbagSummary| Some(2);
+    assert!(s.add_seeds(&others[1..], clash, 1).unwrap_err().to_string().contains("seed"));
+}

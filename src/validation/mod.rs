@@ -314,7 +314,7 @@ pub fn add_soilbag_seeds(root: &Path, parts: &[PathBuf]) -> Result<()> {
             (run.case.config(engine).fingerprint() == campaign_with(seed)).then_some(seed)
         })
     };
-    if by_fingerprint(&s.config_fingerprint).is_none() {
+    let Some(own_seed) = by_fingerprint(&s.config_fingerprint) else {
         return Err(Error::invalid(
             format!("{}/summary.json: config_fingerprint", dest.display()),
             &s.config_fingerprint,
@@ -324,10 +324,10 @@ pub fn add_soilbag_seeds(root: &Path, parts: &[PathBuf]) -> Result<()> {
                 engine.name()
             ),
         ));
-    }
+    };
     let others =
         parts.iter().map(|d| Ok((d.display().to_string(), read_soilbag_summary(d)?))).collect::<Result<Vec<_>>>()?;
-    s.add_seeds(&others, seed_of)?;
+    s.add_seeds(&others, seed_of, own_seed)?;
     let soil =
         read_json::<BiaxialSummary>(&run_dir(root, preset, TestKind::SoilBiaxial, engine).join("summary.json")).ok();
     draw_fig9(&s, &dest, soil.map(|x| (x.phi_deg, "measured")))?;

@@ -138,13 +138,13 @@ pub struct SoilbagSummary {
 
 impl SoilbagSummary {
     /// This summary with the seed lists filled for a run that did not record them (its
-    /// seeds unknown, its own sigma1 the one value), so that every list has one entry per
-    /// pressure.
-    fn with_seed_lists(&self) -> SoilbagSummary {
+    /// seed `seed` where known, its own sigma1 the one value), so that every list has one
+    /// entry per pressure.
+    fn with_seed_lists(&self, seed: Option<u64>) -> SoilbagSummary {
         let mut s = self.clone();
         let n = s.confining_kpa.len();
         if s.seeds.len() != n || s.sigma1_at_break_per_seed_kpa.len() != n || s.sigma1_at_break_std_kpa.len() != n {
-            s.seeds = vec![Vec::new(); n];
+            s.seeds = vec![seed.into_iter().collect(); n];
             s.sigma1_at_break_per_seed_kpa = s.sigma1_at_break_kpa.iter().map(|&x| vec![x]).collect();
             s.sigma1_at_break_std_kpa = vec![0.0; n];
         }
@@ -153,15 +153,17 @@ impl SoilbagSummary {
 
     /// Adds the runs `others` (named by their folders) of this summary's configuration with
     /// other soil seeds: `seed_of` tells a run's seed from its folder and summary (`None`:
-    /// not a run of this configuration). At each pressure `sigma1_at_break_kpa`
+    /// not a run of this configuration); `own_seed` is this summary's, for a run that did
+    /// not record it. At each pressure `sigma1_at_break_kpa`
     /// becomes the seeds' mean and `sigma1_at_break_std_kpa` their sample standard
     /// deviation; a pressure this summary lacks, or a seed given twice, is refused.
     pub fn add_seeds(
         &mut self,
         others: &[(String, SoilbagSummary)],
         seed_of: impl Fn(&str, &SoilbagSummary) -> Option<u64>,
+        own_seed: u64,
     ) -> Result<()> {
-        *self = self.with_seed_lists();
+        *self = self.with_seed_lists(Some(own_seed));
         for (name, o) in others {
             let Some(seed) = seed_of(name, o) else {
                 return Err(Error::invalid(
@@ -367,8 +369,9 @@ impl SoilbagSummary {
                 format!("a pressure not already in {}", parts[w[0].1].0),
             ));
         }
-        let as_json =
-            |s: &SoilbagSummary| serde_json::to_value(s.with_seed_lists()).map_err(|e| Error::io("summary.json", e));
+        let as_json = |s: &SoilbagSummary| {
+            serde_json::to_value(s.with_seed_lists(None)).map_err(|e| Error::io("summary.json", e))
+        };
         let values = parts.iter().map(|(_, s)| as_json(s)).collect::<Result<Vec<_>>>()?;
         let mut merged = values[rows.first().map(|r| r.1).unwrap_or(0)].clone();
         if let Some(fields) = merged.as_object_mut() {
