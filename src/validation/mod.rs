@@ -328,8 +328,12 @@ pub fn add_soilbag_seeds(root: &Path, parts: &[PathBuf]) -> Result<()> {
     let others =
         parts.iter().map(|d| Ok((d.display().to_string(), read_soilbag_summary(d)?))).collect::<Result<Vec<_>>>()?;
     s.add_seeds(&others, seed_of, own_seed)?;
+    // The theory lines take the campaign's own soil test's angles, as a merge gives them.
     let soil =
         read_json::<BiaxialSummary>(&run_dir(root, preset, TestKind::SoilBiaxial, engine).join("summary.json")).ok();
+    if let Some(soil) = &soil {
+        s.apply_soil_phi(&SoilPhi::from_biaxial(soil));
+    }
     draw_fig9(&s, &dest, soil.map(|x| (x.phi_deg, "measured")))?;
     write_json(dest.join("summary.json"), &s)
 }
