@@ -217,8 +217,9 @@ pub fn draw_fig9(s: &SoilbagSummary, dir: &Path, extra_phi: Option<(f64, &str)>)
             .line("(d) as (c), measured mean tension for T", at(&s.theory_measured_tension_kpa));
     }
     let path = dir.join("fig9_strength.png");
-    fig9.legend(LegendPosition::UpperLeft)
-        .save_png(&path, FIGURE_SIZE.0, FIGURE_SIZE.1)
+    // Beside the plot: the points and lines run corner to corner.
+    fig9.legend(LegendPosition::Right)
+        .save_png(&path, FIGURE_SIZE.0 * 3 / 2, FIGURE_SIZE.1)
         .map_err(|e| Error::io(&path, e))
 }
 
