@@ -102,3 +102,27 @@ fn seeds_join_into_their_mean_and_standard_deviation() {
     let clash = |_: &str, _: &soilbag::lab::soilbag::SoilbagSummary| Some(2);
     assert!(s.add_seeds(&others[1..], clash, 1).unwrap_err().to_string().contains("seed"));
 }
+
+/// The soilbag's theory lines take the soil's angle over the bag's strain at its first
+/// break (0.35-0.42), not the paper's end of test (0.13-0.15); a soil test that did not
+/// reach it falls back to its own residual window.
+#[test]
+fn the_soilbag_takes_the_soil_angle_at_the_bags_strain() {
+    use soilbag::lab::soil_biaxial::{BiaxialSummary, BAG_BREAK_WINDOW};
+    use soilbag::lab::soilbag::SoilPhi;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/paper/soil_biaxial/reference/summary.json");
+    let mut s: BiaxialSummary = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let window = |from: f64| s.phi_windows.iter().find(|w| w.from_strain == from).unwrap().phi_deg.clone();
+    let (at_bag, at_paper) = (window(BAG_BREAK_WINDOW.from), window(0.13));
+    // The windows differ somewhere by more than a rounding, so the choice is seen.
+    assert!(at_bag.iter().zip(&at_paper).any(|(a, b)| (a - b).abs() > 0.1), "{at_bag:?} {at_paper:?}");
+    let phi = SoilPhi::from_biaxial(&s);
+    for (k, p) in phi.iter().enumerate() {
+        assert_eq!(p.residual_phi_deg, at_bag[k]);
+    }
+    s.phi_windows.clear();
+    for (k, p) in SoilPhi::from_biaxial(&s).iter().enumerate() {
+        let own = (s.final_deviator_kpa[k] / s.final_mean_kpa[k]).asin().to_degrees();
+        assert_eq!(p.residual_phi_deg, own);
+    }
+}
