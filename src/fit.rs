@@ -1,4 +1,5 @@
-//! Least-squares fits of results: a line through the origin, a free line, and R².
+//! Least-squares fits of results: a line through the origin, a free line, and R²; the mean
+//! and scatter of repeated runs.
 
 /// Least-squares slope of `y = k x` through the origin and its (centred) R².
 pub fn fit_through_origin(points: &[(f64, f64)]) -> (f64, f64) {
@@ -36,6 +37,14 @@ pub fn intercept_with_error(points: &[(f64, f64)]) -> Option<(f64, f64, f64, f64
     let se_b = (s2 / sxx).sqrt();
     let se_a = (s2 * (1.0 / n + mx * mx / sxx)).sqrt();
     Some((a, se_a, b, se_b))
+}
+
+/// The mean of `values` and their sample standard deviation (0 with one value).
+pub fn mean_and_sample_sd(values: &[f64]) -> (f64, f64) {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let var = if n > 1.0 { values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+    (mean, var.sqrt())
 }
 
 /// `1 - SS_res / SS_tot` of a model against points, with the total about the mean of y.
@@ -78,5 +87,13 @@ mod tests {
         assert!((se_a - (0.1 * (0.25 + 0.45_f64)).sqrt()).abs() < 1e-12);
         assert!(intercept_with_error(&pts[..2]).is_none());
         assert!(intercept_with_error(&[(1.0, 1.0), (1.0, 2.0), (1.0, 3.0)]).is_none());
+    }
+
+    #[test]
+    fn the_sample_sd_divides_by_n_less_one() {
+        // 1, 2, 3, 6: mean 3, squares 4 + 1 + 0 + 9 = 14 over 3.
+        let (m, sd) = mean_and_sample_sd(&[1.0, 2.0, 3.0, 6.0]);
+        assert!((m - 3.0).abs() < 1e-12 && (sd - (14.0_f64 / 3.0).sqrt()).abs() < 1e-12);
+        assert_eq!(mean_and_sample_sd(&[4.0]), (4.0, 0.0));
     }
 }

@@ -88,22 +88,24 @@ pub fn check_wall_speeds(radius: &[f64], speeds: &[WallSpeed], dt: f64) -> Resul
     if !r_min.is_finite() {
         return Ok(());
     }
-    let limit = MAX_WALL_STEP_FRACTION * r_min / dt;
-    for s in speeds {
-        if s.speed > limit {
-            return Err(Error::invalid(
-                s.field,
-                s.value,
-                format!(
-                    "at most {:.3e}: it moves a wall {:.3e} m per step (dt = {dt:.3e} s), more than {MAX_WALL_STEP_FRACTION} \
-                     of the smallest disk radius {r_min:.3e} m, so disks could pass through it",
-                    s.value * limit / s.speed,
-                    s.speed * dt
-                ),
-            ));
+    refuse_faster_than(speeds, MAX_WALL_STEP_FRACTION * r_min / dt, |s| {
+        format!(
+            ": it moves a wall {:.3e} m per step (dt = {dt:.3e} s), more than {MAX_WALL_STEP_FRACTION} of the smallest \
+             disk radius {r_min:.3e} m, so disks could pass through it",
+            s.speed * dt
+        )
+    })
+}
+
+/// The first of `speeds` above `limit` (m/s) refused: the error names its setting and value,
+/// the largest value that would do, and `why` it is too fast.
+fn refuse_faster_than(speeds: &[WallSpeed], limit: f64, why: impl Fn(&WallSpeed) -> String) -> Result<()> {
+    match speeds.iter().find(|s| s.speed > limit) {
+        Some(s) => {
+            Err(Error::invalid(s.field, s.value, format!("at most {:.3e}{}", s.value * limit / s.speed, why(s))))
         }
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// The most contacts the smallest disk of a scene can have: six, as many disks of its size
@@ -142,24 +144,14 @@ pub fn most_radius_per_step(pairs: &PairTable, group: GroupId, density: f64, saf
 /// `r_min / dt` the scene can have, `radius_per_step` ([`most_radius_per_step`]). What
 /// passes is checked again on the scene as built ([`check_wall_speeds`]).
 pub fn refuse_certainly_too_fast(speeds: &[WallSpeed], radius_per_step: f64) -> Result<()> {
-    let limit = MAX_WALL_STEP_FRACTION * radius_per_step;
-    for s in speeds {
-        if s.speed > limit {
-            return Err(Error::invalid(
-                s.field,
-                s.value,
-                format!(
-                    "at most {:.3e}, whatever the scene as built: it moves a wall at {:.3e} m/s or more, and the time \
-                     step of these disks is at least r_min / ({radius_per_step:.3e} m/s), r_min the smallest disk \
-                     radius, so the wall would move more than {MAX_WALL_STEP_FRACTION} of the smallest disk radius \
-                     per step and disks could pass through it",
-                    s.value * limit / s.speed,
-                    s.speed
-                ),
-            ));
-        }
-    }
-    Ok(())
+    refuse_faster_than(speeds, MAX_WALL_STEP_FRACTION * radius_per_step, |s| {
+        format!(
+            ", whatever the scene as built: it moves a wall at {:.3e} m/s or more, and the time step of these disks \
+             is at least r_min / ({radius_per_step:.3e} m/s), r_min the smallest disk radius, so the wall would move \
+             more than {MAX_WALL_STEP_FRACTION} of the smallest disk radius per step and disks could pass through it",
+            s.speed
+        )
+    })
 }
 
 /// Builds `plan`'s scene on `engine`, refuses wall speeds it cannot follow, and times

@@ -81,6 +81,11 @@ pub fn study_preset(engine: EngineKind) -> SoilbagConfig {
 }
 
 impl StudyCase {
+    /// Whether the case compresses with local damping `local` and dashpots `dashpot`.
+    pub(crate) fn damped(&self, local: f64, dashpot: f64) -> bool {
+        self.local_damping == local && self.contact_damping == dashpot
+    }
+
     /// The paper preset's case at `confining_kpa`, bagged, at the study's base rate.
     pub(crate) fn base(group: &str, confining_kpa: f64) -> StudyCase {
         let c = study_preset(EngineKind::Reference);

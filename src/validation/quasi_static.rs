@@ -132,29 +132,21 @@ fn seed_scatter(runs: &[StudyRun]) -> Vec<SeedScatter> {
     for (p, rate) in ALL_PRESSURES.iter().flat_map(|&p| [fast, 0.5 * fast].map(|r| (p, r))) {
         let mut these: Vec<&StudyRun> = runs
             .iter()
-            .filter(|r| {
-                let c = &r.case;
-                c.confining_kpa == p
-                    && c.local_damping == local
-                    && c.contact_damping == dashpot
-                    && c.strain_rate == rate
-            })
+            .filter(|r| r.case.confining_kpa == p && r.case.damped(local, dashpot) && r.case.strain_rate == rate)
             .collect();
         these.sort_by_key(|r| r.case.seed);
         if these.is_empty() {
             continue;
         }
         let sigma1: Vec<f64> = these.iter().map(|r| r.sigma1_at_first_break_kpa).collect();
-        let n = sigma1.len() as f64;
-        let mean = sigma1.iter().sum::<f64>() / n;
-        let var = if n > 1.0 { sigma1.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+        let (mean, sd) = crate::fit::mean_and_sample_sd(&sigma1);
         out.push(SeedScatter {
             confining_kpa: p,
             strain_rate: rate,
             seeds: these.iter().map(|r| r.case.seed).collect(),
             sigma1_kpa: sigma1,
             mean_kpa: mean,
-            std_kpa: var.sqrt(),
+            std_kpa: sd,
         });
     }
     out
@@ -191,7 +183,7 @@ impl PresetChoice {
     fn of(runs: &[StudyRun], seeds: &[SeedScatter], zero_rate: &[ZeroRate]) -> PresetChoice {
         let paper = crate::lab::soilbag::SoilbagConfig::paper(crate::engine::EngineKind::Reference);
         let (local, dashpot, rate) = (paper.loading.local_damping, paper.contact_damping, paper.loading.strain_rate);
-        let setting = |c: &StudyCase| c.local_damping == local && c.contact_damping == dashpot && c.strain_rate == rate;
+        let setting = |c: &StudyCase| c.damped(local, dashpot) && c.strain_rate == rate;
         let preset_runs = runs.iter().filter(|r| setting(&r.case));
         let (mut share, mut steps) = (0.0_f64, 0_u64);
         for r in preset_runs {
@@ -254,6 +246,18 @@ fn richardson(series: &[(f64, f64)]) -> Option<(f64, f64, Option<f64>)> {
     Some((2.0 * slow - fast, (slow - fast).abs(), q))
 }
 
+/// The first seed's runs of one damping setting `(local, dashpot)` at pressure `p`, as
+/// `(rate, sigma1 at the first break)`, fastest first.
+fn first_seed_series(runs: &[StudyRun], p: f64, (local, dashpot): (f64, f64)) -> Vec<(f64, f64)> {
+    let mut series: Vec<(f64, f64)> = runs
+        .iter()
+        .filter(|r| r.case.confining_kpa == p && r.case.damped(local, dashpot) && r.case.seed == SEEDS[0])
+        .map(|r| (r.case.strain_rate, r.sigma1_at_first_break_kpa))
+        .collect();
+    series.sort_by(|a, b| b.0.total_cmp(&a.0));
+    series
+}
+
 /// The zero-rate estimates at each pressure. The value is the intercept of a least-squares
 /// line of sigma1 on the rate through the candidate setting's runs at its rate and slower,
 /// every seed, with the intercept's standard error as its uncertainty: one first break is
@@ -269,17 +273,7 @@ fn zero_rates(runs: &[StudyRun]) -> Vec<ZeroRate> {
         let mut estimates = Vec::new();
         let mut notes = Vec::new();
         for (local, dashpot) in SETTINGS {
-            let mut series: Vec<(f64, f64)> = runs
-                .iter()
-                .filter(|r| {
-                    let c = &r.case;
-                    let setting = c.local_damping == local && c.contact_damping == dashpot;
-                    c.confining_kpa == p && setting && c.seed == SEEDS[0]
-                })
-                .map(|r| (r.case.strain_rate, r.sigma1_at_first_break_kpa))
-                .collect();
-            series.sort_by(|a, b| b.0.total_cmp(&a.0));
-            if let Some((s0, u, q)) = richardson(&series) {
+            if let Some((s0, u, q)) = richardson(&first_seed_series(runs, p, (local, dashpot))) {
                 estimates.push((s0, u));
                 let q = q.map_or(String::new(), |q| format!(", last change / the one before {q:.2}"));
                 notes.push(format!("local {local} dashpot {dashpot}: {s0:.2} +- {u:.2} kPa{q}"));
@@ -287,13 +281,7 @@ fn zero_rates(runs: &[StudyRun]) -> Vec<ZeroRate> {
         }
         let candidate: Vec<(f64, f64)> = runs
             .iter()
-            .filter(|r| {
-                let c = &r.case;
-                c.confining_kpa == p
-                    && c.local_damping == c_local
-                    && c.contact_damping == c_dashpot
-                    && c.strain_rate <= c_rate
-            })
+            .filter(|r| r.case.confining_kpa == p && r.case.damped(c_local, c_dashpot) && r.case.strain_rate <= c_rate)
             .map(|r| (r.case.strain_rate, r.sigma1_at_first_break_kpa))
             .collect();
         let richardsons = format!("each setting's Richardson extrapolation of seed {}: {}", SEEDS[0], notes.join("; "));
@@ -356,19 +344,7 @@ pub fn write_summary(root: &Path, soil_phi: &[SoilPhi]) -> Result<QuasiStaticSum
     );
     for (local, dashpot) in SETTINGS {
         for p in PRESSURES {
-            let mut pts: Vec<(f64, f64)> = s
-                .runs
-                .iter()
-                .filter(|r| {
-                    let c = &r.case;
-                    c.confining_kpa == p
-                        && c.local_damping == local
-                        && c.contact_damping == dashpot
-                        && c.seed == SEEDS[0]
-                })
-                .map(|r| (r.case.strain_rate, r.sigma1_at_first_break_kpa))
-                .collect();
-            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let pts = first_seed_series(&s.runs, p, (local, dashpot));
             if !pts.is_empty() {
                 fig = fig.line_markers(
                     format!("{p} kPa, local damping {local}, dashpots {dashpot}, seed {}", SEEDS[0]),

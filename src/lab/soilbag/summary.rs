@@ -197,11 +197,7 @@ impl SoilbagSummary {
             }
         }
         for (j, values) in self.sigma1_at_break_per_seed_kpa.iter().enumerate() {
-            let n = values.len() as f64;
-            let mean = values.iter().sum::<f64>() / n;
-            let var = if n > 1.0 { values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
-            self.sigma1_at_break_kpa[j] = mean;
-            self.sigma1_at_break_std_kpa[j] = var.sqrt();
+            (self.sigma1_at_break_kpa[j], self.sigma1_at_break_std_kpa[j]) = crate::fit::mean_and_sample_sd(values);
         }
         Ok(())
     }
