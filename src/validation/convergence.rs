@@ -14,7 +14,8 @@ use crate::error::{Error, Result};
 use crate::lab::context::RunContext;
 use crate::lab::soilbag::run::{contrast_of, CONTRAST_STRAIN};
 use crate::lab::soilbag::{
-    read_soilbag_summary, run_soilbag, write_soilbag_outputs, SoilPhi, Soilbag, SoilbagConfig, SoilbagSummary,
+    read_soilbag_summary, run_soilbag, write_soilbag_outputs, SlowNearBreak, SoilPhi, Soilbag, SoilbagConfig,
+    SoilbagSummary,
 };
 use crate::lab::LabTest;
 use crate::output::{ensure_dir, write_json};
@@ -51,6 +52,10 @@ pub struct StudyCase {
     pub seed: u64,
     /// Normal and shear stiffness of the bag's bonds (N/m/m).
     pub bond_kn: f64,
+    /// The rate's slowing near the first break: the largest tension's fraction of the
+    /// strength it starts at, and the divisor of the rate (none: one rate throughout).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slow_near_break: Option<(f64, u32)>,
 }
 
 /// The soil's porosity in the half-size bag: its smaller box keeps the grains looser by its
@@ -101,6 +106,7 @@ impl StudyCase {
             density_scaling: c.density_scaling,
             seed: c.soil.seed,
             bond_kn: c.bond.kn,
+            slow_near_break: None,
         }
         .named()
     }
@@ -124,6 +130,9 @@ impl StudyCase {
         if self.bond_kn != p.bond.kn {
             name += &format!("_bondkn{:e}", self.bond_kn);
         }
+        if let Some((fraction, divisor)) = self.slow_near_break {
+            name += &format!("_slow{fraction}x{divisor}");
+        }
         self.name = name;
         self
     }
@@ -146,6 +155,9 @@ impl StudyCase {
         c.soil.seed = self.seed;
         c.bond.kn = self.bond_kn;
         c.bond.ks = self.bond_kn;
+        c.slow_near_break = self
+            .slow_near_break
+            .map(|(at_tension_fraction, rate_divisor)| SlowNearBreak { at_tension_fraction, rate_divisor });
         if self.size == "half" {
             c.bag_b *= 0.5;
             c.bag_h *= 0.5;

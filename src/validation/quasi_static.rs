@@ -37,6 +37,12 @@ pub const CANDIDATE: (f64, f64, f64) = (0.0, 0.05, 0.2);
 /// The seeds of the candidate's runs (the first is the packing every other run has).
 pub const SEEDS: [u64; 3] = [1, 2, 3];
 
+/// The candidate slowed near the first break: from the record where the largest tension
+/// reaches this fraction of the strength, at the candidate's rate over this divisor. The
+/// dashpots' drag follows the rate, and the strength is read at the break; 0.7 of the
+/// strength is reached 0.06-0.08 of strain before it at the candidate's rate.
+pub const SLOWED: (f64, u32) = (0.7, 2);
+
 /// Every pressure of the paper's test (kPa).
 pub const ALL_PRESSURES: [f64; 4] = [25.0, 50.0, 75.0, 100.0];
 
@@ -91,6 +97,15 @@ pub fn plan() -> Vec<StudyCase> {
             push(case(p, (local, dashpot), 0.5 * fast, *seed));
         }
     }
+    // The candidate slowed near the break, on the seeds of the half rate's runs: each pair
+    // of one seed differs only after the slowing.
+    for seed in SEEDS {
+        for p in PRESSURES {
+            let mut c = case(p, (local, dashpot), fast, seed);
+            c.slow_near_break = Some(SLOWED);
+            push(c.named());
+        }
+    }
     out
 }
 
@@ -115,6 +130,9 @@ pub struct SeedScatter {
     /// Axial strain rate (1/s).
     #[serde(default)]
     pub strain_rate: f64,
+    /// Its slowing near the first break ([`SLOWED`]), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slow_near_break: Option<(f64, u32)>,
     /// The seeds run.
     pub seeds: Vec<u64>,
     /// sigma1 at the first break of each (kPa).
@@ -125,14 +143,21 @@ pub struct SeedScatter {
     pub std_kpa: f64,
 }
 
-/// The candidate's setting at each pressure and rate with runs, fastest rate first.
+/// The candidate's setting at each pressure and rate with runs: its rate, half of it, and
+/// its rate slowed near the break.
 fn seed_scatter(runs: &[StudyRun]) -> Vec<SeedScatter> {
     let (local, dashpot, fast) = CANDIDATE;
     let mut out = Vec::new();
-    for (p, rate) in ALL_PRESSURES.iter().flat_map(|&p| [fast, 0.5 * fast].map(|r| (p, r))) {
+    let loadings = [(fast, None), (0.5 * fast, None), (fast, Some(SLOWED))];
+    for (p, (rate, slow)) in ALL_PRESSURES.iter().flat_map(|&p| loadings.map(|l| (p, l))) {
         let mut these: Vec<&StudyRun> = runs
             .iter()
-            .filter(|r| r.case.confining_kpa == p && r.case.damped(local, dashpot) && r.case.strain_rate == rate)
+            .filter(|r| {
+                r.case.confining_kpa == p
+                    && r.case.damped(local, dashpot)
+                    && r.case.strain_rate == rate
+                    && r.case.slow_near_break == slow
+            })
             .collect();
         these.sort_by_key(|r| r.case.seed);
         if these.is_empty() {
@@ -143,6 +168,7 @@ fn seed_scatter(runs: &[StudyRun]) -> Vec<SeedScatter> {
         out.push(SeedScatter {
             confining_kpa: p,
             strain_rate: rate,
+            slow_near_break: slow,
             seeds: these.iter().map(|r| r.case.seed).collect(),
             sigma1_kpa: sigma1,
             mean_kpa: mean,
@@ -183,7 +209,8 @@ impl PresetChoice {
     fn of(runs: &[StudyRun], seeds: &[SeedScatter], zero_rate: &[ZeroRate]) -> PresetChoice {
         let paper = crate::lab::soilbag::SoilbagConfig::paper(crate::engine::EngineKind::Reference);
         let (local, dashpot, rate) = (paper.loading.local_damping, paper.contact_damping, paper.loading.strain_rate);
-        let setting = |c: &StudyCase| c.damped(local, dashpot) && c.strain_rate == rate;
+        let slow = paper.slow_near_break.map(|s| (s.at_tension_fraction, s.rate_divisor));
+        let setting = |c: &StudyCase| c.damped(local, dashpot) && c.strain_rate == rate && c.slow_near_break == slow;
         let preset_runs = runs.iter().filter(|r| setting(&r.case));
         let (mut share, mut steps) = (0.0_f64, 0_u64);
         for r in preset_runs {
@@ -193,7 +220,10 @@ impl PresetChoice {
         let mut choice = PresetChoice {
             local_damping: local,
             contact_damping: dashpot,
-            strain_rate: format!("{rate}"),
+            strain_rate: match slow {
+                Some((f, n)) => format!("{rate}, {} from a tension of {f} of the strength", rate / n as f64),
+                None => format!("{rate}"),
+            },
             confining_kpa: Vec::new(),
             relative_to_zero_rate: Vec::new(),
             zero_rate_relative_uncertainty: Vec::new(),
@@ -204,7 +234,9 @@ impl PresetChoice {
         // The zero-rate estimates fit every seed: the preset's seeds' mean is compared with
         // them, so that one first break's scatter does not decide.
         for z in zero_rate {
-            let at_rate = seeds.iter().find(|s| s.confining_kpa == z.confining_kpa && s.strain_rate == rate);
+            let at_rate = seeds
+                .iter()
+                .find(|s| s.confining_kpa == z.confining_kpa && s.strain_rate == rate && s.slow_near_break == slow);
             if let Some(s) = at_rate {
                 choice.confining_kpa.push(z.confining_kpa);
                 choice.relative_to_zero_rate.push(s.mean_kpa / z.sigma1_kpa - 1.0);
@@ -251,7 +283,12 @@ fn richardson(series: &[(f64, f64)]) -> Option<(f64, f64, Option<f64>)> {
 fn first_seed_series(runs: &[StudyRun], p: f64, (local, dashpot): (f64, f64)) -> Vec<(f64, f64)> {
     let mut series: Vec<(f64, f64)> = runs
         .iter()
-        .filter(|r| r.case.confining_kpa == p && r.case.damped(local, dashpot) && r.case.seed == SEEDS[0])
+        .filter(|r| {
+            r.case.confining_kpa == p
+                && r.case.damped(local, dashpot)
+                && r.case.seed == SEEDS[0]
+                && r.case.slow_near_break.is_none()
+        })
         .map(|r| (r.case.strain_rate, r.sigma1_at_first_break_kpa))
         .collect();
     series.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -281,7 +318,12 @@ fn zero_rates(runs: &[StudyRun]) -> Vec<ZeroRate> {
         }
         let candidate: Vec<(f64, f64)> = runs
             .iter()
-            .filter(|r| r.case.confining_kpa == p && r.case.damped(c_local, c_dashpot) && r.case.strain_rate <= c_rate)
+            .filter(|r| {
+                r.case.confining_kpa == p
+                    && r.case.damped(c_local, c_dashpot)
+                    && r.case.strain_rate <= c_rate
+                    && r.case.slow_near_break.is_none()
+            })
             .map(|r| (r.case.strain_rate, r.sigma1_at_first_break_kpa))
             .collect();
         let richardsons = format!("each setting's Richardson extrapolation of seed {}: {}", SEEDS[0], notes.join("; "));
@@ -353,11 +395,23 @@ pub fn write_summary(root: &Path, soil_phi: &[SoilPhi]) -> Result<QuasiStaticSum
             }
         }
     }
-    let means: Vec<(f64, f64)> =
-        s.seeds.iter().filter(|m| m.seeds.len() > 1).map(|m| (m.strain_rate, m.mean_kpa)).collect();
-    if !means.is_empty() {
-        let (local, dashpot, _) = CANDIDATE;
-        fig = fig.markers(format!("seeds' mean, local damping {local}, dashpots {dashpot}"), means);
+    let (local, dashpot, _) = CANDIDATE;
+    let means = |slowed: bool| -> Vec<(f64, f64)> {
+        s.seeds
+            .iter()
+            .filter(|m| m.seeds.len() > 1 && m.slow_near_break.is_some() == slowed)
+            .map(|m| (m.strain_rate / m.slow_near_break.map_or(1.0, |(_, n)| n as f64), m.mean_kpa))
+            .collect()
+    };
+    if !means(false).is_empty() {
+        fig = fig.markers(format!("seeds' mean, local damping {local}, dashpots {dashpot}"), means(false));
+    }
+    if !means(true).is_empty() {
+        let (f, n) = SLOWED;
+        fig = fig.markers(
+            format!("seeds' mean, {} /s slowed {n} times from a tension of {f} of the strength", CANDIDATE.2),
+            means(true),
+        );
     }
     let path = root.join("fig_rate.png");
     let top = s.runs.iter().map(|r| r.sigma1_at_first_break_kpa).fold(0.0, f64::max);
@@ -391,7 +445,8 @@ mod tests {
         let seeds = SEEDS.len() * ALL_PRESSURES.len() - PRESSURES.len();
         let faster = PRESSURES.len();
         let halved = (SEEDS.len() - 1) * PRESSURES.len();
-        assert_eq!(p.len(), RATES.len() * SETTINGS.len() * PRESSURES.len() + seeds + faster + halved);
+        let slowed = SEEDS.len() * PRESSURES.len();
+        assert_eq!(p.len(), RATES.len() * SETTINGS.len() * PRESSURES.len() + seeds + faster + halved + slowed);
         // Every run passes the checks `run_case` makes before it builds.
         for c in &p {
             let cfg = c.config(crate::engine::EngineKind::Reference);

@@ -63,6 +63,27 @@ pub struct Point {
     /// The energy budget's change since the consolidated state (docs/MODEL.md §3.6); set at
     /// record points only.
     pub energy: EnergyBudget,
+    /// Axial strain per step at the platens' present speed (the loading's rate, or its
+    /// slowed rate after [`CompressionTest::slow_down`]).
+    pub strain_per_step: f64,
+}
+
+/// Where the platens were slowed ([`CompressionTest::slow_down`]): from this compression
+/// step on they move at the loading's speed over `divisor`.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Slowed {
+    /// The compression step of the record that slowed them.
+    pub step: u64,
+    /// The loading's rate over the slowed rate.
+    pub divisor: u32,
+}
+
+impl Slowed {
+    /// A step count of the full rate from the slowing on, at the slowed rate: `to` is a
+    /// step of the full rate's schedule.
+    fn stretch(&self, to: u64) -> u64 {
+        self.step + to.saturating_sub(self.step) * self.divisor as u64
+    }
 }
 
 /// How many steps the compression takes and how often it records.
@@ -108,6 +129,12 @@ pub trait CompressionTest {
     fn record(&self, state: &Self::State, w: &World, walls: BoxWalls, at: &Point) -> Self::Record;
     /// Called after each record of the compression; may move the last step `stop`.
     fn recorded(&self, _state: &mut Self::State, _record: &Self::Record, _step: u64, _stop: &mut u64) {}
+    /// Asked at each record until it answers: `Some(n)` slows the platens to the loading's
+    /// rate over `n` from this record on (the soilbag's rate near its first break,
+    /// docs/MODEL.md §4.4); records, the last step and [`Point::strain_per_step`] follow.
+    fn slow_down(&self, _state: &Self::State, _record: &Self::Record) -> Option<u32> {
+        None
+    }
     /// The CSV row of a record.
     fn row(&self, record: &Self::Record) -> Self::Row;
     /// sigma1 and sigma2 (kPa) of a record, for the observers.
@@ -132,8 +159,31 @@ pub trait CompressionTest {
     }
     /// The strain at which the compression is expected to end, estimated before it starts
     /// from what was built, with how it was found; `None`: at the schedule's last step.
-    fn planned_end_strain(&self, _built: &Self::Built) -> Option<(f64, String)> {
+    fn planned_end_strain(&self, _built: &Self::Built) -> Option<PlannedEnd> {
         None
+    }
+}
+
+/// Where a compression is expected to end, estimated before it starts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlannedEnd {
+    /// The axial strain at the end.
+    pub strain: f64,
+    /// The strain from which it is expected to run slowed, and the rate's divisor there
+    /// ([`CompressionTest::slow_down`]).
+    pub slowed_from: Option<(f64, u32)>,
+    /// How it was found.
+    pub how: String,
+}
+
+impl PlannedEnd {
+    /// Steps to the end at `strain_per_step` of the full rate.
+    pub fn steps(&self, strain_per_step: f64) -> u64 {
+        let full = match self.slowed_from {
+            Some((from, n)) if from < self.strain => from + (self.strain - from) * n as f64,
+            _ => self.strain,
+        };
+        (full / strain_per_step).ceil() as u64
     }
 }
 
@@ -152,9 +202,12 @@ pub fn plan_compression<T: CompressionTest>(
     let v = loading.platen_speed(h0);
     let Schedule { max_steps, .. } = test.schedule(h0, v, dt);
     let (steps, steps_note) = match test.planned_end_strain(&built) {
-        Some((end, how)) => {
-            let steps = (end / (loading.strain_rate * dt)).ceil() as u64;
-            (steps.min(max_steps), format!("{how}; consolidation not counted"))
+        Some(end) => {
+            let steps = end.steps(loading.strain_rate * dt);
+            let max = end.slowed_from.map_or(max_steps, |(from, n)| {
+                Slowed { step: (from / (loading.strain_rate * dt)) as u64, divisor: n }.stretch(max_steps)
+            });
+            (steps.min(max), format!("{}; consolidation not counted", end.how))
         }
         None => (max_steps, "to the last strain; consolidation not counted".to_string()),
     };
@@ -200,6 +253,9 @@ struct DriverState<S, R> {
     /// The energy budget at the consolidated state.
     #[serde(default)]
     energy0: EnergyBudget,
+    /// Where the platens were slowed, if they were.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    slowed: Option<Slowed>,
 }
 
 /// A finished compression.
@@ -278,6 +334,7 @@ pub fn consolidated<T: CompressionTest>(
         sigma1: 0.5 * (w.wall_stress(walls.top) + w.wall_stress(walls.bottom)),
         sigma2: 0.5 * (w.wall_stress(walls.left) + w.wall_stress(walls.right)),
         energy: EnergyBudget::default(),
+        strain_per_step: loading.strain_rate * w.dt(),
     };
     let v = loading.platen_speed(h0);
     let schedule = test.schedule(h0, v, w.dt());
@@ -311,17 +368,21 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
                 k: 0,
                 test: state,
                 energy0,
+                slowed: None,
             };
             (c.engine, st)
         }
     };
-    let DriverState { walls, h0, mut records, mut stop_step, k: done, test: mut state, energy0 } = st;
+    let DriverState { walls, h0, mut records, mut stop_step, k: done, test: mut state, energy0, mut slowed } = st;
     let v = drive.loading.platen_speed(h0);
-    let schedule = test.schedule(h0, v, e.world().dt());
+    let dt = e.world().dt();
+    let schedule = test.schedule(h0, v, dt);
     let Schedule { record_steps, max_steps } = schedule;
     if fresh {
         stop_step = max_steps;
     }
+    // The schedule's steps at the full rate, stretched from the slowing on.
+    let mut last_step = slowed.map_or(max_steps, |s| s.stretch(max_steps));
     let mut csv = match drive.log {
         Some(p) => Some(CsvLog::for_rows_without::<T::Row>(p, test.omitted_columns())?),
         None => None,
@@ -333,7 +394,7 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
     }
     // The pace is measured from the first record on: building and consolidating are not
     // compression.
-    progress.starting_at(done as f64 / max_steps as f64);
+    progress.starting_at(done as f64 / last_step as f64);
     progress.phase(if test.measured(&state) { Phase::AfterTheBreak } else { Phase::Compressing });
     let frame = |world: &World, strain: f64, r: &T::Record| {
         let (sigma1_kpa, sigma2_kpa) = test.stresses_kpa(r);
@@ -353,7 +414,9 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
     // The last expected end announced, and the strain when it was.
     let mut announced: Option<(f64, f64)> = None;
     let mut ended_early = None;
-    for k in done + 1..=max_steps {
+    let mut k = done;
+    while k < last_step {
+        k += 1;
         if let Err(err) = e.step() {
             match err {
                 Error::Unstable { .. } if test.measured(&state) => {
@@ -369,9 +432,16 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
         s2 += 0.5 * (w.wall_stress(walls.left) + w.wall_stress(walls.right));
         n += 1;
         let strain = (h0 - w.wall_span(walls.left)) / h0;
-        let mut at = Point { step: k, strain, h0, sigma1: 0.0, sigma2: 0.0, energy: EnergyBudget::default() };
+        let divisor = slowed.map_or(1, |s| s.divisor);
+        let strain_per_step = drive.loading.strain_rate * dt / divisor as f64;
+        let mut at =
+            Point { step: k, strain, h0, sigma1: 0.0, sigma2: 0.0, energy: EnergyBudget::default(), strain_per_step };
         let extra = test.after_step(&mut state, w, &at, &mut stop_step);
-        let recorded = k % record_steps == 0 || k == stop_step || extra;
+        let regular = match slowed {
+            Some(s) => (k - s.step) % (record_steps * s.divisor as u64) == 0,
+            None => k % record_steps == 0,
+        };
+        let recorded = regular || k == stop_step || extra;
         if recorded {
             (at.sigma1, at.sigma2) = (s1 / n as f64, s2 / n as f64);
             at.energy = w.energy_budget().since(&energy0);
@@ -383,6 +453,20 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
             (s1, s2, n) = (0.0, 0.0, 0);
             frame(w, strain, &rec)?;
             test.recorded(&mut state, &rec, k, &mut stop_step);
+            if let (None, Some(divisor)) = (slowed, test.slow_down(&state, &rec)) {
+                let s = Slowed { step: k, divisor: divisor.max(1) };
+                let slow = v / s.divisor as f64;
+                progress.note(&format!(
+                    "slowed to {} /s at strain {strain:.3}",
+                    drive.loading.strain_rate / s.divisor as f64
+                ));
+                stop_step = s.stretch(stop_step);
+                last_step = s.stretch(max_steps);
+                slowed = Some(s);
+                let w = e.world_mut();
+                w.set_wall_control(walls.top, WallControl::Velocity(vec2(0.0, -slow)));
+                w.set_wall_control(walls.bottom, WallControl::Velocity(vec2(0.0, slow)));
+            }
             let fraction = match test.expected_end_strain(&state, &records) {
                 Some(end) if end > strain => {
                     let moved = |(a, at): (f64, f64)| {
@@ -405,7 +489,9 @@ pub fn compress<T: CompressionTest>(test: &T, drive: &Drive) -> Result<Compresse
             break;
         }
         if recorded && drive.ctx.checkpoints.due(drive.test, &drive.case) {
-            let st = DriverState { walls, h0, records: records.clone(), stop_step, k, test: state.clone(), energy0 };
+            let st =
+                DriverState { walls, h0, records: records.clone(), stop_step, k, test: state.clone(), energy0, slowed };
+            let w = e.world();
             drive.ctx.checkpoints.save(drive.test, &drive.case, w, &st)?;
         }
     }

@@ -12,7 +12,7 @@ use super::SoilbagConfig;
 use crate::dynamics::World;
 use crate::error::Result;
 use crate::lab::bag::{centre_polygon, inner_area, Chain};
-use crate::lab::compression::{CompressionTest, Point, Schedule, Specimen};
+use crate::lab::compression::{CompressionTest, PlannedEnd, Point, Schedule, Specimen};
 use crate::math::vec2;
 use crate::model::BoxWalls;
 
@@ -155,11 +155,6 @@ impl BagCompression<'_> {
     fn strain_per_step(h0: f64, v: f64, dt: f64) -> f64 {
         2.0 * v * dt / h0
     }
-
-    /// Axial strain per step of the compression of a specimen `h0` high.
-    fn strain_per_step_of(&self, h0: f64, dt: f64) -> f64 {
-        Self::strain_per_step(h0, self.cfg.loading.platen_speed(h0), dt)
-    }
 }
 
 impl CompressionTest for BagCompression<'_> {
@@ -206,8 +201,7 @@ impl CompressionTest for BagCompression<'_> {
     /// at breakage, and the end [`SoilbagConfig::post_break_strain`] later; before it, the
     /// tension every [`SoilbagConfig::snapshot_strain`].
     fn after_step(&self, st: &mut BagState, w: &World, at: &Point, stop: &mut u64) -> bool {
-        let (k, strain) = (at.step, at.strain);
-        let strain_per_step = self.strain_per_step_of(at.h0, w.dt());
+        let (k, strain, strain_per_step) = (at.step, at.strain, at.strain_per_step);
         let first_break = st.break_step.is_none() && !w.bonds.breaks.is_empty();
         if first_break {
             st.break_step = Some(k);
@@ -257,6 +251,17 @@ impl CompressionTest for BagCompression<'_> {
         }
     }
 
+    /// Slowed by [`SlowNearBreak::rate_divisor`] once the largest tension reaches
+    /// [`SlowNearBreak::at_tension_fraction`] of the strength, before the first break.
+    ///
+    /// [`SlowNearBreak::rate_divisor`]: super::SlowNearBreak::rate_divisor
+    /// [`SlowNearBreak::at_tension_fraction`]: super::SlowNearBreak::at_tension_fraction
+    fn slow_down(&self, st: &BagState, rec: &SoilbagRecord) -> Option<u32> {
+        let s = self.cfg.slow_near_break?;
+        (st.break_step.is_none() && rec.max_tension_n_per_m >= s.at_tension_fraction * self.cfg.bond.tensile_strength)
+            .then_some(s.rate_divisor)
+    }
+
     fn measured(&self, st: &BagState) -> bool {
         st.break_step.is_some()
     }
@@ -297,7 +302,7 @@ impl CompressionTest for BagCompression<'_> {
     /// stiffness; then [`SoilbagConfig::post_break_strain`] at most. An upper estimate: it
     /// leaves out the tension the consolidation leaves and the friction that makes the
     /// tension uneven (at the paper preset it says 0.45, where the bag broke at 0.35-0.42).
-    fn planned_end_strain(&self, built: &SoilbagModel) -> Option<(f64, String)> {
+    fn planned_end_strain(&self, built: &SoilbagModel) -> Option<PlannedEnd> {
         let chain = built.chain?;
         let pos = &built.model.particles.pos[chain.disks()];
         let (area, l0) = centre_polygon(pos);
@@ -306,15 +311,25 @@ impl CompressionTest for BagCompression<'_> {
         let (hc, gap) = (hi - lo, hi - lo + 2.0 * self.cfg.bag_disk_radius);
         let stretch = self.cfg.bond.tensile_strength / chain.analytic_stiffness(&self.cfg.bond);
         let b = stretch_strain(area, l0, hc, gap, stretch, self.cfg.max_strain)?;
-        Some((
-            b + self.cfg.post_break_strain,
-            format!(
+        // The slowing starts where the stretch is that fraction of the break's.
+        let slowed_from = self.cfg.slow_near_break.and_then(|s| {
+            let from = stretch_strain(area, l0, hc, gap, s.at_tension_fraction * stretch, self.cfg.max_strain)?;
+            Some((from, s.rate_divisor))
+        });
+        let slowed = match slowed_from {
+            Some((from, n)) => format!(", slowed {n} times from near strain {from:.2}"),
+            None => String::new(),
+        };
+        Some(PlannedEnd {
+            strain: b + self.cfg.post_break_strain,
+            slowed_from,
+            how: format!(
                 "to a first break near strain {b:.2}, where the bag stretched at constant area reaches {:.0}% (its \
-                 strength over its stiffness), then at most {} more",
+                 strength over its stiffness){slowed}, then at most {} more",
                 100.0 * stretch,
                 self.cfg.post_break_strain
             ),
-        ))
+        })
     }
 
     fn status(&self, r: &SoilbagRecord, strain: f64) -> String {

@@ -136,6 +136,11 @@ pub struct SoilbagConfig {
     pub strength_window: f64,
     /// Tension around the bag is saved every this much axial strain.
     pub snapshot_strain: f64,
+    /// Slow the compression near the first break (docs/MODEL.md §4.4); `None`: one rate
+    /// throughout. Left out of the JSON when `None`, so that configurations' fingerprints
+    /// stay those of committed runs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slow_near_break: Option<SlowNearBreak>,
     /// Scale the bag disks' masses so that the soil's time step is stable.
     pub density_scaling: bool,
     /// Critical damping ratio of viscous dashpots on every disk pair and beside every bond,
@@ -161,6 +166,19 @@ pub struct SoilbagConfig {
 
 fn default_strength_window() -> f64 {
     0.01
+}
+
+/// The compression's rate near the first break: the dashpots' drag is proportional to the
+/// rate, and the strength is read at the break, so only the strain before it needs the
+/// slow rate (docs/MODEL.md §4.4).
+#[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SlowNearBreak {
+    /// From the first record whose largest bond tension reaches this fraction of the bond
+    /// strength (0 < f < 1) ...
+    pub at_tension_fraction: f64,
+    /// ... the platens move at the loading's rate over this (an integer >= 1, so that the
+    /// records stay on the full rate's steps).
+    pub rate_divisor: u32,
 }
 
 /// What [`SoilbagConfig::fingerprint`] appends to the configuration's JSON: the run context
@@ -216,6 +234,7 @@ impl SoilbagConfig {
             post_break_strain: 0.1,
             strength_window: default_strength_window(),
             snapshot_strain: 0.01,
+            slow_near_break: None,
             density_scaling: true,
             contact_damping: PAPER_CONTACT_DAMPING,
             phi_deg: paper::PHI_DEG,
@@ -307,6 +326,18 @@ impl SoilbagConfig {
             return Err(Error::invalid("contact_damping", self.contact_damping, "0 <= ratio < 1"));
         }
         check_positive("snapshot_strain", self.snapshot_strain)?;
+        if let Some(s) = self.slow_near_break {
+            if !(s.at_tension_fraction > 0.0 && s.at_tension_fraction < 1.0) {
+                return Err(Error::invalid(
+                    "slow_near_break.at_tension_fraction",
+                    s.at_tension_fraction,
+                    "0 < fraction < 1",
+                ));
+            }
+            if s.rate_divisor < 1 {
+                return Err(Error::invalid("slow_near_break.rate_divisor", s.rate_divisor, "an integer >= 1"));
+            }
+        }
         check_positive("phi_deg", self.phi_deg)?;
         for (k, s) in self.soil_phi.iter().enumerate() {
             check_positive(format!("soil_phi[{k}].confining_kpa"), s.confining_kpa)?;
