@@ -209,3 +209,61 @@ fn when_the_contrast_fails_the_bagged_specimen_beside_it_stops_and_the_failure_i
     assert!(frames < 10, "the bagged specimen went on for {frames} record points");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Slowed near the break (docs/MODEL.md §4.4): from the record where the largest tension
+/// reaches 0.7 of the strength the platens move at a quarter of the rate, and the dashpots'
+/// drag, viscous, follows: over the same strain, the energy they take is less than in the
+/// run that kept its rate, which is the same run, bit for bit, until the slowing.
+#[test]
+fn slowed_near_the_break_the_dashpots_drag_falls_with_the_rate() {
+    use soilbag::lab::soilbag::SlowNearBreak;
+    let constant = SoilbagConfig::quick(EngineKind::Reference);
+    let mut cfg = constant.clone();
+    cfg.slow_near_break = Some(SlowNearBreak { at_tension_fraction: 0.7, rate_divisor: 4 });
+    let ctx = RunContext::quiet();
+    let (slowed, kept) = std::thread::scope(|s| {
+        let a = s.spawn(|| run_soilbag(&cfg, &ctx, None).unwrap());
+        let b = s.spawn(|| run_soilbag(&constant, &ctx, None).unwrap());
+        (a.join().unwrap(), b.join().unwrap())
+    });
+    let (c, k) = (&slowed.curves[0], &kept.curves[0]);
+    assert!(c.broke && k.broke);
+    let strength = cfg.bond.tensile_strength;
+    let rec = &c.records;
+    let from = rec.iter().position(|r| r.max_tension_n_per_m >= 0.7 * strength).unwrap();
+    let brk = rec.iter().position(|r| r.bonds_broken > 0).unwrap();
+    assert!(brk > from + 4, "slowed at record {from}, broke at {brk}");
+    assert_eq!(&rec[..=from], &k.records[..=from], "the runs differ before the slowing");
+    // The platens' rate, read from the records' strain and time: the loading's before the
+    // slowing, a quarter of it after.
+    let rate = |a: usize, b: usize| (rec[b].axial_strain - rec[a].axial_strain) / (rec[b].time_s - rec[a].time_s);
+    let full = cfg.loading.strain_rate;
+    assert!((rate(from - 4, from) / full - 1.0).abs() < 1e-6, "{} before", rate(from - 4, from));
+    assert!((rate(from, brk - 1) / (0.25 * full) - 1.0).abs() < 1e-6, "{} after", rate(from, brk - 1));
+    // Records stay every record_strain (to the whole steps between them: thousands here).
+    let spacing = rec[from + 2].axial_strain - rec[from + 1].axial_strain;
+    assert!((spacing / cfg.loading.record_strain - 1.0).abs() < 1e-3, "records {spacing} apart");
+    // The dashpots' energy over the slowed strain to the break (its first record left
+    // out: the drag settles there), in both runs: the same records, one step of strain.
+    let (a, b) = (from + 1, brk - 1);
+    let taken = |r: &[soilbag::lab::soilbag::SoilbagRecord]| r[b].energy_dashpot_j_per_m - r[a].energy_dashpot_j_per_m;
+    assert!((k.records[b].axial_strain - rec[b].axial_strain).abs() < 1e-4);
+    let ratio = taken(rec) / taken(&k.records);
+    eprintln!(
+        "dashpot energy from strain {:.3} to {:.3}: {:.4e} slowed, {:.4e} kept, ratio {ratio:.3}; sigma1 at break {:.2} slowed, {:.2} kept",
+        rec[a].axial_strain,
+        rec[b].axial_strain,
+        taken(rec),
+        taken(&k.records),
+        c.sigma1_at_break_kpa,
+        k.sigma1_at_break_kpa
+    );
+    // A drag all viscous gives 0.25, a dissipation that ignores the rate 1 (0.40 at the
+    // quick preset's 1 /s: most of what the dashpots take there is drag).
+    assert!(ratio < 0.6, "the dashpots took {ratio} of the kept rate's energy at a quarter of the rate");
+    // The bond still breaks at its strength, and the energy balance closes.
+    let max = c.snapshots.last().unwrap().tension.iter().cloned().fold(0.0, f64::max);
+    assert!((max - strength).abs() / strength < 0.01, "max tension at break {max}");
+    let last = rec.last().unwrap();
+    assert!(last.energy_balance_error.abs() < 0.01, "energy balance off by {}", last.energy_balance_error);
+}
