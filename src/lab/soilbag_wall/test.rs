@@ -33,6 +33,7 @@ impl LabTest for SoilbagWall {
         ("bag.post_break_strain", "the bags are not compressed to a break"),
         ("bag.strength_window", "the bags are not compressed to a break"),
         ("bag.snapshot_strain", "the bags are not compressed to a break"),
+        ("bag.slow_near_break", "the bags are not compressed to a break"),
         ("bag.phi_deg", "the test draws no theory line"),
         ("bag.soil_phi", "the test draws no theory line"),
         ("bag.soil.width", "the soil fills the bag"),
