@@ -43,6 +43,12 @@ pub const SEEDS: [u64; 3] = [1, 2, 3];
 /// strength is reached 0.06-0.08 of strain before it at the candidate's rate.
 pub const SLOWED: (f64, u32) = (0.7, 2);
 
+/// More seeds of the candidate at its rate and at half of it, at 100 kPa: there the
+/// three seeds' means at the two rates differ by 2.7% with a standard error as large as
+/// half of it, and the slowed runs match the candidate's rate, so whether the rate changes
+/// the strength at all needs more first breaks.
+pub const MORE_SEEDS: [u64; 3] = [4, 5, 6];
+
 /// Every pressure of the paper's test (kPa).
 pub const ALL_PRESSURES: [f64; 4] = [25.0, 50.0, 75.0, 100.0];
 
@@ -104,6 +110,12 @@ pub fn plan() -> Vec<StudyCase> {
             let mut c = case(p, (local, dashpot), fast, seed);
             c.slow_near_break = Some(SLOWED);
             push(c.named());
+        }
+    }
+    // More seeds at 100 kPa, each at the candidate's rate and at half of it.
+    for seed in MORE_SEEDS {
+        for rate in [fast, 0.5 * fast] {
+            push(case(PRESSURES[1], (local, dashpot), rate, seed));
         }
     }
     out
@@ -446,7 +458,8 @@ mod tests {
         let faster = PRESSURES.len();
         let halved = (SEEDS.len() - 1) * PRESSURES.len();
         let slowed = SEEDS.len() * PRESSURES.len();
-        assert_eq!(p.len(), RATES.len() * SETTINGS.len() * PRESSURES.len() + seeds + faster + halved + slowed);
+        let more = 2 * MORE_SEEDS.len();
+        assert_eq!(p.len(), RATES.len() * SETTINGS.len() * PRESSURES.len() + seeds + faster + halved + slowed + more);
         // Every run passes the checks `run_case` makes before it builds.
         for c in &p {
             let cfg = c.config(crate::engine::EngineKind::Reference);
