@@ -66,10 +66,11 @@ fn the_loaded_wall_settles_in_equilibrium_and_its_outer_bags_spread_outward() {
     for b in &c.bags {
         eprintln!("{b:?}");
     }
+    // The wall reaches equilibrium within its budget: no gravity, so at rest the base
+    // carries what the top plate puts on (within 2%), the unbalanced force is small and the
+    // plate has stopped (the bounds of EQUILIBRIUM, which `settled` means).
     assert!(c.settled && c.burst.is_none(), "settled {} burst {:?}", c.settled, c.burst);
-    // No gravity: at rest the base carries what the top plate puts on.
-    assert!((last.sigma_v_kpa - 10.0).abs() < 10.0 * cfg.bag.loading.consolidation_tolerance, "{last:?}");
-    assert!((last.base_kpa - last.sigma_v_kpa).abs() < 0.02 * last.sigma_v_kpa, "{last:?}");
+    assert!(soilbag::lab::soilbag_wall::run::EQUILIBRIUM.holds(last), "{last:?}");
     // The bags flattened under the plate and their skins took the load.
     assert!(c.settlement_m > 0.0 && last.mean_tension_n_per_m > 0.0);
     for b in &c.bags {

@@ -16,7 +16,7 @@ use crate::plot::{LegendPosition, LinePlot};
 const FIGURE_SIZE: (u32, u32) = (1000, 700);
 
 /// The columns of each loading's records.
-const RECORD_COLUMNS: [&str; 8] = [
+const RECORD_COLUMNS: [&str; 10] = [
     "step",
     "sigma_v_kpa",
     "base_kpa",
@@ -24,6 +24,8 @@ const RECORD_COLUMNS: [&str; 8] = [
     "mean_tension_n_per_m",
     "max_tension_n_per_m",
     "rms_speed_m_per_s",
+    "unbalanced_force_ratio",
+    "plate_strain_rate_per_s",
     "bonds_broken",
 ];
 
@@ -56,6 +58,8 @@ pub fn write_case(c: &WallCase, dir: &Path) -> Result<()> {
                 q.mean_tension_n_per_m,
                 q.max_tension_n_per_m,
                 q.rms_speed_m_per_s,
+                q.unbalanced_force_ratio,
+                q.plate_strain_rate_per_s,
                 q.bonds_broken as f64,
             ]
         })

@@ -23,6 +23,13 @@ pub struct WallRecord {
     pub max_tension_n_per_m: f64,
     /// The disks' rms speed (m/s).
     pub rms_speed_m_per_s: f64,
+    /// The unbalanced-force ratio (docs/MODEL.md §3.5).
+    #[serde(default)]
+    pub unbalanced_force_ratio: f64,
+    /// The top plate's mean speed over the last settling check, over the wall's height as
+    /// built (1/s).
+    #[serde(default)]
+    pub plate_strain_rate_per_s: f64,
     /// Bonds broken so far.
     pub bonds_broken: usize,
 }

@@ -1,7 +1,6 @@
 //! Loading the wall: the top plate's servo brings it to the vertical stress and holds it
-//! there until the wall has settled (the soilbag test's consolidation criterion), a bag
-//! bursts, or the step budget runs out; records on the way, each bag's state at the end,
-//! and what it cost.
+//! there until the wall is in equilibrium ([`Equilibrium`]), a bag bursts, or the step
+//! budget runs out; records on the way, each bag's state at the end, and what it cost.
 
 use std::path::Path;
 use std::time::Instant;
@@ -13,7 +12,7 @@ use super::result::{case_name, BagState, SoilbagWallResult, WallCase, WallRecord
 use super::SoilbagWallConfig;
 use crate::dynamics::World;
 use crate::error::Result;
-use crate::lab::compression::{CONSOLIDATION_CHECK_STEPS, SETTLED_CHECKS, SETTLED_RMS_SPEED};
+use crate::lab::compression::{CONSOLIDATION_CHECK_STEPS, SETTLED_CHECKS};
 use crate::lab::context::RunContext;
 use crate::lab::observe::Frame;
 use crate::math::Vec2;
@@ -21,6 +20,37 @@ use crate::output::{Phase, Progress};
 
 /// The test's name in frames and checkpoints.
 const TEST: &str = "soilbag_wall";
+
+/// When the loaded wall is in equilibrium: at [`SETTLED_CHECKS`] settling checks in a row
+/// (one every [`CONSOLIDATION_CHECK_STEPS`]) the top plate's stress is within
+/// `bag.loading.consolidation_tolerance` of the target and the bounds below hold.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Equilibrium {
+    /// The base's stress off the top plate's, over the top plate's: without gravity they
+    /// are equal at rest, and any difference is carried by inertia or by the damping.
+    pub balance: f64,
+    /// The unbalanced-force ratio (docs/MODEL.md §3.5).
+    pub unbalanced_force_ratio: f64,
+    /// The top plate's speed over the wall's height (1/s): a wall still sinking is not
+    /// loaded yet, whatever its forces say.
+    pub plate_strain_rate: f64,
+}
+
+/// The bounds of the wall's equilibrium: stresses within 2% (as issue 45 asks), the
+/// unbalanced force 1% of the mean contact force, and a plate that would sink less than
+/// 1e-5 of the height in the 0.01 s of a few thousand steps.
+pub const EQUILIBRIUM: Equilibrium =
+    Equilibrium { balance: 0.02, unbalanced_force_ratio: 0.01, plate_strain_rate: 1e-3 };
+
+impl Equilibrium {
+    /// Whether record `r` is within these bounds.
+    pub fn holds(&self, r: &WallRecord) -> bool {
+        let balance = (r.base_kpa - r.sigma_v_kpa).abs() / r.sigma_v_kpa.abs().max(f64::MIN_POSITIVE);
+        balance <= self.balance
+            && r.unbalanced_force_ratio <= self.unbalanced_force_ratio
+            && r.plate_strain_rate_per_s.abs() <= self.plate_strain_rate
+    }
+}
 
 /// Where a loading stands at a record point: what its checkpoint keeps beside the world.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -38,6 +68,9 @@ struct WallState {
     centroids0: Vec<Vec2>,
     /// Settled checks in a row so far.
     settled_checks: u32,
+    /// The top plate's height at the last settling check (m).
+    #[serde(default)]
+    y_top_last: f64,
     records: Vec<WallRecord>,
     build_seconds: f64,
     /// Loading time before this session (s).
@@ -51,8 +84,10 @@ fn centroid(pos: &[Vec2], r: std::ops::Range<usize>) -> Vec2 {
 }
 
 impl WallState {
+    /// The record of `w`, the plate's speed measured since the last check.
     fn record(&self, w: &World) -> WallRecord {
         let (mean, max, broken) = w.bonds.tensions(0..w.bonds.len());
+        let sunk = self.y_top_last - w.walls[self.top].a.y;
         WallRecord {
             step: w.step - self.start_step,
             sigma_v_kpa: w.wall_stress(self.top) / 1e3,
@@ -61,6 +96,8 @@ impl WallState {
             mean_tension_n_per_m: mean,
             max_tension_n_per_m: max,
             rms_speed_m_per_s: w.rms_speed(),
+            unbalanced_force_ratio: w.unbalanced_force_ratio(),
+            plate_strain_rate_per_s: sunk / (CONSOLIDATION_CHECK_STEPS as f64 * w.dt()) / self.height,
             bonds_broken: broken,
         }
     }
@@ -97,7 +134,7 @@ impl WallState {
 }
 
 /// Loads the wall of `cfg` at `sigma_v` (Pa): builds it, sets the top plate's servo and runs
-/// until the wall has settled, a bond breaks or `bag.loading.max_consolidation_steps` have
+/// until the wall is in [`EQUILIBRIUM`], a bond breaks or `bag.loading.max_consolidation_steps` have
 /// run, recording every `record_steps`. With checkpoints in `ctx`, it saves its state at
 /// record points when the store asks, and starts from the last saved state of this case if
 /// there is one.
@@ -132,6 +169,7 @@ pub fn run_wall_case(cfg: &SoilbagWallConfig, ctx: &RunContext, sigma_v: f64) ->
                 top: wall.top,
                 start_step: w.step,
                 y_top0: w.walls[wall.top].a.y,
+                y_top_last: w.walls[wall.top].a.y,
                 height: wall.height,
                 settled_checks: 0,
                 records: Vec::new(),
@@ -152,6 +190,10 @@ pub fn run_wall_case(cfg: &SoilbagWallConfig, ctx: &RunContext, sigma_v: f64) ->
             sigma2_kpa: 0.0,
         })
     };
+    if st.y_top_last == 0.0 {
+        // A checkpoint of before the plate's speed was kept: the last record's height.
+        st.y_top_last = st.y_top0 - st.records.last().map_or(0.0, |r| r.settlement_m);
+    }
     if st.records.is_empty() {
         let first = st.record(e.world());
         observe(e.world(), &first)?;
@@ -166,8 +208,10 @@ pub fn run_wall_case(cfg: &SoilbagWallConfig, ctx: &RunContext, sigma_v: f64) ->
         e.run(CONSOLIDATION_CHECK_STEPS)?;
         let w = e.world();
         let steps = w.step - st.start_step;
+        let r = st.record(w);
+        st.y_top_last = w.walls[st.top].a.y;
         let off = (w.wall_stress(st.top) - sigma_v).abs() / sigma_v;
-        if off <= loading.consolidation_tolerance && w.rms_speed() < SETTLED_RMS_SPEED {
+        if off <= loading.consolidation_tolerance && EQUILIBRIUM.holds(&r) {
             st.settled_checks += 1;
         } else {
             st.settled_checks = 0;
@@ -176,16 +220,17 @@ pub fn run_wall_case(cfg: &SoilbagWallConfig, ctx: &RunContext, sigma_v: f64) ->
         let burst = w.bonds.breaks.first().map(|b| b.bond);
         let end = settled || burst.is_some() || steps >= budget;
         if steps % cfg.record_steps == 0 || end {
-            let r = st.record(w);
             observe(w, &r)?;
             progress.update(steps as f64 / budget as f64, || {
                 format!(
-                    "step {steps}: sigma_v {:.2} kPa, sank {:.2} mm, tension mean {:.0} max {:.0} N/m, rms speed {:.1e} m/s",
+                    "step {steps}: sigma_v {:.2} kPa (base {:.2}), sank {:.2} mm at {:.1e} /s, unbalanced {:.1e}, tension mean {:.0} max {:.0} N/m",
                     r.sigma_v_kpa,
+                    r.base_kpa,
                     1e3 * r.settlement_m,
+                    r.plate_strain_rate_per_s,
+                    r.unbalanced_force_ratio,
                     r.mean_tension_n_per_m,
                     r.max_tension_n_per_m,
-                    r.rms_speed_m_per_s
                 )
             });
             st.records.push(r);
@@ -203,8 +248,23 @@ pub fn run_wall_case(cfg: &SoilbagWallConfig, ctx: &RunContext, sigma_v: f64) ->
     let burst = burst.and_then(|k| st.bags.iter().find(|b| b.bonds.contains(&k)).map(|b| (b.row, b.column)));
     match (settled, burst) {
         (_, Some((row, column))) => progress.note(&format!("a bond of the bag in course {row}, place {column} broke")),
-        (true, _) => progress.note("settled"),
-        _ => progress.note(&format!("not settled after {budget} steps (bag.loading.max_consolidation_steps)")),
+        (true, _) => progress.note("in equilibrium"),
+        _ => {
+            let r = st.records.last().copied().unwrap_or_else(|| st.record(w));
+            let e = EQUILIBRIUM;
+            progress.note(&format!(
+                "not in equilibrium after {budget} steps (bag.loading.max_consolidation_steps): base {:.2} against top \
+                 {:.2} kPa (within {:.0}% wanted), unbalanced-force ratio {:.1e} (at most {:.0e}), plate {:.1e} /s (at \
+                 most {:.0e}); its settlement and tensions are left out of the summary",
+                r.base_kpa,
+                r.sigma_v_kpa,
+                100.0 * e.balance,
+                r.unbalanced_force_ratio,
+                e.unbalanced_force_ratio,
+                r.plate_strain_rate_per_s,
+                e.plate_strain_rate
+            ))
+        }
     }
     let loading_steps = w.step - st.start_step;
     let loading_seconds = st.loading_seconds + clock.elapsed().as_secs_f64();
