@@ -20,6 +20,12 @@ use crate::model::BoxWalls;
 /// below its peak (or `post_break_strain` more).
 pub const POST_BREAK_DROP: f64 = 0.1;
 
+/// The strain a compression is expected to run after its first break, for estimates: with
+/// the presets' dashpots sigma1 falls [`POST_BREAK_DROP`] below its peak 0 to 0.008 of
+/// strain after the first break (the quasi-static study's runs), so the run seldom goes on to
+/// its `post_break_strain` (0.1 at the presets).
+pub const EXPECTED_POST_BREAK_STRAIN: f64 = 0.01;
+
 /// The strain over which the progress bar extrapolates the bag's largest tension to the
 /// bond strength, to estimate where the first break (and so the end of the run) will be.
 pub const EXPECTED_BREAK_BASE_STRAIN: f64 = 0.05;
@@ -151,6 +157,11 @@ pub(super) struct BagCompression<'a> {
 }
 
 impl BagCompression<'_> {
+    /// The strain the run is expected to go on after its first break.
+    fn expected_post_break(&self) -> f64 {
+        self.cfg.post_break_strain.min(EXPECTED_POST_BREAK_STRAIN)
+    }
+
     /// Axial strain per step at the platen speed `v` of a specimen `h0` high.
     fn strain_per_step(h0: f64, v: f64, dt: f64) -> f64 {
         2.0 * v * dt / h0
@@ -293,15 +304,16 @@ impl CompressionTest for BagCompression<'_> {
         (slope > 0.0).then(|| {
             // Not clamp: a short test may already be past its max_strain.
             let at_break = ((strength - intercept) / slope).min(self.cfg.max_strain).max(last.axial_strain);
-            at_break + self.cfg.post_break_strain
+            at_break + self.expected_post_break()
         })
     }
 
     /// The first break where the bag's centre line, its height following the platens and
     /// the area it encloses kept, has stretched by the bonds' strength over the strip's
-    /// stiffness; then [`SoilbagConfig::post_break_strain`] at most. An upper estimate: it
-    /// leaves out the tension the consolidation leaves and the friction that makes the
-    /// tension uneven (at the paper preset it says 0.45, where the bag broke at 0.35-0.42).
+    /// stiffness; then [`EXPECTED_POST_BREAK_STRAIN`] (or `post_break_strain`, if less). An
+    /// upper estimate: it leaves out the tension the consolidation leaves and the friction
+    /// that makes the tension uneven (at the paper preset it says 0.45, where the bag broke at
+    /// 0.36-0.42).
     fn planned_end_strain(&self, built: &SoilbagModel) -> Option<PlannedEnd> {
         let chain = built.chain?;
         let pos = &built.model.particles.pos[chain.disks()];
@@ -321,12 +333,13 @@ impl CompressionTest for BagCompression<'_> {
             None => String::new(),
         };
         Some(PlannedEnd {
-            strain: b + self.cfg.post_break_strain,
+            strain: b + self.expected_post_break(),
             slowed_from,
             how: format!(
                 "to a first break near strain {b:.2}, where the bag stretched at constant area reaches {:.0}% (its \
-                 strength over its stiffness){slowed}, then at most {} more",
+                 strength over its stiffness){slowed}, then {} more (sigma1 falls a tenth within it; at most {})",
                 100.0 * stretch,
+                self.expected_post_break(),
                 self.cfg.post_break_strain
             ),
         })
