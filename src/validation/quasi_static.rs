@@ -118,6 +118,13 @@ pub fn plan() -> Vec<StudyCase> {
             push(case(PRESSURES[1], (local, dashpot), rate, seed));
         }
     }
+    // The half rate at the middle pressures, every seed: at 25 kPa halving the rate changed
+    // the seeds' mean within their scatter, at 100 kPa not; where between does it start?
+    for seed in SEEDS {
+        for p in [ALL_PRESSURES[1], ALL_PRESSURES[2]] {
+            push(case(p, (local, dashpot), 0.5 * fast, seed));
+        }
+    }
     out
 }
 
@@ -318,7 +325,7 @@ fn first_seed_series(runs: &[StudyRun], p: f64, (local, dashpot): (f64, f64)) ->
 fn zero_rates(runs: &[StudyRun]) -> Vec<ZeroRate> {
     let (c_local, c_dashpot, c_rate) = CANDIDATE;
     let mut out = Vec::new();
-    for p in PRESSURES {
+    for p in ALL_PRESSURES {
         let mut estimates = Vec::new();
         let mut notes = Vec::new();
         for (local, dashpot) in SETTINGS {
@@ -338,7 +345,11 @@ fn zero_rates(runs: &[StudyRun]) -> Vec<ZeroRate> {
             })
             .map(|r| (r.case.strain_rate, r.sigma1_at_first_break_kpa))
             .collect();
-        let richardsons = format!("each setting's Richardson extrapolation of seed {}: {}", SEEDS[0], notes.join("; "));
+        let richardsons = if notes.is_empty() {
+            String::new()
+        } else {
+            format!("; each setting's Richardson extrapolation of seed {}: {}", SEEDS[0], notes.join("; "))
+        };
         if let Some((a, se_a, b, se_b)) = crate::fit::intercept_with_error(&candidate) {
             out.push(ZeroRate {
                 confining_kpa: p,
@@ -347,7 +358,7 @@ fn zero_rates(runs: &[StudyRun]) -> Vec<ZeroRate> {
                 method: format!(
                     "intercept of the least-squares line of sigma1 on the rate through the {} runs of local \
                      damping {c_local}, dashpots {c_dashpot} at {c_rate} /s and slower, every seed (slope \
-                     {b:.1} +- {se_b:.1} kPa per 1/s), its standard error as the uncertainty; {richardsons}",
+                     {b:.1} +- {se_b:.1} kPa per 1/s), its standard error as the uncertainty{richardsons}",
                     candidate.len()
                 ),
             });
@@ -363,7 +374,10 @@ fn zero_rates(runs: &[StudyRun]) -> Vec<ZeroRate> {
             confining_kpa: p,
             sigma1_kpa: mean,
             uncertainty_kpa: (0.5 * (hi - lo)).max(own),
-            method: format!("mean of {richardsons}, the larger of their half spread and the largest own uncertainty"),
+            method: format!(
+                "mean of the settings' Richardson extrapolations{richardsons}; the larger of their half spread and the \
+                 largest own uncertainty"
+            ),
         });
     }
     out
@@ -459,7 +473,9 @@ mod tests {
         let halved = (SEEDS.len() - 1) * PRESSURES.len();
         let slowed = SEEDS.len() * PRESSURES.len();
         let more = 2 * MORE_SEEDS.len();
-        assert_eq!(p.len(), RATES.len() * SETTINGS.len() * PRESSURES.len() + seeds + faster + halved + slowed + more);
+        let middle = 2 * SEEDS.len();
+        let constant = RATES.len() * SETTINGS.len() * PRESSURES.len() + seeds + faster + halved;
+        assert_eq!(p.len(), constant + slowed + more + middle);
         // Every run passes the checks `run_case` makes before it builds.
         for c in &p {
             let cfg = c.config(crate::engine::EngineKind::Reference);
