@@ -44,6 +44,15 @@ use crate::lab::compression::CONSOLIDATION_CHECK_STEPS;
 use crate::model::PairTable;
 use crate::paper;
 
+/// The quick wall's budget of loading steps: it reached equilibrium ([`run::EQUILIBRIUM`])
+/// in 934,200 at 10 kPa.
+pub const QUICK_LOADING_STEPS: u64 = 1_500_000;
+
+/// The paper wall's budget of loading steps: after 400,000 it had sunk 51 mm of its 300 and
+/// still sank 0.6 mm per 10,000 steps, twice the quick wall's speed at that point; three
+/// times the quick wall's budget, about 5 hours of one core.
+pub const PAPER_LOADING_STEPS: u64 = 3_000_000;
+
 /// A wall campaign: the wall loaded at each vertical stress.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SoilbagWallConfig {
@@ -82,6 +91,7 @@ impl SoilbagWallConfig {
         // The wall is damped locally, as it was run: not yet moved to the soilbag's dashpots.
         bag.contact_damping = 0.0;
         bag.bag_spacing = BagSpacing::Overlapping;
+        bag.loading.max_consolidation_steps = PAPER_LOADING_STEPS;
         SoilbagWallConfig {
             preset: "paper".into(),
             bag,
@@ -104,6 +114,7 @@ impl SoilbagWallConfig {
         bag.loading.local_damping = STACK_LOCAL_DAMPING;
         bag.contact_damping = 0.0;
         bag.bag_spacing = BagSpacing::Overlapping;
+        bag.loading.max_consolidation_steps = QUICK_LOADING_STEPS;
         c.bag = bag;
         c
     }

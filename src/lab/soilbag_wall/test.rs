@@ -22,7 +22,10 @@ impl LabTest for SoilbagWall {
     const CHECKPOINTED: bool = true;
     const HEADLINE: &'static [&'static str] = &["settled", "settlement_m", "particle_steps_per_second"];
     type Config = SoilbagWallConfig;
-    const EXPECTED_SECONDS: (f64, f64, f64) = (1500.0, 250.0, 3.0);
+    // To equilibrium: the quick wall's 934,200 steps took 1,117 s beside two other jobs; the
+    // paper wall's 400,000 steps took 2,370 s and it needs several times more; the Rapier
+    // engine ran the paper wall at 0.12 of the reference's speed.
+    const EXPECTED_SECONDS: (f64, f64, f64) = (18000.0, 1100.0, 8.0);
     const FIXED_KEYS: &'static [(&'static str, &'static str)] = &[
         ("bag.preset", "the top-level key preset sets it"),
         ("bag.engine", "the top-level key engine sets it"),
