@@ -1,5 +1,5 @@
-//! Least-squares fits of results: a line through the origin, a free line, and R²; the mean
-//! and scatter of repeated runs.
+//! Least-squares fits of results: a line through the origin, a free line, and R²; groups
+//! that share one relative slope; the mean and scatter of repeated runs.
 
 /// Least-squares slope of `y = k x` through the origin and its (centred) R².
 pub fn fit_through_origin(points: &[(f64, f64)]) -> (f64, f64) {
@@ -37,6 +37,70 @@ pub fn intercept_with_error(points: &[(f64, f64)]) -> Option<(f64, f64, f64, f64
     let se_b = (s2 / sxx).sqrt();
     let se_a = (s2 * (1.0 / n + mx * mx / sxx)).sqrt();
     Some((a, se_a, b, se_b))
+}
+
+/// Groups of points fitted together as `y = s_g (1 - c x)`: a level `s_g` of its own for each
+/// group and one relative slope `c` for all (see [`common_relative_slope`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CommonRelativeSlope {
+    /// Each group's level `s_g`, its value at `x = 0`.
+    pub levels: Vec<f64>,
+    /// Their standard errors.
+    pub level_errors: Vec<f64>,
+    /// The common relative slope `c`.
+    pub slope: f64,
+    /// Its standard error.
+    pub slope_error: f64,
+    /// The residuals' standard deviation, `sqrt(SS_res / (n - groups - 1))`.
+    pub residual_sd: f64,
+}
+
+/// Least squares of `y = s_g (1 - c x)` over the groups of points (Gauss-Newton from
+/// `c = 0`), the standard errors from the residuals' scatter and the Jacobian at the
+/// optimum. `None` with fewer points than parameters plus one, a group without points, or
+/// no spread of `x` to tell the slope by.
+pub fn common_relative_slope(groups: &[Vec<(f64, f64)>]) -> Option<CommonRelativeSlope> {
+    use nalgebra::{DMatrix, DVector};
+    let g = groups.len();
+    let n: usize = groups.iter().map(Vec::len).sum();
+    if g == 0 || groups.iter().any(Vec::is_empty) || n < g + 2 {
+        return None;
+    }
+    let mut theta = DVector::from_iterator(
+        g + 1,
+        groups.iter().map(|q| q.iter().map(|p| p.1).sum::<f64>() / q.len() as f64).chain([0.0]),
+    );
+    let jacobian = |theta: &DVector<f64>| {
+        let (mut j, mut r) = (DMatrix::zeros(n, g + 1), DVector::zeros(n));
+        let mut row = 0;
+        for (k, q) in groups.iter().enumerate() {
+            for &(x, y) in q {
+                j[(row, k)] = 1.0 - theta[g] * x;
+                j[(row, g)] = -theta[k] * x;
+                r[row] = y - theta[k] * (1.0 - theta[g] * x);
+                row += 1;
+            }
+        }
+        (j, r)
+    };
+    for _ in 0..100 {
+        let (j, r) = jacobian(&theta);
+        let step = (j.transpose() * &j).try_inverse()? * j.transpose() * r;
+        theta += &step;
+        if step.amax() <= 1e-14 * theta.amax() {
+            break;
+        }
+    }
+    let (j, r) = jacobian(&theta);
+    let cov = (j.transpose() * &j).try_inverse()?;
+    let s2 = r.norm_squared() / (n - g - 1) as f64;
+    Some(CommonRelativeSlope {
+        levels: theta.rows(0, g).iter().copied().collect(),
+        level_errors: (0..g).map(|k| (s2 * cov[(k, k)]).sqrt()).collect(),
+        slope: theta[g],
+        slope_error: (s2 * cov[(g, g)]).sqrt(),
+        residual_sd: s2.sqrt(),
+    })
 }
 
 /// The mean of `values` and their sample standard deviation (0 with one value).
@@ -87,6 +151,27 @@ mod tests {
         assert!((se_a - (0.1 * (0.25 + 0.45_f64)).sqrt()).abs() < 1e-12);
         assert!(intercept_with_error(&pts[..2]).is_none());
         assert!(intercept_with_error(&[(1.0, 1.0), (1.0, 2.0), (1.0, 3.0)]).is_none());
+    }
+
+    #[test]
+    fn a_common_relative_slope_is_recovered_with_its_error() {
+        // Exact: two groups at levels 60 and 190, both 15% lower per unit of x.
+        let exact: Vec<Vec<(f64, f64)>> = [60.0, 190.0]
+            .iter()
+            .map(|s| [0.05, 0.1, 0.2].iter().map(|&x| (x, s * (1.0 - 0.15 * x))).collect())
+            .collect();
+        let f = common_relative_slope(&exact).unwrap();
+        assert!((f.levels[0] - 60.0).abs() < 1e-9 && (f.levels[1] - 190.0).abs() < 1e-9);
+        assert!((f.slope - 0.15).abs() < 1e-12 && f.residual_sd < 1e-9);
+        // With scatter the errors are those of the linear fit it becomes when there is one
+        // group: y = s - (s c) x, so s is the line's intercept with the intercept's error.
+        let one = vec![vec![(0.0, 1.0), (1.0, 2.0), (2.0, 2.0), (3.0, 3.0)]];
+        let f = common_relative_slope(&one).unwrap();
+        let (a, se_a, b, _) = intercept_with_error(&one[0]).unwrap();
+        assert!((f.levels[0] - a).abs() < 1e-9 && (f.level_errors[0] - se_a).abs() < 1e-9);
+        assert!((f.slope + b / a).abs() < 1e-9);
+        assert!(common_relative_slope(&[vec![(0.1, 1.0)], vec![(0.2, 1.0)]]).is_none());
+        assert!(common_relative_slope(&[vec![(0.1, 1.0), (0.1, 1.1), (0.1, 0.9)]]).is_none());
     }
 
     #[test]

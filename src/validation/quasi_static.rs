@@ -49,6 +49,13 @@ pub const SLOWED: (f64, u32) = (0.7, 2);
 /// the strength at all needs more first breaks.
 pub const MORE_SEEDS: [u64; 3] = [4, 5, 6];
 
+/// The preset's rate (1/s), chosen from the runs above by the rate effect common to all
+/// four pressures ([`zero_rates`]): the rate at which it costs less than 2% of the
+/// strength, with at most 2.5 million steps to the first break at every pressure
+/// (1.6 times the 1.14-1.34 million of 0.2 /s). Every seed at every pressure, so that the
+/// preset is judged on its own runs.
+pub const PRESET_RATE: f64 = 0.125;
+
 /// Every pressure of the paper's test (kPa).
 pub const ALL_PRESSURES: [f64; 4] = [25.0, 50.0, 75.0, 100.0];
 
@@ -125,6 +132,11 @@ pub fn plan() -> Vec<StudyCase> {
             push(case(p, (local, dashpot), 0.5 * fast, seed));
         }
     }
+    for seed in SEEDS {
+        for p in ALL_PRESSURES {
+            push(case(p, (local, dashpot), PRESET_RATE, seed));
+        }
+    }
     out
 }
 
@@ -167,7 +179,7 @@ pub struct SeedScatter {
 fn seed_scatter(runs: &[StudyRun]) -> Vec<SeedScatter> {
     let (local, dashpot, fast) = CANDIDATE;
     let mut out = Vec::new();
-    let loadings = [(fast, None), (0.5 * fast, None), (fast, Some(SLOWED))];
+    let loadings = [(fast, None), (PRESET_RATE, None), (0.5 * fast, None), (fast, Some(SLOWED))];
     for (p, (rate, slow)) in ALL_PRESSURES.iter().flat_map(|&p| loadings.map(|l| (p, l))) {
         let mut these: Vec<&StudyRun> = runs
             .iter()
@@ -314,16 +326,44 @@ fn first_seed_series(runs: &[StudyRun], p: f64, (local, dashpot): (f64, f64)) ->
     series
 }
 
-/// The zero-rate estimates at each pressure. The value is the intercept of a least-squares
-/// line of sigma1 on the rate through the candidate setting's runs at its rate and slower,
-/// every seed, with the intercept's standard error as its uncertainty: one first break is
-/// one event, and its scatter between runs (other seeds, or one packing at another rate)
-/// is larger than one series' halvings, so a two-point extrapolation of one series only
-/// amplifies it. Each setting's Richardson extrapolation of the first seed's series is
-/// written beside it, the evidence that the settings share the limit. Without three such
-/// runs, the mean of the Richardson estimates stands in.
+/// The candidate setting's runs at pressure `p` at its rate and slower, every seed, not
+/// slowed near the break, as `(rate, sigma1 at the first break)`.
+fn candidate_runs(runs: &[StudyRun], p: f64) -> Vec<(f64, f64)> {
+    let (local, dashpot, rate) = CANDIDATE;
+    runs.iter()
+        .filter(|r| {
+            r.case.confining_kpa == p
+                && r.case.damped(local, dashpot)
+                && r.case.strain_rate <= rate
+                && r.case.slow_near_break.is_none()
+        })
+        .map(|r| (r.case.strain_rate, r.sigma1_at_first_break_kpa))
+        .collect()
+}
+
+/// The fit of `sigma1 = S_p (1 - c r)` through the candidate's runs at every pressure
+/// ([`candidate_runs`]), with the pressures it covers.
+fn common_rate_effect(runs: &[StudyRun]) -> Option<(Vec<f64>, crate::fit::CommonRelativeSlope)> {
+    let pressures: Vec<f64> = ALL_PRESSURES.into_iter().filter(|&p| !candidate_runs(runs, p).is_empty()).collect();
+    let groups: Vec<Vec<(f64, f64)>> = pressures.iter().map(|&p| candidate_runs(runs, p)).collect();
+    crate::fit::common_relative_slope(&groups).map(|f| (pressures, f))
+}
+
+/// The zero-rate estimates at each pressure: the level `S_p` of `sigma1 = S_p (1 - c r)`
+/// fitted through the candidate setting's runs at its rate and slower, every seed, at all
+/// four pressures together, one relative rate effect `c` for all, with the level's
+/// standard error as its uncertainty. One first break is one event, and its scatter between
+/// runs (other seeds, or one packing at another rate) is as large as the rate's effect, so
+/// one pressure's runs alone leave their own slope uncertain by more than its size (the
+/// intercept of each pressure's own line, written beside, is uncertain by 1.5-3%), and a
+/// two-point extrapolation of one series only amplifies the scatter; the four pressures'
+/// paired halvings agree within their errors, so they share the slope. Each setting's
+/// Richardson extrapolation of the first seed's series is written beside it, the evidence
+/// that the settings share the limit. Without such runs, the mean of the Richardson
+/// estimates stands in.
 fn zero_rates(runs: &[StudyRun]) -> Vec<ZeroRate> {
     let (c_local, c_dashpot, c_rate) = CANDIDATE;
+    let common = common_rate_effect(runs);
     let mut out = Vec::new();
     for p in ALL_PRESSURES {
         let mut estimates = Vec::new();
@@ -335,31 +375,38 @@ fn zero_rates(runs: &[StudyRun]) -> Vec<ZeroRate> {
                 notes.push(format!("local {local} dashpot {dashpot}: {s0:.2} +- {u:.2} kPa{q}"));
             }
         }
-        let candidate: Vec<(f64, f64)> = runs
-            .iter()
-            .filter(|r| {
-                r.case.confining_kpa == p
-                    && r.case.damped(c_local, c_dashpot)
-                    && r.case.strain_rate <= c_rate
-                    && r.case.slow_near_break.is_none()
-            })
-            .map(|r| (r.case.strain_rate, r.sigma1_at_first_break_kpa))
-            .collect();
+        let candidate = candidate_runs(runs, p);
+        let own_line = crate::fit::intercept_with_error(&candidate).map_or(String::new(), |(a, se_a, b, se_b)| {
+            format!(
+                "; this pressure's {} runs alone: intercept {a:.2} +- {se_a:.2} kPa (slope {b:.1} +- {se_b:.1} kPa per 1/s)",
+                candidate.len()
+            )
+        });
         let richardsons = if notes.is_empty() {
             String::new()
         } else {
             format!("; each setting's Richardson extrapolation of seed {}: {}", SEEDS[0], notes.join("; "))
         };
-        if let Some((a, se_a, b, se_b)) = crate::fit::intercept_with_error(&candidate) {
+        let fitted = common.as_ref().and_then(|(ps, f)| ps.iter().position(|&q| q == p).map(|k| (k, ps.len(), f)));
+        if let Some((k, covered, f)) = fitted {
+            let n: usize = ALL_PRESSURES.iter().map(|&q| candidate_runs(runs, q).len()).sum();
             out.push(ZeroRate {
                 confining_kpa: p,
-                sigma1_kpa: a,
-                uncertainty_kpa: se_a,
+                sigma1_kpa: f.levels[k],
+                uncertainty_kpa: f.level_errors[k],
                 method: format!(
-                    "intercept of the least-squares line of sigma1 on the rate through the {} runs of local \
-                     damping {c_local}, dashpots {c_dashpot} at {c_rate} /s and slower, every seed (slope \
-                     {b:.1} +- {se_b:.1} kPa per 1/s), its standard error as the uncertainty{richardsons}",
-                    candidate.len()
+                    "level S of sigma1 = S (1 - c r) fitted to the {n} runs of local damping {c_local}, dashpots \
+                     {c_dashpot} at {c_rate} /s and slower, every seed, at {covered} pressures together, one c for \
+                     all (c = {:.3} +- {:.3} per 1/s: {PRESET_RATE} /s costs {:.1} +- {:.1}% of the strength, \
+                     {c_rate} /s {:.1} +- {:.1}%; residual sd {:.2} kPa), its standard error as the \
+                     uncertainty{own_line}{richardsons}",
+                    f.slope,
+                    f.slope_error,
+                    100.0 * f.slope * PRESET_RATE,
+                    100.0 * f.slope_error * PRESET_RATE,
+                    100.0 * f.slope * c_rate,
+                    100.0 * f.slope_error * c_rate,
+                    f.residual_sd
                 ),
             });
             continue;
@@ -406,7 +453,7 @@ pub fn write_summary(root: &Path, soil_phi: &[SoilPhi]) -> Result<QuasiStaticSum
     ensure_dir(root)?;
     write_json(root.join("summary.json"), &s)?;
     let mut fig = LinePlot::new(
-        "The paper soilbag's strength at the first break against the loading rate",
+        "Paper soilbag: strength at the first break against the rate",
         "axial strain rate (1/s)",
         "sigma1 at the first break (kPa)",
     );
@@ -434,16 +481,21 @@ pub fn write_summary(root: &Path, soil_phi: &[SoilPhi]) -> Result<QuasiStaticSum
     }
     if !means(true).is_empty() {
         let (f, n) = SLOWED;
-        fig = fig.markers(
-            format!("seeds' mean, {} /s slowed {n} times from a tension of {f} of the strength", CANDIDATE.2),
-            means(true),
-        );
+        fig =
+            fig.markers(format!("seeds' mean, {} /s, slowed {n}x from {f} of the strength", CANDIDATE.2), means(true));
+    }
+    // The fit the zero-rate strengths come from, drawn to zero rate.
+    if let Some((pressures, f)) = common_rate_effect(&s.runs) {
+        for (k, p) in pressures.iter().enumerate() {
+            let line = [0.0, CANDIDATE.2].map(|r| (r, f.levels[k] * (1.0 - f.slope * r)));
+            fig = fig.dashed(format!("{p} kPa: S (1 - c r), one c for every pressure"), line.to_vec());
+        }
     }
     let path = root.join("fig_rate.png");
     let top = s.runs.iter().map(|r| r.sigma1_at_first_break_kpa).fold(0.0, f64::max);
-    fig.y_range(0.0, 1.6 * top)
-        .legend(LegendPosition::UpperLeft)
-        .save_png(&path, 900, 650)
+    fig.y_range(0.0, 1.1 * top)
+        .legend(LegendPosition::Right)
+        .save_png(&path, 1400, 700)
         .map_err(|e| Error::io(&path, e))?;
     Ok(s)
 }
@@ -474,8 +526,9 @@ mod tests {
         let slowed = SEEDS.len() * PRESSURES.len();
         let more = 2 * MORE_SEEDS.len();
         let middle = 2 * SEEDS.len();
+        let preset = SEEDS.len() * ALL_PRESSURES.len();
         let constant = RATES.len() * SETTINGS.len() * PRESSURES.len() + seeds + faster + halved;
-        assert_eq!(p.len(), constant + slowed + more + middle);
+        assert_eq!(p.len(), constant + slowed + more + middle + preset);
         // Every run passes the checks `run_case` makes before it builds.
         for c in &p {
             let cfg = c.config(crate::engine::EngineKind::Reference);
@@ -485,13 +538,12 @@ mod tests {
     }
 
     #[test]
-    fn the_paper_preset_is_the_candidate() {
+    fn the_paper_preset_is_the_studys_preset() {
         use crate::engine::EngineKind;
         use crate::lab::soilbag::SoilbagConfig;
-        let (_, _, rate) = CANDIDATE;
         let c = plan()
             .into_iter()
-            .find(|c| c.contact_damping > 0.0 && c.strain_rate == rate && c.seed == SEEDS[0])
+            .find(|c| c.contact_damping > 0.0 && c.strain_rate == PRESET_RATE && c.seed == SEEDS[0])
             .unwrap();
         let preset = SoilbagConfig::paper(EngineKind::Reference);
         assert_eq!(c.config(EngineKind::Reference).fingerprint(), preset.fingerprint());
