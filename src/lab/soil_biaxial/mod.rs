@@ -87,7 +87,7 @@ pub const BAG_BREAK_TAIL: StrainWindow = StrainWindow { from: 0.40, to: 0.42 };
 
 impl BiaxialConfig {
     /// The paper's test: 0.1 x 0.2 m specimen, porosity 0.16, 25/50/75/100 kPa, loaded as
-    /// the paper soilbag is (its quasi-static setting: dashpots, no local damping, 0.2 /s)
+    /// the paper soilbag is (its quasi-static setting: dashpots, no local damping, 0.125 /s)
     /// to 45% strain, past the bag's strain at its first break; the friction angle is read
     /// at the paper's 15%, over the bag's range, and over the last 2% of that range.
     pub fn paper(engine: EngineKind) -> Self {
@@ -95,7 +95,7 @@ impl BiaxialConfig {
         loading.local_damping = 0.0;
         loading.consolidation_local_damping = Some(crate::paper::LOCAL_DAMPING);
         loading.strain_rate = crate::lab::soilbag::PAPER_STRAIN_RATE;
-        // At 0.2 /s a proportional servo lags the dilating specimen by up to 7.6% of 25 kPa;
+        // At 0.2 /s a proportional servo lagged the dilating specimen by up to 7.6% of 25 kPa;
         // the soilbag's integral term holds sigma2 within 2%.
         loading.servo_integral_time = Some(crate::lab::soilbag::SERVO_INTEGRAL_TIME);
         BiaxialConfig {

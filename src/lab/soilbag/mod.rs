@@ -187,16 +187,17 @@ const FINGERPRINT_TAIL: &str = ",\"parallel\":true,\"quiet\":false";
 
 /// Integral time of the paper soilbag's servo (s): long against the hundreds of steps the
 /// wall stress needs to answer a wall move (so the servo does not oscillate: 2,900 steps
-/// here), short against a record (0.0025 of strain, 0.0125 s at the preset's rate), so the lag
+/// here), short against a record (0.0025 of strain, 0.02 s at the preset's rate), so the lag
 /// of a proportional servo is gone within one. Chosen at 0.1 /s (0.0005 of strain there) and
 /// kept at the slower rates of the convergence study, which ran with it.
 pub const SERVO_INTEGRAL_TIME: f64 = 5e-3;
 
-/// The paper preset's axial strain rate (1/s), the quasi-static study's candidate
-/// (docs/MODEL.md §4.4): without local damping, with dashpots of
-/// [`PAPER_CONTACT_DAMPING`], 1.1-1.3 million steps to the first break, sigma1 there
-/// within the other settings' zero-rate estimates; its own halvings are to confirm it.
-pub const PAPER_STRAIN_RATE: f64 = 0.2;
+/// The paper preset's axial strain rate (1/s), chosen by the quasi-static study
+/// (docs/MODEL.md §4.4): without local damping, with dashpots of [`PAPER_CONTACT_DAMPING`],
+/// the strength at the first break falls by the same share of itself at every pressure as
+/// the rate rises, 0.15 +- 0.065 of it per 1/s; at this rate that is under 2%, in 1.8-2.2
+/// million steps to the first break.
+pub const PAPER_STRAIN_RATE: f64 = 0.125;
 
 /// The paper preset's dashpots: critical damping ratio on every contact and bond, normal
 /// and shear, in place of PFC's local damping during compression (which drags on a bag
