@@ -56,3 +56,17 @@ fn the_exit_codes_readme_lists_are_the_ones_help_prints() {
         assert!(readme.contains(&said), "README.md lacks \"{said}\"");
     }
 }
+
+#[test]
+fn a_confining_pressure_the_grains_cannot_carry_is_refused_with_its_range() {
+    // 1e9 kPa would press each grain into its neighbours by many radii: refused before
+    // anything is built, naming the key, the value and the stress the grains allow.
+    let file = |p: &str| format!("test = \"soilbag\"\npreset = \"quick\"\n\n[soilbag]\nconfining_kpa = [{p}]\n");
+    let (code, err) = check(&file("1e9"), "huge");
+    assert_ne!(code, Some(0), "{err}");
+    assert!(err.contains("soilbag.confining_kpa[0]") && err.contains("1000000000"), "{err}");
+    assert!(err.contains("at most 5000 kPa") && err.contains("kn"), "{err}");
+    assert!(!err.contains("TimeStep"), "no API names: {err}");
+    let (code, err) = check(&file("100.0"), "paper_range");
+    assert_eq!(code, Some(0), "{err}");
+}

@@ -14,6 +14,31 @@ use crate::rng::Rng;
 /// (`1 - pi / (2 sqrt 3)`); graded disks at random get nowhere near it.
 pub const POROSITY_FLOOR: f64 = 0.0931;
 
+/// The largest confining stress a specimen of grain stiffness `kn` (N/m) takes, over `kn`:
+/// a grain of diameter `d` under a stress `sigma` carries about `sigma d` per contact, an
+/// overlap of `sigma d / kn`, so at this stress the overlaps reach a tenth of a radius,
+/// where the linear law stops describing the grains.
+pub const MOST_STRESS_OVER_KN: f64 = 0.05;
+
+/// Refuses a confining stress `kpa` (kPa) that is not positive and finite or that grains
+/// of stiffness `kn` cannot carry ([`MOST_STRESS_OVER_KN`]), naming `field`.
+pub fn check_confining(field: impl Into<String>, kpa: f64, kn: f64) -> Result<()> {
+    let field = field.into();
+    check_positive(field.clone(), kpa)?;
+    let most = MOST_STRESS_OVER_KN * kn / 1e3;
+    if !(kpa <= most) {
+        return Err(Error::invalid(
+            field,
+            kpa,
+            format!(
+                "at most {most} kPa, {MOST_STRESS_OVER_KN} x the soil's kn = {kn} N/m: beyond it the grains overlap \
+                 by more than a tenth of their radius"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Refuses a target porosity below [`POROSITY_FLOOR`], naming `field`.
 pub fn check_porosity_floor(porosity: f64, field: &str) -> Result<()> {
     if porosity < POROSITY_FLOOR {

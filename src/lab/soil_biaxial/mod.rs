@@ -23,7 +23,7 @@ pub use test::SoilBiaxial;
 use serde::{Deserialize, Serialize};
 
 use crate::engine::EngineKind;
-use crate::error::{check_positive, Error, Result};
+use crate::error::{Error, Result};
 use crate::lab::compression::Loading;
 use crate::lab::plan::{most_radius_per_step, refuse_certainly_too_fast};
 use crate::lab::specimen::{soil_groups, SpecimenConfig, SOIL};
@@ -159,7 +159,7 @@ impl BiaxialConfig {
             return Err(Error::invalid("confining_kpa", "[]", "at least one pressure"));
         }
         for (k, p) in self.confining_kpa.iter().enumerate() {
-            check_positive(format!("confining_kpa[{k}]"), *p)?;
+            crate::lab::specimen::check_confining(format!("confining_kpa[{k}]"), *p, self.specimen.soil.kn)?;
         }
         if !(self.final_strain > 0.0 && self.final_strain < 0.5) {
             return Err(Error::invalid("final_strain", self.final_strain, "0 < strain < 0.5"));

@@ -247,7 +247,7 @@ impl SoilbagConfig {
 
     /// A small, fast version for tests and demonstrations: B = 0.1 m, H = 0.05 m, bag disks
     /// of 0.5 mm (so a stiffer strip, kn x spacing = 2500 N/m, that breaks at 16% stretch),
-    /// porosity 0.17, with the paper preset's damping at 1 /s, five times its rate: at
+    /// porosity 0.17, with the paper preset's damping at 1 /s, eight times its rate: at
     /// 50 kPa five seeds give sigma1 at the first break 108.4 +- 3.2 kPa there, 106.8 +- 3.5
     /// at 0.5 /s and 111.4 +- 1.6 at 0.25 /s: no trend above the seeds' scatter, and 1 /s
     /// within 3% of the slowest (`validation/studies/soilbag_quasi_static/quick/`).
@@ -315,7 +315,7 @@ impl SoilbagConfig {
             return Err(Error::invalid("confining_kpa", "[]", "at least one pressure"));
         }
         for (k, p) in self.confining_kpa.iter().enumerate() {
-            check_positive(format!("confining_kpa[{k}]"), *p)?;
+            crate::lab::specimen::check_confining(format!("confining_kpa[{k}]"), *p, self.soil.soil.kn)?;
         }
         if !(self.max_strain > 0.0 && self.max_strain < 0.9) {
             return Err(Error::invalid("max_strain", self.max_strain, "0 < strain < 0.9"));
