@@ -183,17 +183,23 @@ pub fn draw_fig9(s: &SoilbagSummary, dir: &Path, extra_phi: Option<(f64, &str)>)
     };
     let at = |v: &[f64]| s.sigma2_at_break_kpa.iter().copied().zip(v.iter().copied()).collect::<Vec<_>>();
     let several = s.seeds.iter().map(|x| x.len()).max().unwrap_or(1) > 1;
-    let label = match several {
-        true => "DEM: sigma1 just before the first bond break, seeds' mean and sd".to_string(),
-        false => "DEM: sigma1 just before the first bond break".to_string(),
+    // Without a bag nothing breaks: the soil's strength is its peak.
+    let (title, label, dem_points) = match (s.with_bag, several) {
+        (false, _) => ("the soil without a bag", "DEM without the bag: peak sigma1", &s.sigma1_peak_kpa),
+        (true, true) => (
+            "soilbag strength",
+            "DEM: sigma1 just before the first bond break, seeds' mean and sd",
+            &s.sigma1_at_break_kpa,
+        ),
+        (true, false) => ("soilbag strength", "DEM: sigma1 just before the first bond break", &s.sigma1_at_break_kpa),
     };
     let dem = Colour::Rgb(0, 0, 0);
     let mut fig9 = LinePlot::new(
-        format!("Fig. 9: soilbag strength against theory ({})", s.engine),
+        format!("Fig. 9: {title} against theory ({})", s.engine),
         "sigma2 (kPa)",
         "sigma1 at failure (kPa)",
     )
-    .series(Series::new(label, at(&s.sigma1_at_break_kpa), SeriesStyle::Markers).colour(dem));
+    .series(Series::new(label, at(dem_points), SeriesStyle::Markers).colour(dem));
     for (k, &sd) in s.sigma1_at_break_std_kpa.iter().enumerate().filter(|(_, &sd)| sd > 0.0) {
         let (x, y) = (s.sigma2_at_break_kpa[k], s.sigma1_at_break_kpa[k]);
         fig9 = fig9.series(Series::new("", [(x, y - sd), (x, y + sd)], SeriesStyle::Line).colour(dem));
