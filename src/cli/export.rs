@@ -7,7 +7,7 @@ use clap::{Parser, Subcommand};
 
 use super::options::parse_count;
 use super::{exit, CliError, CliResult, Runnable};
-use crate::export::crosscheck::{box_check, friction_check, lammps_dir, soilbag_check, tensile_check, Check};
+use crate::export::crosscheck::{box_check, friction_check, lammps_run_dir, soilbag_check, tensile_check, Check};
 use crate::export::lammps::{column, read_csv, run_lmp};
 use crate::export::scenes::{experiment_scenes, scene, SCENES};
 use crate::lab::bag::BagSpacing;
@@ -59,13 +59,17 @@ pub struct LammpsArgs {
     /// quick friction test's two bags) in DIR/runs/ and write DIR/summary.json.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["plot", "run", "out", "experiment", "scene"])]
     pub check: Option<PathBuf>,
-    /// With --check: also the quick soilbag (minutes of CPU per run: our ensemble of
-    /// --soilbag-runs runs, LAMMPS on 1, 2 and 3 ranks) and its figure.
+    /// With --check: also the quick soilbag (minutes of CPU per LAMMPS run: an ensemble of
+    /// --soilbag-runs runs on each side) and its figure.
     #[arg(long, requires = "check")]
     pub soilbag: bool,
-    /// With --soilbag: our runs, the first from the exported state, the others nudged.
+    /// With --soilbag: the runs on each side, the first from the exported state, the others
+    /// nudged (the same states on both sides); at least 2.
     #[arg(long, value_name = "N", default_value = "8", value_parser = parse_count, allow_negative_numbers = true, requires = "soilbag")]
     pub soilbag_runs: usize,
+    /// With --soilbag: runs at a time on each side (each on one core).
+    #[arg(long, value_name = "N", default_value = "1", value_parser = parse_count, allow_negative_numbers = true, requires = "soilbag")]
+    pub jobs: usize,
     /// With --check: also the paper's strip.
     #[arg(long, requires = "check")]
     pub paper: bool,
@@ -96,7 +100,7 @@ impl Runnable for LammpsArgs {
             return plot_soilbag(dir);
         }
         if let Some(dir) = &self.check {
-            return check(dir, self.soilbag, self.soilbag_runs, self.paper);
+            return check(dir, self.soilbag.then_some((self.soilbag_runs, self.jobs)), self.paper);
         }
         let (name, decks) = match &self.experiment {
             Some(arg) => {
@@ -173,12 +177,12 @@ fn write_run_all(path: &Path, decks: &[(PathBuf, String)]) -> CliResult {
     Ok(())
 }
 
-/// The rank counts of LAMMPS's soilbag runs in the cross-check.
-const SOILBAG_RANKS: [usize; 3] = [1, 2, 3];
+/// LAMMPS's soilbag runs drawn beside our first one: more would hide each other.
+const SOILBAG_RUNS_DRAWN: usize = 3;
 
 /// Draws sigma1 and sigma2 against axial strain of the quick soilbag, our first run and
-/// LAMMPS's on each rank count, up to the first break, from `dir/runs/soilbag_quick/` into
-/// `dir/soilbag_quick_50kpa.png`.
+/// LAMMPS's first three (the first from the same state as ours), up to the first break, from
+/// `dir/runs/soilbag_quick/` into `dir/soilbag_quick_50kpa.png` and `.svg`.
 fn plot_soilbag(dir: &Path) -> CliResult {
     let runs = dir.join("runs/soilbag_quick");
     type Table = (Vec<String>, Vec<Vec<f64>>);
@@ -191,20 +195,20 @@ fn plot_soilbag(dir: &Path) -> CliResult {
     let s1_ours = pts(&ours, "sigma1_kpa", on)?;
     let mut top = s1_ours.iter().map(|p| p.1).fold(0.0, f64::max);
     let mut plot = crate::plot::LinePlot::new(
-        "Quick soilbag at 50 kPa to the first break, no damping",
+        "Quick soilbag at 50 kPa to the first break, contact dashpots 0.05",
         "axial strain (-)",
         "stress (kPa)",
     )
     .line("sigma1, reference engine", s1_ours);
     let mut sigma2 = vec![("sigma2, reference engine".to_string(), pts(&ours, "sigma2_kpa", on)?)];
-    for r in SOILBAG_RANKS {
-        let theirs = read_csv(&runs.join(lammps_dir(r)).join("history.csv"))?;
+    for m in 0..SOILBAG_RUNS_DRAWN {
+        let Ok(theirs) = read_csv(&runs.join(lammps_run_dir(m)).join("history.csv")) else { break };
         let intact = col(&theirs, "bonds_intact")?;
         let n = intact.iter().position(|&b| b < intact[0]).unwrap_or(intact.len());
         let s1 = pts(&theirs, "sigma1_kpa", n)?;
         top = s1.iter().map(|p| p.1).fold(top, f64::max);
-        plot = plot.line(format!("sigma1, LAMMPS 2021, {r} rank(s)"), s1);
-        sigma2.push((format!("sigma2, LAMMPS 2021, {r} rank(s)"), pts(&theirs, "sigma2_kpa", n)?));
+        plot = plot.line(format!("sigma1, LAMMPS 2021, run {}", m + 1), s1);
+        sigma2.push((format!("sigma2, LAMMPS 2021, run {}", m + 1), pts(&theirs, "sigma2_kpa", n)?));
     }
     for (label, p) in sigma2 {
         plot = plot.dashed(label, p);
@@ -220,7 +224,7 @@ fn plot_soilbag(dir: &Path) -> CliResult {
 }
 
 /// Runs the cross-checks into `dir` and writes `dir/summary.json`.
-fn check(dir: &Path, soilbag: bool, soilbag_runs: usize, paper: bool) -> CliResult {
+fn check(dir: &Path, soilbag: Option<(usize, usize)>, paper: bool) -> CliResult {
     let mut errors: Vec<String> = Vec::new();
     let mut soilbag_ensemble = None;
     let mut ok = |r: crate::Result<Vec<Check>>| match r {
@@ -244,8 +248,8 @@ fn check(dir: &Path, soilbag: bool, soilbag_runs: usize, paper: bool) -> CliResu
     if paper {
         checks.extend(ok(tensile_check(&TensileConfig::paper(), "bag_tensile_paper", &runs.join("tensile_paper"))));
     }
-    if soilbag {
-        match soilbag_check(&runs.join("soilbag_quick"), soilbag_runs, &SOILBAG_RANKS) {
+    if let Some((soilbag_runs, jobs)) = soilbag {
+        match soilbag_check(&runs.join("soilbag_quick"), soilbag_runs, jobs) {
             Ok(c) => {
                 plot_soilbag(dir)?;
                 checks.extend(c.checks.iter().cloned());
@@ -258,8 +262,16 @@ fn check(dir: &Path, soilbag: bool, soilbag_runs: usize, paper: bool) -> CliResu
         }
     }
     for c in &checks {
+        let se = c.ensemble.map_or(String::new(), |e| {
+            format!(
+                ", standard errors {:.2}% / {:.2}% (bound {}%)",
+                100.0 * e.se_ours,
+                100.0 * e.se_lammps,
+                100.0 * e.se_bound
+            )
+        });
         crate::outln!(
-            "{:<36} {:<18} ours {:>14.6} lammps {:>14.6} rel diff {:.3e} (tolerance {}) {}",
+            "{:<36} {:<18} ours {:>14.6} lammps {:>14.6} rel diff {:.3e} (tolerance {}){se} {}",
             c.name,
             c.quantity,
             c.ours,
@@ -273,8 +285,7 @@ fn check(dir: &Path, soilbag: bool, soilbag_runs: usize, paper: bool) -> CliResu
         serde_json::json!({ "lammps": "29 Sep 2021 - Update 2 (Debian lmp)", "checks": checks, "errors": errors });
     if let Some(c) = &soilbag_ensemble {
         // Every run of both ensembles, for their scatter.
-        json["soilbag_runs"] =
-            serde_json::json!({ "ours": c.ours, "lammps_ranks": c.lammps_ranks, "lammps": c.lammps });
+        json["soilbag_runs"] = serde_json::json!({ "ours": c.ours, "lammps": c.lammps });
     }
     let path = dir.join("summary.json");
     write_json(&path, &json)?;

@@ -38,6 +38,25 @@ pub struct Check {
     pub rel_diff: f64,
     /// The largest `rel_diff` allowed.
     pub tolerance: f64,
+    /// Where the values are means of ensembles of runs: their sizes and standard errors.
+    #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
+    pub ensemble: Option<Ensemble>,
+}
+
+/// The ensembles behind a [`Check`] of means: a mean compared is only as good as its
+/// standard error.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Ensemble {
+    /// Our runs.
+    pub runs_ours: usize,
+    /// LAMMPS's runs.
+    pub runs_lammps: usize,
+    /// The standard error of our mean, relative to it.
+    pub se_ours: f64,
+    /// The standard error of LAMMPS's mean, relative to it.
+    pub se_lammps: f64,
+    /// The largest standard error, relative, for which the check can pass.
+    pub se_bound: f64,
 }
 
 impl Check {
@@ -49,12 +68,15 @@ impl Check {
             lammps,
             rel_diff: (lammps - ours).abs() / ours.abs(),
             tolerance,
+            ensemble: None,
         }
     }
 
-    /// True within the tolerance.
+    /// True within the tolerance, and, for means of ensembles, with both standard errors
+    /// within their bound (otherwise the means cannot tell a difference from the scatter).
     pub fn passed(&self) -> bool {
         self.rel_diff <= self.tolerance
+            && self.ensemble.is_none_or(|e| e.se_ours <= e.se_bound && e.se_lammps <= e.se_bound)
     }
 }
 
@@ -207,108 +229,120 @@ pub struct FirstBreak {
 /// The soilbag cross-check: each side's runs and the checks made from them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SoilbagCheck {
-    /// Our runs: the first from the exported state, the others from it with every disk moved
-    /// by up to [`SOILBAG_NUDGE`] (a different seed each).
+    /// Our runs: the first from the exported state, run `m` from it with every disk moved by
+    /// up to [`SOILBAG_NUDGE`] (seed `m`).
     pub ours: Vec<FirstBreak>,
-    /// The rank counts LAMMPS ran the deck on, and its runs.
-    pub lammps_ranks: Vec<usize>,
-    /// LAMMPS's runs, one per rank count.
+    /// LAMMPS's runs, of the very same states, one rank each.
     pub lammps: Vec<FirstBreak>,
     /// The means compared.
     pub checks: Vec<Check>,
 }
 
-/// How far each disk of our extra soilbag runs is moved from the exported state, at most, in
+/// How far each disk of the nudged soilbag runs is moved from the exported state, at most, in
 /// x and in y (m): a few units in the last place of the coordinates, as a change of summation
 /// order perturbs a run.
 pub const SOILBAG_NUDGE: f64 = 1e-16;
 
-/// The quick soilbag at 50 kPa ([`soilbag_scene`]) to its first break, with the matched
-/// settings: no local damping on either side, and on ours a bond shear spring of 1e-6 kn_b
-/// and a shear strength never reached (set after the time step and the density scaling are
-/// chosen, so both sides have the same masses). sigma1 at the first break is taken as the
-/// soilbag test takes it at the quick preset, the mean over the 0.02 of axial strain before
-/// the break, of instantaneous values sampled every `output_every` steps on both sides.
+/// The largest standard error of either ensemble's mean, relative to it, for which the
+/// soilbag check can tell the engines apart at its tolerance (3%).
+pub const SOILBAG_SE_BOUND: f64 = 0.015;
+
+/// The quick soilbag at 50 kPa ([`soilbag_scene`]) to its first break at the quick preset's
+/// setting, which LAMMPS has natively: contact dashpots of 0.05 (`damping tsuji`), no local
+/// damping, the ends at 1 /s, the sides on the servo at 50 kPa (ours every step, LAMMPS's
+/// discrete one every 10 steps). On our side the bonds are central springs as LAMMPS's
+/// harmonic bonds are (a shear spring of 1e-6 `kn_b`, a shear strength never reached) and
+/// have no dashpots (LAMMPS 2021's have none), set after the time step and the density
+/// scaling are chosen, so both sides have the same masses. sigma1 at the first break is taken
+/// as the soilbag test takes it at the quick preset, the mean over the 0.02 of axial strain
+/// before the break, of instantaneous values sampled every `output_every` steps on both sides.
 ///
-/// Without damping, one run's first break hangs on the most stretched of 1,171 bonds and two
-/// runs that differ in the last bits drift apart: LAMMPS's 1-, 2- and 3-rank runs of one
-/// deck (validation/lammps/README.md) give 112.9, 94.8 and 85.0 kPa. So both sides run
-/// ensembles, ours of `members` runs (perturbed by [`SOILBAG_NUDGE`]) and LAMMPS's one per
-/// rank count of `ranks`, and the checks compare their means: sigma1 at the first break (5%)
-/// and the axial strain there (10%). LAMMPS's servo is the discrete one of docs/LAMMPS.md. A
-/// few minutes of CPU per run on each side; a finished LAMMPS run of the same deck is kept
-/// ([`run_lmp_once`]). Our first run's curve goes to `dir/ours_history.csv`, LAMMPS's to
-/// `dir/lammps_N_rank(s)/history.csv`.
-pub fn soilbag_check(dir: &Path, members: usize, ranks: &[usize]) -> Result<SoilbagCheck> {
+/// One run's first break hangs on the most stretched of 1,171 bonds, and two runs that differ
+/// in the last bits drift apart, so each side runs `runs` members, the exported state and
+/// `runs - 1` copies nudged by [`SOILBAG_NUDGE`], the same states on both sides, `jobs` at a
+/// time. The checks compare the ensembles' means: sigma1 at the first break (3%, each mean's
+/// standard error at most [`SOILBAG_SE_BOUND`]) and the axial strain there (10%). A few
+/// minutes of CPU per LAMMPS run; a finished LAMMPS run of the same deck is kept
+/// ([`run_lmp_once`]). Our first run's curve goes to `dir/ours_history.csv`, LAMMPS's runs to
+/// `dir/lammps_run_M/`.
+pub fn soilbag_check(dir: &Path, runs: usize, jobs: usize) -> Result<SoilbagCheck> {
     const WINDOW: f64 = 0.02;
-    if members == 0 || ranks.is_empty() {
-        return Err(Error::invalid(
-            "soilbag check",
-            format!("{members} runs, ranks {ranks:?}"),
-            "at least one run on each side",
-        ));
+    if runs < 2 {
+        return Err(Error::invalid("soilbag check runs", runs, "at least 2 on each side, for a scatter"));
     }
     let sc = soilbag_scene(&SoilbagConfig::quick(EngineKind::Reference), 50.0, "soilbag_quick", false)?;
-    let mut ours = Vec::with_capacity(members);
-    for m in 0..members {
-        let mut world = sc.world.clone();
-        world.bonds.params.iter_mut().for_each(central_bond);
+    let mut base = sc.world.clone();
+    for b in base.bonds.params.iter_mut() {
+        central_bond(b);
+        (b.normal_damping, b.shear_damping) = (0.0, 0.0);
+    }
+    let member = |m: usize| {
+        let mut world = base.clone();
         if m > 0 {
             let mut rng = Rng::new(m as u64);
             for x in world.particles.pos.iter_mut() {
                 *x += Vec2::new(rng.range(-SOILBAG_NUDGE, SOILBAG_NUDGE), rng.range(-SOILBAG_NUDGE, SOILBAG_NUDGE));
             }
         }
+        world
+    };
+    let members: Vec<usize> = (0..runs).collect();
+    let ours = crate::lab::jobs::map(jobs, &members, |&m| {
         let history = (m == 0).then(|| dir.join("ours_history.csv"));
-        let b = ours_first_break(world, sc.options.steps, sc.options.output_every, WINDOW, history.as_deref())?;
+        let b = ours_first_break(member(m), sc.options.steps, sc.options.output_every, WINDOW, history.as_deref())?;
         crate::errln!(
-            "ours, run {} of {members}: first break at axial strain {:.5}, sigma1 {:.3} kPa",
+            "ours, run {} of {runs}: first break at axial strain {:.5}, sigma1 {:.3} kPa",
             m + 1,
             b.axial_strain,
             b.sigma1_kpa
         );
-        ours.push(b);
-    }
-    let deck = deck_from_world(&sc.world, &sc.options)?;
-    let mut lammps = Vec::with_capacity(ranks.len());
-    for &r in ranks {
-        let d = dir.join(lammps_dir(r));
-        if !run_lmp_once(&d, &deck, r)? {
-            crate::errln!("kept LAMMPS's finished run of this deck on {r} rank(s) in {}", d.display());
+        Ok(b)
+    })
+    .into_iter()
+    .collect::<Result<Vec<FirstBreak>>>()?;
+    let lammps = crate::lab::jobs::map(jobs, &members, |&m| {
+        let d = dir.join(lammps_run_dir(m));
+        let deck = deck_from_world(&member(m), &sc.options)?;
+        if !run_lmp_once(&d, &deck, 1)? {
+            crate::errln!("kept LAMMPS's finished run of this deck in {}", d.display());
         }
-        let b = lammps_first_break(&d, WINDOW, ours[0])?;
+        let b = lammps_first_break(&d, WINDOW, ours[m])?;
         crate::errln!(
-            "LAMMPS, {r} rank(s): first break at axial strain {:.5}, sigma1 {:.3} kPa",
+            "LAMMPS, run {} of {runs}: first break at axial strain {:.5}, sigma1 {:.3} kPa",
+            m + 1,
             b.axial_strain,
             b.sigma1_kpa
         );
-        lammps.push(b);
-    }
-    let mean = |v: &[FirstBreak], f: fn(&FirstBreak) -> f64| v.iter().map(f).sum::<f64>() / v.len() as f64;
+        Ok(b)
+    })
+    .into_iter()
+    .collect::<Result<Vec<FirstBreak>>>()?;
     let name = "soilbag_quick_50kpa_first_break";
-    let runs = format!("mean of {members} runs / of {} rank counts", ranks.len());
+    let compare = |quantity: &str, f: fn(&FirstBreak) -> f64, tolerance: f64| {
+        let (o, l): (Vec<f64>, Vec<f64>) = (ours.iter().map(f).collect(), lammps.iter().map(f).collect());
+        let ((mo, so), (ml, sl)) = (crate::fit::mean_and_sample_sd(&o), crate::fit::mean_and_sample_sd(&l));
+        let n = runs as f64;
+        let mut c = Check::new(name, &format!("{quantity}, mean of {runs} runs"), mo, ml, tolerance);
+        c.ensemble = Some(Ensemble {
+            runs_ours: runs,
+            runs_lammps: runs,
+            se_ours: so / n.sqrt() / mo.abs(),
+            se_lammps: sl / n.sqrt() / ml.abs(),
+            se_bound: SOILBAG_SE_BOUND,
+        });
+        c
+    };
     let checks = vec![
-        Check::new(
-            name,
-            &format!("sigma1_kpa_mean_0.02_before_break, {runs}"),
-            mean(&ours, |b| b.sigma1_kpa),
-            mean(&lammps, |b| b.sigma1_kpa),
-            0.05,
-        ),
-        Check::new(
-            name,
-            &format!("axial_strain_at_break, {runs}"),
-            mean(&ours, |b| b.axial_strain),
-            mean(&lammps, |b| b.axial_strain),
-            0.10,
-        ),
+        compare("sigma1_kpa_mean_0.02_before_break", |b| b.sigma1_kpa, 0.03),
+        compare("axial_strain_at_break", |b| b.axial_strain, 0.10),
     ];
-    Ok(SoilbagCheck { ours, lammps_ranks: ranks.to_vec(), lammps, checks })
+    Ok(SoilbagCheck { ours, lammps, checks })
 }
 
-/// The folder of LAMMPS's soilbag run on `ranks` ranks, inside the check's folder.
-pub fn lammps_dir(ranks: usize) -> String {
-    format!("lammps_{}", rank_label(ranks))
+/// The folder of LAMMPS's soilbag run of member `m` (0 the exported state), inside the
+/// check's folder.
+pub fn lammps_run_dir(m: usize) -> String {
+    format!("lammps_run_{}", m + 1)
 }
 
 /// `1_rank`, `2_ranks`, ...: how the checks' names and folders say a rank count.
