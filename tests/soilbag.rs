@@ -1,6 +1,6 @@
 //! The soilbag biaxial test at the quick preset (docs/MODEL.md §4.4).
 
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use soilbag::lab::context::RunContext;
@@ -177,36 +177,49 @@ fn pressures_run_apart_merge_into_one_campaign() {
 }
 
 /// Fails the unbagged contrast at its first record point (its case names start with
-/// `nobag_`), and counts the bagged specimen's record points.
+/// `nobag_`); the bagged specimen's first record point waits for that failure (at most a
+/// minute), so that how far the bagged specimen goes on after it does not hang on how the
+/// machine shares its cores between the two.
+#[derive(Default)]
 struct FailContrast {
-    bagged_frames: AtomicUsize,
+    failed: AtomicBool,
+    bagged_frames_after: AtomicUsize,
 }
 
 impl Observer for FailContrast {
     fn observe(&self, frame: &Frame<'_>) -> soilbag::Result<()> {
-        if !frame.case.starts_with("nobag_") {
-            self.bagged_frames.fetch_add(1, Ordering::SeqCst);
-            return Ok(());
+        if frame.case.starts_with("nobag_") {
+            self.failed.store(true, Ordering::SeqCst);
+            return Err(soilbag::Error::invalid("test.fail", frame.case, "the contrast fails on purpose"));
         }
-        Err(soilbag::Error::invalid("test.fail", frame.case, "the contrast fails on purpose"))
+        let start = std::time::Instant::now();
+        while !self.failed.load(Ordering::SeqCst) && start.elapsed().as_secs() < 60 {
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        if self.failed.load(Ordering::SeqCst) {
+            self.bagged_frames_after.fetch_add(1, Ordering::SeqCst);
+        }
+        Ok(())
     }
 }
 
 #[test]
 fn when_the_contrast_fails_the_bagged_specimen_beside_it_stops_and_the_failure_is_reported() {
     let cfg = SoilbagConfig::quick(EngineKind::Reference);
-    let fail = Arc::new(FailContrast { bagged_frames: Default::default() });
+    let fail = Arc::new(FailContrast::default());
     let mut ctx = RunContext::quiet();
     ctx.observers.push(fail.clone());
     let dir = std::env::temp_dir().join(format!("soilbag_fail_beside_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    // The contrast, smaller, reaches its first record point while the bag is still being
-    // consolidated; the bagged specimen then stops at one of its first record points (of
-    // about 60) with a stop of its own, and the contrast's failure is the one returned.
+    // The contrast fails at its first record point; the bagged specimen, beside it, stops at
+    // the next record point at which it sees the failure (of about 60), and the contrast's
+    // failure is the one returned. The frame in which the failure is first seen, and one or
+    // two more while the failed run returns (microseconds of work, a third of a second of the
+    // bagged specimen's per record point), may still pass.
     let err = soilbag::lab::soilbag::run_soilbag_with_contrast(&cfg, &ctx, &dir, None).unwrap_err();
     assert!(err.to_string().contains("the contrast fails on purpose"), "{err}");
-    let frames = fail.bagged_frames.load(Ordering::SeqCst);
-    assert!(frames < 10, "the bagged specimen went on for {frames} record points");
+    let frames = fail.bagged_frames_after.load(Ordering::SeqCst);
+    assert!((1..=3).contains(&frames), "the bagged specimen went on for {frames} record points after the failure");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
