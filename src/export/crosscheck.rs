@@ -270,6 +270,7 @@ pub fn soilbag_check(dir: &Path, runs: usize, jobs: usize) -> Result<SoilbagChec
     if runs < 2 {
         return Err(Error::invalid("soilbag check runs", runs, "at least 2 on each side, for a scatter"));
     }
+    crate::output::ensure_dir(dir)?;
     let sc = soilbag_scene(&SoilbagConfig::quick(EngineKind::Reference), 50.0, "soilbag_quick", false)?;
     let mut base = sc.world.clone();
     for b in base.bonds.params.iter_mut() {
