@@ -73,17 +73,17 @@ fn bag_tensile_quick_matches_lammps() {
     assert_checks(&tensile_check(&TensileConfig::quick(), "bag_tensile_quick", &scratch("tensile")).unwrap());
 }
 
-// Minutes of CPU per LAMMPS run (2012 disks to the first break), eight runs on each side:
+// A minute of CPU per LAMMPS run (2012 disks to the first break), sixteen runs on each side:
 // run it with --ignored. One run's break scatters by several percent, so the means of the
 // two ensembles of the same nudged states are compared, each with its standard error.
 #[test]
-#[ignore = "an hour of CPU: cargo test --release --test lammps -- --ignored"]
+#[ignore = "half an hour of CPU: cargo test --release --test lammps -- --ignored"]
 fn soilbag_quick_first_break_matches_lammps() {
     if !lmp_found() {
         return;
     }
-    let c = soilbag_check(&scratch("soilbag"), 8, 2).unwrap();
-    assert_eq!((c.ours.len(), c.lammps.len()), (8, 8));
+    let c = soilbag_check(&scratch("soilbag"), 16, 2).unwrap();
+    assert_eq!((c.ours.len(), c.lammps.len()), (16, 16));
     // The nudged runs are other runs: each ensemble has a scatter.
     assert!(c.ours.iter().any(|b| b.sigma1_kpa != c.ours[0].sigma1_kpa), "{:?}", c.ours);
     assert!(c.lammps.iter().any(|b| b.sigma1_kpa != c.lammps[0].sigma1_kpa), "{:?}", c.lammps);

@@ -65,7 +65,7 @@ pub struct LammpsArgs {
     pub soilbag: bool,
     /// With --soilbag: the runs on each side, the first from the exported state, the others
     /// nudged (the same states on both sides); at least 2.
-    #[arg(long, value_name = "N", default_value = "8", value_parser = parse_count, allow_negative_numbers = true, requires = "soilbag")]
+    #[arg(long, value_name = "N", default_value = "16", value_parser = parse_count, allow_negative_numbers = true, requires = "soilbag")]
     pub soilbag_runs: usize,
     /// With --soilbag: runs at a time on each side (each on one core).
     #[arg(long, value_name = "N", default_value = "1", value_parser = parse_count, allow_negative_numbers = true, requires = "soilbag")]

@@ -243,10 +243,6 @@ pub struct SoilbagCheck {
 /// order perturbs a run.
 pub const SOILBAG_NUDGE: f64 = 1e-16;
 
-/// The largest standard error of either ensemble's mean, relative to it, for which the
-/// soilbag check can tell the engines apart at its tolerance (3%).
-pub const SOILBAG_SE_BOUND: f64 = 0.015;
-
 /// The quick soilbag at 50 kPa ([`soilbag_scene`]) to its first break at the quick preset's
 /// setting, which LAMMPS has natively: contact dashpots of 0.05 (`damping tsuji`), no local
 /// damping, the ends at 1 /s, the sides on the servo at 50 kPa (ours every step, LAMMPS's
@@ -260,8 +256,9 @@ pub const SOILBAG_SE_BOUND: f64 = 0.015;
 /// One run's first break hangs on the most stretched of 1,171 bonds, and two runs that differ
 /// in the last bits drift apart, so each side runs `runs` members, the exported state and
 /// `runs - 1` copies nudged by [`SOILBAG_NUDGE`], the same states on both sides, `jobs` at a
-/// time. The checks compare the ensembles' means: sigma1 at the first break (3%, each mean's
-/// standard error at most [`SOILBAG_SE_BOUND`]) and the axial strain there (10%). A few
+/// time. The checks compare the ensembles' means: sigma1 at the first break (3%) and the
+/// axial strain there (10%), each mean's standard error at most half the tolerance, so that
+/// the means can tell a difference of the tolerance from the scatter. A few
 /// minutes of CPU per LAMMPS run; a finished LAMMPS run of the same deck is kept
 /// ([`run_lmp_once`]). Our first run's curve goes to `dir/ours_history.csv`, LAMMPS's runs to
 /// `dir/lammps_run_M/`.
@@ -329,7 +326,7 @@ pub fn soilbag_check(dir: &Path, runs: usize, jobs: usize) -> Result<SoilbagChec
             runs_lammps: runs,
             se_ours: so / n.sqrt() / mo.abs(),
             se_lammps: sl / n.sqrt() / ml.abs(),
-            se_bound: SOILBAG_SE_BOUND,
+            se_bound: 0.5 * tolerance,
         });
         c
     };
@@ -416,11 +413,15 @@ fn lammps_first_break(dir: &Path, window: f64, ours: FirstBreak) -> Result<First
                 )));
             };
             let k = rows.len() - 1;
-            if k < 2 {
+            // A halt right after a row writes that row again: the slope needs two steps.
+            let Some(j) = (0..k).rev().find(|&j| steps[j] < steps[k]) else {
+                return Err(not_reached(format!("LAMMPS halted at step {n}, before two rows of history")));
+            };
+            if j < 1 {
                 return Err(not_reached(format!("LAMMPS halted at step {n}, before two rows of history")));
             }
-            let slope = (eps[k] - eps[k - 1]) / (steps[k] - steps[k - 1]);
-            (k, eps[k] + slope * (n as f64 - steps[k]))
+            let slope = (eps[k] - eps[j]) / (steps[k] - steps[j]);
+            (j, eps[k] + slope * (n as f64 - steps[k]))
         }
     };
     let curve: Vec<(f64, f64)> = (1..=last).map(|k| (eps[k], s1[k])).collect();
