@@ -63,7 +63,9 @@ pub fn common_relative_slope(groups: &[Vec<(f64, f64)>]) -> Option<CommonRelativ
     use nalgebra::{DMatrix, DVector};
     let g = groups.len();
     let n: usize = groups.iter().map(Vec::len).sum();
-    if g == 0 || groups.iter().any(Vec::is_empty) || n < g + 2 {
+    let x0 = groups.first()?.first()?.0;
+    let spread = groups.iter().flatten().any(|p| p.0 != x0);
+    if groups.iter().any(Vec::is_empty) || n < g + 2 || !spread {
         return None;
     }
     let mut theta = DVector::from_iterator(
@@ -170,6 +172,11 @@ mod tests {
         let (a, se_a, b, _) = intercept_with_error(&one[0]).unwrap();
         assert!((f.levels[0] - a).abs() < 1e-9 && (f.level_errors[0] - se_a).abs() < 1e-9);
         assert!((f.slope + b / a).abs() < 1e-9);
+        // c = -b/a, so its error is the line's carried through that map: with s^2 = 0.1,
+        // Sxx = 5 and mean x 1.5, var a = 0.07, var b = 0.02, cov(a, b) = -0.03.
+        let (dc_da, dc_db) = (b / (a * a), -1.0 / a);
+        let var_c = dc_da * dc_da * 0.07 + dc_db * dc_db * 0.02 + 2.0 * dc_da * dc_db * -0.03;
+        assert!((f.slope_error - var_c.sqrt()).abs() < 1e-9, "{} against {}", f.slope_error, var_c.sqrt());
         assert!(common_relative_slope(&[vec![(0.1, 1.0)], vec![(0.2, 1.0)]]).is_none());
         assert!(common_relative_slope(&[vec![(0.1, 1.0), (0.1, 1.1), (0.1, 0.9)]]).is_none());
     }

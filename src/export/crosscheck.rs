@@ -414,12 +414,9 @@ fn lammps_first_break(dir: &Path, window: f64, ours: FirstBreak) -> Result<First
             };
             let k = rows.len() - 1;
             // A halt right after a row writes that row again: the slope needs two steps.
-            let Some(j) = (0..k).rev().find(|&j| steps[j] < steps[k]) else {
+            let Some(j) = (1..k).rev().find(|&j| steps[j] < steps[k]) else {
                 return Err(not_reached(format!("LAMMPS halted at step {n}, before two rows of history")));
             };
-            if j < 1 {
-                return Err(not_reached(format!("LAMMPS halted at step {n}, before two rows of history")));
-            }
             let slope = (eps[k] - eps[j]) / (steps[k] - steps[j]);
             (j, eps[k] + slope * (n as f64 - steps[k]))
         }

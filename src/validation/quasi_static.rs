@@ -342,11 +342,12 @@ fn candidate_runs(runs: &[StudyRun], p: f64) -> Vec<(f64, f64)> {
 }
 
 /// The fit of `sigma1 = S_p (1 - c r)` through the candidate's runs at every pressure
-/// ([`candidate_runs`]), with the pressures it covers.
-fn common_rate_effect(runs: &[StudyRun]) -> Option<(Vec<f64>, crate::fit::CommonRelativeSlope)> {
-    let pressures: Vec<f64> = ALL_PRESSURES.into_iter().filter(|&p| !candidate_runs(runs, p).is_empty()).collect();
-    let groups: Vec<Vec<(f64, f64)>> = pressures.iter().map(|&p| candidate_runs(runs, p)).collect();
-    crate::fit::common_relative_slope(&groups).map(|f| (pressures, f))
+/// ([`candidate_runs`]), with the pressures it covers and the number of runs.
+fn common_rate_effect(runs: &[StudyRun]) -> Option<(Vec<f64>, usize, crate::fit::CommonRelativeSlope)> {
+    let (pressures, groups): (Vec<f64>, Vec<Vec<(f64, f64)>>) =
+        ALL_PRESSURES.into_iter().map(|p| (p, candidate_runs(runs, p))).filter(|(_, g)| !g.is_empty()).unzip();
+    let n = groups.iter().map(Vec::len).sum();
+    crate::fit::common_relative_slope(&groups).map(|f| (pressures, n, f))
 }
 
 /// The zero-rate estimates at each pressure: the level `S_p` of `sigma1 = S_p (1 - c r)`
@@ -387,9 +388,9 @@ fn zero_rates(runs: &[StudyRun]) -> Vec<ZeroRate> {
         } else {
             format!("; each setting's Richardson extrapolation of seed {}: {}", SEEDS[0], notes.join("; "))
         };
-        let fitted = common.as_ref().and_then(|(ps, f)| ps.iter().position(|&q| q == p).map(|k| (k, ps.len(), f)));
-        if let Some((k, covered, f)) = fitted {
-            let n: usize = ALL_PRESSURES.iter().map(|&q| candidate_runs(runs, q).len()).sum();
+        let fitted =
+            common.as_ref().and_then(|(ps, n, f)| ps.iter().position(|&q| q == p).map(|k| (k, ps.len(), *n, f)));
+        if let Some((k, covered, n, f)) = fitted {
             out.push(ZeroRate {
                 confining_kpa: p,
                 sigma1_kpa: f.levels[k],
@@ -485,7 +486,7 @@ pub fn write_summary(root: &Path, soil_phi: &[SoilPhi]) -> Result<QuasiStaticSum
             fig.markers(format!("seeds' mean, {} /s, slowed {n}x from {f} of the strength", CANDIDATE.2), means(true));
     }
     // The fit the zero-rate strengths come from, drawn to zero rate.
-    if let Some((pressures, f)) = common_rate_effect(&s.runs) {
+    if let Some((pressures, _, f)) = common_rate_effect(&s.runs) {
         for (k, p) in pressures.iter().enumerate() {
             let line = [0.0, CANDIDATE.2].map(|r| (r, f.levels[k] * (1.0 - f.slope * r)));
             fig = fig.dashed(format!("{p} kPa: S (1 - c r), one c for every pressure"), line.to_vec());

@@ -195,8 +195,8 @@ pub const SERVO_INTEGRAL_TIME: f64 = 5e-3;
 /// The paper preset's axial strain rate (1/s), chosen by the quasi-static study
 /// (docs/MODEL.md §4.4): without local damping, with dashpots of [`PAPER_CONTACT_DAMPING`],
 /// the strength at the first break falls by the same share of itself at every pressure as
-/// the rate rises, 0.15 +- 0.065 of it per 1/s; at this rate that is under 2%, in 1.8-2.2
-/// million steps to the first break.
+/// the rate rises, 0.159 +- 0.067 of it per 1/s (44 runs); at this rate that is 2.0 +- 0.8%,
+/// in 1.85-2.15 million steps to the first break.
 pub const PAPER_STRAIN_RATE: f64 = 0.125;
 
 /// The paper preset's dashpots: critical damping ratio on every contact and bond, normal
