@@ -117,10 +117,13 @@ fn a_stacked_shear_resumes_bit_identically_and_a_finished_one_is_not_run_again()
     cfg.max_shear_displacement = 2e-3;
     cfg.record_displacement = 5e-4;
     cfg.peak_window = 1e-3;
+    // Steady, if at all, at the last record: the shear runs its whole travel.
+    cfg.steady_window = 2e-3;
+    // As JSON, whose nulls compare equal where the curve's NaN (a peak not reached) would not.
     let shear = |ctx: &RunContext| {
         let mut c = run_shear(&cfg, ctx, BagSpacing::Overlapping, 5e3).unwrap();
         c.wall_seconds = 0.0;
-        c
+        serde_json::to_string(&c).unwrap()
     };
     let plain = shear(&RunContext::quiet());
     let store = Arc::new(Memory::default());

@@ -632,6 +632,7 @@ sigma_v_kpa = [2.0]
 max_shear_displacement = 1e-3
 record_displacement = 2.5e-4
 peak_window = 5e-4
+steady_window = 1e-3
 
 [stacked_shear.bag]
 bag_b = 0.04
@@ -649,13 +650,30 @@ porosity = 0.2
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["sigma_v_kpa"], serde_json::json!([2.0]));
     let bag = &s["overlapping"];
-    for key in ["peak_tau_over_sigma", "residual_tau_over_sigma"] {
+    assert_eq!(bag["sigma_v_kpa"], serde_json::json!([2.0]));
+    // A peak is read only where it was reached, a residual only where the shear was steady.
+    for (key, reached) in [("peak_tau_over_sigma", "peak_reached"), ("residual_tau_over_sigma", "steady")] {
         let v = bag[key].as_array().unwrap_or_else(|| panic!("{key}: {s}"));
-        assert_eq!(v.len(), 1, "{key}");
-        assert!(v[0].as_f64().unwrap().is_finite(), "{key}: {v:?}");
+        let r = bag[reached].as_array().unwrap_or_else(|| panic!("{reached}: {s}"));
+        assert_eq!((v.len(), r.len()), (1, 1), "{key}");
+        assert_eq!(
+            v[0].as_f64().is_some_and(f64::is_finite),
+            r[0].as_bool().unwrap(),
+            "{key}: {v:?}, {reached}: {r:?}"
+        );
     }
-    assert!(bag["friction_angle_deg"].as_f64().unwrap().is_finite());
+    assert!(bag["largest_tau_over_sigma"][0].as_f64().unwrap() > 0.0);
+    for key in ["friction_angle_deg", "friction_r2", "coulomb_cohesion_kpa", "coulomb_friction_angle_deg"] {
+        assert!(bag.get(key).is_some(), "{key}: {s}");
+    }
+    assert_eq!(bag["travel_shares"].as_array().unwrap().len(), 4);
     assert!(s.get("non_overlapping").is_none());
+    assert_eq!((s["framed"].as_bool(), s["bag_soil_mu"].as_f64()), (Some(true), Some(0.16)));
+    assert!(s["frame_gap_m"].as_f64().unwrap() > 0.0);
+    // The limit check ran the overlapping bags only.
+    let limit = &s["limit_check"];
+    assert!(limit["overlapping_mu"].as_f64().unwrap() > 0.0 && limit["non_overlapping_mu"].is_null(), "{limit}");
+    assert!(limit["passes"].is_boolean());
     let curve = std::fs::read_to_string(out.join("shear_overlapping_2kpa.csv")).unwrap();
     assert_eq!(curve.lines().count(), 6, "a header and five records: {curve}");
 }

@@ -5,8 +5,8 @@ mod common;
 use soilbag::lab::bag::BagSpacing;
 use soilbag::lab::context::RunContext;
 use soilbag::lab::stacked_shear::{
-    build_stack, load_for_shear, read_stack, run_shear, StackedShearConfig, LOWER_BAG, LOWER_SOIL, PLATES, SIDES,
-    UPPER_BAG, UPPER_SOIL,
+    build_stack, load_for_shear, read_stack, run_limit_shear, run_shear, LimitCheck, StackedShearConfig,
+    LIMIT_CHECK_TOLERANCE, LOWER_BAG, LOWER_SOIL, PLATES, SIDES, UPPER_BAG, UPPER_SOIL,
 };
 use soilbag::output::Progress;
 use soilbag::paper;
@@ -21,14 +21,19 @@ fn the_interface_between_bags_takes_the_friction_test_mu_and_each_bag_keeps_its_
     assert_eq!(mu(LOWER_SOIL, UPPER_BAG), cfg.interface_mu);
     assert_eq!(mu(UPPER_SOIL, LOWER_BAG), cfg.interface_mu);
     use soilbag::lab::soilbag::{BAG, SOIL, WALL};
-    for (a, b, sa, sb) in [
-        (LOWER_SOIL, LOWER_SOIL, SOIL, SOIL),
-        (UPPER_SOIL, UPPER_BAG, SOIL, BAG),
-        (LOWER_BAG, LOWER_BAG, BAG, BAG),
-        (UPPER_BAG, SIDES, BAG, WALL),
-    ] {
+    for (a, b, sa, sb) in
+        [(LOWER_SOIL, LOWER_SOIL, SOIL, SOIL), (LOWER_BAG, LOWER_BAG, BAG, BAG), (UPPER_BAG, SIDES, BAG, WALL)]
+    {
         assert_eq!(t.get(a, b), one.get(sa, sb), "{a:?}-{b:?}");
     }
+    // Each bag's soil on its own skin: the geotextile's friction on sand, not the paper's 0.
+    for (soil, skin) in [(LOWER_SOIL, LOWER_BAG), (UPPER_SOIL, UPPER_BAG)] {
+        let mut c = *one.get(SOIL, BAG);
+        assert_eq!(c.mu, 0.0);
+        c.mu = cfg.bag_soil_mu;
+        assert_eq!(*t.get(soil, skin), c);
+    }
+    assert!(cfg.bag_soil_mu > 0.0 && cfg.bag_soil_mu < paper::SOIL_MU);
     // The base and the top plate are rough, the stop and the pusher frictionless, as the
     // soilbag test's walls are.
     assert_eq!(mu(UPPER_BAG, PLATES), cfg.platen_mu);
@@ -109,27 +114,32 @@ fn the_loaded_stack_is_in_vertical_equilibrium_and_its_skins_carry_the_load() {
 }
 
 #[test]
-fn a_shear_of_the_quick_stack_pushes_the_upper_bag_along_the_interface() {
+fn a_framed_shear_of_the_quick_stack_slides_at_the_interface_until_it_is_steady() {
     let mut cfg = StackedShearConfig::quick(EngineKind::Reference);
-    cfg.max_shear_displacement = 0.05 * cfg.bag.bag_b;
-    cfg.peak_window = 0.2 * cfg.max_shear_displacement;
+    assert!(cfg.framed);
+    cfg.max_shear_displacement = 0.15 * cfg.bag.bag_b;
     let c = run_shear(&cfg, &RunContext::quiet(), BagSpacing::Overlapping, 5e3).unwrap();
     let last = c.records.last().unwrap();
+    let travel = last.shear_displacement_m;
     eprintln!("peak {:.3} residual {:.3}; last {last:?}", c.peak_tau_over_sigma, c.residual_tau_over_sigma);
-    // The top plate holds its stress through the shear, the upper bag goes with the pusher,
+    // The top plate holds its stress through the shear, the upper bag goes with its frame,
     // nothing breaks.
     assert!((last.sigma_v_kpa - 5.0).abs() < 0.25, "{last:?}");
-    assert!(last.upper_dx_m > 0.3 * last.shear_displacement_m, "{last:?}");
+    assert!(last.upper_dx_m > 0.3 * travel, "{last:?}");
     assert_eq!(last.bonds_broken, 0);
-    // The frame pushes the upper bag forward against the lower one; the peak is a mean over
-    // the window, so it is no larger than the largest record.
-    let largest = c.records.iter().map(|r| r.tau_over_sigma).fold(f64::MIN, f64::max);
-    assert!(c.peak_tau_over_sigma > 0.0 && c.peak_tau_over_sigma <= largest, "peak {}", c.peak_tau_over_sigma);
-    assert!(c.residual_tau_over_sigma > 0.0, "residual {}", c.residual_tau_over_sigma);
-    // The rough top plate drags the upper bag's top ahead of its bottom, which the lower bag
-    // holds back: the lower bag's top goes along less than the upper's bottom.
+    // Sheared to steady sliding and stopped there, short of the largest travel: its peak
+    // was reached, no larger than the largest record (a mean over the window) and no smaller
+    // than the steady sliding after it.
+    assert!(c.steady && c.peak_reached, "steady {} peak reached {}", c.steady, c.peak_reached);
+    assert!(travel < cfg.max_shear_displacement - 0.5 * cfg.record_displacement, "went on to {travel} m");
+    assert!(c.peak_tau_over_sigma <= c.largest_tau_over_sigma, "peak {}", c.peak_tau_over_sigma);
+    assert!(c.residual_tau_over_sigma > 0.0 && c.residual_tau_over_sigma <= c.peak_tau_over_sigma);
+    // The rough top plate carries the upper bag's top with the frame, the lower frame holds
+    // the lower bag: the upper skin's bottom runs ahead of the lower's top, and the
+    // interface slips by a good part of the travel (in the unframed stack, 2-6%).
     assert!(last.upper_top_dx_m > last.upper_bottom_dx_m, "{last:?}");
     assert!(last.upper_bottom_dx_m > last.lower_top_dx_m, "{last:?}");
+    assert!(last.upper_bottom_dx_m - last.lower_top_dx_m > 0.1 * travel, "{last:?}");
     assert!(last.lower_top_dx_m > -1e-4, "{last:?}");
     assert!((0.0..=1.0).contains(&last.interface_sliding_share), "{last:?}");
     // The upper bag moves slowly: what the interface puts against it is what the frame
@@ -140,8 +150,42 @@ fn a_shear_of_the_quick_stack_pushes_the_upper_bag_along_the_interface() {
 }
 
 #[test]
-fn both_engines_load_and_shear_the_stack_to_the_same_bits() {
-    use soilbag::lab::stacked_shear::build::place_side_plates;
+fn framed_bags_of_solid_soil_slide_on_each_other_with_the_strips_effective_friction() {
+    let cfg = StackedShearConfig::quick(EngineKind::Reference);
+    let curves: Vec<_> = [BagSpacing::Overlapping, BagSpacing::NonOverlapping]
+        .into_iter()
+        .map(|bag| run_limit_shear(&cfg, &RunContext::quiet(), bag, 5e3).unwrap())
+        .collect();
+    let check = LimitCheck::of(5.0, &curves);
+    eprintln!("{check:?}");
+    // Lifting the upper skin's disks out of the lower skin's grooves takes the thrust the
+    // interface-friction test's strips need (Fig. 6): the bags' interface alone.
+    for (mu, strips) in [
+        (check.overlapping_mu, check.strips_overlapping_mu),
+        (check.non_overlapping_mu, check.strips_non_overlapping_mu),
+    ] {
+        assert!((mu - strips).abs() <= LIMIT_CHECK_TOLERANCE * strips, "{mu} against the strips' {strips}");
+    }
+    assert!(check.passes);
+    // Over a whole groove the upper skin climbs and descends: the mean thrust is the disks'
+    // friction and a little more, well below the climb's.
+    for (mean, peak) in
+        [(check.overlapping_residual, check.overlapping_mu), (check.non_overlapping_residual, check.non_overlapping_mu)]
+    {
+        assert!(mean > 0.95 * cfg.interface_mu && mean < 0.6 * peak, "mean {mean}, peak {peak}");
+    }
+    // Nothing broke, the solids held: no slip inside a bag.
+    for c in &curves {
+        let last = c.records.last().unwrap();
+        assert_eq!(last.bonds_broken, 0);
+        assert!((last.upper_top_dx_m - last.shear_displacement_m).abs() < 0.02 * last.shear_displacement_m, "{last:?}");
+        assert!(last.lower_top_dx_m.abs() < 0.02 * last.shear_displacement_m, "{last:?}");
+    }
+}
+
+#[test]
+fn both_engines_load_and_shear_the_framed_stack_to_the_same_bits() {
+    use soilbag::lab::stacked_shear::build::place_frames;
     use soilbag::math::vec2;
     use soilbag::model::WallControl;
     let cfg = StackedShearConfig::quick(EngineKind::Reference);
@@ -154,8 +198,10 @@ fn both_engines_load_and_shear_the_stack_to_the_same_bits() {
             e.world_mut().set_wall_control(s.top, cfg.bag.servo(5e3, s.mean_diameter));
             e.run(1500).unwrap();
             e.world_mut().settings.local_damping = cfg.shear_local_damping;
-            place_side_plates(e.world_mut(), &s);
-            e.world_mut().set_wall_control(s.pusher, WallControl::Velocity(vec2(cfg.shear_speed, 0.0)));
+            place_frames(e.world_mut(), &s, cfg.frame_gap);
+            for k in [s.pusher, s.upper_right.unwrap()] {
+                e.world_mut().set_wall_control(k, WallControl::Velocity(vec2(cfg.shear_speed, 0.0)));
+            }
             e.run(500).unwrap();
             let w = e.world();
             (w.particles.pos.clone(), w.particles.omega.clone(), w.walls[s.top].a, w.wall_loads[s.pusher].force)

@@ -160,17 +160,23 @@ pub fn stacked_scene(
     let steps = (cfg.max_shear_displacement / (cfg.shear_speed * world.dt())).ceil() as u64;
     let every = (cfg.record_displacement / (cfg.shear_speed * world.dt())).round().max(1.0) as u64;
     let mut o = LammpsOptions::new(name, steps, every);
-    // The stop and the pusher are short segments beside one bag each; as planes they would
-    // meet the other bag.
-    for g in [UPPER_SOIL, UPPER_BAG] {
-        o.wall_skips.push((s.stop, g));
+    // The side walls (the stop and the pusher, and framed the frames' other sides) are short
+    // segments beside one bag each; as planes they would meet the other bag. (As planes they
+    // also hold their own bag above or below the frames' gap.)
+    for k in std::iter::once(s.stop).chain(s.lower_left) {
+        for g in [UPPER_SOIL, UPPER_BAG] {
+            o.wall_skips.push((k, g));
+        }
     }
-    for g in [LOWER_SOIL, LOWER_BAG] {
-        o.wall_skips.push((s.pusher, g));
+    for k in std::iter::once(s.pusher).chain(s.upper_right) {
+        for g in [LOWER_SOIL, LOWER_BAG] {
+            o.wall_skips.push((k, g));
+        }
     }
     let (k, t, b) = (s.pusher, s.top, s.width);
+    let right = s.upper_right.map_or(String::new(), |r| format!("+v_w{r}_fx"));
     o.columns.push(Column::new("travel_m", &format!("v_w{k}_dx")));
-    o.columns.push(Column::new("tau_kpa", &format!("(v_w{k}_fx+v_w{t}_fx)/{:e}", 1e3 * b)));
+    o.columns.push(Column::new("tau_kpa", &format!("(v_w{k}_fx+v_w{t}_fx{right})/{:e}", 1e3 * b)));
     o.columns.push(Column::new("sigma_v_kpa", &format!("-v_w{t}_fy/{:e}", 1e3 * b)));
     Ok(Scene { world, options: o })
 }

@@ -4,12 +4,14 @@
 use std::ops::Range;
 
 use super::{StackedShearConfig, LOWER_BAG, LOWER_SOIL, PLATES, SIDES, UPPER_BAG, UPPER_SOIL};
+use crate::contact::store::split_key;
 use crate::error::Result;
 use crate::lab::bag::BagSpacing;
 use crate::lab::bags::{add_bag, box_of};
 use crate::lab::soilbag::build_soilbag;
 use crate::math::{vec2, Vec2};
-use crate::model::{Group, Model, Span, TimeStep, Wall};
+use crate::model::{BondParams, BondSpec, Group, Model, Span, TimeStep, Wall};
+use crate::neighbour::CellGrid;
 
 /// The stack as built, and where its parts are.
 #[derive(Clone, Debug)]
@@ -30,8 +32,13 @@ pub struct StackedModel {
     pub top: usize,
     /// The stop at the lower bag's right side.
     pub stop: usize,
-    /// The pusher at the upper bag's left side.
+    /// The pusher at the upper bag's left side: the upper frame's left wall when framed.
     pub pusher: usize,
+    /// The lower frame's left wall and the upper frame's right wall, when framed (the stop
+    /// and the pusher are the frames' other side walls).
+    pub lower_left: Option<usize>,
+    /// See `lower_left`.
+    pub upper_right: Option<usize>,
     /// The bags' width as built (m): the span of the plates' stresses.
     pub width: f64,
     /// The mean diameter of the soil grains (m), for the servo's gain.
@@ -83,6 +90,14 @@ pub fn build_stack(cfg: &StackedShearConfig, bag: BagSpacing, sigma_v: f64) -> R
     let top = wall("top", vec2(x0 - reach, top_y), vec2(x1 + reach, top_y), vec2(0.0, -1.0), width, PLATES);
     let stop = wall("stop", vec2(x1 + reach, y0), vec2(x1 + reach, y0 + h), vec2(-1.0, 0.0), h, SIDES);
     let pusher = wall("pusher", vec2(x0 - reach, y1), vec2(x0 - reach, top_y), vec2(1.0, 0.0), h, SIDES);
+    let (lower_left, upper_right) = if cfg.framed {
+        (
+            Some(wall("lower_left", vec2(x0 - reach, y0), vec2(x0 - reach, y1), vec2(1.0, 0.0), h, SIDES)),
+            Some(wall("upper_right", vec2(x1 + reach, y1), vec2(x1 + reach, top_y), vec2(-1.0, 0.0), h, SIDES)),
+        )
+    } else {
+        (None, None)
+    };
     m.settings.domain = (vec2(x0 - 2.0 * reach, y0 - h), vec2(x1 + 2.0 * reach, top_y + h));
     m.validate()?;
     let mean_diameter = 0.5 * (lower.mean_diameter + upper.mean_diameter);
@@ -96,8 +111,48 @@ pub fn build_stack(cfg: &StackedShearConfig, bag: BagSpacing, sigma_v: f64) -> R
         top,
         stop,
         pusher,
+        lower_left,
+        upper_right,
         width,
         mean_diameter,
+    })
+}
+
+/// The bonds that make each bag's soil of `s` a solid: every pair of one bag's soil grains,
+/// and every grain and skin disk of one bag, whose surfaces are closer than a bag disk's
+/// radius, bonded where they stand (at their distance, so unstressed) with the soil's
+/// stiffness and a strength nothing in the test reaches. The skin keeps its own bonds.
+/// Returns how many were added.
+pub fn bond_soils(s: &mut StackedModel, cfg: &StackedShearConfig) -> usize {
+    let m = &mut s.model;
+    let margin = cfg.bag.bag_disk_radius;
+    let kn = cfg.bag.soil.soil.kn;
+    let params = BondParams::new(kn, kn, SOLID_STRENGTH, SOLID_STRENGTH);
+    let mut keys = Vec::new();
+    let before = m.bonds.len();
+    for (bag, skin) in [(s.lower.clone(), s.lower_skin.clone()), (s.upper.clone(), s.upper_skin.clone())] {
+        let p = &m.particles;
+        CellGrid::default().pairs_within(&p.pos[bag.clone()], &p.radius[bag.clone()], margin, &mut keys);
+        for &k in &keys {
+            let (i, j) = split_key(k);
+            let (i, j) = (bag.start + i, bag.start + j);
+            if !(skin.contains(&i) && skin.contains(&j)) {
+                m.bonds.push(BondSpec { i, j, params });
+            }
+        }
+    }
+    m.bonds.len() - before
+}
+
+/// The strength of the bonds of a solid soil (N/m): far beyond any force of the test.
+const SOLID_STRENGTH: f64 = 1e12;
+
+/// The extent of disks `r` of `w`: left, right, bottom, top (m).
+fn extent(w: &crate::dynamics::World, r: Range<usize>) -> (f64, f64, f64, f64) {
+    let p = &w.particles;
+    r.fold((f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY), |(x0, x1, y0, y1), i| {
+        let (x, rad) = (p.pos[i], p.radius[i]);
+        (x0.min(x.x - rad), x1.max(x.x + rad), y0.min(x.y - rad), y1.max(x.y + rad))
     })
 }
 
@@ -105,15 +160,8 @@ pub fn build_stack(cfg: &StackedShearConfig, bag: BagSpacing, sigma_v: f64) -> R
 /// bag's height, and the pusher to the upper bag's left side, from a quarter of its height to
 /// the top plate: each meets its own bag only, touching it.
 pub fn place_side_plates(w: &mut crate::dynamics::World, s: &StackedModel) {
-    let p = &w.particles;
-    let extent = |r: Range<usize>| {
-        r.fold((f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY), |(x0, x1, y0, y1), i| {
-            let (x, rad) = (p.pos[i], p.radius[i]);
-            (x0.min(x.x - rad), x1.max(x.x + rad), y0.min(x.y - rad), y1.max(x.y + rad))
-        })
-    };
-    let (_, lower_right, lower_bottom, lower_top) = extent(s.lower.clone());
-    let (upper_left, _, upper_bottom, _) = extent(s.upper.clone());
+    let (_, lower_right, lower_bottom, lower_top) = extent(w, s.lower.clone());
+    let (upper_left, _, upper_bottom, _) = extent(w, s.upper.clone());
     let top_y = w.walls[s.top].a.y;
     let stop = &mut w.walls[s.stop];
     stop.a = vec2(lower_right, lower_bottom);
@@ -121,4 +169,31 @@ pub fn place_side_plates(w: &mut crate::dynamics::World, s: &StackedModel) {
     let pusher = &mut w.walls[s.pusher];
     pusher.a = vec2(upper_left, upper_bottom + 0.25 * (top_y - upper_bottom));
     pusher.b = vec2(upper_left, top_y);
+}
+
+/// Closes the frames of a framed stack `s` around its loaded bags: the lower frame's walls
+/// touch the lower bag's widest points and reach from the base to half of `gap` below the
+/// interface (the middle between the lower bag's top and the upper bag's bottom), the upper
+/// frame's from half of `gap` above it to a quarter of a bag's height above the top plate,
+/// so that the plate may rise in them. Does nothing to an unframed stack.
+pub fn place_frames(w: &mut crate::dynamics::World, s: &StackedModel, gap: f64) {
+    let (Some(lower_left), Some(upper_right)) = (s.lower_left, s.upper_right) else {
+        return;
+    };
+    let (l0, l1, _, l_top) = extent(w, s.lower.clone());
+    let (u0, u1, u_bottom, u_top) = extent(w, s.upper.clone());
+    let interface = 0.5 * (l_top + u_bottom);
+    let base_y = w.walls[s.base].a.y;
+    let above = w.walls[s.top].a.y + 0.25 * (u_top - u_bottom);
+    let (lower_end, upper_start) = (interface - 0.5 * gap, interface + 0.5 * gap);
+    for (k, x, y0, y1) in [
+        (lower_left, l0, base_y, lower_end),
+        (s.stop, l1, base_y, lower_end),
+        (s.pusher, u0, upper_start, above),
+        (upper_right, u1, upper_start, above),
+    ] {
+        let wall = &mut w.walls[k];
+        wall.a = vec2(x, y0);
+        wall.b = vec2(x, y1);
+    }
 }

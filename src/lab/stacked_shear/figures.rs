@@ -68,6 +68,11 @@ const RECORD_COLUMNS: [&str; 19] = [
 /// missing); none for a stack that burst while loaded (it has no records: `shear.csv` says
 /// so).
 pub fn write_curve(c: &ShearCurve, dir: &Path) -> Result<()> {
+    write_curve_named(c, &case_name(c.bag, c.sigma_v_target_kpa), dir)
+}
+
+/// [`write_curve`] as `shear_<case>.csv`.
+pub fn write_curve_named(c: &ShearCurve, case: &str, dir: &Path) -> Result<()> {
     if c.burst.is_some() {
         return Ok(());
     }
@@ -99,7 +104,7 @@ pub fn write_curve(c: &ShearCurve, dir: &Path) -> Result<()> {
         })
         .collect();
     let dir = ensure_dir(dir)?;
-    write_csv(dir.join(format!("shear_{}.csv", case_name(c.bag, c.sigma_v_target_kpa))), &RECORD_COLUMNS, &table)
+    write_csv(dir.join(format!("shear_{case}.csv")), &RECORD_COLUMNS, &table)
 }
 
 /// Writes `shear.csv`, the figures and `summary.json` of `r` into `dir` (each shear's
@@ -143,7 +148,7 @@ pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> R
         "pusher travel (mm)",
         "tau / sigma_v (-)",
     )
-    .legend(LegendPosition::UpperRight);
+    .legend(LegendPosition::Right);
     for c in r.curves.iter().filter(|c| c.burst.is_none()) {
         curves = curves.line(
             format!("{} {} kPa", c.bag.name().replace('_', "-"), c.sigma_v_target_kpa),
@@ -156,19 +161,31 @@ pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> R
     let smax = r.config.sigma_v_kpa.iter().cloned().fold(0.0, f64::max) * 1.1;
     let mut envelope =
         LinePlot::new(format!("Peak shear stress of stacked soilbags ({engine} engine)"), "sigma_v (kPa)", "tau (kPa)")
-            .legend(LegendPosition::UpperLeft)
+            .legend(LegendPosition::Right)
             .x_range(0.0, smax);
     for (k, s) in r.series.iter().enumerate() {
         let name = s.bag.name().replace('_', "-");
-        let peaks = r
-            .curves
-            .iter()
-            .filter(|c| c.bag == s.bag && c.burst.is_none())
-            .map(|c| (c.peak_sigma_v_kpa, c.peak_tau_kpa));
+        // Only the peaks that were reached, and the residuals of the shears that were steady.
+        let ours = || r.curves.iter().filter(|c| c.bag == s.bag);
+        let peaks: Vec<(f64, f64)> =
+            ours().filter(|c| c.peak_reached).map(|c| (c.peak_sigma_v_kpa, c.peak_tau_kpa)).collect();
+        let residuals: Vec<(f64, f64)> = ours()
+            .filter(|c| c.steady)
+            .map(|c| (c.sigma_v_target_kpa, c.residual_tau_over_sigma * c.sigma_v_target_kpa))
+            .collect();
+        if !peaks.is_empty() {
+            envelope = envelope
+                .series(Series::new(format!("{name} peaks"), peaks, SeriesStyle::Markers).colour(Colour::Palette(k)));
+        }
+        if !residuals.is_empty() {
+            envelope = envelope.series(
+                Series::new(format!("{name} steady sliding"), residuals, SeriesStyle::Markers)
+                    .colour(Colour::Palette(k + 4)),
+            );
+        }
         let slope = s.friction_angle_deg.to_radians().tan();
-        envelope = envelope
-            .series(Series::new(format!("{name} peaks"), peaks, SeriesStyle::Markers).colour(Colour::Palette(k)))
-            .series(
+        if slope.is_finite() {
+            envelope = envelope.series(
                 Series::new(
                     format!("{name} envelope: {:.1} deg (tau/sigma = {slope:.3})", s.friction_angle_deg),
                     [(0.0, 0.0), (smax, slope * smax)],
@@ -176,6 +193,7 @@ pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> R
                 )
                 .colour(Colour::Palette(k)),
             );
+        }
         if s.coulomb_friction_angle_deg.is_finite() {
             let (c, t) = (s.coulomb_cohesion_kpa, s.coulomb_friction_angle_deg.to_radians().tan());
             envelope = envelope.series(
@@ -258,6 +276,9 @@ mod tests {
             bag: BagSpacing::Overlapping,
             sigma_v_target_kpa: 5.0,
             records,
+            steady: true,
+            peak_reached: true,
+            largest_tau_over_sigma: 0.24,
             peak_tau_over_sigma: 0.2,
             peak_tau_kpa: 1.0,
             peak_sigma_v_kpa: 5.0,
@@ -294,6 +315,8 @@ mod tests {
         let mut config = StackedShearConfig::quick(EngineKind::Reference);
         (config.bag_types, config.sigma_v_kpa) = (vec![BagSpacing::Overlapping], vec![5.0]);
         let r = StackedShearResult {
+            limit_check: None,
+            limit_curves: Vec::new(),
             engine: EngineKind::Reference,
             config,
             series: vec![series],
@@ -353,6 +376,7 @@ mod tests {
         burst.records.clear();
         (burst.peak_tau_over_sigma, burst.peak_tau_kpa, burst.peak_sigma_v_kpa) = (f64::NAN, f64::NAN, f64::NAN);
         (burst.residual_tau_over_sigma, burst.residual_energy_corrected) = (f64::NAN, f64::NAN);
+        (burst.steady, burst.peak_reached) = (false, false);
         burst.burst = Some(crate::lab::stacked_shear::StackBurst {
             loading_steps: 400,
             cause: crate::contact::BreakCause::Tension,
@@ -377,6 +401,8 @@ mod tests {
         assert!((line.coulomb_friction_angle_deg - 0.1f64.atan().to_degrees()).abs() < 1e-12);
         assert!(series.coulomb_friction_angle_deg.is_nan(), "one stack held: no line");
         let r = StackedShearResult {
+            limit_check: None,
+            limit_curves: Vec::new(),
             engine: EngineKind::Reference,
             config,
             series: vec![series],

@@ -2,7 +2,7 @@
 //! burst), then setting it up for the shear: the stop and the pusher brought to the bags,
 //! the pusher and the top plate moving.
 
-use super::build::{build_stack, place_side_plates, StackedModel};
+use super::build::{bond_soils, build_stack, place_frames, place_side_plates, StackedModel};
 use super::result::StackBurst;
 use super::StackedShearConfig;
 use crate::dynamics::World;
@@ -17,7 +17,8 @@ use crate::output::Progress;
 const LOADING_NOTE_STEPS: u64 = 50_000;
 
 /// Loads the stack of `s` by the top plate's servo at `sigma_v` (Pa) until it settles, as
-/// the soilbag test consolidates with one servo wall, with a line of progress every
+/// the soilbag test consolidates with one servo wall (`solid_soil`: its gain from the plate's
+/// own contacts), with a line of progress every
 /// [`LOADING_NOTE_STEPS`]: its steps, or how it burst if a bond broke (the loading stops
 /// there).
 fn load_stack(
@@ -25,10 +26,18 @@ fn load_stack(
     cfg: &StackedShearConfig,
     s: &StackedModel,
     sigma_v: f64,
+    solid_soil: bool,
     progress: &Progress,
 ) -> Result<std::result::Result<u64, StackBurst>> {
     e.world_mut().settings.local_damping = cfg.bag.loading.local_damping;
-    let servo = cfg.bag.servo(sigma_v, s.mean_diameter);
+    let mut servo = cfg.bag.servo(sigma_v, s.mean_diameter);
+    if solid_soil {
+        // Behind a skin on a solid the plate meets its own contacts' stiffness, not the
+        // grains' that the bag's servo assumes (with it, the plate beat up and down).
+        if let WallControl::Servo(servo) = &mut servo {
+            servo.stiffness_per_length = None;
+        }
+    }
     let top0 = e.world().walls[s.top].a.y;
     let mut burst = None;
     let mut watch = |w: &World, steps: u64| {
@@ -89,8 +98,9 @@ pub(super) enum StackLoading {
 }
 
 /// Builds the stack of bag type `bag` for `sigma_v` (Pa), loads it by the top plate's servo
-/// until it settles, brings the stop and the pusher to the bags and sets the pusher and the
-/// top plate moving at `shear_speed`, with the shear's local damping. Bags that burst while
+/// until it settles, closes the frames around the bags (or, unframed, brings the stop and
+/// the pusher to them) and sets the upper frame (the pusher) and the top plate moving at
+/// `shear_speed`, with the shear's local damping. Bags that burst while
 /// they are loaded are an error here (`Error::NotReached`, naming `sigma_v_kpa`).
 pub fn load_for_shear(
     cfg: &StackedShearConfig,
@@ -98,21 +108,27 @@ pub fn load_for_shear(
     sigma_v: f64,
     progress: &Progress,
 ) -> Result<LoadedStack> {
-    match load_or_burst(cfg, bag, sigma_v, progress)? {
+    match load_or_burst(cfg, bag, sigma_v, false, progress)? {
         StackLoading::Loaded(l) => Ok(l),
         StackLoading::Burst(_, _, b) => Err(b.error(sigma_v)),
     }
 }
 
-/// [`load_for_shear`], a burst told as an outcome.
+/// [`load_for_shear`], a burst told as an outcome; with `solid_soil`, each bag's soil made a
+/// bonded solid ([`bond_soils`]) before it is loaded.
 pub(super) fn load_or_burst(
     cfg: &StackedShearConfig,
     bag: BagSpacing,
     sigma_v: f64,
+    solid_soil: bool,
     progress: &Progress,
 ) -> Result<StackLoading> {
     progress.note("building the stack");
-    let s = build_stack(cfg, bag, sigma_v)?;
+    let mut s = build_stack(cfg, bag, sigma_v)?;
+    if solid_soil {
+        let n = bond_soils(&mut s, cfg);
+        progress.note(&format!("the bags' soil bonded into solids by {n} bonds"));
+    }
     let mut e = cfg.engine.build(&s.model)?;
     let top0 = e.world().walls[s.top].a.y;
     progress.note(&format!(
@@ -121,7 +137,7 @@ pub(super) fn load_or_burst(
         sigma_v / 1e3,
         e.world().dt()
     ));
-    let loading_steps = match load_stack(e.as_mut(), cfg, &s, sigma_v, progress)? {
+    let loading_steps = match load_stack(e.as_mut(), cfg, &s, sigma_v, solid_soil, progress)? {
         Ok(steps) => steps,
         Err(b) => return Ok(StackLoading::Burst(e, s, b)),
     };
@@ -133,9 +149,15 @@ pub(super) fn load_or_burst(
         cfg.shear_speed
     ));
     e.world_mut().settings.local_damping = cfg.shear_local_damping;
-    place_side_plates(e.world_mut(), &s);
+    if cfg.framed {
+        place_frames(e.world_mut(), &s, cfg.frame_gap);
+    } else {
+        place_side_plates(e.world_mut(), &s);
+    }
     let carry = vec2(cfg.shear_speed, 0.0);
-    e.world_mut().set_wall_control(s.pusher, WallControl::Velocity(carry));
+    for k in std::iter::once(s.pusher).chain(s.upper_right) {
+        e.world_mut().set_wall_control(k, WallControl::Velocity(carry));
+    }
     // The top plate goes with the pusher, holding its stress (its servo's integral kept).
     if let WallControl::Servo(servo) = &mut e.world_mut().walls[s.top].control {
         servo.carry_velocity = carry;

@@ -87,19 +87,36 @@ pub struct ShearCurve {
     pub sigma_v_target_kpa: f64,
     /// The records, from the loaded state.
     pub records: Vec<ShearRecord>,
-    /// The largest mean `tau / sigma_v` over the configuration's peak window.
+    /// Whether the shear reached steady sliding (the configuration's `steady_window` and
+    /// `steady_change`) before its largest travel.
+    #[serde(default)]
+    pub steady: bool,
+    /// Whether it reached its peak: it went on to steady sliding, or fell from the peak by
+    /// more than `steady_change` of it over a last `steady_window` that starts after it.
+    #[serde(default)]
+    pub peak_reached: bool,
+    /// The largest record of `tau / sigma_v` (NaN without records), reached or not.
+    #[serde(default = "nan::absent", deserialize_with = "nan::f64")]
+    pub largest_tau_over_sigma: f64,
+    /// The largest mean `tau / sigma_v` over the configuration's peak window; NaN when the
+    /// peak was not reached.
+    #[serde(deserialize_with = "nan::f64")]
     pub peak_tau_over_sigma: f64,
-    /// The mean `tau` and `sigma_v` (kPa) over that window.
+    /// The mean `tau` and `sigma_v` (kPa) over that window (NaN when not reached).
+    #[serde(deserialize_with = "nan::f64")]
     pub peak_tau_kpa: f64,
     /// See `peak_tau_kpa`.
+    #[serde(deserialize_with = "nan::f64")]
     pub peak_sigma_v_kpa: f64,
     /// The travel at the end of that window (m).
     pub displacement_at_peak_m: f64,
-    /// `tau / sigma_v` over the last quarter of the travel: the mean pusher force over the
-    /// mean top plate force.
+    /// `tau / sigma_v` of steady sliding, over the last `steady_window` of travel: the mean
+    /// frame force over the mean top plate force; NaN when the shear was not steady.
+    #[serde(deserialize_with = "nan::f64")]
     pub residual_tau_over_sigma: f64,
-    /// The same less the top plate's rise per travel over that quarter: the friction the
+    /// The same less the top plate's rise per travel over that window: the friction the
     /// sliding dissipates, with the work done on (or by) the vertical load taken out.
+    #[serde(deserialize_with = "nan::f64")]
     pub residual_energy_corrected: f64,
     /// How far the top plate sank while it loaded the stack (m).
     pub settlement_m: f64,
@@ -220,19 +237,29 @@ pub struct StackedShearResult {
     pub series: Vec<ShearSeries>,
     /// Every shear, bag type by bag type, the stresses in the order given.
     pub curves: Vec<ShearCurve>,
+    /// The limit check, if it was run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limit_check: Option<LimitCheck>,
+    /// Its shears, bag type by bag type.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub limit_curves: Vec<ShearCurve>,
     /// Wall-clock time of all shears (s).
     pub wall_seconds: f64,
 }
 
 impl ShearSeries {
-    /// The series of bag type `bag` among `curves`, its envelopes through the stacks that did
-    /// not burst while loaded (a burst stack has neither peak nor residual).
+    /// The series of bag type `bag` among `curves`, its envelopes through the peaks that
+    /// were reached and the residuals of the shears that were steady (a stack that burst
+    /// while loaded has neither).
     pub fn of(bag: BagSpacing, curves: &[ShearCurve]) -> Self {
         let cs: Vec<&ShearCurve> = curves.iter().filter(|c| c.bag == bag).collect();
-        let sheared = || cs.iter().filter(|c| c.burst.is_none());
-        let peaks: Vec<(f64, f64)> = sheared().map(|c| (c.peak_sigma_v_kpa, c.peak_tau_kpa)).collect();
-        let residuals: Vec<(f64, f64)> =
-            sheared().map(|c| (c.sigma_v_target_kpa, c.residual_tau_over_sigma * c.sigma_v_target_kpa)).collect();
+        let peaks: Vec<(f64, f64)> =
+            cs.iter().filter(|c| c.peak_reached).map(|c| (c.peak_sigma_v_kpa, c.peak_tau_kpa)).collect();
+        let residuals: Vec<(f64, f64)> = cs
+            .iter()
+            .filter(|c| c.steady)
+            .map(|c| (c.sigma_v_target_kpa, c.residual_tau_over_sigma * c.sigma_v_target_kpa))
+            .collect();
         let (slope, r2) = fit_through_origin(&peaks);
         let (c, tan_phi, coulomb_r2) = fit_line(&peaks);
         ShearSeries {
@@ -270,9 +297,84 @@ pub fn mean_of(records: &[ShearRecord]) -> f64 {
     tau / sv
 }
 
-/// The records of the last quarter of the travel of `records` (the one at the start left
-/// out).
-pub fn residual_window(records: &[ShearRecord]) -> Vec<&ShearRecord> {
+/// The records of the last `window` of travel of `records` (the one at the start left out).
+pub fn residual_window(records: &[ShearRecord], window: f64) -> Vec<&ShearRecord> {
     let end = records.last().map_or(0.0, |r| r.shear_displacement_m);
-    records.iter().skip(1).filter(|r| r.shear_displacement_m >= 0.75 * end).collect()
+    // A hair under the window, so that a window of whole records takes them all.
+    records.iter().skip(1).filter(|r| r.shear_displacement_m >= end - window * (1.0 + 1e-9)).collect()
+}
+
+/// The interface-friction test's effective friction of overlapping bag disks on
+/// overlapping ones, as this project measures it (`validation/paper/bag_friction/reference`,
+/// the strips' peak thrust over their normal force, Fig. 6).
+pub const STRIP_MU_EFF_OVERLAPPING: f64 = 0.474;
+
+/// The same for non-overlapping bag disks.
+pub const STRIP_MU_EFF_NON_OVERLAPPING: f64 = 0.848;
+
+/// How close the limit check's interface must come to the strips' (a share of theirs).
+pub const LIMIT_CHECK_TOLERANCE: f64 = 0.05;
+
+/// The limit check: framed bags whose soil is a bonded solid, sheared by the same frames at
+/// one vertical stress, so that only their skins' interface gives. Its peak `tau / sigma_v`
+/// should be the strips' effective friction (Fig. 6).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LimitCheck {
+    /// The vertical stress (kPa).
+    pub sigma_v_kpa: f64,
+    /// Peak `tau / sigma_v` of the overlapping bags and of the non-overlapping ones: the
+    /// largest record of their push (NaN where not run).
+    #[serde(deserialize_with = "nan::f64")]
+    pub overlapping_mu: f64,
+    /// See `overlapping_mu`.
+    #[serde(deserialize_with = "nan::f64")]
+    pub non_overlapping_mu: f64,
+    /// The strips' effective friction, each bag type's.
+    pub strips_overlapping_mu: f64,
+    /// See `strips_overlapping_mu`.
+    pub strips_non_overlapping_mu: f64,
+    /// The mean `tau / sigma_v` of each over the push's last spacing: sliding over the
+    /// grooves, climbing and descending.
+    #[serde(deserialize_with = "nan::f64")]
+    pub overlapping_residual: f64,
+    /// See `overlapping_residual`.
+    #[serde(deserialize_with = "nan::f64")]
+    pub non_overlapping_residual: f64,
+    /// Whether every bag type run came within [`LIMIT_CHECK_TOLERANCE`] of the strips.
+    pub passes: bool,
+}
+
+impl LimitCheck {
+    /// The check of the solid-soil shears `curves` at `sigma_v_kpa`.
+    pub fn of(sigma_v_kpa: f64, curves: &[ShearCurve]) -> Self {
+        let of = |bag: BagSpacing| curves.iter().find(|c| c.bag == bag);
+        let peak = |bag| of(bag).map_or(f64::NAN, |c| c.largest_tau_over_sigma);
+        // The last of the push's spacings.
+        let residual = |bag| {
+            of(bag).map_or(f64::NAN, |c| {
+                let travel = c.records.last().map_or(0.0, |r| r.shear_displacement_m);
+                let tail = residual_window(&c.records, travel / super::run::LIMIT_SPACINGS);
+                let (tau, sv) = tail.iter().fold((0.0, 0.0), |(t, s), r| (t + r.tau_kpa, s + r.sigma_v_kpa));
+                tau / sv
+            })
+        };
+        let strips = |bag| match bag {
+            BagSpacing::Overlapping => STRIP_MU_EFF_OVERLAPPING,
+            BagSpacing::NonOverlapping => STRIP_MU_EFF_NON_OVERLAPPING,
+        };
+        let passes = !curves.is_empty()
+            && curves
+                .iter()
+                .all(|c| (c.largest_tau_over_sigma - strips(c.bag)).abs() <= LIMIT_CHECK_TOLERANCE * strips(c.bag));
+        LimitCheck {
+            sigma_v_kpa,
+            overlapping_mu: peak(BagSpacing::Overlapping),
+            non_overlapping_mu: peak(BagSpacing::NonOverlapping),
+            strips_overlapping_mu: STRIP_MU_EFF_OVERLAPPING,
+            strips_non_overlapping_mu: STRIP_MU_EFF_NON_OVERLAPPING,
+            overlapping_residual: residual(BagSpacing::Overlapping),
+            non_overlapping_residual: residual(BagSpacing::NonOverlapping),
+            passes,
+        }
+    }
 }

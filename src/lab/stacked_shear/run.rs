@@ -11,7 +11,9 @@ use serde::{Deserialize, Serialize};
 use super::build::StackedModel;
 use super::load::{load_or_burst, StackLoading};
 use super::measure::{mean_dx, read_stack};
-use super::result::{case_name, residual_window, ShearCurve, ShearRecord, ShearSeries, StackBurst, StackedShearResult};
+use super::result::{
+    case_name, residual_window, LimitCheck, ShearCurve, ShearRecord, ShearSeries, StackBurst, StackedShearResult,
+};
 use super::StackedShearConfig;
 use crate::contact::store::split_key;
 use crate::dynamics::World;
@@ -48,10 +50,10 @@ fn peak_of(records: &[ShearRecord], window: f64) -> (f64, f64, f64, f64) {
     best
 }
 
-/// `tau / sigma_v` over the last quarter of the travel of `records`, and the same less the
-/// top plate's rise per travel there.
-fn residual_of(records: &[ShearRecord]) -> (f64, f64) {
-    let tail = residual_window(records);
+/// `tau / sigma_v` over the last `window` of travel of `records`, and the same less the top
+/// plate's rise per travel there.
+fn residual_of(records: &[ShearRecord], window: f64) -> (f64, f64) {
+    let tail = residual_window(records, window);
     let (tau, sv) = tail.iter().fold((0.0, 0.0), |(t, s), r| (t + r.tau_kpa, s + r.sigma_v_kpa));
     let ratio = tau / sv;
     match (tail.first(), tail.last()) {
@@ -60,6 +62,47 @@ fn residual_of(records: &[ShearRecord]) -> (f64, f64) {
         }
         _ => (ratio, ratio),
     }
+}
+
+/// Whether `records` end in steady sliding: the travel is at least `window`, and the
+/// least-squares line of `tau / sigma_v` against travel over the last `window` changes
+/// across it by at most `change` times its mean, with a standard error (from the records'
+/// scatter about the line) no larger than that bound: flat, and resolved as flat, since the
+/// records of a sheared stack swing by about a tenth of their mean.
+pub(super) fn steady_of(records: &[ShearRecord], window: f64, change: f64) -> bool {
+    let Some(last) = records.last() else { return false };
+    if last.shear_displacement_m < window {
+        return false;
+    }
+    let tail = residual_window(records, window);
+    let n = tail.len() as f64;
+    if n < 4.0 {
+        return false;
+    }
+    let (mx, my) = tail.iter().fold((0.0, 0.0), |(x, y), r| (x + r.shear_displacement_m / n, y + r.tau_over_sigma / n));
+    let (sxy, sxx) = tail.iter().fold((0.0, 0.0), |(sxy, sxx), r| {
+        let dx = r.shear_displacement_m - mx;
+        (sxy + dx * (r.tau_over_sigma - my), sxx + dx * dx)
+    });
+    let slope = sxy / sxx;
+    let scatter =
+        tail.iter().map(|r| (r.tau_over_sigma - my - slope * (r.shear_displacement_m - mx)).powi(2)).sum::<f64>()
+            / (n - 2.0);
+    let se = (scatter / sxx).sqrt() * window;
+    let bound = change * my.abs();
+    (slope * window).abs() <= bound && se <= bound
+}
+
+/// Whether the peak of `records` at travel `at_peak` was reached: the shear went on to
+/// steady sliding, or fell after the peak by more than `change` of it over the last
+/// `window` of travel, which starts after the peak.
+fn peak_reached(records: &[ShearRecord], peak: f64, at_peak: f64, steady: bool, (window, change): (f64, f64)) -> bool {
+    let Some(last) = records.last() else { return false };
+    if steady {
+        return true;
+    }
+    let (tail, _) = residual_of(records, window);
+    at_peak <= last.shear_displacement_m - window && tail < (1.0 - change) * peak
 }
 
 /// The test's name in frames and checkpoints.
@@ -79,6 +122,9 @@ struct ShearOrigin {
     top: usize,
     /// See `top`.
     pusher: usize,
+    /// The upper frame's right wall, when framed.
+    #[serde(default)]
+    upper_right: Option<usize>,
     /// The bags' width as built (m).
     width: f64,
     /// The upper bag's centroid, the pusher's x and the top plate's y when the shear started.
@@ -102,6 +148,7 @@ impl ShearOrigin {
             lower_skin: s.lower_skin.clone(),
             top: s.top,
             pusher: s.pusher,
+            upper_right: s.upper_right,
             width: s.width,
             c0,
             x_push0: w.walls[s.pusher].a.x,
@@ -111,11 +158,15 @@ impl ShearOrigin {
         }
     }
 
-    /// The frame's horizontal force (pusher and top plate) and the top plate's normal force,
-    /// on the disks.
+    /// The upper frame's horizontal force (the pusher, the top plate and, framed, the
+    /// frame's right wall) and the top plate's normal force, on the disks.
     fn forces(&self, w: &World) -> (f64, f64) {
         let (push, top) = (&w.wall_loads[self.pusher], &w.wall_loads[self.top]);
-        (-(push.force.x + top.force.x), -top.force.dot(&w.walls[self.top].inward))
+        let mut fx = push.force.x + top.force.x;
+        if let Some(k) = self.upper_right {
+            fx += w.wall_loads[k].force.x;
+        }
+        (-fx, -top.force.dot(&w.walls[self.top].inward))
     }
 
     /// The record at shear step `step`, with the forces `(fx, fy)` averaged since the last.
@@ -181,20 +232,75 @@ struct ShearState {
     /// How the bags burst while loaded, if they did: the shear's outcome, no records.
     #[serde(default)]
     burst: Option<StackBurst>,
+    /// Whether the shear ended (steady, or at the largest travel): a resumed run then does
+    /// not shear it again.
+    #[serde(default)]
+    ended: bool,
 }
 
 /// Shears the stack of bag type `bag` at `sigma_v` (Pa): loads it ([`load_for_shear`]), then
-/// moves the pusher at `shear_speed` to `max_shear_displacement`, recording every
+/// moves the upper frame (the pusher) at `shear_speed` until the shear is steady
+/// (`steady_window`, `steady_change`) or at `max_shear_displacement`, recording every
 /// `record_displacement`. Bags that burst while they are loaded give a curve without records
 /// that says how ([`ShearCurve::burst`]). With checkpoints in `ctx`, the shear saves its state
 /// at record points when the store asks and once more when it ends or bursts, and starts
 /// from the last saved state of this case if there is one (a shear interrupted while it was
 /// loaded starts again).
 pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, sigma_v: f64) -> Result<ShearCurve> {
+    shear(cfg, ctx, bag, sigma_v, false)
+}
+
+/// The limit check's shear of bag type `bag` at `sigma_v` (Pa): [`run_shear`] with each
+/// bag's soil a bonded solid, so that only the interface between the skins can give, pushed
+/// at [`LIMIT_SPEED_FACTOR`] of `shear_speed` over [`LIMIT_SPACINGS`] of the bag disks'
+/// spacing with [`LIMIT_RECORDS_PER_SPACING`] records in each: the strips' peak is the
+/// thrust that lifts the upper skin's disks out of the lower one's grooves, once per
+/// spacing, which coarser records would average with the descent that follows. Its
+/// `largest_tau_over_sigma` is the check's.
+pub fn run_limit_shear(
+    cfg: &StackedShearConfig,
+    ctx: &RunContext,
+    bag: BagSpacing,
+    sigma_v: f64,
+) -> Result<ShearCurve> {
+    shear(&limit_config(cfg, bag), ctx, bag, sigma_v, true)
+}
+
+/// The limit check's push as a fraction of the shear's speed.
+pub const LIMIT_SPEED_FACTOR: f64 = 0.1;
+
+/// The limit check's travel, in bag disk spacings.
+pub const LIMIT_SPACINGS: f64 = 3.0;
+
+/// The limit check's records per bag disk spacing.
+pub const LIMIT_RECORDS_PER_SPACING: f64 = 50.0;
+
+/// The configuration of the limit check's push of bag type `bag` (see [`run_limit_shear`]).
+fn limit_config(cfg: &StackedShearConfig, bag: BagSpacing) -> StackedShearConfig {
+    let spacing = bag.distance(cfg.bag.bag_disk_radius);
+    let mut c = cfg.clone();
+    c.shear_speed *= LIMIT_SPEED_FACTOR;
+    c.record_displacement = spacing / LIMIT_RECORDS_PER_SPACING;
+    c.max_shear_displacement = LIMIT_SPACINGS * spacing;
+    // Not stopped as steady: the push is the travel.
+    c.steady_window = c.max_shear_displacement;
+    c.peak_window = c.record_displacement;
+    c
+}
+
+/// [`run_shear`], with `solid_soil` the limit check's.
+fn shear(
+    cfg: &StackedShearConfig,
+    ctx: &RunContext,
+    bag: BagSpacing,
+    sigma_v: f64,
+    solid_soil: bool,
+) -> Result<ShearCurve> {
     let start = Instant::now();
     let kpa = sigma_v / 1e3;
-    let mut progress = Progress::new(shear_label(cfg, bag, kpa), ctx.quiet);
-    let case = case_name(bag, kpa);
+    let label = shear_label(cfg, bag, kpa);
+    let mut progress = Progress::new(if solid_soil { format!("{label} (solid soil)") } else { label }, ctx.quiet);
+    let case = if solid_soil { format!("limit_{}", case_name(bag, kpa)) } else { case_name(bag, kpa) };
     let observe = |w: &World, r: &ShearRecord, width: f64| {
         ctx.observers.observe(&Frame {
             test: TEST,
@@ -212,10 +318,15 @@ pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, si
                 progress.note(&format!("from its checkpoint: {}", burst_note(b)));
                 return Ok(st.curve(cfg, bag, kpa, &world, 0));
             }
+            if st.ended {
+                progress.note("ended before; read from its checkpoint");
+                let steps = (st.records.len() as u64 - 1) * st.steps_per_record;
+                return Ok(st.curve(cfg, bag, kpa, &world, steps));
+            }
             progress.note(&format!("resumed from its checkpoint after {} records", st.records.len() - 1));
             (cfg.engine.resume(world), st)
         }
-        None => match load_or_burst(cfg, bag, sigma_v, &progress)? {
+        None => match load_or_burst(cfg, bag, sigma_v, solid_soil, &progress)? {
             StackLoading::Loaded(loaded) => {
                 let e = loaded.engine;
                 let dt = e.world().dt();
@@ -231,6 +342,7 @@ pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, si
                     records: vec![first],
                     wall_seconds: 0.0,
                     burst: None,
+                    ended: false,
                 };
                 (e, st)
             }
@@ -245,6 +357,7 @@ pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, si
                     records: Vec::new(),
                     wall_seconds: start.elapsed().as_secs_f64(),
                     burst: Some(b),
+                    ended: true,
                 };
                 // A resumed campaign then knows this shear's outcome without loading it again.
                 ctx.checkpoints.save(TEST, &case, e.world(), &st)?;
@@ -256,9 +369,13 @@ pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, si
     let records_wanted = (cfg.max_shear_displacement / cfg.record_displacement).round() as u64;
     let steps_per_record = st.steps_per_record;
     let done = st.records.len() as u64 - 1;
+    // Checkpoints from before `ended` was kept ended at the largest travel.
+    st.ended |= done >= records_wanted;
     progress.starting_at(done as f64 / records_wanted as f64);
     progress.phase(Phase::Shearing);
-    for k in done + 1..=records_wanted {
+    let mut k = done;
+    while !st.ended {
+        k += 1;
         let (mut fx, mut fy) = (0.0, 0.0);
         for _ in 0..steps_per_record {
             e.step()?;
@@ -279,14 +396,23 @@ pub fn run_shear(cfg: &StackedShearConfig, ctx: &RunContext, bag: BagSpacing, si
             )
         });
         st.records.push(r);
+        let steady = steady_of(&st.records, cfg.steady_window, cfg.steady_change);
+        st.ended = steady || k >= records_wanted;
+        if st.ended {
+            progress.note(&if steady {
+                format!("steady sliding after {:.2} mm of travel", 1e3 * r.shear_displacement_m)
+            } else {
+                format!("not steady at the largest travel, {:.2} mm", 1e3 * r.shear_displacement_m)
+            });
+        }
         // The last record always: a resumed campaign then skips the shears that ended.
-        if k == records_wanted || ctx.checkpoints.due(TEST, &case) {
+        if st.ended || ctx.checkpoints.due(TEST, &case) {
             st.wall_seconds = before + start.elapsed().as_secs_f64();
             ctx.checkpoints.save(TEST, &case, e.world(), &st)?;
         }
     }
     st.wall_seconds = before + start.elapsed().as_secs_f64();
-    Ok(st.curve(cfg, bag, kpa, e.world(), records_wanted * steps_per_record))
+    Ok(st.curve(cfg, bag, kpa, e.world(), k * steps_per_record))
 }
 
 impl ShearState {
@@ -294,9 +420,17 @@ impl ShearState {
     /// records (NaN without them).
     fn curve(self, cfg: &StackedShearConfig, bag: BagSpacing, kpa: f64, w: &World, shear_steps: u64) -> ShearCurve {
         let (peak, peak_tau, peak_sv, at_peak) = peak_of(&self.records, cfg.peak_window);
-        let (residual, residual_corrected) = residual_of(&self.records);
+        let steady = steady_of(&self.records, cfg.steady_window, cfg.steady_change);
+        let reached = peak_reached(&self.records, peak, at_peak, steady, (cfg.steady_window, cfg.steady_change));
+        let (residual, residual_corrected) =
+            if steady { residual_of(&self.records, cfg.steady_window) } else { (f64::NAN, f64::NAN) };
+        let (peak, peak_tau, peak_sv) =
+            if reached { (peak, peak_tau, peak_sv) } else { (f64::NAN, f64::NAN, f64::NAN) };
         ShearCurve {
             bag,
+            steady,
+            peak_reached: reached,
+            largest_tau_over_sigma: self.records.iter().skip(1).map(|r| r.tau_over_sigma).fold(f64::NAN, f64::max),
             sigma_v_target_kpa: kpa,
             peak_tau_over_sigma: peak,
             peak_tau_kpa: peak_tau,
@@ -346,11 +480,28 @@ pub fn run_stacked(cfg: &StackedShearConfig, ctx: &RunContext, dir: Option<&Path
     .into_iter()
     .collect::<Result<_>>()?;
     let series = cfg.bag_types.iter().map(|&bag| ShearSeries::of(bag, &curves)).collect();
+    let (limit_check, limit_curves) = if cfg.limit_check {
+        let kpa = cfg.sigma_v_kpa[0];
+        let curves: Vec<ShearCurve> =
+            crate::lab::jobs::map(ctx.case_threads(), &cfg.bag_types, |&bag| run_limit_shear(cfg, ctx, bag, kpa * 1e3))
+                .into_iter()
+                .collect::<Result<_>>()?;
+        if let Some(dir) = dir {
+            for c in &curves {
+                super::figures::write_curve_named(c, &format!("limit_{}", case_name(c.bag, kpa)), dir)?;
+            }
+        }
+        (Some(LimitCheck::of(kpa, &curves)), curves)
+    } else {
+        (None, Vec::new())
+    };
     Ok(StackedShearResult {
         engine: cfg.engine,
         config: cfg.clone(),
         series,
         curves,
+        limit_check,
+        limit_curves,
         wall_seconds: start.elapsed().as_secs_f64(),
     })
 }
@@ -403,12 +554,37 @@ mod tests {
     }
 
     #[test]
-    fn the_residual_is_the_mean_over_the_last_quarter_of_the_travel() {
-        // Travel 0..8 mm: the last quarter is 6, 7, 8 mm.
+    fn the_residual_is_the_mean_over_the_last_window_of_the_travel() {
+        // Travel 0..8 mm: the last 2 mm are 6, 7, 8 mm.
         let r = records(&[0.0, 0.9, 0.9, 0.9, 0.9, 0.9, 0.3, 0.4, 0.5]);
         // The top plate sinks 0.05 mm per mm: the sliding dissipates 0.05 more than the ratio.
-        let (ratio, corrected) = residual_of(&r);
+        let (ratio, corrected) = residual_of(&r, 2e-3);
         assert!((ratio - 0.4).abs() < 1e-12 && (corrected - 0.45).abs() < 1e-12, "{ratio} {corrected}");
+    }
+
+    #[test]
+    fn steady_sliding_is_a_flat_line_over_the_window_and_a_rise_or_a_fall_is_not() {
+        let flat = records(&[0.0, 0.1, 0.3, 0.5, 0.41, 0.39, 0.40, 0.41, 0.39, 0.40]);
+        // The last 4 mm: 0.41, 0.39, 0.40, 0.41, 0.39: the line's change, -0.002, and its
+        // standard error, 0.0128, both under 5% of 0.4.
+        assert!(steady_of(&flat, 4e-3, 0.05));
+        // As flat a line through records that swing more is not resolved as flat.
+        let noisy = records(&[0.0, 0.1, 0.3, 0.5, 0.44, 0.36, 0.40, 0.44, 0.36, 0.40]);
+        assert!(!steady_of(&noisy, 4e-3, 0.05) && steady_of(&noisy, 4e-3, 0.15));
+        // Over 6 mm the window takes in the fall from the peak.
+        assert!(!steady_of(&flat, 6e-3, 0.05));
+        // A curve still rising by 0.01 per mm changes by 0.04 over 4 mm: 10% of 0.4.
+        let rising = records(&[0.0, 0.33, 0.34, 0.35, 0.36, 0.37, 0.38, 0.39, 0.40, 0.41]);
+        assert!(!steady_of(&rising, 4e-3, 0.05) && steady_of(&rising, 4e-3, 0.12));
+        // Less travel than the window: not steady yet.
+        assert!(!steady_of(&flat, 10e-3, 0.05));
+        // A peak is reached once the curve is steady after it, or once it has fallen from it
+        // by more than the bound over a window after it; a curve still rising has none.
+        let (p, _, _, at) = peak_of(&flat, 1e-3);
+        assert!(peak_reached(&flat, p, at, true, (4e-3, 0.05)));
+        assert!(peak_reached(&flat, p, at, false, (4e-3, 0.05)));
+        let (p, _, _, at) = peak_of(&rising, 1e-3);
+        assert!(!peak_reached(&rising, p, at, false, (4e-3, 0.05)));
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::result::{mean_of, residual_window, ShearCurve, ShearRecord, StackedShearResult};
+use super::result::{mean_of, residual_window, LimitCheck, ShearCurve, ShearRecord, StackedShearResult};
 use crate::lab::bag::BagSpacing;
 use crate::output::nan;
 
@@ -12,13 +12,32 @@ use crate::output::nan;
 /// burst.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ShearBagSummary {
-    /// Peak `tau / sigma_v`: the largest mean over the peak window.
+    /// The vertical stresses (kPa).
+    #[serde(default)]
+    pub sigma_v_kpa: Vec<f64>,
+    /// Whether each shear reached steady sliding; its residual is read only then.
+    #[serde(default)]
+    pub steady: Vec<bool>,
+    /// Whether each shear reached its peak (steady after it, or fallen from it); its peak is
+    /// read only then.
+    #[serde(default)]
+    pub peak_reached: Vec<bool>,
+    /// The largest record of `tau / sigma_v` of each shear, its peak reached or not.
+    #[serde(default, deserialize_with = "nan::list")]
+    pub largest_tau_over_sigma: Vec<f64>,
+    /// Of the upper frame's travel at the end, the shares taken by the upper bag's skin
+    /// sliding under the top plate, by the upper bag's distortion (its top skin against its
+    /// bottom skin: the soil's shear and its sliding inside the skin), by the interface's
+    /// slip, and by the lower bag's distortion (its top skin's travel), in that order.
+    #[serde(default, deserialize_with = "nan::list")]
+    pub travel_shares: Vec<f64>,
+    /// Peak `tau / sigma_v`: the largest mean over the peak window, where reached.
     #[serde(deserialize_with = "nan::list")]
     pub peak_tau_over_sigma: Vec<f64>,
     /// Mean `tau / sigma_v` over the whole travel.
     #[serde(deserialize_with = "nan::list")]
     pub mean_tau_over_sigma: Vec<f64>,
-    /// Residual `tau / sigma_v`: over the last quarter of the travel.
+    /// Residual `tau / sigma_v`: over the steady window, where steady.
     #[serde(deserialize_with = "nan::list")]
     pub residual_tau_over_sigma: Vec<f64>,
     /// The residual less the top plate's rise per travel (the friction the sliding
@@ -100,22 +119,47 @@ pub struct ShearBagSummary {
     pub wall_seconds: Vec<f64>,
 }
 
-/// The mean of `f` over the records of the last quarter of each curve's travel, the window
+/// The mean of `f` over the records of the last `window` of each curve's travel, the window
 /// of its residual.
-fn tail_means(curves: &[&ShearCurve], f: impl Fn(&ShearRecord) -> f64) -> Vec<f64> {
+fn tail_means(curves: &[&ShearCurve], window: f64, f: impl Fn(&ShearRecord) -> f64) -> Vec<f64> {
     curves
         .iter()
         .map(|c| {
-            let tail = residual_window(&c.records);
+            let tail = residual_window(&c.records, window);
             tail.iter().map(|r| f(r)).sum::<f64>() / tail.len() as f64
         })
         .collect()
 }
 
+/// The shares of the travel at the end of `c` ([`ShearBagSummary::travel_shares`]),
+/// flattened curve by curve (NaN for a stack without records).
+fn travel_shares(curves: &[&ShearCurve]) -> Vec<f64> {
+    curves
+        .iter()
+        .flat_map(|c| match c.records.last() {
+            Some(r) if r.shear_displacement_m > 0.0 => {
+                let d = r.shear_displacement_m;
+                [
+                    (d - r.upper_top_dx_m) / d,
+                    (r.upper_top_dx_m - r.upper_bottom_dx_m) / d,
+                    (r.upper_bottom_dx_m - r.lower_top_dx_m) / d,
+                    r.lower_top_dx_m / d,
+                ]
+            }
+            _ => [f64::NAN; 4],
+        })
+        .collect()
+}
+
 impl ShearBagSummary {
-    fn of(curves: &[&ShearCurve], series: &super::result::ShearSeries) -> Self {
+    fn of(curves: &[&ShearCurve], series: &super::result::ShearSeries, window: f64) -> Self {
         let last = |c: &ShearCurve| c.records.last().copied();
         ShearBagSummary {
+            sigma_v_kpa: series.sigma_v_kpa.clone(),
+            steady: curves.iter().map(|c| c.steady).collect(),
+            peak_reached: curves.iter().map(|c| c.peak_reached).collect(),
+            largest_tau_over_sigma: curves.iter().map(|c| c.largest_tau_over_sigma).collect(),
+            travel_shares: travel_shares(curves),
             peak_tau_over_sigma: series.peak_tau_over_sigma.clone(),
             mean_tau_over_sigma: curves.iter().map(|c| mean_of(&c.records)).collect(),
             residual_tau_over_sigma: series.residual_tau_over_sigma.clone(),
@@ -136,9 +180,9 @@ impl ShearBagSummary {
                 .iter()
                 .map(|c| last(c).map_or(f64::NAN, |r| r.upper_bottom_dx_m - r.lower_top_dx_m))
                 .collect(),
-            residual_interface_sliding_share: tail_means(curves, |r| r.interface_sliding_share),
-            residual_interface_friction_part: tail_means(curves, |r| r.interface_friction_part),
-            residual_interface_normal_part: tail_means(curves, |r| r.interface_normal_part),
+            residual_interface_sliding_share: tail_means(curves, window, |r| r.interface_sliding_share),
+            residual_interface_friction_part: tail_means(curves, window, |r| r.interface_friction_part),
+            residual_interface_normal_part: tail_means(curves, window, |r| r.interface_normal_part),
             loaded_interface_width_m: curves
                 .iter()
                 .map(|c| c.records.first().map_or(f64::NAN, |r| r.interface_width_m))
@@ -177,6 +221,25 @@ pub struct StackedShearSummary {
     pub shear_local_damping: f64,
     /// The bags' width as built, over which the forces are taken as stresses (m).
     pub bag_b_m: f64,
+    /// Whether each bag was held in a frame, and the frames' gap at the interface (m; null
+    /// unframed).
+    #[serde(default)]
+    pub framed: bool,
+    /// See `framed`.
+    #[serde(default = "nan::absent", deserialize_with = "nan::f64")]
+    pub frame_gap_m: f64,
+    /// The friction coefficient between each bag's soil and its skin.
+    #[serde(default)]
+    pub bag_soil_mu: f64,
+    /// The steady-sliding window (m) and bound (the change across it as a share of its mean).
+    #[serde(default = "nan::absent", deserialize_with = "nan::f64")]
+    pub steady_window_m: f64,
+    /// See `steady_window_m`.
+    #[serde(default = "nan::absent", deserialize_with = "nan::f64")]
+    pub steady_change: f64,
+    /// The limit check, if it was run: framed bags of solid soil.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limit_check: Option<LimitCheck>,
     /// The non-overlapping bags, if they were run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub non_overlapping: Option<ShearBagSummary>,
@@ -194,7 +257,7 @@ impl StackedShearResult {
         let of = |bag: BagSpacing| {
             let series = self.series_of(bag)?;
             let curves: Vec<&ShearCurve> = self.curves.iter().filter(|x| x.bag == bag).collect();
-            Some(ShearBagSummary::of(&curves, series))
+            Some(ShearBagSummary::of(&curves, series, c.steady_window))
         };
         StackedShearSummary {
             engine: self.engine.name().into(),
@@ -207,6 +270,12 @@ impl StackedShearResult {
             local_damping: c.bag.loading.local_damping,
             shear_local_damping: c.shear_local_damping,
             bag_b_m: c.bag.bag_b,
+            framed: c.framed,
+            frame_gap_m: if c.framed { c.frame_gap } else { f64::NAN },
+            bag_soil_mu: c.bag_soil_mu,
+            steady_window_m: c.steady_window,
+            steady_change: c.steady_change,
+            limit_check: self.limit_check.clone(),
             non_overlapping: of(BagSpacing::NonOverlapping),
             overlapping: of(BagSpacing::Overlapping),
             wall_seconds: self.wall_seconds,

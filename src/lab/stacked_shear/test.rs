@@ -93,7 +93,8 @@ impl LabTest for StackedShear {
         crate::export::scenes::stacked_scenes(cfg, quiet)
     }
 
-    /// Every shear: each bag type at each vertical stress, loaded then pushed.
+    /// Every shear: each bag type at each vertical stress, loaded then pushed (the most
+    /// travel: a shear stops once steady), and the limit check's pushes.
     fn plan(cfg: &StackedShearConfig) -> Result<Vec<CasePlan>> {
         cfg.validate()?;
         let mut cases = Vec::new();
@@ -112,6 +113,26 @@ impl LabTest for StackedShear {
                                  (176,000 for the quick stack at 5 kPa, 577,600 for the paper stack at 25 kPa)"
                         .into(),
                     speeds: vec![WallSpeed { field: "shear_speed", value: cfg.shear_speed, speed: cfg.shear_speed }],
+                });
+            }
+        }
+        if cfg.limit_check {
+            let kpa = cfg.sigma_v_kpa[0];
+            for &bag in &cfg.bag_types {
+                let mut s = build_stack(cfg, bag, kpa * 1e3)?;
+                super::build::bond_soils(&mut s, cfg);
+                let dt = crate::dynamics::World::new(&s.model)?.dt();
+                let speed = cfg.shear_speed * super::run::LIMIT_SPEED_FACTOR;
+                let travel = super::run::LIMIT_SPACINGS * bag.distance(cfg.bag.bag_disk_radius);
+                let push = (travel / (speed * dt)).ceil() as u64;
+                cases.push(CasePlan {
+                    label: format!("limit check {} {kpa} kPa", bag.name()),
+                    progress_label: format!("{} (solid soil)", super::run::shear_label(cfg, bag, kpa)),
+                    model: s.model,
+                    steps: push,
+                    max_steps: push + cfg.bag.loading.max_consolidation_steps,
+                    steps_note: "the push; the solid bags settle under the top plate in a few thousand steps".into(),
+                    speeds: vec![WallSpeed { field: "shear_speed", value: cfg.shear_speed, speed }],
                 });
             }
         }
