@@ -14,7 +14,7 @@ use clap::Parser;
 use super::options::parse_count;
 use super::{CliError, CliResult, Runnable};
 use crate::model::WallControl;
-use crate::plot::{save_multi_png, LinePlot};
+use crate::plot::{save_multi_png, LegendPosition, LinePlot};
 use crate::scenes::{biaxial_box, dense_box};
 use crate::{vec2, Engine, EngineKind, Model, RapierEngine, ReferenceEngine};
 
@@ -158,7 +158,9 @@ fn compare(args: &CompareArgs) -> Res<()> {
         );
     }
     let to_kpa = |v: &Vec<(f64, f64)>| v.iter().map(|&(t, s)| (t * 1e3, s * 1e-3)).collect::<Vec<_>>();
+    // Each panel's legend beside it (a third wider each), where it covers no curve.
     let stresses = LinePlot::new("Wall stresses", "time (ms)", "stress (kPa)")
+        .legend(LegendPosition::Right)
         .line("top, reference", to_kpa(&stress[0][0]))
         .dashed("top, rapier", to_kpa(&stress[1][0]))
         .line("left, reference", to_kpa(&stress[0][1]))
@@ -168,9 +170,10 @@ fn compare(args: &CompareArgs) -> Res<()> {
         "time (ms)",
         "max |x_rapier - x_reference| (m)",
     )
-    .line_markers("max position difference", diff.iter().map(|&(t, d)| (t * 1e3, d)));
+    .line_markers("max position difference", diff.iter().map(|&(t, d)| (t * 1e3, d)))
+    .legend(LegendPosition::Right);
     let png = args.out.join("compare_engines.png");
-    save_multi_png(&[stresses, positions], 2, &png, 1600, 600).map_err(io)?;
+    save_multi_png(&[stresses, positions], 2, &png, 2133, 600).map_err(io)?;
     crate::outln!("wrote {} and {}", csv_path.display(), png.display());
     Ok(())
 }

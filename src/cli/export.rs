@@ -214,10 +214,10 @@ fn plot_soilbag(dir: &Path) -> CliResult {
         plot = plot.dashed(label, p);
     }
     let png = dir.join("soilbag_quick_50kpa.png");
-    // Room above the curves for the legend's eight lines, so that it covers none.
-    plot.y_range(0.0, 2.0 * top)
-        .legend(crate::plot::LegendPosition::UpperRight)
-        .save_png(&png, 900, 700)
+    // The legend's eight lines beside the plot, where they cover no curve.
+    plot.y_range(0.0, 1.1 * top)
+        .legend(crate::plot::LegendPosition::Right)
+        .save_png(&png, 1200, 700)
         .map_err(|e| CliError::file(format!("{}: {e}", png.display())))?;
     crate::outln!("wrote {}", png.display());
     Ok(())

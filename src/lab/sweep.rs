@@ -7,10 +7,19 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 use crate::output::CsvTable;
-use crate::plot::{Colour, LinePlot, Series, SeriesStyle};
+use crate::plot::{Colour, LegendPosition, LinePlot, Series, SeriesStyle};
 
 /// Size of a sweep figure (pixels).
 const FIGURE_SIZE: (u32, u32) = (1000, 700);
+
+/// The size of a sweep figure drawing `plot`: a third wider with the legend beside the
+/// plot, so that the plot keeps its room.
+fn figure_size(plot: &LinePlot) -> (u32, u32) {
+    match plot.legend {
+        LegendPosition::Right => (FIGURE_SIZE.0 * 4 / 3, FIGURE_SIZE.1),
+        _ => FIGURE_SIZE,
+    }
+}
 
 /// One run of a sweep as its figures see it.
 #[derive(Clone, Debug)]
@@ -123,7 +132,8 @@ impl SweepCurves<'_> {
             }
         }
         let png = dir.join(name);
-        plot.save_png(&png, FIGURE_SIZE.0, FIGURE_SIZE.1).map_err(|e| Error::io(&png, e))
+        let (w, h) = figure_size(&plot);
+        plot.save_png(&png, w, h).map_err(|e| Error::io(&png, e))
     }
 }
 
@@ -172,9 +182,10 @@ pub fn save_strength_figure(points: &[SweepPoint], field: &str, y_label: &str, d
         let label = if label.is_empty() { y_label.to_string() } else { label };
         plot = plot.line_markers(label, pts);
     }
-    let plot = plot.legend(crate::plot::LegendPosition::Right);
+    let plot = plot.legend(LegendPosition::Right);
     let png = dir.join(name);
-    plot.save_png(&png, FIGURE_SIZE.0, FIGURE_SIZE.1).map_err(|e| Error::io(&png, e))?;
+    let (w, h) = figure_size(&plot);
+    plot.save_png(&png, w, h).map_err(|e| Error::io(&png, e))?;
     Ok(true)
 }
 

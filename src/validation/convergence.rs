@@ -21,8 +21,8 @@ use crate::lab::LabTest;
 use crate::output::{ensure_dir, write_json};
 use crate::plot::{LegendPosition, LinePlot};
 
-/// Size of the study's figure (pixels).
-const FIGURE_SIZE: (u32, u32) = (900, 650);
+/// Size of the study's figure (pixels), a third wider for the legend beside the plot.
+const FIGURE_SIZE: (u32, u32) = (1200, 650);
 
 /// Halving the rate must change sigma1 at the first break by less than this.
 pub const RATE_TOLERANCE: f64 = 0.03;
@@ -448,10 +448,10 @@ pub fn write_study_summary(root: &Path, soil_phi: &[SoilPhi]) -> Result<StudySum
         }
     }
     let path = root.join("fig_rate.png");
-    // Headroom above the highest curve (about 200 kPa at 100 kPa), so the legend covers none.
+    // The legend beside the plot: it covers no curve, and the plot needs no headroom for it.
     let top = s.runs.iter().map(|r| r.sigma1_at_first_break_kpa).fold(0.0, f64::max);
-    fig.y_range(0.0, 1.5 * top)
-        .legend(LegendPosition::UpperLeft)
+    fig.y_range(0.0, 1.1 * top)
+        .legend(LegendPosition::Right)
         .save_png(&path, FIGURE_SIZE.0, FIGURE_SIZE.1)
         .map_err(|e| Error::io(&path, e))?;
     Ok(s)

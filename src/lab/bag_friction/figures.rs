@@ -8,10 +8,10 @@ use crate::error::{Error, Result};
 use crate::output::{ensure_dir, write_json};
 use crate::plot::{Colour, LegendPosition, LinePlot, Series, SeriesStyle};
 
-/// Size of `friction.png` (pixels).
-const FIGURE_SIZE: (u32, u32) = (800, 600);
-/// Size of `friction_curves.png`, larger for its legend of every run (pixels).
-const CURVES_FIGURE_SIZE: (u32, u32) = (1000, 700);
+/// Size of `friction.png` (pixels), a third wider for the legend beside the plot.
+const FIGURE_SIZE: (u32, u32) = (1067, 600);
+/// Size of `friction_curves.png`, larger for its legend of every run beside the plot (pixels).
+const CURVES_FIGURE_SIZE: (u32, u32) = (1333, 700);
 
 fn write_rows(path: &Path, header: &[&str], rows: impl IntoIterator<Item = Vec<String>>) -> Result<()> {
     let mut w = csv::Writer::from_path(path).map_err(|e| Error::io(path, e))?;
@@ -66,7 +66,7 @@ pub fn write_friction_outputs(r: &FrictionResult, dir: impl AsRef<Path>) -> Resu
         "normal force Fn (N/m)",
         "peak side thrust Fs (N/m)",
     )
-    .legend(LegendPosition::UpperLeft)
+    .legend(LegendPosition::Right)
     .x_range(0.0, fmax);
     for (k, s) in r.series.iter().enumerate() {
         let name = s.bag.name().replace('_', "-");
@@ -101,7 +101,7 @@ pub fn write_friction_outputs(r: &FrictionResult, dir: impl AsRef<Path>) -> Resu
         "pusher travel / disk spacing (-)",
         "Fs / Fn (-)",
     )
-    .legend(LegendPosition::UpperRight);
+    .legend(LegendPosition::Right);
     for x in &r.runs {
         let s = x.bag.distance(r.config.disk_radius);
         curves = curves.line(

@@ -44,7 +44,7 @@ pub fn write_tensile_outputs(r: &TensileResult, dir: impl AsRef<Path>) -> Result
         .line("DEM strip", r.curve.iter().map(|q| (q.strain, q.tension)))
         .dashed(format!("tensile strength {strength} N/m"), [(0.0, strength), (xmax, strength)])
         .y_range(0.0, 1.15 * strength)
-        .legend(crate::plot::LegendPosition::UpperLeft)
+        .legend(crate::plot::LegendPosition::Right)
         .save_png(&png, FIGURE_SIZE.0, FIGURE_SIZE.1)
         .map_err(|e| Error::io(&png, e))?;
     write_json(dir.join("summary.json"), &r.summary())

@@ -38,8 +38,8 @@ const BAG: GroupId = GroupId(0);
 pub const FIT_FRACTION_OF_STRENGTH: f64 = 0.9;
 /// A strip that broke below this fraction of the bonds' strength broke prematurely.
 pub const PREMATURE_FRACTION_OF_STRENGTH: f64 = 0.99;
-/// Size of `tensile.png` (pixels).
-const FIGURE_SIZE: (u32, u32) = (800, 600);
+/// Size of `tensile.png` (pixels), a third wider for the legend beside the plot.
+const FIGURE_SIZE: (u32, u32) = (1067, 600);
 
 /// What tensile test to run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -80,7 +80,8 @@ impl crate::lab::LabTest for BagTensile {
 
     /// `sweep_tensile_curves.png`: every point's tension against strain.
     fn sweep_figures(points: &[crate::lab::SweepPoint], dir: &Path) -> Result<()> {
-        let plot = crate::plot::LinePlot::new("Bag tensile tests: the sweep's runs", "strain (-)", "tension T (N/m)");
+        let plot = crate::plot::LinePlot::new("Bag tensile tests: the sweep's runs", "strain (-)", "tension T (N/m)")
+            .legend(crate::plot::LegendPosition::Right);
         let curves = crate::lab::sweep::SweepCurves {
             prefix: "tensile",
             suffix: ".csv",

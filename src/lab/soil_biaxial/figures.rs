@@ -9,8 +9,9 @@ use crate::output::{ensure_dir, write_csv, write_json};
 use crate::paper;
 use crate::plot::{LegendPosition, LinePlot};
 
-/// Size of the test's figures (pixels).
-const FIGURE_SIZE: (u32, u32) = (900, 650);
+/// Size of the test's figures (pixels), a third wider for the legend beside the plot (as
+/// the soilbag's).
+const FIGURE_SIZE: (u32, u32) = (1200, 650);
 
 /// Writes `summary.json`, the grading, and the plots like the paper's Figs. 1-3 into `dir`
 /// (the curves are `biaxial_<p>kpa.csv`, which [`super::run_biaxial`] logs as they run).
@@ -19,9 +20,13 @@ pub fn write_biaxial_outputs(r: &BiaxialResult, dir: &Path) -> Result<()> {
     write_json(dir.join("summary.json"), &r.summary())?;
     let rows: Vec<Vec<f64>> = r.grading.iter().map(|g| vec![g.0 * 1e3, g.1, g.2]).collect();
     write_csv(dir.join("grading.csv"), &["diameter_mm", "fraction_larger", "fractal_law"], &rows)?;
+    // Every legend beside its plot, where it covers no curve.
     let png = |p: &LinePlot, name: &str| -> Result<()> {
         let path = dir.join(name);
-        p.save_png(&path, FIGURE_SIZE.0, FIGURE_SIZE.1).map_err(|e| Error::io(&path, e))
+        p.clone()
+            .legend(LegendPosition::Right)
+            .save_png(&path, FIGURE_SIZE.0, FIGURE_SIZE.1)
+            .map_err(|e| Error::io(&path, e))
     };
     let mut fig1 = LinePlot::new(
         format!("Fig. 1: deviatoric stress, soil biaxial test ({})", r.engine.name()),
@@ -51,8 +56,7 @@ pub fn write_biaxial_outputs(r: &BiaxialResult, dir: &Path) -> Result<()> {
             format!("fit: sin phi = {:.3}, phi = {:.2} deg", r.sin_phi, r.phi_deg),
             [(0.0, 0.0), (smax, r.sin_phi * smax)],
         )
-        .dashed(format!("paper: sin phi = {}", paper::SIN_PHI), [(0.0, 0.0), (smax, paper::SIN_PHI * smax)])
-        .legend(LegendPosition::LowerRight);
+        .dashed(format!("paper: sin phi = {}", paper::SIN_PHI), [(0.0, 0.0), (smax, paper::SIN_PHI * smax)]);
     png(&fig3, "fig3_s_t.png")?;
     let grading = LinePlot::new("Grading of the specimen", "diameter (mm)", "fraction larger (by number)")
         .markers("specimen", r.grading.iter().map(|g| (g.0 * 1e3, g.1)))

@@ -88,7 +88,8 @@ impl crate::lab::LabTest for SoilBiaxial {
             "Soil biaxial tests: the sweep's runs",
             "axial strain (-)",
             "deviator sigma1 - sigma2 (kPa)",
-        );
+        )
+        .legend(crate::plot::LegendPosition::Right);
         let curves = crate::lab::sweep::SweepCurves {
             prefix: "biaxial_",
             suffix: "kpa.csv",

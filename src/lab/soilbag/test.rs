@@ -122,7 +122,7 @@ impl LabTest for Soilbag {
     /// confining pressure (the bagged runs).
     fn sweep_figures(points: &[SweepPoint], dir: &Path) -> Result<()> {
         let plot = LinePlot::new("Soilbag biaxial tests: the sweep's runs", "axial strain (-)", "sigma1 (kPa)")
-            .legend(LegendPosition::LowerRight);
+            .legend(LegendPosition::Right);
         let curves = SweepCurves {
             prefix: "soilbag_",
             suffix: "kpa.csv",

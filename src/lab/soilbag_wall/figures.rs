@@ -12,8 +12,8 @@ use crate::error::{Error, Result};
 use crate::output::{ensure_dir, write_csv, write_json, write_rows};
 use crate::plot::{LegendPosition, LinePlot};
 
-/// Size of the figure (pixels).
-const FIGURE_SIZE: (u32, u32) = (1000, 700);
+/// Size of the figure (pixels), a third wider for the legend beside the plot.
+const FIGURE_SIZE: (u32, u32) = (1333, 700);
 
 /// The columns of each loading's records.
 const RECORD_COLUMNS: [&str; 10] = [
@@ -95,7 +95,7 @@ pub fn write_wall_outputs(r: &SoilbagWallResult, dir: impl AsRef<Path>) -> Resul
         "loading step (thousands)",
         "settlement (mm); mean skin tension (N/m / 10)",
     )
-    .legend(LegendPosition::LowerRight);
+    .legend(LegendPosition::Right);
     for case in &r.cases {
         let kpa = case.sigma_v_target_kpa;
         let at = |q: &super::WallRecord| 1e-3 * q.step as f64;

@@ -7,7 +7,7 @@ use crate::error::Result;
 use crate::lab::bag::BagSpacing;
 use crate::lab::bag_friction::{FrictionBagSummary, FrictionSummary};
 use crate::paper;
-use crate::plot::{LegendPosition, LinePlot};
+use crate::plot::LinePlot;
 
 /// The bag types in the report's order, with their names in it.
 const BAGS: [(BagSpacing, &str); 2] =
@@ -92,8 +92,7 @@ pub(super) fn section(out: &mut Sections, friction: &Pair<FrictionSummary>) -> R
         );
     }
     out.body.push('\n');
-    let mut fig6 = LinePlot::new("Fig. 6: peak side thrust against normal force", "Fn (N/m)", "peak Fs (N/m)")
-        .legend(LegendPosition::UpperLeft);
+    let mut fig6 = LinePlot::new("Fig. 6: peak side thrust against normal force", "Fn (N/m)", "peak Fs (N/m)");
     for (e, r) in friction.runs() {
         let f = fn_of(&r.summary);
         for (k, (b, name)) in BAGS.into_iter().enumerate() {

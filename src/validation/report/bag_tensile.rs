@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use super::{engine_series, Check, Pair, Sections, BAG_TOLERANCE, FIGURE_SIZE};
 use crate::error::Result;
 use crate::lab::bag_tensile::TensileSummary;
-use crate::plot::{LegendPosition, LinePlot};
+use crate::plot::LinePlot;
 
 /// Writes the section of `tensile` into `out`.
 pub(super) fn section(out: &mut Sections, tensile: &Pair<TensileSummary>) -> Result<()> {
@@ -70,8 +70,7 @@ pub(super) fn section(out: &mut Sections, tensile: &Pair<TensileSummary>) -> Res
         );
     }
     out.body.push('\n');
-    let mut fig4 =
-        LinePlot::new("Fig. 4: bag tensile test", "strain", "tension T (N/m)").legend(LegendPosition::UpperLeft);
+    let mut fig4 = LinePlot::new("Fig. 4: bag tensile test", "strain", "tension T (N/m)");
     for (e, r) in tensile.runs() {
         if let Some(t) = r.table("tensile.csv") {
             fig4 = fig4.series(engine_series(e, "T", 0, t.xy("strain", "tension_n_per_m")));

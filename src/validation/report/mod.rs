@@ -21,7 +21,7 @@ use crate::error::{Error, Result};
 use crate::lab::{Preset, TestKind};
 use crate::output::ensure_dir;
 use crate::paper;
-use crate::plot::{Colour, LinePlot, Series, SeriesStyle};
+use crate::plot::{Colour, LegendPosition, LinePlot, Series, SeriesStyle};
 use crate::validation::utc_now;
 use checks::{agreement, CHECK_HEADER};
 use runs::{Pair, Run};
@@ -39,8 +39,9 @@ pub const SOILBAG_THEORY_TOLERANCE: f64 = 0.05;
 
 const ENGINES: [EngineKind; 2] = [EngineKind::Reference, EngineKind::Rapier];
 
-/// Size of the report's figures but Fig. 10 (pixels).
-const FIGURE_SIZE: (u32, u32) = (900, 600);
+/// Size of the report's figures but Fig. 10 (pixels), a third wider for the legend beside
+/// the plot.
+const FIGURE_SIZE: (u32, u32) = (1200, 600);
 
 /// Reference solid, Rapier dashed, in the same colour.
 fn engine_series(engine: EngineKind, label: &str, colour: usize, points: Vec<(f64, f64)>) -> Series {
@@ -67,9 +68,12 @@ struct Sections {
 }
 
 impl Sections {
-    /// Saves `plot` as `figures/<name>` and embeds it in the body.
+    /// Saves `plot` as `figures/<name>`, its legend beside the plot, and embeds it in the
+    /// body.
     fn figure(&mut self, plot: &LinePlot, name: &str, (width, height): (u32, u32)) -> Result<()> {
         let path = self.dir.join(name);
+        // Inside the plot, the legends of both engines' curves covered some of them.
+        let plot = plot.clone().legend(LegendPosition::Right);
         plot.save_png(&path, width, height).map_err(|e| Error::io(&path, e))?;
         self.made.push(name.to_string());
         self.body.push_str(&format!("![{name}](figures/{name})\n\n"));

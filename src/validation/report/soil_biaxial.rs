@@ -7,7 +7,7 @@ use crate::engine::EngineKind;
 use crate::error::Result;
 use crate::lab::soil_biaxial::BiaxialSummary;
 use crate::paper;
-use crate::plot::{Colour, LegendPosition, LinePlot, Series, SeriesStyle};
+use crate::plot::{Colour, LinePlot, Series, SeriesStyle};
 
 /// Writes the section of `soil` into `out`.
 pub(super) fn section(out: &mut Sections, soil: &Pair<BiaxialSummary>) -> Result<()> {
@@ -84,8 +84,7 @@ pub(super) fn section(out: &mut Sections, soil: &Pair<BiaxialSummary>) -> Result
         "axial strain",
         "volumetric strain",
     );
-    let mut fig3 =
-        LinePlot::new("Fig. 3: s-t plot, residual strengths", "s (kPa)", "t (kPa)").legend(LegendPosition::LowerRight);
+    let mut fig3 = LinePlot::new("Fig. 3: s-t plot, residual strengths", "s (kPa)", "t (kPa)");
     let mut smax: f64 = 0.0;
     for (e, r) in soil.runs() {
         for (k, p) in r.summary.confining_kpa.iter().enumerate() {

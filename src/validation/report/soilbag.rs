@@ -11,7 +11,7 @@ use crate::lab::soilbag::SoilbagSummary;
 use crate::lab::theory;
 use crate::output::CsvTable;
 use crate::paper;
-use crate::plot::{Colour, LegendPosition, LinePlot, Series, SeriesStyle};
+use crate::plot::{Colour, LinePlot, Series, SeriesStyle};
 
 /// Fields of today's summary that the runs of the committed paper campaign (written before
 /// the theory lines (b)-(d), the records at the break and the fingerprint) do not have. The
@@ -185,17 +185,14 @@ pub(super) fn section(out: &mut Sections, bag: &Pair<SoilbagSummary>, soil_phi: 
     }
     out.body.push('\n');
     if let Some(p) = nearest_50(&confining) {
-        let mut fig8 = LinePlot::new(format!("Fig. 8: soilbag at {p} kPa"), "axial strain", "stress (kPa)")
-            .legend(LegendPosition::UpperLeft);
+        let mut fig8 = LinePlot::new(format!("Fig. 8: soilbag at {p} kPa"), "axial strain", "stress (kPa)");
         let mut fig10 = LinePlot::new(
             format!("Fig. 10: tension around the bag at breakage, {p} kPa"),
             "position along the perimeter (m)",
             "T (N/m)",
         );
-        let mut ymax: f64 = 0.0;
         for (e, r) in bag.runs() {
             if let Some(t) = r.table(&format!("soilbag_{p}kpa.csv")) {
-                ymax = t.column("sigma1_kpa").into_iter().fold(ymax, f64::max);
                 fig8 = fig8.series(engine_series(e, "sigma1", 0, t.xy("axial_strain", "sigma1_kpa")));
                 fig8 = fig8.series(engine_series(e, "(sigma1 - sigma2)/2", 1, t.xy("axial_strain", "deviator_kpa")));
             }
@@ -209,14 +206,11 @@ pub(super) fn section(out: &mut Sections, bag: &Pair<SoilbagSummary>, soil_phi: 
                 fig10 = fig10.series(engine_series(e, &label, 0, x.into_iter().zip(t.column_at(last)).collect()));
             }
         }
-        // Head room for the legend above the curves.
-        let fig8 = fig8.y_range(0.0, FIG8_HEAD_ROOM * ymax.max(1.0));
         out.figure(&fig8, "fig8_soilbag.png", FIGURE_SIZE)?;
         out.figure(&fig10, "fig10_tension.png", FIG10_SIZE)?;
     }
     let mut fig9 =
-        LinePlot::new("Fig. 9: soilbag strength against confining pressure", "sigma2 (kPa)", "sigma1 at failure (kPa)")
-            .legend(LegendPosition::UpperLeft);
+        LinePlot::new("Fig. 9: soilbag strength against confining pressure", "sigma2 (kPa)", "sigma1 at failure (kPa)");
     let smax = confining.iter().copied().fold(0.0, f64::max) * 1.1;
     for (e, r) in bag.runs() {
         let s = &r.summary;
@@ -254,9 +248,7 @@ pub(super) fn section(out: &mut Sections, bag: &Pair<SoilbagSummary>, soil_phi: 
     Ok(())
 }
 
-/// Fig. 8's y range over its highest sigma1: room for the legend above the curves.
-const FIG8_HEAD_ROOM: f64 = 1.6;
 /// Fig. 10 is wider than the others: the perimeter is long.
-const FIG10_SIZE: (u32, u32) = (1000, 500);
+const FIG10_SIZE: (u32, u32) = (1333, 500);
 /// Segments of each theory line of Fig. 9.
 const FIG9_THEORY_POINTS: usize = 20;
