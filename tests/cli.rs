@@ -375,12 +375,14 @@ fn a_folder_with_results_is_refused_unless_forced() {
     assert!(stderr(&o).contains("nothing to resume"), "{}", stderr(&o));
 }
 
-/// The summary without its wall-clock times.
+/// The summary without its wall-clock times and its provenance.
 fn summary_without_times(dir: &Path) -> serde_json::Value {
     fn strip(v: &mut serde_json::Value) {
         match v {
             serde_json::Value::Object(m) => {
                 m.remove("wall_seconds");
+                // Another command line (--resume), started at another time.
+                m.remove("provenance");
                 m.values_mut().for_each(strip);
             }
             serde_json::Value::Array(a) => a.iter_mut().for_each(strip),

@@ -196,6 +196,9 @@ fn a_test_command_takes_key_equals_value_and_keeps_earlier_results() {
     let started = made["started_utc"].as_str().unwrap();
     assert!(started.len() == 20 && started.ends_with('Z'), "{started}");
     assert!(made["commit"].as_str().is_some_and(|c| !c.is_empty()), "{made}");
+    // So does its summary, with the same record.
+    let summary: serde_json::Value = serde_json::from_str(&first).unwrap();
+    assert_eq!(summary["provenance"], made, "summary.json's provenance is run.json's");
     let o = run(&["bag-tensile", "--preset=quick", &out_arg]);
     let (_, err) = text(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");
@@ -323,12 +326,13 @@ fn a_sweep_csv_keeps_small_values_exactly_and_names_the_swept_key_with_its_unit(
     }
 }
 
-/// The summary without its wall-clock times.
+/// The summary without its wall-clock times and its provenance (another command line, run
+/// at another time).
 fn summary_without_times(path: &Path) -> serde_json::Value {
     fn strip(v: &mut serde_json::Value) {
         match v {
             serde_json::Value::Object(m) => {
-                m.retain(|k, _| !k.contains("wall_seconds"));
+                m.retain(|k, _| !k.contains("wall_seconds") && k != "provenance");
                 m.values_mut().for_each(strip);
             }
             serde_json::Value::Array(a) => a.iter_mut().for_each(strip),

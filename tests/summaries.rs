@@ -6,6 +6,7 @@ use std::path::Path;
 
 use soilbag::lab::soilbag::SoilbagRecord;
 use soilbag::lab::{dispatch, LabTest, TestKind, TestVisitor};
+use soilbag::output::provenance::Stamped;
 
 struct RoundTrip<'a>(&'a Path);
 
@@ -14,7 +15,13 @@ impl TestVisitor for RoundTrip<'_> {
     fn visit<T: LabTest>(self) {
         let path = self.0.join("summary.json");
         let summary = T::read_summary(self.0).unwrap_or_else(|e| panic!("{e}"));
-        let written = serde_json::to_string_pretty(&summary).unwrap() + "\n";
+        // A summary written since summaries carry their provenance keeps it after its fields.
+        let written = match soilbag::output::read_provenance(self.0).unwrap() {
+            Some(p) => serde_json::to_string_pretty(&Stamped { summary: &summary, provenance: &p }),
+            None => serde_json::to_string_pretty(&summary),
+        }
+        .unwrap()
+            + "\n";
         assert!(written == std::fs::read_to_string(&path).unwrap(), "{} does not round-trip", path.display());
     }
 }

@@ -253,11 +253,13 @@ fn execute(exp: &Experiment, dir: &Path, opts: &RunOptions, resuming: bool) -> R
     let summary = if exp.sweep.is_empty() {
         summaries.into_iter().next().unwrap_or(Value::Null)
     } else {
+        let engine = exp.file.engine.unwrap_or(crate::engine::EngineKind::DEFAULT);
         let combined = json!({
             "experiment": exp.name,
             "test": exp.test().name(),
             "sweep": exp.sweep.iter().map(|s| s.key.clone()).collect::<Vec<_>>(),
             "runs": points_json,
+            "provenance": crate::output::Provenance::now(engine.name()),
         });
         write_json(dir.join("summary.json"), &combined).map_err(|e| run_error(exp, None, e))?;
         let path = dir.join("summary.csv");

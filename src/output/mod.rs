@@ -15,7 +15,7 @@ pub use self::csv::{exponent_form, write_csv, write_rows, write_rows_without, Cs
 use crate::error::{Error, Result};
 pub use json::{nan, write_json};
 pub use progress::{Phase, Progress, PLAIN_PROGRESS_SECONDS};
-pub use provenance::Provenance;
+pub use provenance::{read_provenance, rewrite_summary, write_summary, write_summary_with, Provenance};
 
 /// Creates `dir` (and parents) and returns it.
 pub fn ensure_dir(dir: impl AsRef<Path>) -> Result<PathBuf> {

@@ -18,7 +18,7 @@ use crate::lab::soilbag::{
     SoilbagSummary,
 };
 use crate::lab::LabTest;
-use crate::output::{ensure_dir, write_json};
+use crate::output::{ensure_dir, rewrite_summary, write_json};
 use crate::plot::{LegendPosition, LinePlot};
 
 /// Size of the study's figure (pixels), a third wider for the legend beside the plot.
@@ -360,7 +360,9 @@ pub fn run_case(
     cfg.soil_phi = soil_phi.to_vec();
     // What `check` refuses before building, refused before the folder is made.
     Soilbag::check(&cfg)?;
+    // Before the run writes anything: its outputs may be tracked files themselves.
     let (commit, dirty) = git_state();
+    crate::output::provenance::mark_start();
     ensure_dir(&dir)?;
     let store = checkpoints.join(&case.name);
     let ctx = RunContext { parallel: false, ..RunContext::default() }.checkpointed(&store, checkpoint_seconds);
@@ -418,7 +420,7 @@ pub fn write_study_summary(root: &Path, soil_phi: &[SoilPhi]) -> Result<StudySum
         run.take_results(&s);
         // A resumed run's summary counts from the resume; the study keeps what it recorded.
         run.wall_seconds = wall_seconds;
-        write_json(dir.join("summary.json"), &s)?;
+        rewrite_summary(&dir, &s)?;
         write_json(dir.join("study_run.json"), &run)?;
         runs.push(run);
     }

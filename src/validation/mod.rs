@@ -136,6 +136,7 @@ pub fn run_one(preset: Preset, test: TestKind, engine: EngineKind, dir: &Path, q
     let clock = Instant::now();
     // Before the run writes anything: its outputs may be tracked files themselves.
     let (commit, dirty) = git_state();
+    crate::output::provenance::mark_start();
     ensure_dir(dir)?;
     let paper = preset == Preset::Paper;
     let ctx = RunContext { quiet, ..RunContext::default() };
@@ -335,7 +336,8 @@ pub fn add_soilbag_seeds(root: &Path, parts: &[PathBuf]) -> Result<()> {
         s.apply_soil_phi(&SoilPhi::from_biaxial(soil));
     }
     draw_fig9(&s, &dest, soil.map(|x| (x.phi_deg, "measured")))?;
-    write_json(dest.join("summary.json"), &s)
+    // Still the campaign's run, with more seeds: its provenance stays.
+    crate::output::rewrite_summary(&dest, &s)
 }
 
 /// Appends the parts of one run record to `out`, each as `"[commit] command"`: a record that

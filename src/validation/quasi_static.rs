@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use super::convergence::{run_dir, StudyCase, StudyRun};
 use crate::error::{Error, Result};
 use crate::lab::soilbag::{read_soilbag_summary, SoilPhi};
-use crate::output::{ensure_dir, write_json};
+use crate::output::{ensure_dir, rewrite_summary, write_json};
 use crate::plot::{LegendPosition, LinePlot};
 
 /// The study's group name, in each case.
@@ -444,7 +444,7 @@ pub fn write_summary(root: &Path, soil_phi: &[SoilPhi]) -> Result<QuasiStaticSum
         s.apply_soil_phi(soil_phi);
         run.take_results(&s);
         run.wall_seconds = wall_seconds;
-        write_json(dir.join("summary.json"), &s)?;
+        rewrite_summary(&dir, &s)?;
         write_json(dir.join("study_run.json"), &run)?;
         runs.push(run);
     }

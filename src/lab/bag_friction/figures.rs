@@ -5,7 +5,7 @@ use std::path::Path;
 
 use super::run::FrictionResult;
 use crate::error::{Error, Result};
-use crate::output::{ensure_dir, write_json};
+use crate::output::{ensure_dir, write_summary};
 use crate::plot::{Colour, LegendPosition, LinePlot, Series, SeriesStyle};
 
 /// Size of `friction.png` (pixels), a third wider for the legend beside the plot.
@@ -112,5 +112,5 @@ pub fn write_friction_outputs(r: &FrictionResult, dir: impl AsRef<Path>) -> Resu
     let png = dir.join("friction_curves.png");
     curves.save_png(&png, CURVES_FIGURE_SIZE.0, CURVES_FIGURE_SIZE.1).map_err(|e| Error::io(&png, e))?;
 
-    write_json(dir.join("summary.json"), &r.summary())
+    write_summary(&dir, &r.summary(), r.engine.name())
 }

@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use super::{TensileResult, FIGURE_SIZE};
 use crate::error::{Error, Result};
-use crate::output::{ensure_dir, write_json};
+use crate::output::{ensure_dir, write_summary};
 use crate::plot::LinePlot;
 
 /// One row of `tensile.csv`.
@@ -47,5 +47,5 @@ pub fn write_tensile_outputs(r: &TensileResult, dir: impl AsRef<Path>) -> Result
         .legend(crate::plot::LegendPosition::Right)
         .save_png(&png, FIGURE_SIZE.0, FIGURE_SIZE.1)
         .map_err(|e| Error::io(&png, e))?;
-    write_json(dir.join("summary.json"), &r.summary())
+    write_summary(&dir, &r.summary(), r.engine.name())
 }

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use super::result::BiaxialResult;
 use crate::error::{Error, Result};
-use crate::output::{ensure_dir, write_csv, write_json};
+use crate::output::{ensure_dir, write_csv, write_summary};
 use crate::paper;
 use crate::plot::{LegendPosition, LinePlot};
 
@@ -17,7 +17,7 @@ const FIGURE_SIZE: (u32, u32) = (1200, 650);
 /// (the curves are `biaxial_<p>kpa.csv`, which [`super::run_biaxial`] logs as they run).
 pub fn write_biaxial_outputs(r: &BiaxialResult, dir: &Path) -> Result<()> {
     ensure_dir(dir)?;
-    write_json(dir.join("summary.json"), &r.summary())?;
+    write_summary(dir, &r.summary(), r.engine.name())?;
     let rows: Vec<Vec<f64>> = r.grading.iter().map(|g| vec![g.0 * 1e3, g.1, g.2]).collect();
     write_csv(dir.join("grading.csv"), &["diameter_mm", "fraction_larger", "fractal_law"], &rows)?;
     // Every legend beside its plot, where it covers no curve.

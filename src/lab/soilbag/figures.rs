@@ -9,7 +9,7 @@ use super::summary::{read_soilbag_summary, SoilbagSummary};
 use super::SoilPhi;
 use crate::error::{Error, Result};
 use crate::lab::theory;
-use crate::output::{ensure_dir, write_csv, write_json, write_rows_without};
+use crate::output::{ensure_dir, write_csv, write_rows_without, write_summary};
 use crate::paper;
 use crate::plot::{Colour, LegendPosition, LinePlot, SegmentPlot, Series, SeriesStyle};
 
@@ -64,7 +64,7 @@ fn write_outputs(
 ) -> Result<()> {
     ensure_dir(dir)?;
     let summary = r.summary();
-    write_json(dir.join("summary.json"), &summary)?;
+    write_summary(dir, &summary, r.config.engine.name())?;
     // Wider than the other figures: their legends stand beside the plot.
     let png = |p: &LinePlot, name: &str| -> Result<()> {
         let path = dir.join(name);
@@ -249,6 +249,8 @@ pub fn merge_soilbag_outputs(
     extra_phi: Option<(f64, &str)>,
     soil_phi: &[SoilPhi],
 ) -> Result<SoilbagSummary> {
+    // The merge's provenance taken before it copies anything (into tracked files, maybe).
+    crate::output::provenance::mark_start();
     let named =
         parts.iter().map(|d| Ok((d.display().to_string(), read_soilbag_summary(d)?))).collect::<Result<Vec<_>>>()?;
     let mut merged = SoilbagSummary::merge(&named)?;
@@ -277,6 +279,6 @@ pub fn merge_soilbag_outputs(
     if merged.confining_kpa.len() > 1 {
         draw_fig9(&merged, dest, extra_phi)?;
     }
-    write_json(dest.join("summary.json"), &merged)?;
+    write_summary(dest, &merged, &merged.engine)?;
     Ok(merged)
 }

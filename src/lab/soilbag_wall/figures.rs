@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use super::result::{case_name, SoilbagWallResult, WallCase};
 use crate::error::{Error, Result};
-use crate::output::{ensure_dir, write_csv, write_json, write_rows};
+use crate::output::{ensure_dir, write_csv, write_rows, write_summary};
 use crate::plot::{LegendPosition, LinePlot};
 
 /// Size of the figure (pixels), a third wider for the legend beside the plot.
@@ -109,5 +109,5 @@ pub fn write_wall_outputs(r: &SoilbagWallResult, dir: impl AsRef<Path>) -> Resul
     let png = dir.join("wall_settlement.png");
     plot.save_png(&png, FIGURE_SIZE.0, FIGURE_SIZE.1).map_err(|e| Error::io(&png, e))?;
 
-    write_json(dir.join("summary.json"), &r.summary())
+    write_summary(&dir, &r.summary(), r.engine.name())
 }
