@@ -11,7 +11,8 @@
 //! Headless checks: `--screenshot FILE.png --frames N` runs N frames with the loading on
 //! (after the specimen is built), saves the window as PNG and exits (needs a display, e.g.
 //! Xvfb); `--offscreen FILE.png --frames N` runs the same simulation without any window and
-//! draws the demo's two panels with the library's renderer.
+//! draws the demo's two panels with the library's renderer, as PNG and as SVG beside it (the
+//! window's screenshot is the window's pixels: PNG only).
 
 use std::path::PathBuf;
 use std::thread::JoinHandle;
@@ -498,7 +499,8 @@ struct Options {
     /// display, e.g. Xvfb).
     #[arg(long, value_name = "FILE.png", conflicts_with = "offscreen")]
     screenshot: Option<PathBuf>,
-    /// Run the same simulation without a window and draw the demo's panels into a PNG.
+    /// Run the same simulation without a window and draw the demo's panels into a PNG, with
+    /// the same panels as SVG beside it (FILE.svg).
     #[arg(long, value_name = "FILE.png")]
     offscreen: Option<PathBuf>,
     /// Frames of loading for --screenshot and --offscreen.
@@ -572,7 +574,8 @@ fn offscreen(path: &std::path::Path, opts: &Options) {
     for _ in 0..opts.frames {
         sim.load(&p, p.steps_per_frame).unwrap_or_else(|e| fail(&e.to_string()));
     }
-    let (w, sh, mut rgb) = render::render_rgb(&sim.scene(), &scene_style(&sim));
+    let (scene, style) = (sim.scene(), scene_style(&sim));
+    let (w, sh, mut rgb) = render::render_rgb(&scene, &style);
     let theory = sim.theory_kpa(&p);
     let e_max = sim.curve.last().map(|c| c.0).unwrap_or(0.0).max(0.3);
     let plot = LinePlot::new("σ1 against axial strain", "axial strain", "σ1 (kPa)")
@@ -584,12 +587,20 @@ fn offscreen(path: &std::path::Path, opts: &Options) {
     // 8 px, unreadable on a projector; so they are 18 px.
     let ph = (CURVE.3 as u32).max(w * 3 / 4);
     rgb.extend(plot.render_rgb(w, ph).unwrap_or_else(|e| fail(&e.to_string())));
+    // The same two panels as SVG beside the PNG, as every figure of the library has.
+    let (_, _, prims) = render::draw(&scene, &style);
+    let plot_svg = plot.render_svg(w, ph).unwrap_or_else(|e| fail(&e.to_string()));
+    let svg = render::svg::stack(w, &[(sh, &render::svg::to_svg(w, sh, &prims)), (ph, &plot_svg)]);
+    let svg_path = soilbag::plot::svg_beside(path);
     let sh = sh + ph;
     soilbag::render::raster::write_png(path, w, sh, &rgb).unwrap_or_else(|e| fail(&e.to_string()));
+    std::fs::write(&svg_path, svg).unwrap_or_else(|e| fail(&format!("{}: {e}", svg_path.display())));
     let colours = soilbag::render::raster::distinct_colours(&rgb);
     println!(
-        "offscreen: {} ({w} x {sh}, {colours} colours, {} soil px), strain {:.3}, sigma1 {:.1} kPa, {} bonds broken",
+        "offscreen: {} and {} ({w} x {sh}, {colours} colours, {} soil px), strain {:.3}, sigma1 {:.1} kPa, \
+         {} bonds broken",
         path.display(),
+        svg_path.display(),
         soil_pixels(&rgb),
         sim.strain(),
         sim.sigma.0,

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Headless check of the teaching demo: runs it for a few frames under a virtual X display
 # (Xvfb, mesa's software OpenGL), saves a screenshot and checks that it is not blank; then
-# the same panels drawn without any window (--offscreen). Exits 0 with a SKIP line when no
+# the same panels drawn without any window (--offscreen, PNG and SVG). Exits 0 with a SKIP line when no
 # virtual display is available; nonzero when the demo fails or draws a blank picture.
 #
 #   scripts/check_demo.sh [OUT_DIR]        (default target/demo-check)
@@ -45,6 +45,12 @@ echo "ok: without a display the demo says what to do (exit 2)"
 line=$("$bin" --offscreen "$out/demo_offscreen.png" --frames "$frames" | tail -1)
 echo "$line"
 check "$out/demo_offscreen.png" "$line"
+# ... and the same panels as SVG beside it.
+if ! grep -q "<svg" "$out/demo_offscreen.svg" 2>/dev/null; then
+    echo "FAIL: no SVG beside $out/demo_offscreen.png"
+    exit 1
+fi
+echo "ok: $out/demo_offscreen.svg beside it"
 
 if ! command -v xvfb-run >/dev/null 2>&1; then
     echo "SKIP: window check of the teaching demo: xvfb-run is not installed (apt-get install xvfb xauth libgl1-mesa-dri)"

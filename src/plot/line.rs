@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use super::axes::{auto_range, check_range, clip_polyline, AxisRange, Mesh};
 use super::error::{de, DrawResult};
 use super::legend::{draw_legend, draw_marker, legend_width, LegendEntry, LegendPosition, Marker};
-use super::multi::{render_multi_rgb, save_multi_png};
+use super::multi::{render_multi_rgb, render_multi_svg, save_multi_png};
 use super::style::{scale, Colour, FONT};
 use super::PlotError;
 
@@ -179,6 +179,12 @@ impl LinePlot {
     /// Renders the plot to an RGB buffer (`width * height * 3` bytes, row-major).
     pub fn render_rgb(&self, width: u32, height: u32) -> Result<Vec<u8>, PlotError> {
         render_multi_rgb(std::slice::from_ref(self), 1, width, height)
+    }
+
+    /// Renders the plot as SVG text: the drawing of [`LinePlot::render_rgb`], on `width` by
+    /// `height` user units.
+    pub fn render_svg(&self, width: u32, height: u32) -> Result<String, PlotError> {
+        render_multi_svg(std::slice::from_ref(self), 1, width, height)
     }
 
     pub(super) fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult {

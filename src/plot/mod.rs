@@ -37,7 +37,7 @@ pub use canvas::svg_beside;
 pub use error::PlotError;
 pub use legend::LegendPosition;
 pub use line::{LinePlot, Series, SeriesStyle};
-pub use multi::{render_multi_rgb, save_multi_png};
+pub use multi::{render_multi_rgb, render_multi_svg, save_multi_png};
 pub use segment::{SegmentPlot, ValueSegment};
 pub(crate) use style::FONT_BYTES;
 pub use style::{viridis, Colour, PALETTE};

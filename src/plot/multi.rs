@@ -5,7 +5,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::canvas::{check_size, render, save_figure, Figure, MIN_PANEL};
+use super::canvas::{check_size, render, render_svg, save_figure, Figure, MIN_PANEL};
 use super::error::DrawResult;
 use super::{LinePlot, PlotError};
 
@@ -53,6 +53,12 @@ fn grid(panels: &[LinePlot], cols: usize, width: u32, height: u32) -> Result<Gri
 /// Renders `panels` in a grid of `cols` columns to an RGB buffer.
 pub fn render_multi_rgb(panels: &[LinePlot], cols: usize, width: u32, height: u32) -> Result<Vec<u8>, PlotError> {
     render(width, height, &grid(panels, cols, width, height)?)
+}
+
+/// Renders `panels` in a grid of `cols` columns as SVG text: the drawing of
+/// [`render_multi_rgb`], on `width` by `height` user units.
+pub fn render_multi_svg(panels: &[LinePlot], cols: usize, width: u32, height: u32) -> Result<String, PlotError> {
+    render_svg(width, height, &grid(panels, cols, width, height)?)
 }
 
 /// Writes `panels` in a grid of `cols` columns (rows as needed) to one PNG, and the same

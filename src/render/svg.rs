@@ -1,4 +1,5 @@
-//! [`Prim`]itives as an SVG document, written as text.
+//! [`Prim`]itives as an SVG document, written as text; SVG documents stacked into one
+//! ([`stack`]).
 
 use std::fmt::Write;
 
@@ -66,4 +67,43 @@ pub fn to_svg(width: u32, height: u32, prims: &[Prim]) -> String {
     }
     s.push_str("</svg>\n");
     s
+}
+
+/// One SVG document of `width` holding `parts` one under the other, each given as its height
+/// and its own SVG document (from [`to_svg`] or a plot's `render_svg`): the vector picture
+/// of panels stacked as their pixels are in a PNG.
+pub fn stack(width: u32, parts: &[(u32, &str)]) -> String {
+    let height: u32 = parts.iter().map(|p| p.0).sum();
+    let mut s = String::with_capacity(parts.iter().map(|p| p.1.len() + 64).sum::<usize>() + 256);
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}">"#
+    );
+    let mut y = 0;
+    for (h, part) in parts {
+        // A nested <svg> keeps its own size and viewBox; the group moves it down.
+        let _ = writeln!(s, r#"<g transform="translate(0 {y})">"#);
+        s.push_str(part.trim_end());
+        s.push_str("\n</g>\n");
+        y += h;
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stacked_parts_sit_one_under_the_other_in_one_document() {
+        let a = to_svg(40, 10, &[Prim::Rect { x: 0.0, y: 0.0, w: 40.0, h: 10.0, fill: [255, 0, 0] }]);
+        let b = to_svg(40, 30, &[]);
+        let s = stack(40, &[(10, &a), (30, &b)]);
+        assert!(s.starts_with(r#"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="40""#), "{s}");
+        assert!(s.contains(r#"<g transform="translate(0 0)">"#) && s.contains(r#"<g transform="translate(0 10)">"#));
+        assert_eq!(s.matches("<svg ").count(), 3);
+        assert_eq!(s.matches("</svg>").count(), 3);
+        assert!(s.contains(r##"fill="#ff0000""##));
+    }
 }
