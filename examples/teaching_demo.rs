@@ -13,6 +13,9 @@
 //! Xvfb); `--offscreen FILE.png --frames N` runs the same simulation without any window and
 //! draws the demo's two panels with the library's renderer, as PNG and as SVG beside it (the
 //! window's screenshot is the window's pixels: PNG only).
+//!
+//! `--engine rapier` runs the demo on the Rapier engine: the same bits, about 3 times slower;
+//! the demo runs the reference engine by default, fast enough to load live.
 
 use std::path::PathBuf;
 use std::thread::JoinHandle;
@@ -43,11 +46,12 @@ struct Params {
     strength: f64,
     bag: bool,
     steps_per_frame: u64,
+    engine: EngineKind,
 }
 
 /// The demo's soilbag: the quick preset made smaller still, so that it runs live.
 fn config(p: &Params) -> SoilbagConfig {
-    let mut c = SoilbagConfig::quick(EngineKind::Reference);
+    let mut c = SoilbagConfig::quick(p.engine);
     c.bag_b = 0.07;
     c.bag_h = 0.035;
     c.with_bag = p.bag;
@@ -427,12 +431,13 @@ fn draw_window(demo: &mut Demo, font: Option<&Font>) -> (bool, bool) {
     if let Some(sim) = demo.ready() {
         let w_ = sim.engine.world();
         let info = format!(
-            "{} disks, {} bonds ({} broken), step {}, {:.0} fps",
+            "{} disks, {} bonds ({} broken), step {}, {:.0} fps, {} engine",
             w_.particles.len(),
             w_.bonds.len(),
             w_.bonds.breaks.len(),
             w_.step,
-            get_fps()
+            get_fps(),
+            demo.params.engine.name()
         );
         text(&info, x, 288.0, 13, font, DARKGRAY);
     }
@@ -509,11 +514,16 @@ struct Options {
     /// Steps per frame at the start.
     #[arg(long, value_name = "N", default_value = "400", value_parser = clap::value_parser!(u64).range(1..))]
     steps: u64,
+    /// The engine. Both give the same results bit for bit; the demo runs the reference
+    /// engine by default (the lab commands run rapier) because it is about 3 times faster,
+    /// which a live window needs.
+    #[arg(long, default_value = "reference", value_parser = soilbag::cli::options::parse_engine)]
+    engine: EngineKind,
 }
 
 impl Options {
     fn params(&self) -> Params {
-        Params { confining_kpa: 50.0, strength: 400.0, bag: true, steps_per_frame: self.steps }
+        Params { confining_kpa: 50.0, strength: 400.0, bag: true, steps_per_frame: self.steps, engine: self.engine }
     }
 }
 
@@ -597,11 +607,12 @@ fn offscreen(path: &std::path::Path, opts: &Options) {
     std::fs::write(&svg_path, svg).unwrap_or_else(|e| fail(&format!("{}: {e}", svg_path.display())));
     let colours = soilbag::render::raster::distinct_colours(&rgb);
     println!(
-        "offscreen: {} and {} ({w} x {sh}, {colours} colours, {} soil px), strain {:.3}, sigma1 {:.1} kPa, \
+        "offscreen: {} and {} ({w} x {sh}, {colours} colours, {} soil px), {} engine, strain {:.3}, sigma1 {:.1} kPa, \
          {} bonds broken",
         path.display(),
         svg_path.display(),
         soil_pixels(&rgb),
+        p.engine.name(),
         sim.strain(),
         sim.sigma.0,
         sim.engine.world().bonds.breaks.len()
