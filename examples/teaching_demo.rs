@@ -431,15 +431,16 @@ fn draw_window(demo: &mut Demo, font: Option<&Font>) -> (bool, bool) {
     if let Some(sim) = demo.ready() {
         let w_ = sim.engine.world();
         let info = format!(
-            "{} disks, {} bonds ({} broken), step {}, {:.0} fps, {} engine",
+            "{} disks, {} bonds ({} broken), step {}, {:.0} fps",
             w_.particles.len(),
             w_.bonds.len(),
             w_.bonds.breaks.len(),
             w_.step,
-            get_fps(),
-            demo.params.engine.name()
+            get_fps()
         );
         text(&info, x, 288.0, 13, font, DARKGRAY);
+        // A line of its own: at the end of the line above it ran off the window.
+        text(&format!("{} engine", demo.params.engine.name()), x, 304.0, 13, font, DARKGRAY);
     }
     let notes = [
         "What to watch:",
@@ -458,7 +459,7 @@ fn draw_window(demo: &mut Demo, font: Option<&Font>) -> (bool, bool) {
         "  preset: the mechanics, not its numbers.",
     ];
     for (k, line) in notes.iter().enumerate() {
-        text(line, x, 320.0 + 20.0 * k as f32, 15, font, if k == 0 { BLACK } else { DARKGRAY });
+        text(line, x, 332.0 + 20.0 * k as f32, 15, font, if k == 0 { BLACK } else { DARKGRAY });
     }
     (step, rebuild)
 }
