@@ -11,7 +11,11 @@
 //! Headless checks: `--screenshot FILE.png --frames N` runs N frames with the loading on
 //! (after the specimen is built), saves the window as PNG and exits (needs a display, e.g.
 //! Xvfb); `--offscreen FILE.png --frames N` runs the same simulation without any window and
-//! draws the demo's two panels with the library's renderer.
+//! draws the demo's two panels with the library's renderer, as PNG and as SVG beside it (the
+//! window's screenshot is the window's pixels: PNG only).
+//!
+//! `--engine rapier` runs the demo on the Rapier engine: the same bits, about 3 times slower;
+//! the demo runs the reference engine by default, fast enough to load live.
 
 use std::path::PathBuf;
 use std::thread::JoinHandle;
@@ -42,11 +46,12 @@ struct Params {
     strength: f64,
     bag: bool,
     steps_per_frame: u64,
+    engine: EngineKind,
 }
 
 /// The demo's soilbag: the quick preset made smaller still, so that it runs live.
 fn config(p: &Params) -> SoilbagConfig {
-    let mut c = SoilbagConfig::quick(EngineKind::Reference);
+    let mut c = SoilbagConfig::quick(p.engine);
     c.bag_b = 0.07;
     c.bag_h = 0.035;
     c.with_bag = p.bag;
@@ -434,6 +439,8 @@ fn draw_window(demo: &mut Demo, font: Option<&Font>) -> (bool, bool) {
             get_fps()
         );
         text(&info, x, 288.0, 13, font, DARKGRAY);
+        // A line of its own: at the end of the line above it ran off the window.
+        text(&format!("{} engine", demo.params.engine.name()), x, 304.0, 13, font, DARKGRAY);
     }
     let notes = [
         "What to watch:",
@@ -452,7 +459,7 @@ fn draw_window(demo: &mut Demo, font: Option<&Font>) -> (bool, bool) {
         "  preset: the mechanics, not its numbers.",
     ];
     for (k, line) in notes.iter().enumerate() {
-        text(line, x, 320.0 + 20.0 * k as f32, 15, font, if k == 0 { BLACK } else { DARKGRAY });
+        text(line, x, 332.0 + 20.0 * k as f32, 15, font, if k == 0 { BLACK } else { DARKGRAY });
     }
     (step, rebuild)
 }
@@ -498,7 +505,8 @@ struct Options {
     /// display, e.g. Xvfb).
     #[arg(long, value_name = "FILE.png", conflicts_with = "offscreen")]
     screenshot: Option<PathBuf>,
-    /// Run the same simulation without a window and draw the demo's panels into a PNG.
+    /// Run the same simulation without a window and draw the demo's panels into a PNG, with
+    /// the same panels as SVG beside it (FILE.svg).
     #[arg(long, value_name = "FILE.png")]
     offscreen: Option<PathBuf>,
     /// Frames of loading for --screenshot and --offscreen.
@@ -507,11 +515,16 @@ struct Options {
     /// Steps per frame at the start.
     #[arg(long, value_name = "N", default_value = "400", value_parser = clap::value_parser!(u64).range(1..))]
     steps: u64,
+    /// The engine. Both give the same results bit for bit; the demo runs the reference
+    /// engine by default (the lab commands run rapier) because it is about 3 times faster,
+    /// which a live window needs.
+    #[arg(long, default_value = "reference", value_parser = soilbag::cli::options::parse_engine)]
+    engine: EngineKind,
 }
 
 impl Options {
     fn params(&self) -> Params {
-        Params { confining_kpa: 50.0, strength: 400.0, bag: true, steps_per_frame: self.steps }
+        Params { confining_kpa: 50.0, strength: 400.0, bag: true, steps_per_frame: self.steps, engine: self.engine }
     }
 }
 
@@ -572,7 +585,8 @@ fn offscreen(path: &std::path::Path, opts: &Options) {
     for _ in 0..opts.frames {
         sim.load(&p, p.steps_per_frame).unwrap_or_else(|e| fail(&e.to_string()));
     }
-    let (w, sh, mut rgb) = render::render_rgb(&sim.scene(), &scene_style(&sim));
+    let (scene, style) = (sim.scene(), scene_style(&sim));
+    let (w, sh, mut rgb) = render::render_rgb(&scene, &style);
     let theory = sim.theory_kpa(&p);
     let e_max = sim.curve.last().map(|c| c.0).unwrap_or(0.0).max(0.3);
     let plot = LinePlot::new("σ1 against axial strain", "axial strain", "σ1 (kPa)")
@@ -584,13 +598,22 @@ fn offscreen(path: &std::path::Path, opts: &Options) {
     // 8 px, unreadable on a projector; so they are 18 px.
     let ph = (CURVE.3 as u32).max(w * 3 / 4);
     rgb.extend(plot.render_rgb(w, ph).unwrap_or_else(|e| fail(&e.to_string())));
+    // The same two panels as SVG beside the PNG, as every figure of the library has.
+    let (_, _, prims) = render::draw(&scene, &style);
+    let plot_svg = plot.render_svg(w, ph).unwrap_or_else(|e| fail(&e.to_string()));
+    let svg = render::svg::stack(w, &[(sh, &render::svg::to_svg(w, sh, &prims)), (ph, &plot_svg)]);
+    let svg_path = soilbag::plot::svg_beside(path);
     let sh = sh + ph;
     soilbag::render::raster::write_png(path, w, sh, &rgb).unwrap_or_else(|e| fail(&e.to_string()));
+    std::fs::write(&svg_path, svg).unwrap_or_else(|e| fail(&format!("{}: {e}", svg_path.display())));
     let colours = soilbag::render::raster::distinct_colours(&rgb);
     println!(
-        "offscreen: {} ({w} x {sh}, {colours} colours, {} soil px), strain {:.3}, sigma1 {:.1} kPa, {} bonds broken",
+        "offscreen: {} and {} ({w} x {sh}, {colours} colours, {} soil px), {} engine, strain {:.3}, sigma1 {:.1} kPa, \
+         {} bonds broken",
         path.display(),
+        svg_path.display(),
         soil_pixels(&rgb),
+        p.engine.name(),
         sim.strain(),
         sim.sigma.0,
         sim.engine.world().bonds.breaks.len()
