@@ -10,11 +10,11 @@ use serde::Serialize;
 use super::result::{case_name, mean_of, ShearCurve, ShearRecord, StackedShearResult};
 use crate::error::{Error, Result};
 use crate::lab::sweep::{SweepCurves, SweepPoint};
-use crate::output::{ensure_dir, write_csv, write_json, write_rows};
+use crate::output::{ensure_dir, write_csv, write_rows};
 use crate::plot::{Colour, LegendPosition, LinePlot, Series, SeriesStyle};
 
-/// Size of the figures (pixels).
-const FIGURE_SIZE: (u32, u32) = (1000, 700);
+/// Size of the figures (pixels): a third wider than the plot, for the legend beside it.
+const FIGURE_SIZE: (u32, u32) = (1300, 700);
 
 /// One row of `shear.csv`.
 #[derive(Clone, Debug, Default, Serialize)]
@@ -214,7 +214,7 @@ pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> R
     let png = dir.join("shear_envelope.png");
     envelope.save_png(&png, FIGURE_SIZE.0, FIGURE_SIZE.1).map_err(|e| Error::io(&png, e))?;
 
-    write_json(dir.join("summary.json"), &r.summary())
+    crate::output::write_summary(&dir, &r.summary(), engine)
 }
 
 /// A shear's case `overlapping_10` as `overlapping 10 kPa`.

@@ -398,7 +398,8 @@ fn shear(
         st.records.push(r);
         let steady = steady_of(&st.records, cfg.steady_window, cfg.steady_change);
         st.ended = steady || k >= records_wanted;
-        if st.ended {
+        // The limit check's push is its travel, steady or not.
+        if st.ended && !solid_soil {
             progress.note(&if steady {
                 format!("steady sliding after {:.2} mm of travel", 1e3 * r.shear_displacement_m)
             } else {
