@@ -14,8 +14,8 @@
 //! draws the demo's two panels with the library's renderer, as PNG and as SVG beside it (the
 //! window's screenshot is the window's pixels: PNG only).
 //!
-//! `--engine rapier` runs the demo on the Rapier engine: the same bits, about 3 times slower;
-//! the demo runs the reference engine by default, fast enough to load live.
+//! The demo runs the Rapier engine, as every command does; `--engine reference` runs the
+//! hand-written one: the same bits, about 3 times faster, for a livelier window.
 
 use std::path::PathBuf;
 use std::thread::JoinHandle;
@@ -515,10 +515,9 @@ struct Options {
     /// Steps per frame at the start.
     #[arg(long, value_name = "N", default_value = "400", value_parser = clap::value_parser!(u64).range(1..))]
     steps: u64,
-    /// The engine. Both give the same results bit for bit; the demo runs the reference
-    /// engine by default (the lab commands run rapier) because it is about 3 times faster,
-    /// which a live window needs.
-    #[arg(long, default_value = "reference", value_parser = soilbag::cli::options::parse_engine)]
+    /// The engine, Rapier as every command's. Both give the same results bit for bit; the
+    /// reference engine is about 3 times faster, for a livelier window.
+    #[arg(long, default_value = "rapier", value_parser = soilbag::cli::options::parse_engine)]
     engine: EngineKind,
 }
 
