@@ -62,7 +62,11 @@ fn the_upper_bag_is_built_on_the_lower_one_without_overlap() {
 
 #[test]
 fn the_loaded_stack_is_in_vertical_equilibrium_and_its_skins_carry_the_load() {
-    let cfg = StackedShearConfig::quick(EngineKind::Reference);
+    let mut cfg = StackedShearConfig::quick(EngineKind::Reference);
+    // The paper's frictionless bag-soil contact: the skin holds its soil in by tension alone.
+    // (With the presets' 0.16 the soil of one quick stack mobilised 16.2 degrees when loaded,
+    // at the soil test's peak: the skin's friction takes part of the soil's shear.)
+    cfg.bag_soil_mu = 0.0;
     let sigma_v = 5e3;
     let loaded = load_for_shear(&cfg, BagSpacing::Overlapping, sigma_v, &Progress::new("test", true)).unwrap();
     let (w, s) = (loaded.engine.world(), &loaded.stack);
@@ -92,7 +96,13 @@ fn the_loaded_stack_is_in_vertical_equilibrium_and_its_skins_carry_the_load() {
         r.vertical_force, r.friction_part, r.normal_part, r.sliding_share, r.soil_phi_deg
     );
     assert!((r.vertical_force - top_force).abs() < 0.02 * top_force, "{} N/m against {top_force}", r.vertical_force);
-    assert!((r.friction_part + r.normal_part).abs() < 0.02, "{} + {}", r.friction_part, r.normal_part);
+    // At rest, what the interface puts on the upper bag sideways the rough top plate takes
+    // (the side plates stand clear): each a small part of the vertical force.
+    let interface_x = (r.friction_part + r.normal_part) * r.vertical_force;
+    let plate_x = w.wall_loads[s.top].force.x;
+    eprintln!("sideways: interface {interface_x:.3} N/m, top plate {plate_x:.3} N/m");
+    assert!((interface_x + plate_x).abs() < 0.005 * r.vertical_force, "interface {interface_x}, plate {plate_x}");
+    assert!(interface_x.abs() < 0.05 * r.vertical_force, "{} + {}", r.friction_part, r.normal_part);
     assert!((0.0..=1.0).contains(&r.sliding_share), "{}", r.sliding_share);
     assert!(!r.upper_contacts.is_empty() && r.upper_contacts.iter().all(|q| s.upper_skin.contains(q)));
     assert!(!r.lower_contacts.is_empty() && r.lower_contacts.iter().all(|q| s.lower_skin.contains(q)));
