@@ -145,7 +145,7 @@ pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> R
     let engine = r.engine.name();
     let mut curves = LinePlot::new(
         format!("Stacked soilbags in shear ({engine} engine)"),
-        "pusher travel (mm)",
+        if r.config.framed { "upper frame's travel (mm)" } else { "pusher travel (mm)" },
         "tau / sigma_v (-)",
     )
     .legend(LegendPosition::Right);
