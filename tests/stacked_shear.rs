@@ -121,6 +121,23 @@ fn the_loaded_stack_is_in_vertical_equilibrium_and_its_skins_carry_the_load() {
     // Loaded at the loading's damping, handed over at the shear's (a drag on the moving bag).
     assert_ne!(cfg.shear_local_damping, cfg.bag.loading.local_damping);
     assert_eq!(w.settings.local_damping, cfg.shear_local_damping);
+    // Framed: pushed for about a millimetre, each frame's walls touch their own bag only (no
+    // wall reaches across the frames' gap), and the frames hold the bags, the upper frame's
+    // left wall pushing, the lower frame's right wall holding back.
+    let mut e = loaded.engine;
+    e.run(20_000).unwrap();
+    let w = e.world();
+    let lower_frame = [s.base, s.lower_left.unwrap(), s.stop];
+    let upper_frame = [s.top, s.pusher, s.upper_right.unwrap()];
+    for (wall, disk) in w.wall_contacts.keys.iter().map(|&k| soilbag::contact::store::split_key(k)) {
+        if lower_frame.contains(&wall) {
+            assert!(s.lower.contains(&disk), "the lower frame's wall {wall} touches disk {disk}");
+        } else if upper_frame.contains(&wall) {
+            assert!(s.upper.contains(&disk), "the upper frame's wall {wall} touches disk {disk}");
+        }
+    }
+    let (push, stop) = (w.wall_loads[s.pusher].force.x, w.wall_loads[s.stop].force.x);
+    assert!(push < 0.0 && stop > 0.0, "pusher {push} N/m, stop {stop} N/m");
 }
 
 #[test]

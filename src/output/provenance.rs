@@ -39,13 +39,18 @@ static START: OnceLock<(SystemTime, String)> = OnceLock::new();
 /// [`Provenance`] of this program will say. The runners call it before their first run
 /// writes anything; [`Provenance::now`] calls it too.
 pub fn mark_start() {
-    START.get_or_init(|| (SystemTime::now(), commit()));
+    start();
+}
+
+/// The program's start time and commit, taken at the first call.
+fn start() -> &'static (SystemTime, String) {
+    START.get_or_init(|| (SystemTime::now(), commit()))
 }
 
 impl Provenance {
     /// The provenance of this program's run on `engine`.
     pub fn now(engine: &str) -> Self {
-        let (started, commit) = START.get_or_init(|| (SystemTime::now(), commit()));
+        let (started, commit) = start();
         Provenance {
             version: env!("CARGO_PKG_VERSION").to_string(),
             commit: commit.clone(),

@@ -304,6 +304,20 @@ pub fn residual_window(records: &[ShearRecord], window: f64) -> Vec<&ShearRecord
     records.iter().skip(1).filter(|r| r.shear_displacement_m >= end - window * (1.0 + 1e-9)).collect()
 }
 
+/// `tau / sigma_v` over the last `window` of travel of `records`, and the same less the top
+/// plate's rise per travel there.
+pub fn residual_of(records: &[ShearRecord], window: f64) -> (f64, f64) {
+    let tail = residual_window(records, window);
+    let (tau, sv) = tail.iter().fold((0.0, 0.0), |(t, s), r| (t + r.tau_kpa, s + r.sigma_v_kpa));
+    let ratio = tau / sv;
+    match (tail.first(), tail.last()) {
+        (Some(a), Some(b)) if b.shear_displacement_m > a.shear_displacement_m => {
+            (ratio, ratio - (b.top_dy_m - a.top_dy_m) / (b.shear_displacement_m - a.shear_displacement_m))
+        }
+        _ => (ratio, ratio),
+    }
+}
+
 /// The interface-friction test's effective friction of overlapping bag disks on
 /// overlapping ones, as this project measures it (`validation/paper/bag_friction/reference`,
 /// the strips' peak thrust over their normal force, Fig. 6).
@@ -349,13 +363,11 @@ impl LimitCheck {
     pub fn of(sigma_v_kpa: f64, curves: &[ShearCurve]) -> Self {
         let of = |bag: BagSpacing| curves.iter().find(|c| c.bag == bag);
         let peak = |bag| of(bag).map_or(f64::NAN, |c| c.largest_tau_over_sigma);
-        // The last of the push's spacings.
+        // Over the last of the push's spacings.
         let residual = |bag| {
             of(bag).map_or(f64::NAN, |c| {
                 let travel = c.records.last().map_or(0.0, |r| r.shear_displacement_m);
-                let tail = residual_window(&c.records, travel / super::run::LIMIT_SPACINGS);
-                let (tau, sv) = tail.iter().fold((0.0, 0.0), |(t, s), r| (t + r.tau_kpa, s + r.sigma_v_kpa));
-                tau / sv
+                residual_of(&c.records, travel / super::run::LIMIT_SPACINGS).0
             })
         };
         let strips = |bag| match bag {

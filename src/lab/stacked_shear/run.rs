@@ -12,7 +12,8 @@ use super::build::StackedModel;
 use super::load::{load_or_burst, StackLoading};
 use super::measure::{mean_dx, read_stack};
 use super::result::{
-    case_name, residual_window, LimitCheck, ShearCurve, ShearRecord, ShearSeries, StackBurst, StackedShearResult,
+    case_name, residual_of, residual_window, LimitCheck, ShearCurve, ShearRecord, ShearSeries, StackBurst,
+    StackedShearResult,
 };
 use super::StackedShearConfig;
 use crate::contact::store::split_key;
@@ -48,20 +49,6 @@ fn peak_of(records: &[ShearRecord], window: f64) -> (f64, f64, f64, f64) {
         }
     }
     best
-}
-
-/// `tau / sigma_v` over the last `window` of travel of `records`, and the same less the top
-/// plate's rise per travel there.
-fn residual_of(records: &[ShearRecord], window: f64) -> (f64, f64) {
-    let tail = residual_window(records, window);
-    let (tau, sv) = tail.iter().fold((0.0, 0.0), |(t, s), r| (t + r.tau_kpa, s + r.sigma_v_kpa));
-    let ratio = tau / sv;
-    match (tail.first(), tail.last()) {
-        (Some(a), Some(b)) if b.shear_displacement_m > a.shear_displacement_m => {
-            (ratio, ratio - (b.top_dy_m - a.top_dy_m) / (b.shear_displacement_m - a.shear_displacement_m))
-        }
-        _ => (ratio, ratio),
-    }
 }
 
 /// Whether `records` end in steady sliding: the travel is at least `window`, and the
