@@ -169,3 +169,90 @@ fn damping_spares_prescribed_degrees_of_freedom_alike_on_both_engines() {
         assert_ne!(damped.0[sy].x, undamped.0[sy].x);
     }
 }
+
+/// The Rapier engine moves its bodies with Rapier's integrators rather than its pipeline;
+/// that is the step the pipeline takes for bodies with no contacts or joints (one substep,
+/// no gravity, no damping) only as long as Rapier keeps it so. Bodies of a range of masses,
+/// spins and loads, stepped 200 times both ways, must keep the same bits.
+#[test]
+fn rapier_integrators_step_bodies_as_its_pipeline_does() {
+    use rapier2d_f64::dynamics::RigidBodyForces;
+    use rapier2d_f64::math::Vector;
+    use rapier2d_f64::prelude::*;
+
+    let dt = 1.7e-6;
+    let mut piped = RigidBodySet::new();
+    let mut seed = 12345u64;
+    let mut next = move || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let mut loads = Vec::new();
+    for _ in 0..50 {
+        let (m, r) = (1e-3 + next().abs() * 1e-2, 1e-3 + next().abs() * 2e-3);
+        let rb = RigidBodyBuilder::dynamic()
+            .translation(Vector::new(next(), next()))
+            .linvel(Vector::new(next(), next()))
+            .angvel(100.0 * next())
+            .additional_mass_properties(MassProperties::new(Vector::ZERO, m, 0.5 * m * r * r))
+            .can_sleep(false)
+            .ccd_enabled(false)
+            .allow_fast_rotation(true)
+            .build();
+        piped.insert(rb);
+        loads.push((Vector::new(next(), next()), 1e-3 * next()));
+    }
+    let params = IntegrationParameters {
+        dt,
+        num_solver_iterations: 1,
+        num_internal_pgs_iterations: 1,
+        num_internal_stabilization_iterations: 0,
+        max_ccd_substeps: 0,
+        normalized_max_linear_velocity: f64::MAX,
+        length_unit: 1e-3,
+        ..IntegrationParameters::default()
+    };
+    let (mut pipeline, mut islands, mut broad, mut narrow) =
+        (PhysicsPipeline::new(), IslandManager::new(), BroadPhaseBvh::new(), NarrowPhase::new());
+    let (mut colliders, mut joints, mut multibodies, mut soft, mut ccd) =
+        (ColliderSet::new(), ImpulseJointSet::new(), MultibodyJointSet::new(), SoftBodySet::new(), CCDSolver::new());
+    let mut stepped = piped.clone();
+    for (_, rb) in stepped.iter_mut() {
+        rb.recompute_mass_properties_from_colliders(&colliders);
+    }
+    for _ in 0..200 {
+        for ((_, rb), (f, t)) in piped.iter_mut().zip(&loads) {
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+            rb.add_force(*f, false);
+            rb.add_torque(*t, false);
+        }
+        pipeline.step(
+            Vector::ZERO,
+            &params,
+            &mut islands,
+            &mut broad,
+            &mut narrow,
+            &mut piped,
+            &mut colliders,
+            &mut joints,
+            &mut multibodies,
+            &mut soft,
+            &mut ccd,
+            &(),
+            &(),
+        );
+        for ((_, rb), (f, t)) in stepped.iter_mut().zip(&loads) {
+            let load = RigidBodyForces { force: *f, torque: *t, ..RigidBodyForces::default() };
+            let vels = load.integrate(dt, rb.vels(), rb.mass_properties());
+            let pose = vels.integrate(dt, rb.position(), &rb.mass_properties().local_mprops.local_com);
+            rb.set_vels(vels, false);
+            rb.set_position(pose, false);
+        }
+    }
+    for ((_, a), (_, b)) in piped.iter().zip(stepped.iter()) {
+        assert_eq!(a.translation(), b.translation(), "positions differ");
+        assert_eq!(a.linvel(), b.linvel(), "velocities differ");
+        assert_eq!(a.angvel(), b.angvel(), "spins differ");
+    }
+}

@@ -30,6 +30,7 @@ impl RapierEngine {
             }
             if mass {
                 rb.set_additional_mass_properties(MassProperties::new(Vector::ZERO, p.mass[i], p.inertia[i]), false);
+                self.dynamics.update_mass(self.disk_bodies[i]);
                 self.known_mass[i] = p.mass[i];
                 self.known_inertia[i] = p.inertia[i];
             }

@@ -2,25 +2,30 @@
 //! its BVH broad phase detects the pairs that may touch; the shared force layer of [`World`]
 //! supplies every force.
 //!
-//! Two Rapier worlds, because a Rapier step always runs its collision detection and the
-//! detection is only needed now and then:
-//! - *dynamics*: each disk a dynamic rigid body with explicit disk mass properties (`m`,
-//!   `m r^2 / 2`) and no collider. With one substep, zero gravity, no damping and no velocity
-//!   caps, its step is exactly the symplectic Euler step of the reference engine
-//!   (`v += f * inv_m * dt`, `x += v * dt`); our walls move themselves.
-//! - *detection*: a sensor collider per disk (ball) and per wall (thin cuboid), with no
-//!   bodies, put at the current poses and stepped with `dt = 0` (detection only). The pairs
-//!   of its intersection graph closer than the skin are the candidate pairs, kept until a
-//!   disk has moved half the skin (or a disk and a wall together the skin): the criterion of
-//!   the reference engine's Verlet list, so no pair touches before it is a candidate.
+//! - *Bodies*: each disk a dynamic rigid body with explicit disk mass properties (`m`,
+//!   `m r^2 / 2`) and no collider, in a `RigidBodySet`. Each step Rapier's integrators move
+//!   each body under the load we hand it (`RigidBodyForces::integrate`, then
+//!   `RigidBodyVelocity::integrate`): the symplectic Euler step (`v += f * inv_m * dt`,
+//!   `x += v * dt`) that `PhysicsPipeline::step` takes with one substep, zero gravity and no
+//!   damping, and the reference engine's, bit for bit. The pipeline itself is not run on the
+//!   bodies: for bodies without contacts or joints its islands, change tracking and solver
+//!   set-up cost about 1,000 instructions per body and step and change nothing
+//!   (docs/RAPIER.md; `tests/engine_agreement.rs` checks that the pipeline and this step give
+//!   the same bits). Our walls move themselves.
+//! - *Detection*: a Rapier world with a sensor collider per disk (ball) and per wall (thin
+//!   cuboid), with no bodies, put at the current poses and stepped with `dt = 0` (detection
+//!   only). The pairs of its intersection graph closer than the skin are the candidate
+//!   pairs, kept until a disk has moved half the skin (or a disk and a wall together the
+//!   skin): the criterion of the reference engine's Verlet list, so no pair touches before
+//!   it is a candidate.
 //!
-//! [`detect`] is the detection world's part of a step, [`transfer`] the loads handed to the
-//! dynamics world and the disks read back from it.
+//! [`detect`] is the detection world's part of a step, [`transfer`] the integration: the
+//! loads handed to Rapier's integrators and the disks read back.
 
 mod detect;
 mod transfer;
 
-use rapier2d_f64::math::{Real, Vector};
+use rapier2d_f64::math::Vector;
 use rapier2d_f64::prelude::*;
 
 use super::{Engine, EngineKind, Isa};
@@ -46,7 +51,7 @@ fn from_rapier(v: Vector) -> Vec2 {
     vec2(v.x, v.y)
 }
 
-/// One Rapier world: everything its pipeline needs to step.
+/// The detection world: everything Rapier's pipeline needs to step.
 struct Physics {
     params: IntegrationParameters,
     pipeline: PhysicsPipeline,
@@ -62,17 +67,17 @@ struct Physics {
 }
 
 impl Physics {
-    /// An empty world with room for `bodies` bodies and `colliders` colliders: Rapier's
-    /// arenas double when full and write every free entry, so an arena grown one insert at
-    /// a time holds up to twice the memory it needs (21 MB more at 100,000 disks).
-    fn new(params: IntegrationParameters, bodies: usize, colliders: usize) -> Self {
+    /// An empty world with room for `colliders` colliders: Rapier's arenas double when full
+    /// and write every free entry, so an arena grown one insert at a time holds up to twice
+    /// the memory it needs (21 MB more at 100,000 disks).
+    fn new(params: IntegrationParameters, colliders: usize) -> Self {
         Physics {
             params,
             pipeline: PhysicsPipeline::new(),
             islands: IslandManager::new(),
             broad_phase: BroadPhaseBvh::new(),
             narrow_phase: NarrowPhase::new(),
-            bodies: RigidBodySet::with_capacity(bodies),
+            bodies: RigidBodySet::new(),
             colliders: ColliderSet::with_capacity(colliders),
             impulse_joints: ImpulseJointSet::new(),
             multibody_joints: MultibodyJointSet::new(),
@@ -100,11 +105,26 @@ impl Physics {
     }
 }
 
+/// The disks' rigid bodies, which Rapier's integrators move.
+struct Bodies {
+    bodies: RigidBodySet,
+    /// Empty: a body's mass properties are its additional ones, computed against no collider.
+    colliders: ColliderSet,
+}
+
+impl Bodies {
+    /// Computes body `h`'s mass properties (inverse mass and inertia) from its additional
+    /// ones, as the pipeline does for a body inserted or changed.
+    fn update_mass(&mut self, h: RigidBodyHandle) {
+        self.bodies[h].recompute_mass_properties_from_colliders(&self.colliders);
+    }
+}
+
 /// The Rapier-based engine.
 pub struct RapierEngine {
     world: World,
-    /// The disks' bodies; Rapier integrates them.
-    dynamics: Physics,
+    /// The disks' bodies; Rapier's integrators move them.
+    dynamics: Bodies,
     /// The disks' and walls' colliders; Rapier detects their pairs.
     detection: Physics,
     disk_bodies: Vec<RigidBodyHandle>,
@@ -156,22 +176,7 @@ impl RapierEngine {
         let rmin = p.radius.iter().cloned().fold(f64::INFINITY, f64::min);
         let rmean = if n > 0 { p.radius.iter().sum::<f64>() / n as f64 } else { 1e-3 };
         let skin = world.settings.skin.unwrap_or(if rmin.is_finite() { 0.5 * rmin } else { 1e-3 });
-        let mut dynamics = Physics::new(
-            IntegrationParameters {
-                dt: world.dt(),
-                // The number of substeps: one makes the step exactly symplectic Euler at dt.
-                num_solver_iterations: 1,
-                num_internal_pgs_iterations: 1,
-                num_internal_stabilization_iterations: 0,
-                max_ccd_substeps: 0,
-                // The default caps the speed at 400 L m/s, silently.
-                normalized_max_linear_velocity: Real::MAX,
-                length_unit: rmean,
-                ..IntegrationParameters::default()
-            },
-            n,
-            0,
-        );
+        let mut dynamics = Bodies { bodies: RigidBodySet::with_capacity(n), colliders: ColliderSet::new() };
         let mut detection = Physics::new(
             IntegrationParameters {
                 dt: 0.0,
@@ -183,7 +188,6 @@ impl RapierEngine {
                 normalized_prediction_distance: skin / rmean,
                 ..IntegrationParameters::default()
             },
-            0,
             n + world.walls.len(),
         );
         // A BVH leaf is refitted only when its disk leaves the leaf's margin: 12.5 % of the
@@ -212,6 +216,7 @@ impl RapierEngine {
                 .allow_fast_rotation(true)
                 .build();
             let h = dynamics.bodies.insert(rb);
+            dynamics.update_mass(h);
             // An empty arena hands out its slots in order, and no body is ever removed: a
             // body's arena index is its disk's, which the passes over the arena use.
             assert_eq!(h.into_raw_parts().0 as usize, i, "Rapier's arena numbered a body out of order");
@@ -351,12 +356,8 @@ impl RapierEngine {
         }
         lap!(self.stages, "slots");
         self.world.compute_forces_slots(&mut self.slots, &self.wall_pairs, None, self.stages.as_mut())?;
-        self.write_forces();
-        lap!(self.stages, "forces to Rapier");
-        self.dynamics.step();
-        lap!(self.stages, "integration (Rapier)");
-        self.read_back()?;
-        lap!(self.stages, "poses back");
+        self.integrate()?;
+        lap!(self.stages, "integration (Rapier's integrators)");
         self.world.advance_walls_and_clock();
         lap!(self.stages, "wall motion");
         if let Some(t) = self.stages.as_mut() {
