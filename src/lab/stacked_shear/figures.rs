@@ -35,6 +35,8 @@ struct ShearRow {
     final_rotation_deg: f64,
     bonds_broken: usize,
     burst_while_loaded: bool,
+    /// The travel (m) at which a bag's skin tore, NaN where the skins held.
+    torn_at_travel_m: f64,
     disks: usize,
     loading_steps: u64,
     shear_steps: u64,
@@ -133,6 +135,7 @@ pub fn write_stacked_outputs(r: &StackedShearResult, dir: impl AsRef<Path>) -> R
                 final_rotation_deg: last(|r| r.upper_rotation_deg),
                 bonds_broken: c.bonds_broken(),
                 burst_while_loaded: c.burst.is_some(),
+                torn_at_travel_m: c.torn.map_or(f64::NAN, |t| t.travel_m),
                 disks: c.disks,
                 loading_steps: c.loading_steps,
                 shear_steps: c.shear_steps,
@@ -294,6 +297,7 @@ mod tests {
             dt_s: 1.7e-6,
             wall_seconds: 1.0,
             burst: None,
+            torn: None,
         }
     }
 

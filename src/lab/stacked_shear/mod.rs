@@ -42,7 +42,8 @@ pub use figures::write_stacked_outputs;
 pub use load::{load_for_shear, LoadedStack};
 pub use measure::{read_stack, StackReading};
 pub use result::{
-    case_name, LimitCheck, ShearCurve, ShearRecord, ShearSeries, StackBurst, StackedShearResult, LIMIT_CHECK_TOLERANCE,
+    case_name, LimitCheck, ShearCurve, ShearRecord, ShearSeries, StackBurst, StackTear, StackedShearResult,
+    LIMIT_CHECK_TOLERANCE,
 };
 pub use run::{run_limit_shear, run_shear, run_stacked};
 pub use summary::{ShearBagSummary, StackedShearSummary};

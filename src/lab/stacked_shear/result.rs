@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::contact::BreakCause;
+use crate::dynamics::BondBreak;
 use crate::engine::EngineKind;
 use crate::error::Error;
 use crate::fit::{fit_line, fit_through_origin};
@@ -139,6 +140,10 @@ pub struct ShearCurve {
     /// `loading_steps`, `settlement_m` and `loaded_mean_tension_n_per_m` are at the burst.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub burst: Option<StackBurst>,
+    /// How a bag's skin tore while the stack was sheared, if it did: the shear ended at the
+    /// record that saw the first broken bond, and its records end there.
+    #[serde(default)]
+    pub torn: Option<StackTear>,
 }
 
 /// How a stack burst while the top plate loaded it: its first broken bond, and where the
@@ -161,6 +166,73 @@ pub struct StackBurst {
     pub mean_tension_n_per_m: f64,
     /// Bonds broken by then.
     pub bonds_broken: usize,
+}
+
+/// How a bag's skin tore while the stack was sheared: its first broken bond, and where the
+/// shear stood at the record that saw it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StackTear {
+    /// The upper frame's travel at that record (m).
+    pub travel_m: f64,
+    /// The world's step of the break.
+    pub step: u64,
+    /// Why the bond broke.
+    pub cause: BreakCause,
+    /// Its tension and shear force when it broke (N/m).
+    pub tension_n_per_m: f64,
+    /// See `tension_n_per_m`.
+    pub shear_n_per_m: f64,
+    /// Where it broke (m).
+    pub x_m: f64,
+    /// See `x_m`.
+    pub y_m: f64,
+    /// `tau / sigma_v` and the vertical stress (kPa) at that record.
+    pub tau_over_sigma: f64,
+    /// See `tau_over_sigma`.
+    pub sigma_v_kpa: f64,
+}
+
+impl StackTear {
+    /// The tear seen in `records` (the first record with a broken bond, `breaks[0]` the
+    /// first break of the bond log), with the records after that one dropped: a shear goes
+    /// on no further than the record that saw its skin tear (a checkpoint from before this
+    /// rule may hold more).
+    pub fn seen_in(records: &mut Vec<ShearRecord>, breaks: &[BondBreak]) -> Option<StackTear> {
+        let k = records.iter().position(|r| r.bonds_broken > 0)?;
+        let b = breaks.first()?;
+        records.truncate(k + 1);
+        let r = &records[k];
+        Some(StackTear {
+            travel_m: r.shear_displacement_m,
+            step: b.step,
+            cause: b.cause,
+            tension_n_per_m: -b.normal_force,
+            shear_n_per_m: b.shear_force.abs(),
+            x_m: b.position.x,
+            y_m: b.position.y,
+            tau_over_sigma: r.tau_over_sigma,
+            sigma_v_kpa: r.sigma_v_kpa,
+        })
+    }
+
+    /// What happened, in words.
+    pub fn describe(&self) -> String {
+        format!(
+            "a bond of the skins broke in {} after {:.2} mm of travel (tension {:.1} N/m, shear {:.1} N/m, at ({:.4}, \
+             {:.4}) m; tau/sigma_v = {:.3} at sigma_v = {:.2} kPa): the bag tore while sheared, and the shear ends there",
+            match self.cause {
+                BreakCause::Tension => "tension",
+                BreakCause::Shear => "shear",
+            },
+            1e3 * self.travel_m,
+            self.tension_n_per_m,
+            self.shear_n_per_m,
+            self.x_m,
+            self.y_m,
+            self.tau_over_sigma,
+            self.sigma_v_kpa
+        )
+    }
 }
 
 impl ShearCurve {

@@ -12,7 +12,7 @@ use super::build::StackedModel;
 use super::load::{load_or_burst, StackLoading};
 use super::measure::{mean_dx, read_stack};
 use super::result::{
-    case_name, residual_of, residual_window, LimitCheck, ShearCurve, ShearRecord, ShearSeries, StackBurst,
+    case_name, residual_of, residual_window, LimitCheck, ShearCurve, ShearRecord, ShearSeries, StackBurst, StackTear,
     StackedShearResult,
 };
 use super::StackedShearConfig;
@@ -219,6 +219,10 @@ struct ShearState {
     /// How the bags burst while loaded, if they did: the shear's outcome, no records.
     #[serde(default)]
     burst: Option<StackBurst>,
+    /// How a bag's skin tore while sheared, if it did: the shear's outcome, its records
+    /// ending at the record that saw it.
+    #[serde(default)]
+    torn: Option<StackTear>,
     /// Whether the shear ended (steady, or at the largest travel): a resumed run then does
     /// not shear it again.
     #[serde(default)]
@@ -300,10 +304,17 @@ fn shear(
     };
     let burst_note = |b: &StackBurst| format!("{}; that is this shear's outcome", b.describe());
     let (mut e, mut st) = match ctx.checkpoints.load::<ShearState>(TEST, &case)? {
-        Some((world, st)) => {
+        Some((world, mut st)) => {
             if let Some(b) = &st.burst {
                 progress.note(&format!("from its checkpoint: {}", burst_note(b)));
                 return Ok(st.curve(cfg, bag, kpa, &world, 0));
+            }
+            if st.torn.is_none() {
+                if let Some(t) = StackTear::seen_in(&mut st.records, &world.bonds.breaks) {
+                    progress.note(&format!("from its checkpoint: {}", t.describe()));
+                    st.torn = Some(t);
+                    st.ended = true;
+                }
             }
             if st.ended {
                 progress.note("ended before; read from its checkpoint");
@@ -329,6 +340,7 @@ fn shear(
                     records: vec![first],
                     wall_seconds: 0.0,
                     burst: None,
+                    torn: None,
                     ended: false,
                 };
                 (e, st)
@@ -344,6 +356,7 @@ fn shear(
                     records: Vec::new(),
                     wall_seconds: start.elapsed().as_secs_f64(),
                     burst: Some(b),
+                    torn: None,
                     ended: true,
                 };
                 // A resumed campaign then knows this shear's outcome without loading it again.
@@ -384,9 +397,14 @@ fn shear(
         });
         st.records.push(r);
         let steady = steady_of(&st.records, cfg.steady_window, cfg.steady_change);
-        st.ended = steady || k >= records_wanted;
+        // A torn skin lets the soil out: the shear no longer measures the bags' interface.
+        st.torn = StackTear::seen_in(&mut st.records, &e.world().bonds.breaks);
+        if let Some(t) = &st.torn {
+            progress.note(&format!("{}; that is this shear's outcome", t.describe()));
+        }
+        st.ended = steady || st.torn.is_some() || k >= records_wanted;
         // The limit check's push is its travel, steady or not.
-        if st.ended && !solid_soil {
+        if st.ended && st.torn.is_none() && !solid_soil {
             progress.note(&if steady {
                 format!("steady sliding after {:.2} mm of travel", 1e3 * r.shear_displacement_m)
             } else {
@@ -436,6 +454,7 @@ impl ShearState {
             dt_s: w.dt(),
             wall_seconds: self.wall_seconds,
             burst: self.burst,
+            torn: self.torn,
         }
     }
 }
@@ -528,6 +547,31 @@ mod tests {
         // The loaded state's record carries no averaged force.
         r[0].tau_kpa = 0.0;
         r
+    }
+
+    #[test]
+    fn a_tear_ends_the_records_at_the_record_that_saw_it() {
+        use crate::contact::BreakCause;
+        use crate::dynamics::BondBreak;
+        let mut r = records(&[0.0, 0.2, 0.3, 0.3, 0.25]);
+        assert_eq!(StackTear::seen_in(&mut r, &[]), None, "no break, no tear");
+        assert_eq!(r.len(), 5);
+        (r[3].bonds_broken, r[4].bonds_broken) = (2, 5);
+        let b = BondBreak {
+            time: 1.0,
+            step: 77,
+            bond: 3,
+            pair: (1, 2),
+            position: crate::vec2(0.1, 0.2),
+            cause: BreakCause::Tension,
+            normal_force: -400.5,
+            shear_force: -3.0,
+            energy: 0.0,
+        };
+        let t = StackTear::seen_in(&mut r, &[b]).unwrap();
+        assert_eq!(r.len(), 4, "the records end at the one that saw the break");
+        assert_eq!((t.travel_m, t.step, t.tau_over_sigma), (3e-3, 77, 0.3));
+        assert_eq!((t.tension_n_per_m, t.shear_n_per_m, t.x_m, t.y_m), (400.5, 3.0, 0.1, 0.2));
     }
 
     #[test]

@@ -106,6 +106,13 @@ pub struct ShearBagSummary {
     /// are NaN (`null`) and the envelopes leave it out.
     #[serde(default)]
     pub burst_while_loaded: Vec<bool>,
+    /// Whether a bag's skin tore while each stack was sheared: its shear ended there, its
+    /// peak counts where it was reached before, and it has no residual.
+    #[serde(default)]
+    pub torn_while_sheared: Vec<bool>,
+    /// The travel at which it tore (m), `null` where the skins held.
+    #[serde(default)]
+    pub torn_at_travel_m: Vec<Option<f64>>,
     /// Disks of each stack.
     pub disks: Vec<usize>,
     /// Steps of the loading and of the shear.
@@ -189,6 +196,8 @@ impl ShearBagSummary {
                 .collect(),
             final_interface_width_m: curves.iter().map(|c| last(c).map_or(f64::NAN, |r| r.interface_width_m)).collect(),
             burst_while_loaded: curves.iter().map(|c| c.burst.is_some()).collect(),
+            torn_while_sheared: curves.iter().map(|c| c.torn.is_some()).collect(),
+            torn_at_travel_m: curves.iter().map(|c| c.torn.map(|t| t.travel_m)).collect(),
             disks: curves.iter().map(|c| c.disks).collect(),
             loading_steps: curves.iter().map(|c| c.loading_steps).collect(),
             shear_steps: curves.iter().map(|c| c.shear_steps).collect(),
