@@ -684,7 +684,10 @@ porosity = 0.2
 fn a_run_stopped_by_sigint_saves_a_checkpoint_exits_with_5_and_resumes_to_the_same_end() {
     let d = scratch("sigint");
     // Long enough that the signal comes while it compresses.
-    let text = SMALL_BIAXIAL.replace("final_strain = 0.05", "final_strain = 0.15");
+    // Two pressures one after the other: the second must not begin once the signal came.
+    let text = SMALL_BIAXIAL
+        .replace("final_strain = 0.05", "final_strain = 0.15")
+        .replace("confining_kpa = [50.0]", "confining_kpa = [50.0, 60.0]");
     let file = write(&d, "small.toml", &text);
     let (whole, cut) = (d.join("whole"), d.join("cut"));
     let o = run(&["run", &file, "--out", whole.to_str().unwrap(), "--quiet"]);
@@ -710,10 +713,14 @@ fn a_run_stopped_by_sigint_saves_a_checkpoint_exits_with_5_and_resumes_to_the_sa
     assert_eq!(o.status.code(), Some(5), "{err}");
     assert!(err.contains("stopped by a signal") && err.contains("--resume"), "{err}");
     assert!(cut.join("checkpoints/soil_biaxial_50kpa.json").is_file(), "{err}");
+    // The second pressure stopped before it began: nothing of it was built or written.
+    assert!(!cut.join("biaxial_60kpa.csv").exists() && !cut.join("checkpoints/soil_biaxial_60kpa.json").exists());
     assert!(!cut.join("summary.json").exists());
     let o = run(&["run", "--resume", cut.to_str().unwrap(), "--quiet"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(summary_without_times(&whole), summary_without_times(&cut));
-    let csv = |d: &Path| std::fs::read_to_string(d.join("biaxial_50kpa.csv")).unwrap();
-    assert_eq!(csv(&whole), csv(&cut));
+    for kpa in [50, 60] {
+        let csv = |d: &Path| std::fs::read_to_string(d.join(format!("biaxial_{kpa}kpa.csv"))).unwrap();
+        assert_eq!(csv(&whole), csv(&cut), "{kpa} kPa");
+    }
 }

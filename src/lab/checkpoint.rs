@@ -127,9 +127,21 @@ impl Checkpoints {
         Ok(())
     }
 
-    /// The latest checkpoint of `case`, if the store has one.
+    /// The latest checkpoint of `case`, if the store has one. Every checkpointed case asks
+    /// this first, before it builds anything: once a signal has asked the run to stop, a
+    /// case that has not begun stops here instead of building and loading a specimen that
+    /// the next signal would lose.
     pub fn load<D: DeserializeOwned>(&self, test: &str, case: &str) -> Result<Option<(World, D)>> {
         let Some(store) = &self.0 else { return Ok(None) };
+        if stop_requested() {
+            return Err(Error::NotReached {
+                what: format!("the start of {test} {case}"),
+                detail:
+                    "stopped by a signal (SIGINT or SIGTERM) before it began; the same command with --resume runs it"
+                        .into(),
+                setting: None,
+            });
+        }
         match store.load(test, case)? {
             None => Ok(None),
             Some(bytes) => decode(test, case, &bytes).map(Some),
