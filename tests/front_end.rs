@@ -254,6 +254,34 @@ fn bench_reads_a_packing_by_header_and_prints_json_that_parses() {
     assert_eq!(o.status.code(), Some(2));
 }
 
+/// `bench --checkpoint` steps the world a run saved: both engines continue it with the same
+/// bits from where it stood (a mixed scene of disks, bonds and walls, stepped 300 times first).
+#[test]
+fn bench_continues_a_checkpoint_alike_on_both_engines() {
+    use soilbag::Engine;
+    let d = scratch("bench_checkpoint");
+    let m = soilbag::scenes::mixed_scene(3).unwrap();
+    let mut e = soilbag::ReferenceEngine::new(&m).unwrap();
+    e.run(300).unwrap();
+    let bytes = soilbag::lab::checkpoint::encode("soil_biaxial", "50kpa", e.world(), &serde_json::json!({})).unwrap();
+    let file = d.join("soil_biaxial_50kpa.json");
+    std::fs::write(&file, bytes).unwrap();
+    let o = run(&["bench", "--checkpoint", file.to_str().unwrap(), "--steps", "50", "--digest", "--json"]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    let digests: Vec<&str> =
+        err.lines().filter(|l| l.starts_with("digest ")).map(|l| l.rsplit(' ').next().unwrap()).collect();
+    assert_eq!(digests.len(), 2, "{err}");
+    assert_eq!(digests[0], digests[1], "the engines part from the saved state: {err}");
+    let lines: Vec<serde_json::Value> = out.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert!(lines.iter().all(|l| l["particles"] == e.world().particles.len() as u64), "{out}");
+    // A file that is no checkpoint is refused by name.
+    let bad = write(&d, "bad.json", "{}");
+    let o = run(&["bench", "--checkpoint", &bad, "--steps", "5"]);
+    let (_, err) = text(&o);
+    assert!(!o.status.success() && err.contains("bad.json"), "{err}");
+}
+
 #[test]
 fn bad_packings_are_located_by_row_and_column() {
     let d = scratch("bad_packing");

@@ -5,8 +5,9 @@
 //! 0.01 m/s); `soil` is the paper's soil biaxial specimen (packed, then loaded as in the
 //! test: ends at the strain rate 0.1 /s, sides on the 50 kPa servo); `soilbag` the paper's
 //! soilbag specimen at 50 kPa, loaded the same way. Building the paper specimens packs them
-//! first (tens of seconds); only the steps are timed. Timings are wall-clock: on a shared
-//! machine, read them with its load in mind.
+//! first (tens of seconds); only the steps are timed. `--packing` steps disks read from a
+//! CSV, `--checkpoint` the world a run saved (the step of a real run where it stood).
+//! Timings are wall-clock: on a shared machine, read them with its load in mind.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -46,8 +47,14 @@ pub struct BenchArgs {
     /// columns ignored), compressed between four walls at their bounding box (top and bottom
     /// moving in at 0.05 m/s each, kn = ks = 1e8 N/m, mu = 0.2, density 2160 kg/m^3,
     /// dt = 1e-6 s, no damping); prints the end wall stresses.
-    #[arg(long, value_name = "FILE.csv")]
+    #[arg(long, value_name = "FILE.csv", conflicts_with = "checkpoint")]
     pub packing: Option<PathBuf>,
+    /// Instead of the scenes: the world a run saved in a checkpoint (`checkpoints/*.json` in
+    /// its output folder), continued with its walls' controls and settings as saved: the
+    /// step of a real run at that point (the run's own driver, e.g. the soilbag's slowing
+    /// near the break, does not act).
+    #[arg(long, value_name = "FILE.json")]
+    pub checkpoint: Option<PathBuf>,
     /// Timed steps per scene and engine (after 100 untimed ones).
     #[arg(long, value_name = "N", default_value = "1000")]
     pub steps: u64,
@@ -64,7 +71,7 @@ pub struct BenchArgs {
     /// Also run each scene on LAMMPS (`lmp` on PATH, one rank, no `nice`): the same model as
     /// `export lammps` writes it, the same steps after the same 100, timed by LAMMPS's own
     /// loop time; prints its rate and ours over it. The decks go to DIR/<scene>/.
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR", conflicts_with = "checkpoint")]
     pub lammps: Option<PathBuf>,
     /// Time each stage of the timed steps (neighbour list, slots, bonds, disk and wall
     /// contacts, integration, ...) and print where a step's time goes (each stage's end
@@ -222,11 +229,21 @@ fn cached_scene(s: &str, cache: Option<&Path>) -> Result<(String, Model), CliErr
     Ok(built)
 }
 
-fn build_engine(kind: EngineKind, model: &Model, threads: usize) -> crate::Result<Box<dyn Engine>> {
-    match kind {
-        EngineKind::Reference => ReferenceEngine::with_threads(model, threads).map(|e| Box::new(e) as Box<dyn Engine>),
-        EngineKind::Rapier => kind.build(model),
-    }
+/// What a bench line steps: a model built anew, or a saved world continued.
+enum Source {
+    Model(Model),
+    World(Box<crate::World>),
+}
+
+fn build_engine(kind: EngineKind, source: &Source, threads: usize) -> crate::Result<Box<dyn Engine>> {
+    Ok(match (kind, source) {
+        (EngineKind::Reference, Source::Model(m)) => Box::new(ReferenceEngine::with_threads(m, threads)?),
+        (EngineKind::Reference, Source::World(w)) => {
+            Box::new(ReferenceEngine::from_world_with_threads(w.as_ref().clone(), threads)?)
+        }
+        (EngineKind::Rapier, Source::Model(m)) => kind.build(m)?,
+        (EngineKind::Rapier, Source::World(w)) => kind.resume(w.as_ref().clone()),
+    })
 }
 
 /// FNV-1a over the bits of every disk's state and force.
@@ -255,9 +272,9 @@ impl Runnable for BenchArgs {
         }
         let engines = self.engine.list();
         // Built one at a time, so each scene's peak memory is its own.
-        let scenes: Vec<Option<&str>> = match &self.packing {
-            Some(_) => vec![None],
-            None => self.scenes.iter().map(|s| Some(s.trim())).collect(),
+        let scenes: Vec<Option<&str>> = match (&self.packing, &self.checkpoint) {
+            (None, None) => self.scenes.iter().map(|s| Some(s.trim())).collect(),
+            _ => vec![None],
         };
         if !self.json {
             crate::outln!(
@@ -274,16 +291,23 @@ impl Runnable for BenchArgs {
             );
         }
         for scene in scenes {
-            let (name, model) = match (scene, &self.packing) {
-                (Some(s), _) => cached_scene(s, self.cache.as_deref())?,
-                (None, Some(p)) => (format!("packing:{}", p.display()), packing_scene(p)?),
-                (None, None) => unreachable!("a scene or a packing"),
+            let (name, source) = match (scene, &self.packing, &self.checkpoint) {
+                (Some(s), _, _) => {
+                    let (name, model) = cached_scene(s, self.cache.as_deref())?;
+                    (name, Source::Model(model))
+                }
+                (None, Some(p), _) => (format!("packing:{}", p.display()), Source::Model(packing_scene(p)?)),
+                (None, None, Some(c)) => {
+                    let name = c.file_stem().map_or("checkpoint".into(), |s| s.to_string_lossy().into_owned());
+                    (name, Source::World(Box::new(crate::lab::checkpoint::read_world(c)?)))
+                }
+                (None, None, None) => unreachable!("a scene, a packing or a checkpoint"),
             };
             let mut rates = Vec::new();
             for &kind in &engines {
                 reset_peak_memory();
                 let k = if kind == EngineKind::Reference { self.threads } else { 1 };
-                let mut e = build_engine(kind, &model, k)?;
+                let mut e = build_engine(kind, &source, k)?;
                 e.run(100)?;
                 e.time_stages(self.stages);
                 let t = Instant::now();
@@ -319,10 +343,10 @@ impl Runnable for BenchArgs {
                 };
                 print_line(&line, self.json)?;
             }
-            if let Some(dir) = &self.lammps {
+            if let (Some(dir), Source::Model(model)) = (&self.lammps, &source) {
                 let ours = rates.iter().find(|(k, _)| *k == EngineKind::Reference).map(|r| r.1);
                 let folder: String = name.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
-                let lmp = lammps_rate(&model, self.steps, &dir.join(folder))?;
+                let lmp = lammps_rate(model, self.steps, &dir.join(folder))?;
                 let ratio = ours.map_or(String::new(), |o| format!("; the reference engine {:.2}x", o / lmp));
                 crate::outln!("{name:<18} lammps     1 rank  {lmp:>25.3e} particle-steps/s{ratio}");
             }

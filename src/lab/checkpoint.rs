@@ -184,6 +184,26 @@ pub fn decode<D: DeserializeOwned>(test: &str, case: &str, bytes: &[u8]) -> Resu
     Ok((c.world, c.driver))
 }
 
+/// The world of the checkpoint file `path`, whatever test and case saved it (its driver
+/// state is not read), checked as [`decode`] checks it: for continuing a run's state outside
+/// its test, e.g. timing the step of a real run (`soilbag bench --checkpoint`).
+pub fn read_world(path: &std::path::Path) -> Result<World> {
+    let what = format!("checkpoint {}", path.display());
+    let bytes = std::fs::read(path).map_err(|e| Error::io(&what, e))?;
+    let c: In<serde::de::IgnoredAny> =
+        serde_json::from_slice(&bytes).map_err(|e| Error::io(&what, format!("unreadable: {e}")))?;
+    if c.format != FORMAT {
+        return Err(Error::io(&what, format!("holds format {}, expected format {FORMAT}", c.format)));
+    }
+    validate_world(&c.world).map_err(|e| match e {
+        Error::InvalidInput { field, value, allowed } => {
+            Error::InvalidInput { field: format!("{what}: {field}"), value, allowed }
+        }
+        e => e,
+    })?;
+    Ok(c.world)
+}
+
 /// Checks a world read back from a checkpoint as a model is checked before it is built: its
 /// disks, its groups' contact table, its bonds (lengths, disk indices, parameters, rest
 /// lengths), the per-disk force arrays and the time step.

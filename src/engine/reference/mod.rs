@@ -84,7 +84,12 @@ impl ReferenceEngine {
     /// threads (0 or 1: the calling thread only). The result is the same bit for bit for
     /// every number of threads.
     pub fn with_threads(model: &Model, threads: usize) -> Result<Self> {
-        let mut e = Self::from_world(World::new(model)?);
+        Self::from_world_with_threads(World::new(model)?, threads)
+    }
+
+    /// Continues the simulation `world` on `threads` threads ([`Self::with_threads`]).
+    pub fn from_world_with_threads(world: World, threads: usize) -> Result<Self> {
+        let mut e = Self::from_world(world);
         if threads > 1 {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|err| {
                 crate::Error::invalid("threads", threads, format!("a number of threads this machine can start ({err})"))
