@@ -231,7 +231,7 @@ fn cached_scene(s: &str, cache: Option<&Path>) -> Result<(String, Model), CliErr
 
 /// What a bench line steps: a model built anew, or a saved world continued.
 enum Source {
-    Model(Model),
+    Model(Box<Model>),
     World(Box<crate::World>),
 }
 
@@ -294,9 +294,9 @@ impl Runnable for BenchArgs {
             let (name, source) = match (scene, &self.packing, &self.checkpoint) {
                 (Some(s), _, _) => {
                     let (name, model) = cached_scene(s, self.cache.as_deref())?;
-                    (name, Source::Model(model))
+                    (name, Source::Model(Box::new(model)))
                 }
-                (None, Some(p), _) => (format!("packing:{}", p.display()), Source::Model(packing_scene(p)?)),
+                (None, Some(p), _) => (format!("packing:{}", p.display()), Source::Model(Box::new(packing_scene(p)?))),
                 (None, None, Some(c)) => {
                     let name = c.file_stem().map_or("checkpoint".into(), |s| s.to_string_lossy().into_owned());
                     (name, Source::World(Box::new(crate::lab::checkpoint::read_world(c)?)))
