@@ -72,6 +72,19 @@ fn at(r: &Run<SoilbagSummary>, field: impl Fn(&SoilbagSummary) -> &[f64], p: f64
     field(&r.summary).get(k).copied()
 }
 
+/// sigma1 at the first break of the first seed of `r` at pressure `p`, with that seed: the
+/// run every other per-pressure field of a summary is from, so the one two engines compare
+/// like for like (a campaign may hold more seeds on one engine than on the other, and its
+/// `sigma1_at_break_kpa` is their mean).
+fn first_seed_s1(r: &Run<SoilbagSummary>, p: f64) -> Option<(u64, f64)> {
+    let k = r.summary.confining_kpa.iter().position(|&x| x == p)?;
+    match (r.summary.seeds.get(k), r.summary.sigma1_at_break_per_seed_kpa.get(k)) {
+        (Some(seeds), Some(s1)) => Some((*seeds.first()?, *s1.first()?)),
+        // A summary without seeds is of one run, its seed not recorded.
+        _ => Some((0, *r.summary.sigma1_at_break_kpa.get(k)?)),
+    }
+}
+
 /// The pressure of `ps` nearest 50 kPa, the paper's pressure of Figs. 8 and 10.
 fn nearest_50(ps: &[f64]) -> Option<f64> {
     ps.iter().copied().min_by(|a, b| (a - 50.0).abs().total_cmp(&(b - 50.0).abs()))
@@ -104,7 +117,10 @@ pub(super) fn section(out: &mut Sections, bag: &Pair<SoilbagSummary>, soil_phi: 
             format!("within {:.0}% of theory (c)", 100.0 * SOILBAG_THEORY_TOLERANCE),
             |v| (v / theory - 1.0).abs() <= SOILBAG_THEORY_TOLERANCE,
         ));
-        quantities.push(s1);
+        // The engines compare the same seed's run: the first one of each, if it is the same.
+        let firsts = bag.value(|r| first_seed_s1(r, p).map(|f| f.0 as f64));
+        let same_seed = firsts[0].is_none() || firsts[1].is_none() || firsts[0] == firsts[1];
+        quantities.push(bag.value(|r| first_seed_s1(r, p).map(|f| f.1).filter(|_| same_seed)));
         quantities.push(bag.value(|r| at(r, |s| &s.axial_strain_at_break, p)));
     }
     for (k, &p) in confining.iter().enumerate() {
