@@ -87,6 +87,16 @@ pub enum BreakCause {
     Shear,
 }
 
+impl BreakCause {
+    /// The force that broke it, in words: `tension` or `shear`.
+    pub fn name(self) -> &'static str {
+        match self {
+            BreakCause::Tension => "tension",
+            BreakCause::Shear => "shear",
+        }
+    }
+}
+
 /// Result of the bond law for one step.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub enum BondForce {

@@ -173,14 +173,7 @@ pub fn decode<D: DeserializeOwned>(test: &str, case: &str, bytes: &[u8]) -> Resu
             format!("holds format {} of {} {}, expected format {FORMAT}", c.format, c.test, c.case),
         ));
     }
-    // Checked as an experiment file is: a disk, a bond or a contact law that could not be
-    // built is refused here, naming the field, not met later as an unstable run or a panic.
-    validate_world(&c.world).map_err(|e| match e {
-        Error::InvalidInput { field, value, allowed } => {
-            Error::InvalidInput { field: format!("{what}: {field}"), value, allowed }
-        }
-        e => e,
-    })?;
+    validate_named(&what, &c.world)?;
     Ok((c.world, c.driver))
 }
 
@@ -195,13 +188,20 @@ pub fn read_world(path: &std::path::Path) -> Result<World> {
     if c.format != FORMAT {
         return Err(Error::io(&what, format!("holds format {}, expected format {FORMAT}", c.format)));
     }
-    validate_world(&c.world).map_err(|e| match e {
+    validate_named(&what, &c.world)?;
+    Ok(c.world)
+}
+
+/// [`validate_world`], a refusal naming the checkpoint `what` before the field. Checked as
+/// an experiment file is: a disk, a bond or a contact law that could not be built is refused
+/// here, not met later as an unstable run or a panic.
+fn validate_named(what: &str, w: &World) -> Result<()> {
+    validate_world(w).map_err(|e| match e {
         Error::InvalidInput { field, value, allowed } => {
             Error::InvalidInput { field: format!("{what}: {field}"), value, allowed }
         }
         e => e,
-    })?;
-    Ok(c.world)
+    })
 }
 
 /// Checks a world read back from a checkpoint as a model is checked before it is built: its

@@ -220,10 +220,7 @@ impl StackTear {
         format!(
             "a bond of the skins broke in {} after {:.2} mm of travel (tension {:.1} N/m, shear {:.1} N/m, at ({:.4}, \
              {:.4}) m; tau/sigma_v = {:.3} at sigma_v = {:.2} kPa): the bag tore while sheared, and the shear ends there",
-            match self.cause {
-                BreakCause::Tension => "tension",
-                BreakCause::Shear => "shear",
-            },
+            self.cause.name(),
             1e3 * self.travel_m,
             self.tension_n_per_m,
             self.shear_n_per_m,
@@ -248,10 +245,7 @@ impl StackBurst {
         format!(
             "a bond broke in {} after {} steps of loading (tension {:.1} N/m, shear {:.1} N/m; the top plate at {:.2} \
              kPa, sunk {:.2} mm): the bags burst before they were sheared",
-            match self.cause {
-                BreakCause::Tension => "tension",
-                BreakCause::Shear => "shear",
-            },
+            self.cause.name(),
             self.loading_steps,
             self.tension_n_per_m,
             self.shear_n_per_m,

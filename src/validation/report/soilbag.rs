@@ -76,12 +76,12 @@ fn at(r: &Run<SoilbagSummary>, field: impl Fn(&SoilbagSummary) -> &[f64], p: f64
 /// run every other per-pressure field of a summary is from, so the one two engines compare
 /// like for like (a campaign may hold more seeds on one engine than on the other, and its
 /// `sigma1_at_break_kpa` is their mean).
-fn first_seed_s1(r: &Run<SoilbagSummary>, p: f64) -> Option<(u64, f64)> {
-    let k = r.summary.confining_kpa.iter().position(|&x| x == p)?;
-    match (r.summary.seeds.get(k), r.summary.sigma1_at_break_per_seed_kpa.get(k)) {
+fn first_seed_s1(s: &SoilbagSummary, p: f64) -> Option<(u64, f64)> {
+    let k = s.confining_kpa.iter().position(|&x| x == p)?;
+    match (s.seeds.get(k), s.sigma1_at_break_per_seed_kpa.get(k)) {
         (Some(seeds), Some(s1)) => Some((*seeds.first()?, *s1.first()?)),
         // A summary without seeds is of one run, its seed not recorded.
-        _ => Some((0, *r.summary.sigma1_at_break_kpa.get(k)?)),
+        _ => Some((0, *s.sigma1_at_break_kpa.get(k)?)),
     }
 }
 
@@ -117,11 +117,12 @@ pub(super) fn section(out: &mut Sections, bag: &Pair<SoilbagSummary>, soil_phi: 
             format!("within {:.0}% of theory (c)", 100.0 * SOILBAG_THEORY_TOLERANCE),
             |v| (v / theory - 1.0).abs() <= SOILBAG_THEORY_TOLERANCE,
         ));
-        // The engines compare the same seed's run: the first one of each, if it is the same.
-        let firsts = bag.value(|r| first_seed_s1(r, p).map(|f| f.0 as f64));
+        // The engines compare the same seed's run: the first one of each (whose run every
+        // other per-pressure field is from, the strain too), if it is the same.
+        let firsts = bag.value(|r| first_seed_s1(&r.summary, p).map(|f| f.0 as f64));
         let same_seed = firsts[0].is_none() || firsts[1].is_none() || firsts[0] == firsts[1];
-        quantities.push(bag.value(|r| first_seed_s1(r, p).map(|f| f.1).filter(|_| same_seed)));
-        quantities.push(bag.value(|r| at(r, |s| &s.axial_strain_at_break, p)));
+        quantities.push(bag.value(|r| first_seed_s1(&r.summary, p).map(|f| f.1).filter(|_| same_seed)));
+        quantities.push(bag.value(|r| at(r, |s| &s.axial_strain_at_break, p).filter(|_| same_seed)));
     }
     for (k, &p) in confining.iter().enumerate() {
         let gain = bag.value(|r| {
@@ -268,3 +269,24 @@ pub(super) fn section(out: &mut Sections, bag: &Pair<SoilbagSummary>, soil_phi: 
 const FIG10_SIZE: (u32, u32) = (1333, 500);
 /// Segments of each theory line of Fig. 9.
 const FIG9_THEORY_POINTS: usize = 20;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The committed paper campaign: the reference engine's summary holds seeds 1-3 and
+    /// gives their mean, the Rapier engine's seed 1 alone; B6 must compare seed 1 with seed 1.
+    #[test]
+    fn the_engines_are_compared_on_their_first_seed_not_on_a_mean() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/paper/soilbag");
+        let (reference, rapier) =
+            (read_summary(&root.join("reference")).unwrap(), read_summary(&root.join("rapier")).unwrap());
+        for &p in &reference.confining_kpa {
+            let (a, b) = (first_seed_s1(&reference, p).unwrap(), first_seed_s1(&rapier, p).unwrap());
+            assert_eq!((a.0, b.0), (1, 1), "{p} kPa");
+            assert_eq!(a.1, b.1, "{p} kPa: seed 1 on both engines");
+            let k = reference.confining_kpa.iter().position(|&x| x == p).unwrap();
+            assert_ne!(a.1, reference.sigma1_at_break_kpa[k], "{p} kPa: the mean is not seed 1's");
+        }
+    }
+}
