@@ -10,15 +10,24 @@ use crate::engine::EngineKind;
 use crate::error::{Error, Result};
 use crate::model::{GroupId, Model, PairTable};
 
-/// Particle-steps timed to measure a scene's rate (after [`WARM_UP_STEPS`] untimed
-/// steps), so that a small scene is timed long enough to mean something.
+/// Particle-steps of one round of the timing of a scene's rate, so that a small scene's
+/// round is long enough for the clock.
 pub const TIMED_PARTICLE_STEPS: u64 = 1_000_000;
 
-/// The fewest and the most steps timed.
+/// The fewest and the most steps of one round.
 pub const TIMED_STEPS: (u64, u64) = (200, 20_000);
 
 /// Steps run before the timing starts (list building, first contacts).
 pub const WARM_UP_STEPS: u64 = 20;
+
+/// The least wall time of the timing (s): rounds are timed until it has passed, and the
+/// fastest round gives the rate. A round of a small scene lasts a few milliseconds, and on a
+/// shared machine any round may be slowed, never sped up (the paper's tensile strip read
+/// 4.3e7 particle-steps/s over one round of 23 ms, 5.6e7 over its whole run); and a freshly
+/// packed specimen's steps grow dearer while its overlaps relax, which the calm specimen a
+/// compression spends its run on does not pay (the paper soilbag: 3.1e7 in its first round,
+/// 2.2e7 over 1,200 steps, 3.2e7 over the run).
+pub const TIMED_SECONDS: f64 = 0.5;
 
 /// A setting that moves a wall, and how fast the wall then moves.
 #[derive(Clone, Debug, PartialEq)]
@@ -155,21 +164,26 @@ pub fn refuse_certainly_too_fast(speeds: &[WallSpeed], radius_per_step: f64) -> 
 }
 
 /// Builds `plan`'s scene on `engine`, refuses wall speeds it cannot follow, and times
-/// about [`TIMED_PARTICLE_STEPS`] of it for the expected run time, which then anchors the
-/// time left of the case's progress lines if it runs in this process.
+/// rounds of about [`TIMED_PARTICLE_STEPS`] of it for at least [`TIMED_SECONDS`], the fastest
+/// giving the expected run time, which then anchors the time left of the case's progress lines if it
+/// runs in this process.
 pub fn estimate(plan: &CasePlan, engine: EngineKind) -> Result<CaseEstimate> {
     let mut e = engine.build(&plan.model)?;
     let dt = e.world().dt();
     check_wall_speeds(&plan.model.particles.radius, &plan.speeds, dt)?;
     let disks = e.world().particles.len();
-    let timed = (TIMED_PARTICLE_STEPS / disks.max(1) as u64).clamp(TIMED_STEPS.0, TIMED_STEPS.1);
+    let round = (TIMED_PARTICLE_STEPS / disks.max(1) as u64).clamp(TIMED_STEPS.0, TIMED_STEPS.1);
     e.run(WARM_UP_STEPS)?;
-    let clock = Instant::now();
-    e.run(timed)?;
-    let secs = clock.elapsed().as_secs_f64().max(1e-9);
+    let (clock, mut timed, mut fastest) = (Instant::now(), 0, f64::INFINITY);
+    while timed == 0 || (clock.elapsed().as_secs_f64() < TIMED_SECONDS && timed < plan.max_steps) {
+        let lap = Instant::now();
+        e.run(round)?;
+        fastest = fastest.min(lap.elapsed().as_secs_f64().max(1e-9));
+        timed += round;
+    }
     let w = e.world();
-    let rate = (disks as f64 * timed as f64) / secs;
-    let seconds = plan.steps as f64 * secs / timed as f64;
+    let rate = (disks as f64 * round as f64) / fastest;
+    let seconds = plan.steps as f64 * fastest / round as f64;
     crate::output::progress::expect(&plan.progress_label, seconds);
     Ok(CaseEstimate {
         label: plan.label.clone(),
