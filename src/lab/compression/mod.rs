@@ -196,7 +196,10 @@ pub fn plan_compression<T: CompressionTest>(
     label: String,
     progress_label: String,
 ) -> Result<CasePlan> {
-    let Specimen { model, walls, built, .. } = test.build()?;
+    let Specimen { mut model, walls, built, .. } = test.build()?;
+    // Timed as compressed: the run spends nearly all its steps there, at the loading's local
+    // damping (the consolidation's costs more, and lasts a few thousand steps).
+    model.settings.local_damping = loading.local_damping;
     let world = World::new(&model)?;
     let (dt, h0) = (world.dt(), world.wall_span(walls.left));
     let v = loading.platen_speed(h0);
