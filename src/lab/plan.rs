@@ -25,8 +25,8 @@ pub const WARM_UP_STEPS: u64 = 20;
 /// shared machine any round may be slowed, never sped up (the paper's tensile strip read
 /// 4.3e7 particle-steps/s over one round of 23 ms, 5.6e7 over its whole run); and a freshly
 /// packed specimen's steps grow dearer while its overlaps relax, which the calm specimen a
-/// compression spends its run on does not pay (the paper soilbag: 3.1e7 in its first round,
-/// 2.2e7 over 1,200 steps, 3.2e7 over the run).
+/// compression spends its run on does not pay (the paper soilbag at the consolidation's
+/// damping: 3.1e7 in its first round, 2.2e7 over 1,200 steps; about 3.2e7 over the run).
 pub const TIMED_SECONDS: f64 = 0.5;
 
 /// A setting that moves a wall, and how fast the wall then moves.
@@ -48,7 +48,9 @@ pub struct CasePlan {
     /// The label of its progress lines when it runs, under which [`estimate`] leaves its
     /// expected time for the progress's time left ([`crate::output::progress::expect`]).
     pub progress_label: String,
-    /// Its scene as built (before any consolidation or settling).
+    /// Its scene as built (before any consolidation or settling), with the settings of the
+    /// phase it spends its steps in, where they differ (a compression: the loading's local
+    /// damping), since [`estimate`] times this scene.
     pub model: Model,
     /// The steps it is expected to take.
     pub steps: u64,
@@ -164,9 +166,9 @@ pub fn refuse_certainly_too_fast(speeds: &[WallSpeed], radius_per_step: f64) -> 
 }
 
 /// Builds `plan`'s scene on `engine`, refuses wall speeds it cannot follow, and times
-/// rounds of about [`TIMED_PARTICLE_STEPS`] of it for at least [`TIMED_SECONDS`], the fastest
-/// giving the expected run time, which then anchors the time left of the case's progress lines if it
-/// runs in this process.
+/// rounds of about [`TIMED_PARTICLE_STEPS`] of it for at least [`TIMED_SECONDS`], the
+/// fastest giving the expected run time, which then anchors the time left of the case's
+/// progress lines if it runs in this process.
 pub fn estimate(plan: &CasePlan, engine: EngineKind) -> Result<CaseEstimate> {
     let mut e = engine.build(&plan.model)?;
     let dt = e.world().dt();

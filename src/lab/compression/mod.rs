@@ -197,8 +197,9 @@ pub fn plan_compression<T: CompressionTest>(
     progress_label: String,
 ) -> Result<CasePlan> {
     let Specimen { mut model, walls, built, .. } = test.build()?;
-    // Timed as compressed: the run spends nearly all its steps there, at the loading's local
-    // damping (the consolidation's costs more, and lasts a few thousand steps).
+    // Timed as compressed: the run spends most of its steps there, at the loading's local
+    // damping (the consolidation's costs more, and lasts 3,800 steps of the paper soil's
+    // 2.3 million, 24,000 of the quick soilbag's 157,000).
     model.settings.local_damping = loading.local_damping;
     let world = World::new(&model)?;
     let (dt, h0) = (world.dt(), world.wall_span(walls.left));
